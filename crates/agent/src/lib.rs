@@ -1,0 +1,1 @@
+//! The vehicle process runtime: transport, mailbox, link impairments, clock and loop.

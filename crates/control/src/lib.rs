@@ -1,0 +1,1 @@
+//! Pure control laws and vehicle models of Ren (2004): consensus, virtual structure, spacecraft, trackers.

@@ -1,0 +1,1 @@
+//! Orchestration: embedded Zenoh router, child processes, fault schedule, recorder, progress.

@@ -1,0 +1,1 @@
+//! The run folder: summary, events, telemetry and plots.

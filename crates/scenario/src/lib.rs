@@ -1,0 +1,1 @@
+//! The Flotilla scenario file: schema, defaults and validation with precise errors.

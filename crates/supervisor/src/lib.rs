@@ -1,0 +1,1 @@
+//! The supervisor process: start semaphore, discrete-event pattern sequencer, end of run.

@@ -1,0 +1,1 @@
+//! Flotilla's messages, their one codec and the key expressions.
