@@ -1,0 +1,1 @@
+//! Flotilla transport: publish/subscribe, liveliness and queries over Zenoh or in memory.
