@@ -1,0 +1,448 @@
+//! Every Zenoh key expression Flotilla uses, under `flotilla/<run-id>/…`, built by functions and
+//! parsed back by [`parse`].
+//!
+//! | key | published by | carries |
+//! |---|---|---|
+//! | `flotilla/<run>/state/<i>` | agent i | [`Message::State`](crate::Message::State) |
+//! | `flotilla/<run>/telemetry/<i>` | agent i | [`Message::Telemetry`](crate::Message::Telemetry) |
+//! | `flotilla/<run>/status/<i>` | agent i | [`Message::Status`](crate::Message::Status) |
+//! | `flotilla/<run>/status/supervisor` | supervisor | [`Message::Status`](crate::Message::Status) |
+//! | `flotilla/<run>/event/<i>` | agent i | [`Message::Event`](crate::Message::Event) |
+//! | `flotilla/<run>/join/<i>` | agent i | [`Message::Join`](crate::Message::Join) |
+//! | `flotilla/<run>/command` | supervisor, launcher | [`Message::Command`](crate::Message::Command) |
+//! | `flotilla/<run>/alive/agent/<i>` | agent i | liveliness token |
+//! | `flotilla/<run>/alive/supervisor` | supervisor | liveliness token |
+//! | `flotilla/<run>/query/agent/<i>` | agent i | queryable, replies are messages of agent i |
+//!
+//! Agent ids `<i>` are written in decimal, 1-based, without leading zeros.
+
+use crate::message::Sender;
+
+/// The first chunk of every key.
+pub const ROOT: &str = "flotilla";
+
+/// The longest run id accepted, in bytes.
+pub const MAX_RUN_ID_BYTES: usize = 128;
+
+/// A run id that is safe as one chunk of a Zenoh key expression.
+///
+/// ```
+/// use wire::keys::RunId;
+/// let run = RunId::new("consensus-six-20250101T120000")?;
+/// assert_eq!(run.as_str(), "consensus-six-20250101T120000");
+/// assert!(RunId::new("a/b").is_err());
+/// # Ok::<(), wire::keys::RunIdError>(())
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct RunId(String);
+
+/// Why a string is not a valid [`RunId`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RunIdError {
+    /// The run id is empty.
+    #[error("the run id is empty; give a non-empty name such as `consensus-six-1`")]
+    Empty,
+    /// The run id is longer than [`MAX_RUN_ID_BYTES`].
+    #[error("the run id is {len} bytes long, the limit is {MAX_RUN_ID_BYTES}; use a shorter name")]
+    TooLong {
+        /// Its length in bytes.
+        len: usize,
+    },
+    /// The run id contains a character Zenoh key expressions reserve, a space or a control
+    /// character.
+    #[error(
+        "the run id {run_id:?} contains {found:?}, which a Zenoh key chunk cannot hold; use letters, digits, `-`, `_` or `.`"
+    )]
+    ForbiddenChar {
+        /// The offending run id.
+        run_id: String,
+        /// The first forbidden character.
+        found: char,
+    },
+}
+
+impl RunId {
+    /// Checks that `run_id` is non-empty, at most [`MAX_RUN_ID_BYTES`] long, and free of the
+    /// characters Zenoh key expressions reserve (`/ * $ # ?`), whitespace and control
+    /// characters.
+    pub fn new(run_id: &str) -> Result<Self, RunIdError> {
+        if run_id.is_empty() {
+            return Err(RunIdError::Empty);
+        }
+        if run_id.len() > MAX_RUN_ID_BYTES {
+            return Err(RunIdError::TooLong { len: run_id.len() });
+        }
+        let forbidden = |c: char| matches!(c, '/' | '*' | '$' | '#' | '?') || c.is_whitespace();
+        if let Some(found) = run_id.chars().find(|&c| forbidden(c) || c.is_control()) {
+            return Err(RunIdError::ForbiddenChar {
+                run_id: run_id.to_owned(),
+                found,
+            });
+        }
+        Ok(Self(run_id.to_owned()))
+    }
+
+    /// The run id as text.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for RunId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::str::FromStr for RunId {
+    type Err = RunIdError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        RunId::new(s)
+    }
+}
+
+/// What a concrete key is for, with the agent it concerns where there is one (1-based).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum KeyKind {
+    /// `state/<i>`: agent i's ξᵢ.
+    State(u32),
+    /// `telemetry/<i>`: agent i's control-update records.
+    Telemetry(u32),
+    /// `status/<i>`: agent i's status.
+    Status(u32),
+    /// `status/supervisor`: the supervisor's status.
+    SupervisorStatus,
+    /// `event/<i>`: agent i's events.
+    Event(u32),
+    /// `join/<i>`: agent i's join announcement.
+    Join(u32),
+    /// `command`: commands to all agents.
+    Command,
+    /// `alive/agent/<i>`: agent i's liveliness token.
+    AgentAlive(u32),
+    /// `alive/supervisor`: the supervisor's liveliness token.
+    SupervisorAlive,
+    /// `query/agent/<i>`: agent i's queryable.
+    AgentQuery(u32),
+}
+
+/// A parsed concrete key: its run and its kind.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Key {
+    /// The run the key belongs to.
+    pub run: RunId,
+    /// What the key is for.
+    pub kind: KeyKind,
+}
+
+impl Key {
+    /// The agent the key concerns, if any (1-based).
+    pub fn agent(&self) -> Option<u32> {
+        match self.kind {
+            KeyKind::State(a)
+            | KeyKind::Telemetry(a)
+            | KeyKind::Status(a)
+            | KeyKind::Event(a)
+            | KeyKind::Join(a)
+            | KeyKind::AgentAlive(a)
+            | KeyKind::AgentQuery(a) => Some(a),
+            KeyKind::SupervisorStatus | KeyKind::Command | KeyKind::SupervisorAlive => None,
+        }
+    }
+
+    /// The only sender whose messages may arrive on this key, for
+    /// [`Expected::sender_from_key`](crate::Expected::sender_from_key); `None` where the key
+    /// admits several senders (`command`) or carries no messages (liveliness keys).
+    pub fn sender(&self) -> Option<Sender> {
+        match self.kind {
+            KeyKind::State(a)
+            | KeyKind::Telemetry(a)
+            | KeyKind::Status(a)
+            | KeyKind::Event(a)
+            | KeyKind::Join(a)
+            | KeyKind::AgentQuery(a) => Some(Sender::Agent(a)),
+            KeyKind::SupervisorStatus => Some(Sender::Supervisor),
+            KeyKind::Command | KeyKind::AgentAlive(_) | KeyKind::SupervisorAlive => None,
+        }
+    }
+
+    /// The key expression of this key; [`parse`] gives the key back.
+    pub fn to_key_expr(&self) -> String {
+        let run = &self.run;
+        match self.kind {
+            KeyKind::State(a) => state(run, a),
+            KeyKind::Telemetry(a) => telemetry(run, a),
+            KeyKind::Status(a) => status(run, a),
+            KeyKind::SupervisorStatus => supervisor_status(run),
+            KeyKind::Event(a) => event(run, a),
+            KeyKind::Join(a) => join(run, a),
+            KeyKind::Command => command(run),
+            KeyKind::AgentAlive(a) => agent_alive(run, a),
+            KeyKind::SupervisorAlive => supervisor_alive(run),
+            KeyKind::AgentQuery(a) => agent_query(run, a),
+        }
+    }
+}
+
+fn key(run: &RunId, rest: &str) -> String {
+    format!("{ROOT}/{run}/{rest}")
+}
+
+/// `flotilla/<run>/**`: everything of a run (for the recorder or debugging).
+pub fn run_all(run: &RunId) -> String {
+    key(run, "**")
+}
+
+/// `flotilla/<run>/state/<agent>`: agent `agent`'s `State` messages (agent 1-based).
+///
+/// ```
+/// let run = wire::keys::RunId::new("r1")?;
+/// assert_eq!(wire::keys::state(&run, 3), "flotilla/r1/state/3");
+/// # Ok::<(), wire::keys::RunIdError>(())
+/// ```
+pub fn state(run: &RunId, agent: u32) -> String {
+    key(run, &format!("state/{agent}"))
+}
+
+/// `flotilla/<run>/state/*`: every agent's `State` messages.
+pub fn state_all(run: &RunId) -> String {
+    key(run, "state/*")
+}
+
+/// `flotilla/<run>/telemetry/<agent>`: agent `agent`'s `Telemetry` messages.
+pub fn telemetry(run: &RunId, agent: u32) -> String {
+    key(run, &format!("telemetry/{agent}"))
+}
+
+/// `flotilla/<run>/telemetry/*`: every agent's `Telemetry` messages.
+pub fn telemetry_all(run: &RunId) -> String {
+    key(run, "telemetry/*")
+}
+
+/// `flotilla/<run>/status/<agent>`: agent `agent`'s `Status` messages.
+pub fn status(run: &RunId, agent: u32) -> String {
+    key(run, &format!("status/{agent}"))
+}
+
+/// `flotilla/<run>/status/supervisor`: the supervisor's `Status` messages.
+pub fn supervisor_status(run: &RunId) -> String {
+    key(run, "status/supervisor")
+}
+
+/// `flotilla/<run>/status/*`: every status, the agents' and the supervisor's.
+pub fn status_all(run: &RunId) -> String {
+    key(run, "status/*")
+}
+
+/// `flotilla/<run>/event/<agent>`: agent `agent`'s `Event` messages.
+pub fn event(run: &RunId, agent: u32) -> String {
+    key(run, &format!("event/{agent}"))
+}
+
+/// `flotilla/<run>/event/*`: every agent's `Event` messages.
+pub fn event_all(run: &RunId) -> String {
+    key(run, "event/*")
+}
+
+/// `flotilla/<run>/join/<agent>`: agent `agent`'s `Join` announcements.
+pub fn join(run: &RunId, agent: u32) -> String {
+    key(run, &format!("join/{agent}"))
+}
+
+/// `flotilla/<run>/join/*`: every agent's `Join` announcements.
+pub fn join_all(run: &RunId) -> String {
+    key(run, "join/*")
+}
+
+/// `flotilla/<run>/command`: `Command` messages to all agents.
+pub fn command(run: &RunId) -> String {
+    key(run, "command")
+}
+
+/// `flotilla/<run>/alive/agent/<agent>`: agent `agent`'s liveliness token.
+pub fn agent_alive(run: &RunId, agent: u32) -> String {
+    key(run, &format!("alive/agent/{agent}"))
+}
+
+/// `flotilla/<run>/alive/agent/*`: every agent's liveliness token.
+pub fn agent_alive_all(run: &RunId) -> String {
+    key(run, "alive/agent/*")
+}
+
+/// `flotilla/<run>/alive/supervisor`: the supervisor's liveliness token.
+pub fn supervisor_alive(run: &RunId) -> String {
+    key(run, "alive/supervisor")
+}
+
+/// `flotilla/<run>/alive/**`: every liveliness token of the run.
+pub fn alive_all(run: &RunId) -> String {
+    key(run, "alive/**")
+}
+
+/// `flotilla/<run>/query/agent/<agent>`: agent `agent`'s queryable.
+pub fn agent_query(run: &RunId, agent: u32) -> String {
+    key(run, &format!("query/agent/{agent}"))
+}
+
+/// `flotilla/<run>/query/agent/*`: every agent's queryable (a query reaches them all).
+pub fn agent_query_all(run: &RunId) -> String {
+    key(run, "query/agent/*")
+}
+
+/// Parses a 1-based agent id written without sign or leading zeros.
+fn parse_agent(chunk: &str) -> Option<u32> {
+    let canonical =
+        !chunk.is_empty() && chunk.bytes().all(|b| b.is_ascii_digit()) && !chunk.starts_with('0');
+    if !canonical {
+        return None;
+    }
+    chunk.parse().ok()
+}
+
+/// Parses a concrete key built by this module back into its run and kind; `None` for anything
+/// else (wildcards, foreign roots, unknown kinds, agent id 0 or with leading zeros).
+///
+/// ```
+/// use wire::keys::{self, KeyKind, RunId};
+/// let run = RunId::new("r1")?;
+/// let key = keys::parse(&keys::agent_alive(&run, 7)).expect("a key of ours");
+/// assert_eq!((key.run, key.kind), (run, KeyKind::AgentAlive(7)));
+/// assert_eq!(keys::parse("flotilla/r1/state/*"), None);
+/// # Ok::<(), wire::keys::RunIdError>(())
+/// ```
+pub fn parse(key_expr: &str) -> Option<Key> {
+    let mut chunks = key_expr.split('/');
+    if chunks.next()? != ROOT {
+        return None;
+    }
+    let run = RunId::new(chunks.next()?).ok()?;
+    let rest: Vec<&str> = chunks.collect();
+    let kind = match rest.as_slice() {
+        ["state", a] => KeyKind::State(parse_agent(a)?),
+        ["telemetry", a] => KeyKind::Telemetry(parse_agent(a)?),
+        ["status", "supervisor"] => KeyKind::SupervisorStatus,
+        ["status", a] => KeyKind::Status(parse_agent(a)?),
+        ["event", a] => KeyKind::Event(parse_agent(a)?),
+        ["join", a] => KeyKind::Join(parse_agent(a)?),
+        ["command"] => KeyKind::Command,
+        ["alive", "agent", a] => KeyKind::AgentAlive(parse_agent(a)?),
+        ["alive", "supervisor"] => KeyKind::SupervisorAlive,
+        ["query", "agent", a] => KeyKind::AgentQuery(parse_agent(a)?),
+        _ => return None,
+    };
+    Some(Key { run, kind })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn arb_run() -> impl Strategy<Value = RunId> {
+        "[A-Za-z0-9._-]{1,40}".prop_map(|s| RunId::new(&s).expect("strategy yields valid ids"))
+    }
+
+    fn arb_kind() -> impl Strategy<Value = KeyKind> {
+        let agent = 1..=u32::MAX;
+        prop_oneof![
+            agent.clone().prop_map(KeyKind::State),
+            agent.clone().prop_map(KeyKind::Telemetry),
+            agent.clone().prop_map(KeyKind::Status),
+            Just(KeyKind::SupervisorStatus),
+            agent.clone().prop_map(KeyKind::Event),
+            agent.clone().prop_map(KeyKind::Join),
+            Just(KeyKind::Command),
+            agent.clone().prop_map(KeyKind::AgentAlive),
+            Just(KeyKind::SupervisorAlive),
+            agent.prop_map(KeyKind::AgentQuery),
+        ]
+    }
+
+    proptest! {
+        #[test]
+        fn build_then_parse_round_trips(run in arb_run(), kind in arb_kind()) {
+            let key = Key { run, kind };
+            let text = key.to_key_expr();
+            prop_assert!(text.starts_with("flotilla/"));
+            prop_assert_eq!(parse(&text), Some(key));
+        }
+
+        #[test]
+        fn parse_never_panics(text in "\\PC{0,60}") {
+            let _ = parse(&text);
+        }
+
+        #[test]
+        fn valid_run_ids_are_single_clean_chunks(text in "\\PC{0,40}") {
+            if let Ok(run) = RunId::new(&text) {
+                prop_assert!(!run.as_str().is_empty());
+                prop_assert!(!run.as_str().contains(['/', '*', '$', '#', '?']));
+            }
+        }
+    }
+
+    #[test]
+    fn run_id_rejects_reserved_characters() {
+        assert_eq!(RunId::new(""), Err(RunIdError::Empty));
+        for bad in ["a/b", "a*", "$x", "a#b", "why?", "a b", "tab\t", "nl\n"] {
+            assert!(
+                matches!(RunId::new(bad), Err(RunIdError::ForbiddenChar { .. })),
+                "{bad:?} accepted"
+            );
+        }
+        let long = "x".repeat(MAX_RUN_ID_BYTES + 1);
+        assert_eq!(
+            RunId::new(&long),
+            Err(RunIdError::TooLong {
+                len: MAX_RUN_ID_BYTES + 1
+            })
+        );
+        assert!(RunId::new(&"x".repeat(MAX_RUN_ID_BYTES)).is_ok());
+        assert!(RunId::new("consensus-six_2025.01").is_ok());
+    }
+
+    #[test]
+    fn wildcards_and_foreign_keys_do_not_parse() {
+        let run = RunId::new("r").expect("valid");
+        for text in [
+            state_all(&run),
+            telemetry_all(&run),
+            status_all(&run),
+            event_all(&run),
+            join_all(&run),
+            agent_alive_all(&run),
+            alive_all(&run),
+            agent_query_all(&run),
+            run_all(&run),
+            "other/r/state/1".to_owned(),
+            "flotilla/r/state/0".to_owned(),
+            "flotilla/r/state/01".to_owned(),
+            "flotilla/r/state/+1".to_owned(),
+            "flotilla/r/state/1/extra".to_owned(),
+            "flotilla/r/state/4294967296".to_owned(),
+            "flotilla/r/unknown/1".to_owned(),
+            "flotilla//state/1".to_owned(),
+            "flotilla/r".to_owned(),
+            "flotilla".to_owned(),
+        ] {
+            assert_eq!(parse(&text), None, "{text} parsed");
+        }
+    }
+
+    #[test]
+    fn keys_name_their_sender() {
+        let run = RunId::new("r").expect("valid");
+        let sender_of = |text: String| parse(&text).and_then(|k| k.sender());
+        assert_eq!(sender_of(state(&run, 2)), Some(Sender::Agent(2)));
+        assert_eq!(sender_of(telemetry(&run, 5)), Some(Sender::Agent(5)));
+        assert_eq!(sender_of(supervisor_status(&run)), Some(Sender::Supervisor));
+        assert_eq!(sender_of(agent_query(&run, 9)), Some(Sender::Agent(9)));
+        assert_eq!(sender_of(command(&run)), None);
+        assert_eq!(sender_of(agent_alive(&run, 1)), None);
+        assert_eq!(
+            parse(&supervisor_alive(&run)).map(|k| k.agent()),
+            Some(None)
+        );
+        assert_eq!(parse(&join(&run, 4)).and_then(|k| k.agent()), Some(4));
+    }
+}
