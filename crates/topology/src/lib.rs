@@ -1,1 +1,44 @@
-//! Directed weighted interaction graphs, their matrices and the consensus predictions of Ren (2004) ch. 3.
+//! Directed weighted interaction graphs and what chapter 3 of Ren (2004) predicts about them.
+//!
+//! - [`Digraph`]: graphs and their builders (adjacency with row = receiver, edge lists, ring,
+//!   bidirectional ring, line, star, complete), unions and healing around failed agents.
+//! - [`Schedule`] / [`Switching`]: switching topologies over time (Sec. 3.4), seeded.
+//! - Spanning trees and roots ([`Digraph::roots`], [`Digraph::has_spanning_tree`]).
+//! - The matrices C (3.4) and D (3.2) ([`continuous_matrix`], [`discrete_matrix`]).
+//! - ν and the equilibrium νᵀξ(0) (Lemma 3.3.2/3.3.5: [`continuous_nu`], [`discrete_nu`],
+//!   [`predicted_equilibrium`]).
+//! - Convergence rates ([`ContinuousSpectrum`], [`DiscreteSpectrum`], [`time_to_tolerance`]).
+//! - Switching sets and the union-over-window check of Thm 3.4.1/3.4.2 ([`SwitchingVerdict`],
+//!   [`WindowCheck`]).
+//! - The report of `flotilla topology` ([`GraphReport`], [`SwitchingReport`],
+//!   [`TopologyReport`]).
+//!
+//! Pure: no I/O. Dense matrices live only here; simulators use neighbour lists. Node indices
+//! are 0-based in this API; every message and report shown to a user is 1-based.
+
+mod equilibrium;
+mod error;
+pub mod examples;
+mod graph;
+mod matrices;
+mod rate;
+mod report;
+mod schedule;
+mod spanning;
+mod switching_analysis;
+
+pub use equilibrium::{continuous_nu, discrete_nu, predicted_equilibrium};
+pub use error::AnalysisError;
+pub use graph::{Digraph, Edge, GraphError};
+pub use matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
+pub use rate::{
+    ContinuousSpectrum, DiscreteSpectrum, ZERO_RELATIVE_TOLERANCE, complex_eigenvalues,
+    rate_of_factor, steps_to_tolerance, time_to_tolerance,
+};
+pub use report::{
+    AnalysisOptions, GraphReport, LinkReport, SampledReport, Scheme, SwitchingReport,
+    TopologyReport, VerdictReport, WindowReport,
+};
+pub use schedule::{Schedule, Segment, Switching};
+pub use spanning::SpanningVerdict;
+pub use switching_analysis::{SwitchingVerdict, TickSpan, WindowCheck};

@@ -1,0 +1,87 @@
+//! Why an analysis could not be carried out. Agent and graph numbers in messages are 1-based.
+
+use crate::graph::GraphError;
+
+/// An input the analysis cannot work with, or a numerical routine that failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// A self weight α_ii of (3.1) that is zero, negative or not finite.
+    #[error("the self weight α_ii of agent {} is {weight}; it must be finite and > 0", .agent + 1)]
+    BadSelfWeight {
+        /// The 0-based agent.
+        agent: usize,
+        /// The weight given.
+        weight: f64,
+    },
+    /// Self weights given for a different number of agents than the graph has.
+    #[error("{got} self weights given for a graph on {expected} agents; give one per agent")]
+    SelfWeightCount {
+        /// Number of weights given.
+        got: usize,
+        /// Number of agents.
+        expected: usize,
+    },
+    /// A gain γ that is zero, negative or not finite.
+    #[error("the consensus gain γ is {gamma}; it must be finite and > 0")]
+    BadGain {
+        /// The gain given.
+        gamma: f64,
+    },
+    /// A time step that is zero, negative or not finite.
+    #[error("the time step is {secs} s; it must be finite and > 0")]
+    BadStep {
+        /// The step given, in seconds.
+        secs: f64,
+    },
+    /// A tolerance or disagreement that is negative, zero or not finite.
+    #[error("the {what} is {value}; it must be finite and > 0")]
+    BadTolerance {
+        /// Which quantity.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// An initial state with the wrong number of rows.
+    #[error("the initial state has {got} rows; give one row ξ_i(0) per agent ({expected})")]
+    InitialRows {
+        /// Rows given.
+        got: usize,
+        /// Number of agents.
+        expected: usize,
+    },
+    /// An initial state whose rows have different lengths or contain non-finite numbers.
+    #[error(
+        "row {} of the initial state is not {expected} finite numbers like row 1; every ξ_i(0) \
+         must have the same p finite components",
+        .row + 1
+    )]
+    InitialRow {
+        /// The 0-based row.
+        row: usize,
+        /// Components of the first row.
+        expected: usize,
+    },
+    /// A switching analysis without any graph.
+    #[error("a switching set needs at least one graph")]
+    NoGraphs,
+    /// A schedule that names a graph outside the set.
+    #[error("the schedule uses graph {} but the set has {graphs} graphs", .graph + 1)]
+    GraphOutOfRange {
+        /// The 0-based graph index.
+        graph: usize,
+        /// Number of graphs in the set.
+        graphs: usize,
+    },
+    /// The graphs of a set are not on the same agents.
+    #[error(transparent)]
+    Graph(#[from] GraphError),
+    /// The Schur iteration for the eigenvalues did not converge.
+    #[error(
+        "the eigenvalues of the {n}×{n} consensus matrix did not converge; check the graph for \
+         weights of wildly different magnitudes"
+    )]
+    EigenvaluesDidNotConverge {
+        /// Matrix size.
+        n: usize,
+    },
+}
