@@ -1,1 +1,24 @@
 //! The Flotilla scenario file: schema, defaults and validation with precise errors.
+//!
+//! [`Scenario::from_toml_str`] turns the text of a scenario file into a validated
+//! [`Scenario`] (every default filled in, graphs built, agent ids 0-based), or a
+//! [`ScenarioError`] that names the file, line and column and says what was expected.
+//! [`Scenario::to_resolved_toml`] writes the resolved scenario back in the same schema.
+//! The keys are documented in `docs/SCENARIOS.md`.
+//!
+//! Pure: this crate parses text and never opens files; the binary reads them.
+
+mod error;
+mod formula;
+mod model;
+mod raw;
+mod resolve;
+mod write;
+
+pub use error::ScenarioError;
+pub use formula::{Formula, FormulaError};
+pub use model::{
+    Consensus, Expect, Fault, FaultKind, Heal, Links, Mode, Record, Run, Scenario, Scheme, Timing,
+    Topology,
+};
+pub use resolve::DEFAULT_DT;

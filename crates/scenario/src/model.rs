@@ -10,7 +10,7 @@ use topology::{Digraph, Schedule, Switching};
 use crate::formula::Formula;
 
 /// A validated scenario.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
     /// The scenario's name (`name = "…"`), used for run folders and the run id.
     pub name: String,
@@ -66,7 +66,7 @@ pub enum Mode {
 }
 
 /// `[topology]`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Topology {
     /// Number of agents N.
     pub agents: usize,
@@ -81,7 +81,13 @@ pub struct Topology {
 impl Topology {
     /// The realised switching schedule of a run.
     pub fn schedule(&self, run: &Run) -> Schedule {
-        Schedule::realise(&self.switching, self.graphs.len(), run.dt, run.ticks(), run.seed)
+        Schedule::realise(
+            &self.switching,
+            self.graphs.len(),
+            run.dt,
+            run.ticks(),
+            run.seed,
+        )
     }
 
     /// Whether more than one graph may be active during the run.
@@ -96,6 +102,31 @@ impl Topology {
             // Invariant: validation built every graph on `agents` agents.
             Err(e) => unreachable!("graphs of one scenario have different sizes: {e}"),
         }
+    }
+
+    /// The leader of a leader-following set (Sec. 3.4.3): the one agent that no graph of the
+    /// set has a link into, provided every other agent is reachable from it in the union (so
+    /// the union has a spanning tree rooted at it). Consensus then converges to the leader's
+    /// ξ(0), which is the predicted equilibrium of a switching set. 0-based.
+    pub fn leader(&self) -> Option<usize> {
+        let union = self.union();
+        let mut heads = (0..self.agents).filter(|&i| union.in_neighbours(i).is_empty());
+        let leader = heads.next()?;
+        if heads.next().is_some() {
+            return None;
+        }
+        let mut reached = vec![false; self.agents];
+        reached[leader] = true;
+        let mut stack = vec![leader];
+        while let Some(j) = stack.pop() {
+            for e in union.edges().iter().filter(|e| e.from == j) {
+                if !reached[e.to] {
+                    reached[e.to] = true;
+                    stack.push(e.to);
+                }
+            }
+        }
+        reached.iter().all(|&r| r).then_some(leader)
     }
 }
 
@@ -121,21 +152,29 @@ pub struct Links {
 impl Links {
     /// The model of one directed link.
     pub fn model(&self, link: LinkId) -> &LinkModel {
-        self.overrides.iter().find(|(l, _)| *l == link).map_or(&self.default, |(_, m)| m)
+        self.overrides
+            .iter()
+            .find(|(l, _)| *l == link)
+            .map_or(&self.default, |(_, m)| m)
     }
 }
 
 /// `[timing]`: when each agent runs its control update.
+///
+/// Stepped mode: every period and offset is a whole number of ticks (validated), and agent i
+/// updates at the ticks k = o_i/dt + m·P_i/dt (m = 0, 1, …), holding its value in between.
+/// Wall mode: agent i's timer fires every P_i simulated seconds from o_i on. The step h of the
+/// sampled continuous law is P_i. Defaults: P_i = dt, o_i = 0.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Timing {
-    /// Control period of each agent, seconds (stepped mode: always `run.dt`).
+    /// Control period P_i of each agent, seconds (default `run.dt`).
     pub periods_secs: Vec<f64>,
-    /// Start offset of each agent, seconds after the common start.
+    /// Start offset o_i of each agent, seconds after the common start (default 0).
     pub start_offsets_secs: Vec<f64>,
 }
 
 /// `[consensus]`: information-only agents of chapter 3.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Consensus {
     /// (3.3) sampled, or (3.1).
     pub scheme: Scheme,

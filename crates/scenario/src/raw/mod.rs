@@ -1,0 +1,312 @@
+//! The scenario file as written: serde structs mirroring the TOML, every value with its span.
+//!
+//! Nothing here is validated beyond TOML types; [`crate::resolve`] checks ranges and
+//! consistency and builds the [`crate::Scenario`]. Unknown keys are rejected by serde
+//! (`deny_unknown_fields` on every table). Keys are snake_case, string values kebab-case.
+
+mod either;
+
+pub(crate) use either::{RawDelay, RawEdge, RawNumOrList};
+use serde::Deserialize;
+use toml::Spanned;
+
+/// A value and its byte span in the file.
+pub(crate) type S<T> = Spanned<T>;
+
+/// A matrix written as rows of numbers, each with its span.
+pub(crate) type Matrix = S<Vec<S<Vec<S<f64>>>>>;
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawScenario {
+    pub name: Option<S<String>>,
+    pub description: Option<S<String>>,
+    pub run: Option<S<RawRun>>,
+    pub topology: Option<S<RawTopology>>,
+    pub links: Option<S<RawLinks>>,
+    pub timing: Option<S<RawTiming>>,
+    /// Information-only agents (chapter 3). Vehicle scenarios will add their own section as
+    /// the alternative; [`crate::resolve`] requires exactly one agent section.
+    pub consensus: Option<S<RawConsensus>>,
+    #[serde(default)]
+    pub fault: Vec<S<RawFault>>,
+    pub expect: Option<S<RawExpect>>,
+    pub record: Option<S<RawRecord>>,
+}
+
+/// `[run]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRun {
+    pub mode: Option<S<RawMode>>,
+    pub dt: Option<S<f64>>,
+    pub duration: Option<S<f64>>,
+    pub seed: Option<S<u64>>,
+    pub time_scale: Option<S<f64>>,
+}
+
+/// `mode = "stepped" | "wall"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawMode {
+    Stepped,
+    Wall,
+}
+
+/// `[topology]`: one graph written directly, or a set in `graphs` with `switching`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTopology {
+    pub agents: Option<S<i64>>,
+    pub adjacency: Option<Matrix>,
+    pub kind: Option<S<RawKind>>,
+    pub weight: Option<S<f64>>,
+    pub bidirectional: Option<S<bool>>,
+    pub edges: Option<S<Vec<S<RawEdge>>>>,
+    pub graphs: Option<S<Vec<S<RawGraph>>>>,
+    pub switching: Option<S<RawSwitching>>,
+    pub heal: Option<S<RawHeal>>,
+}
+
+/// One entry of `graphs = [ … ]`: the same graph keys as `[topology]`, without `agents`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGraph {
+    pub adjacency: Option<Matrix>,
+    pub kind: Option<S<RawKind>>,
+    pub weight: Option<S<f64>>,
+    pub bidirectional: Option<S<bool>>,
+    pub edges: Option<S<Vec<S<RawEdge>>>>,
+}
+
+/// The keys that describe one graph, wherever they are written.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GraphKeys<'a> {
+    pub adjacency: Option<&'a Matrix>,
+    pub kind: Option<&'a S<RawKind>>,
+    pub weight: Option<&'a S<f64>>,
+    pub bidirectional: Option<&'a S<bool>>,
+    pub edges: Option<&'a S<Vec<S<RawEdge>>>>,
+}
+
+impl RawTopology {
+    /// The graph keys written directly in `[topology]`.
+    pub(crate) fn graph_keys(&self) -> GraphKeys<'_> {
+        GraphKeys {
+            adjacency: self.adjacency.as_ref(),
+            kind: self.kind.as_ref(),
+            weight: self.weight.as_ref(),
+            bidirectional: self.bidirectional.as_ref(),
+            edges: self.edges.as_ref(),
+        }
+    }
+}
+
+impl RawGraph {
+    /// The graph keys of this entry.
+    pub(crate) fn graph_keys(&self) -> GraphKeys<'_> {
+        GraphKeys {
+            adjacency: self.adjacency.as_ref(),
+            kind: self.kind.as_ref(),
+            weight: self.weight.as_ref(),
+            bidirectional: self.bidirectional.as_ref(),
+            edges: self.edges.as_ref(),
+        }
+    }
+}
+
+/// `kind = "ring" | …`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawKind {
+    Ring,
+    BidirectionalRing,
+    Line,
+    Star,
+    Complete,
+}
+
+impl RawKind {
+    /// The name as written in the file.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            RawKind::Ring => "ring",
+            RawKind::BidirectionalRing => "bidirectional-ring",
+            RawKind::Line => "line",
+            RawKind::Star => "star",
+            RawKind::Complete => "complete",
+        }
+    }
+}
+
+/// `switching = { mode = …, … }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSwitching {
+    pub mode: S<RawSwitchMode>,
+    pub dwell: Option<S<Vec<S<f64>>>>,
+    pub at: Option<S<Vec<S<f64>>>>,
+    pub sequence: Option<S<Vec<S<i64>>>>,
+}
+
+/// `mode = "random" | "cycle" | "schedule"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawSwitchMode {
+    Random,
+    Cycle,
+    Schedule,
+}
+
+impl RawSwitchMode {
+    /// The name as written in the file.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            RawSwitchMode::Random => "random",
+            RawSwitchMode::Cycle => "cycle",
+            RawSwitchMode::Schedule => "schedule",
+        }
+    }
+}
+
+/// `heal = "bypass" | "none"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawHeal {
+    Bypass,
+    None,
+}
+
+/// `[links]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLinks {
+    pub dropout: Option<S<f64>>,
+    pub delay: Option<S<RawDelay>>,
+    pub jitter: Option<S<f64>>,
+    pub noise: Option<S<f64>>,
+    #[serde(rename = "override", default)]
+    pub overrides: Vec<S<RawOverride>>,
+}
+
+/// `[[links.override]]`: one directed link, with any of the link keys.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawOverride {
+    pub from: S<i64>,
+    pub to: S<i64>,
+    pub dropout: Option<S<f64>>,
+    pub delay: Option<S<RawDelay>>,
+    pub jitter: Option<S<f64>>,
+    pub noise: Option<S<f64>>,
+}
+
+/// The impairment keys, wherever they are written.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct LinkKeys<'a> {
+    pub dropout: Option<&'a S<f64>>,
+    pub delay: Option<&'a S<RawDelay>>,
+    pub jitter: Option<&'a S<f64>>,
+    pub noise: Option<&'a S<f64>>,
+}
+
+impl RawLinks {
+    /// The default impairment keys.
+    pub(crate) fn link_keys(&self) -> LinkKeys<'_> {
+        LinkKeys {
+            dropout: self.dropout.as_ref(),
+            delay: self.delay.as_ref(),
+            jitter: self.jitter.as_ref(),
+            noise: self.noise.as_ref(),
+        }
+    }
+}
+
+impl RawOverride {
+    /// This override's impairment keys.
+    pub(crate) fn link_keys(&self) -> LinkKeys<'_> {
+        LinkKeys {
+            dropout: self.dropout.as_ref(),
+            delay: self.delay.as_ref(),
+            jitter: self.jitter.as_ref(),
+            noise: self.noise.as_ref(),
+        }
+    }
+}
+
+/// `[timing]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTiming {
+    pub periods: Option<S<RawNumOrList>>,
+    pub start_offsets: Option<S<RawNumOrList>>,
+}
+
+/// `[consensus]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawConsensus {
+    pub scheme: Option<S<RawScheme>>,
+    pub gamma: Option<S<f64>>,
+    pub self_weight: Option<S<f64>>,
+    pub initial: Option<S<Vec<S<RawNumOrList>>>>,
+    pub input: Option<S<Vec<S<String>>>>,
+}
+
+/// `scheme = "continuous" | "discrete"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawScheme {
+    Continuous,
+    Discrete,
+}
+
+/// `[[fault]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawFault {
+    pub kind: S<RawFaultKind>,
+    pub agent: Option<S<i64>>,
+    pub at: S<f64>,
+}
+
+/// `kind = "kill" | "restart" | "kill-supervisor" | "restart-supervisor"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawFaultKind {
+    Kill,
+    Restart,
+    KillSupervisor,
+    RestartSupervisor,
+}
+
+impl RawFaultKind {
+    /// The name as written in the file.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            RawFaultKind::Kill => "kill",
+            RawFaultKind::Restart => "restart",
+            RawFaultKind::KillSupervisor => "kill-supervisor",
+            RawFaultKind::RestartSupervisor => "restart-supervisor",
+        }
+    }
+}
+
+/// `[expect]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawExpect {
+    pub consensus_within: Option<S<f64>>,
+    pub equilibrium_within: Option<S<f64>>,
+    pub disagreement_above: Option<S<f64>>,
+    pub agents_alive: Option<S<i64>>,
+    pub detection_within: Option<S<f64>>,
+}
+
+/// `[record]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRecord {
+    pub every: Option<S<i64>>,
+}

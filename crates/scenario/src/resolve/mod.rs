@@ -1,0 +1,143 @@
+//! From the raw file to a validated [`Scenario`]: defaults, ranges, consistency.
+//!
+//! Each section has its own resolver; this module orders them (the number of agents N comes
+//! from `[topology]`, or from the agent section when `[topology]` is absent) and picks the
+//! agent section. Today that is `[consensus]`; vehicle scenarios will add their section as the
+//! alternative in [`AgentSection`].
+
+mod check;
+mod consensus;
+mod expect;
+mod faults;
+mod graph;
+mod links;
+mod run;
+mod stability;
+mod timing;
+mod topology;
+
+use crate::error::{ScenarioError, Source};
+use crate::model::Scenario;
+use crate::raw::{RawConsensus, RawScenario, S};
+
+pub use run::DEFAULT_DT;
+
+/// The section that says what the agents are.
+enum AgentSection<'a> {
+    /// `[consensus]`: information-only agents (chapter 3).
+    Consensus(&'a S<RawConsensus>),
+}
+
+impl<'a> AgentSection<'a> {
+    /// The agent section of `raw`; exactly one must be present.
+    fn of(raw: &'a RawScenario, src: &Source) -> Result<Self, ScenarioError> {
+        match &raw.consensus {
+            Some(c) => Ok(AgentSection::Consensus(c)),
+            None => Err(src.error(
+                0..0,
+                "missing section [consensus]: a scenario says what its agents run, e.g. [consensus] initial = [[0.1], [0.2]]",
+            )),
+        }
+    }
+
+    /// The number of agents the section implies, if any.
+    fn agents_hint(&self) -> Option<usize> {
+        match self {
+            AgentSection::Consensus(c) => consensus::agents_hint(c),
+        }
+    }
+}
+
+impl Scenario {
+    /// Parses and validates a scenario written in TOML. `file_name` only labels errors
+    /// (`file:line:column: message`); nothing is read from disk.
+    ///
+    /// ```
+    /// use scenario::Scenario;
+    /// let text = "name = \"pair\"\n[run]\nduration = 1.0\n[consensus]\ninitial = [0.0, 1.0]\n";
+    /// let s = Scenario::from_toml_str(text, "pair.toml").unwrap();
+    /// assert_eq!(s.topology.agents, 2);
+    /// let bad = text.replace("duration = 1.0", "duration = -1.0");
+    /// let e = Scenario::from_toml_str(&bad, "pair.toml").unwrap_err();
+    /// assert_eq!((e.line, e.column), (3, 12));
+    /// assert!(e.to_string().starts_with("pair.toml:3:12: duration = -1 must be > 0"));
+    /// ```
+    pub fn from_toml_str(text: &str, file_name: &str) -> Result<Scenario, ScenarioError> {
+        let src = Source::new(file_name, text);
+        let raw: RawScenario = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
+        resolve(&raw, &src)
+    }
+}
+
+fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
+    let name = name(raw, src)?;
+    let description = raw.description.as_ref().map(|d| d.get_ref().clone());
+    let run = run::resolve(raw.run.as_ref(), src)?;
+    let section = AgentSection::of(raw, src)?;
+    let topology = topology::resolve(raw.topology.as_ref(), section.agents_hint(), &run, src)?;
+    let n = topology.agents;
+    let links = links::resolve(raw.links.as_ref(), n, src)?;
+    let timing = timing::resolve(raw.timing.as_ref(), n, &run, src)?;
+    let consensus = match section {
+        AgentSection::Consensus(c) => Some(consensus::resolve(c, n, &run, src)?),
+    };
+    let faults = faults::resolve(&raw.fault, n, &run, src)?;
+    let expect = expect::resolve(raw.expect.as_ref(), &topology, src)?;
+    let record = expect::record(raw.record.as_ref(), src)?;
+    let scenario = Scenario {
+        name,
+        description,
+        run,
+        topology,
+        links,
+        timing,
+        consensus,
+        faults,
+        expect,
+        record,
+    };
+    stability::check(&scenario, stability_span(raw), src)?;
+    Ok(scenario)
+}
+
+/// `name`: non-empty, letters, digits, `-`, `_` and `.` only (it names run folders and is part
+/// of every key expression).
+fn name(raw: &RawScenario, src: &Source) -> Result<String, ScenarioError> {
+    let Some(name) = &raw.name else {
+        return Err(src.error(
+            0..0,
+            "missing key `name`: give the scenario a name, e.g. name = \"consensus-six\"",
+        ));
+    };
+    let text = name.get_ref();
+    let fine = !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if fine {
+        Ok(text.clone())
+    } else {
+        Err(src.error(
+            name.span(),
+            format!("name = {text:?} is not usable: expected letters, digits, '-', '_' or '.' only (it names the run folder and the run id)"),
+        ))
+    }
+}
+
+/// Where the step-size error points: the gain, else the periods, else dt, else the section.
+fn stability_span(raw: &RawScenario) -> std::ops::Range<usize> {
+    let c = raw.consensus.as_ref();
+    c.and_then(|c| c.get_ref().gamma.as_ref().map(|g| g.span()))
+        .or_else(|| {
+            raw.timing
+                .as_ref()
+                .and_then(|t| t.get_ref().periods.as_ref().map(|p| p.span()))
+        })
+        .or_else(|| {
+            raw.run
+                .as_ref()
+                .and_then(|r| r.get_ref().dt.as_ref().map(|d| d.span()))
+        })
+        .or_else(|| c.map(|c| c.span()))
+        .unwrap_or(0..0)
+}
