@@ -94,7 +94,9 @@ pub fn from_scalar_last(v: [f64; 4]) -> Result<UnitQuaternion<f64>, QuaternionEr
     let raw = Quaternion::from_vector(Vector4::from(v));
     let norm_squared = raw.norm_squared();
     if norm_squared < 1e-24 {
-        return Err(QuaternionError::ZeroNorm { norm: norm_squared.sqrt() });
+        return Err(QuaternionError::ZeroNorm {
+            norm: norm_squared.sqrt(),
+        });
     }
     let unit = if (norm_squared - 1.0).abs() <= UNIT_NORM_TOLERANCE {
         UnitQuaternion::new_unchecked(raw)
@@ -117,7 +119,10 @@ pub fn from_scalar_last(v: [f64; 4]) -> Result<UnitQuaternion<f64>, QuaternionEr
 /// ```
 pub fn canonical(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
     let c = &q.coords;
-    let first_nonzero_imag = [c[0], c[1], c[2]].into_iter().find(|x| *x != 0.0).unwrap_or(0.0);
+    let first_nonzero_imag = [c[0], c[1], c[2]]
+        .into_iter()
+        .find(|x| *x != 0.0)
+        .unwrap_or(0.0);
     if c[3] < 0.0 || (c[3] == 0.0 && first_nonzero_imag < 0.0) {
         UnitQuaternion::new_unchecked(-q.into_inner())
     } else {
@@ -232,7 +237,10 @@ pub fn hemisphere_sign(q: &Quaternion<f64>, p: &Quaternion<f64>) -> f64 {
 /// let q = q_d * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 0.1);
 /// assert!((attitude_error(&q_d, &q).angle() - 0.1).abs() < 1e-12);
 /// ```
-pub fn attitude_error(q_desired: &UnitQuaternion<f64>, q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+pub fn attitude_error(
+    q_desired: &UnitQuaternion<f64>,
+    q: &UnitQuaternion<f64>,
+) -> UnitQuaternion<f64> {
     canonical(&(q_desired.conjugate() * q))
 }
 
@@ -370,7 +378,10 @@ mod tests {
         for &t in &[0.0, 0.7, 2.0] {
             let numeric = (q_at(t + h).coords - q_at(t - h).coords) / (2.0 * h);
             let analytic = kinematics_rate(&q_at(t), &w).coords;
-            assert!((numeric - analytic).norm() < 1e-9, "t = {t}: {numeric} vs {analytic}");
+            assert!(
+                (numeric - analytic).norm() < 1e-9,
+                "t = {t}: {numeric} vs {analytic}"
+            );
             // The inertial-frame reading of the same ω would be left multiplication; it differs.
             let inertial = (Quaternion::from_imag(w) * q_at(t).into_inner()).coords * 0.5;
             assert!((numeric - inertial).norm() > 1e-3);
@@ -387,31 +398,48 @@ mod tests {
             // seen from +z, the polar angle grows by +45° (counter-clockwise); height unchanged
             let turned = p_o[1].atan2(p_o[0]) - p_f[1].atan2(p_f[0]);
             let turned = (turned + 3.0 * PI).rem_euclid(2.0 * PI) - PI;
-            assert!(close(turned, FRAC_PI_4, 1e-12), "place holder {k} turned {turned}");
+            assert!(
+                close(turned, FRAC_PI_4, 1e-12),
+                "place holder {k} turned {turned}"
+            );
             assert!(close(p_o[2], 0.3, 1e-15));
             assert!(p_f.cross(&p_o)[2] > 0.0);
         }
         // and C_OF is the transpose of the dissertation's formula evaluated at q_F (C_FO)
-        assert!((inertial_from_formation(&q_f) - body_from_reference(&q_f).transpose()).norm() < 1e-15);
+        assert!(
+            (inertial_from_formation(&q_f) - body_from_reference(&q_f).transpose()).norm() < 1e-15
+        );
     }
 
     #[test]
     fn from_scalar_last_rejects_non_finite_and_zero() {
         assert_eq!(
-            from_scalar_last([0.0, f64::NAN, 0.0, 1.0]).map_err(|e| matches!(e, QuaternionError::NonFinite { index: 1, .. })),
+            from_scalar_last([0.0, f64::NAN, 0.0, 1.0])
+                .map_err(|e| matches!(e, QuaternionError::NonFinite { index: 1, .. })),
             Err(true)
         );
-        assert!(matches!(from_scalar_last([0.0; 4]), Err(QuaternionError::ZeroNorm { .. })));
+        assert!(matches!(
+            from_scalar_last([0.0; 4]),
+            Err(QuaternionError::ZeroNorm { .. })
+        ));
         let q = from_scalar_last([0.0, 0.0, 3.0, -4.0]).unwrap();
         assert_eq!(to_scalar_last(&q), [-0.0, -0.0, -0.6, 0.8]);
-        assert!(from_scalar_last([0.0, 0.0, 0.0, f64::INFINITY]).unwrap_err().to_string().contains("finite"));
+        assert!(
+            from_scalar_last([0.0, 0.0, 0.0, f64::INFINITY])
+                .unwrap_err()
+                .to_string()
+                .contains("finite")
+        );
     }
 
     #[test]
     fn canonical_form_is_deterministic_at_half_turn() {
         let a = UnitQuaternion::new_unchecked(Quaternion::new(0.0, -1.0, 0.0, 0.0));
         let b = UnitQuaternion::new_unchecked(Quaternion::new(0.0, 1.0, 0.0, 0.0));
-        assert_eq!(to_scalar_last(&canonical(&a)), to_scalar_last(&canonical(&b)));
+        assert_eq!(
+            to_scalar_last(&canonical(&a)),
+            to_scalar_last(&canonical(&b))
+        );
         assert_eq!(canonical(&a).coords[0], 1.0);
     }
 }
