@@ -1,0 +1,161 @@
+//! The Zenoh router `flotilla launch` embeds (and `flotilla router` runs).
+//!
+//! A listen endpoint with port 0 (`tcp/127.0.0.1:0`, the default) gets a free port: Zenoh
+//! itself would bind port 0 and rewrite its locator to the bound port, but reports locators only
+//! through `SessionInfo::locators`, which needs Zenoh's `unstable` feature. So the port is
+//! chosen here: bind `IP:0` with the operating system, read the port, release it, and let Zenoh
+//! listen on it; if another process takes the port in between, Zenoh's listen fails and the
+//! next attempt takes a new port.
+
+use std::net::{TcpListener, ToSocketAddrs};
+
+use zenoh::Wait;
+
+use crate::TransportError;
+use crate::zenoh_transport::{ZenohTransport, router_config};
+
+/// The default listen endpoint: loopback, a free port.
+pub const DEFAULT_LISTEN: &str = "tcp/127.0.0.1:0";
+
+/// How many times a port-0 listen is retried with a fresh port.
+const PORT_ATTEMPTS: usize = 8;
+
+/// A running Zenoh router (a session in router mode). Closed by [`Router::close`] or on drop.
+pub struct Router {
+    session: zenoh::Session,
+    endpoints: Vec<String>,
+}
+
+impl Router {
+    /// The first listen endpoint, with its actual port: what clients connect to.
+    pub fn endpoint(&self) -> &str {
+        // Invariant: `open_router` always listens on at least one endpoint.
+        self.endpoints
+            .first()
+            .map(String::as_str)
+            .unwrap_or_default()
+    }
+
+    /// Every listen endpoint, with actual ports.
+    pub fn endpoints(&self) -> &[String] {
+        &self.endpoints
+    }
+
+    /// The router's own session as a transport (e.g. for the launcher's recorder), without a
+    /// second connection.
+    pub fn transport(&self) -> ZenohTransport {
+        ZenohTransport::from_session(self.session.clone())
+    }
+
+    /// Closes the router: every client loses its link.
+    pub fn close(&self) -> Result<(), TransportError> {
+        self.session
+            .close()
+            .wait()
+            .map_err(|e| TransportError::zenoh("close the router", e))
+    }
+}
+
+/// Opens a router listening on `listen` (empty: [`DEFAULT_LISTEN`]), resolving port-0
+/// endpoints to free ports. Returns the router and the endpoint clients should connect to.
+///
+/// ```no_run
+/// # #[tokio::main] async fn main() -> Result<(), transport::TransportError> {
+/// let (router, endpoint) = transport::open_router(&[]).await?;
+/// assert!(endpoint.starts_with("tcp/127.0.0.1:"));
+/// let client = transport::ZenohTransport::client(&[endpoint]).await?;
+/// # drop((client, router)); Ok(()) }
+/// ```
+pub async fn open_router(listen: &[String]) -> Result<(Router, String), TransportError> {
+    let listen: Vec<String> = if listen.is_empty() {
+        vec![DEFAULT_LISTEN.to_owned()]
+    } else {
+        listen.to_vec()
+    };
+    let needs_port = listen.iter().any(|e| port_zero_address(e).is_some());
+    let attempts = if needs_port { PORT_ATTEMPTS } else { 1 };
+    let mut last_error = None;
+    for attempt in 1..=attempts {
+        let resolved = listen
+            .iter()
+            .map(|e| resolve_port_zero(e))
+            .collect::<Result<Vec<_>, _>>()?;
+        let config = router_config(&resolved)?;
+        match zenoh::open(config).await {
+            Ok(session) => {
+                let endpoint = resolved[0].clone();
+                let router = Router {
+                    session,
+                    endpoints: resolved,
+                };
+                return Ok((router, endpoint));
+            }
+            Err(error) => {
+                tracing::debug!("router listen attempt {attempt} on {resolved:?} failed: {error}");
+                last_error = Some(TransportError::zenoh(
+                    format!("open a router listening on {}", resolved.join(", ")),
+                    error,
+                ));
+            }
+        }
+    }
+    Err(last_error.unwrap_or(TransportError::Closed))
+}
+
+/// For `tcp/ADDR:0[?…][#…]`, the `ADDR:0` part.
+fn port_zero_address(endpoint: &str) -> Option<&str> {
+    let rest = endpoint.strip_prefix("tcp/")?;
+    let address = rest.split(['?', '#']).next()?;
+    address.ends_with(":0").then_some(address)
+}
+
+/// Replaces port 0 of a TCP endpoint by a port that is free now.
+fn resolve_port_zero(endpoint: &str) -> Result<String, TransportError> {
+    let Some(address) = port_zero_address(endpoint) else {
+        return Ok(endpoint.to_owned());
+    };
+    let no_port = |source| TransportError::NoFreePort {
+        endpoint: endpoint.to_owned(),
+        source,
+    };
+    let socket_address = address
+        .to_socket_addrs()
+        .map_err(no_port)?
+        .next()
+        .ok_or_else(|| no_port(std::io::Error::other("the address resolves to nothing")))?;
+    let port = TcpListener::bind(socket_address)
+        .and_then(|listener| listener.local_addr())
+        .map_err(no_port)?
+        .port();
+    let host = &address[..address.len() - 2];
+    Ok(endpoint.replacen(address, &format!("{host}:{port}"), 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn port_zero_is_recognised_only_for_tcp() {
+        assert_eq!(port_zero_address("tcp/127.0.0.1:0"), Some("127.0.0.1:0"));
+        assert_eq!(port_zero_address("tcp/[::1]:0#iface=lo"), Some("[::1]:0"));
+        assert_eq!(port_zero_address("tcp/127.0.0.1:7447"), None);
+        assert_eq!(port_zero_address("tcp/127.0.0.1:10"), None);
+        assert_eq!(port_zero_address("udp/127.0.0.1:0"), None);
+    }
+
+    #[test]
+    fn port_zero_is_resolved_to_a_bindable_port() {
+        let resolved = resolve_port_zero("tcp/127.0.0.1:0").expect("a free port");
+        let port: u16 = resolved
+            .strip_prefix("tcp/127.0.0.1:")
+            .and_then(|p| p.parse().ok())
+            .expect("tcp/127.0.0.1:PORT");
+        assert_ne!(port, 0);
+        assert!(TcpListener::bind(("127.0.0.1", port)).is_ok());
+        assert_eq!(
+            resolve_port_zero("tcp/127.0.0.1:7447").expect("unchanged"),
+            "tcp/127.0.0.1:7447"
+        );
+    }
+}
