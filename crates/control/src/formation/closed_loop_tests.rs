@@ -281,31 +281,33 @@ fn sampled_loop(
         integral: 0.0,
     };
     for _ in 0..periods {
+        let mut next_xis = Vec::with_capacity(N);
         let mut errors = Vec::with_capacity(N);
-        let mut controls = Vec::with_capacity(N);
         for i in 0..N {
-            let d_state = spacecraft::desired_state(&xis[i], &s.places[i]);
-            let e = spacecraft::tracking_error(&craft[i], &d_state);
+            let neighbours = neighbour_values(i, &xis, &s.lists);
+            let update = agent_update(&AgentInput {
+                xi: &xis[i],
+                neighbours: &neighbours,
+                pattern: &s.pattern,
+                gains: &s.gains,
+                place: &s.places[i],
+                state: &craft[i],
+                params: &s.params[i],
+                tracking: &s.tracking,
+                control_period,
+            });
+            let e = update.tracking_error;
             errors_seen.worst = errors_seen.worst.max(e.position);
             errors_seen.integral += e.position * control_period;
-            let neighbours = neighbour_values(i, &xis, &s.lists);
-            let xi_rate = crate::virtual_structure::rate(
-                &xis[i],
-                &neighbours,
-                &s.pattern,
-                e.squared_norm,
-                &s.gains,
-            );
-            let desired = spacecraft::desired(&xis[i], &xi_rate, &s.places[i]);
-            controls.push(spacecraft::control(
-                &craft[i],
-                &desired,
-                &s.params[i],
-                &s.tracking,
-            ));
             errors.push(e.squared_norm);
+            for _ in 0..substeps {
+                craft[i] =
+                    spacecraft::plant_step(&craft[i], &update.control, &s.params[i], plant_dt);
+            }
+            next_xis.push(update.next_xi);
         }
-        xis = step_all(
+        // the all-N helper gives the same instantiations, bit for bit
+        let all = step_all(
             &xis,
             &s.lists,
             &s.pattern,
@@ -313,11 +315,12 @@ fn sampled_loop(
             &s.gains,
             control_period,
         );
-        for i in 0..N {
-            for _ in 0..substeps {
-                craft[i] = spacecraft::plant_step(&craft[i], &controls[i], &s.params[i], plant_dt);
-            }
-        }
+        assert!(
+            all.iter()
+                .zip(&next_xis)
+                .all(|(a, b)| a.to_array() == b.to_array())
+        );
+        xis = next_xis;
     }
     (errors_seen, measure(s, &craft, &xis))
 }

@@ -1,19 +1,22 @@
 //! Group-level quantities of Sec. 4.2: weighted neighbour lists, the goal-seeking and
 //! synchronisation errors `E_G`, `E_S`, the average coordination error of Fig. 4.6, the
 //! Lyapunov function `V` of (4.12) ([`lyapunov()`], derivation in [`mod@lyapunov`]), the gain
-//! design of Sec. 4.2.3 ([`design`]), and a helper that advances all N instantiations in one
-//! loop.
+//! design of Sec. 4.2.3 ([`design`]), one agent's whole control update ([`agent_update`], the
+//! function the reference simulator and the agents share), and a helper that advances all N
+//! instantiations in one loop ([`step_all`]).
 //!
 //! A graph is given as neighbour lists: `neighbours[i]` is the list of `(j, a_ij)` — agent `i`
 //! listens to agent `j` with weight `a_ij` (0-based indices). The dissertation's bidirectional
 //! ring is [`ring_neighbours`].
 
+mod agent;
 pub mod design;
 pub mod lyapunov;
 
 #[cfg(test)]
 mod closed_loop_tests;
 
+pub use agent::{AgentInput, AgentUpdate, agent_update};
 pub use design::{DesignError, SecondOrderDesign};
 pub use lyapunov::{
     AgentLyapunovInput, Lyapunov, lyapunov, spacecraft_lyapunov, virtual_structure_lyapunov,
