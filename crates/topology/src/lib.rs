@@ -23,9 +23,12 @@ mod graph;
 mod matrices;
 mod rate;
 mod report;
+mod report_text;
 mod schedule;
 mod spanning;
 mod switching_analysis;
+#[cfg(test)]
+mod theorem_tests;
 
 pub use equilibrium::{continuous_nu, discrete_nu, predicted_equilibrium};
 pub use error::AnalysisError;

@@ -102,7 +102,7 @@ impl ContinuousSpectrum {
     }
 
     /// The exact per-tick contraction factor of the forward-Euler sampled law the agents run,
-    /// ξ[k+1] = (I + hγC) ξ[k]: max |1 + hγλ| over the non-zero λ of C. Below 1 for a small
+    /// `ξ[k+1] = (I + hγC) ξ[k]`: max |1 + hγλ| over the non-zero λ of C. Below 1 for a small
     /// enough step h (seconds); `None` without a spanning tree (or for a single agent).
     ///
     /// ```
@@ -247,7 +247,9 @@ pub fn steps_to_tolerance(
         });
     }
     if slem == 0.0 {
-        return time_to_tolerance(1.0, initial_disagreement, tolerance).map(|_| 0.0);
+        // D^k = 1νᵀ after finitely many steps: no asymptotic estimate; check the inputs only.
+        time_to_tolerance(1.0, initial_disagreement, tolerance)?;
+        return Ok(0.0);
     }
     time_to_tolerance(-slem.ln(), initial_disagreement, tolerance)
 }

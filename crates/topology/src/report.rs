@@ -1,8 +1,6 @@
 //! The analysis report of `flotilla topology`: one graph (Sec. 3.3) or a switching set
 //! (Sec. 3.4), serializable to JSON and printable as text. Agents are 1-based here.
 
-use std::fmt;
-
 use nalgebra::Complex;
 use serde::Serialize;
 
@@ -56,7 +54,7 @@ pub struct LinkReport {
     pub weight: f64,
 }
 
-/// The forward-Euler sampled law ξ[k+1] = (I + hγC)ξ[k] that the agents actually run.
+/// The forward-Euler sampled law `ξ[k+1] = (I + hγC)ξ[k]` that the agents actually run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SampledReport {
     /// h, seconds.
@@ -368,164 +366,167 @@ fn disagreement(initial: &[Vec<f64>], agents: usize) -> Result<f64, AnalysisErro
         .fold(0.0, f64::max))
 }
 
-/// `[a, b, c]` with six significant digits.
-fn list(values: &[f64]) -> String {
-    let parts: Vec<String> = values.iter().map(|v| format!("{v:.6}")).collect();
-    format!("[{}]", parts.join(", "))
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples;
+    use crate::graph::Edge;
+    use crate::schedule::Switching;
 
-fn agents_list(ids: &[usize]) -> String {
-    let parts: Vec<String> = ids.iter().map(usize::to_string).collect();
-    parts.join(", ")
-}
-
-fn complex(l: [f64; 2]) -> String {
-    if l[1] == 0.0 {
-        format!("{:.6}", l[0])
-    } else {
-        format!("{:.6} {:+.6}i", l[0], l[1])
+    fn six_vehicle_report(scheme: Scheme) -> GraphReport {
+        let initial = examples::six_vehicles_initial();
+        let options = AnalysisOptions {
+            scheme,
+            dt: 0.01,
+            initial: Some(&initial),
+            tolerance: Some(1e-3),
+        };
+        GraphReport::new(&examples::six_vehicles(), &options).unwrap()
     }
-}
 
-impl fmt::Display for GraphReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let links: Vec<String> = self
-            .links
-            .iter()
-            .map(|l| format!("{}→{} ({})", l.from, l.to, l.weight))
-            .collect();
-        writeln!(
-            f,
-            "{} agents, {} links: {}",
-            self.agents,
-            self.links.len(),
-            links.join(", ")
-        )?;
-        match self.scheme {
-            Scheme::Continuous { gamma } => writeln!(f, "scheme: continuous (3.3), γ = {gamma}")?,
-            Scheme::Discrete { self_weight } => {
-                writeln!(f, "scheme: discrete (3.1), α_ii = {self_weight}")?
-            }
-        }
-        if !self.has_spanning_tree {
-            writeln!(
-                f,
-                "spanning tree: no — consensus is not reached (Thm 3.3.2/3.3.5)"
-            )?;
-            return Ok(());
-        }
-        writeln!(
-            f,
-            "spanning tree: yes; roots (agents reaching all others): {}",
-            agents_list(&self.roots)
-        )?;
-        if let Some(nu) = &self.nu {
-            writeln!(f, "ν = {}", list(nu))?;
-        }
-        if let Some(p) = &self.predicted {
-            writeln!(f, "predicted equilibrium νᵀξ(0) = {}", list(p))?;
-        }
-        if let (Some(rate), Some(l)) = (self.convergence_rate, self.slowest_eigenvalue) {
-            match self.scheme {
-                Scheme::Continuous { .. } => writeln!(
-                    f,
-                    "convergence rate: {rate:.6} /s (slowest eigenvalue of γC: {})",
-                    complex(l)
-                )?,
-                Scheme::Discrete { .. } => writeln!(
-                    f,
-                    "convergence rate: {rate:.6} /s (SLEM of D: {:.6}, eigenvalue {})",
-                    self.slem.unwrap_or(f64::NAN),
-                    complex(l)
-                )?,
-            }
-        }
-        if let Some(s) = &self.sampled {
-            writeln!(
-                f,
-                "sampled law (forward Euler, h = {} s): factor {:.6} per tick, rate {:.6} /s",
-                s.step_secs, s.factor_per_tick, s.rate_per_sec
-            )?;
-        }
-        if let (Some(d0), Some(tol), Some(t)) = (
-            self.initial_disagreement,
-            self.tolerance,
-            self.time_to_tolerance_secs,
-        ) {
-            writeln!(
-                f,
-                "time to disagreement {tol:e} from {d0:.6}: ≈ {t:.3} s (asymptotic estimate)"
-            )?;
-        }
-        Ok(())
+    #[test]
+    fn the_fixed_report_serializes_the_promised_keys() {
+        let report = six_vehicle_report(Scheme::Continuous { gamma: 5.0 });
+        let json = serde_json::to_value(TopologyReport::Fixed(report.clone())).unwrap();
+        assert_eq!(json["kind"], "fixed");
+        assert_eq!(json["scheme"], "continuous");
+        assert_eq!(json["gamma"], 5.0);
+        assert_eq!(json["has_spanning_tree"], true);
+        assert_eq!(json["roots"], serde_json::json!([1, 2]));
+        let predicted = json["predicted"].as_array().unwrap();
+        assert!((predicted[0].as_f64().unwrap() - 1.3 / 7.0).abs() < 1e-15);
+        assert!((predicted[1].as_f64().unwrap() - 2.0 / 7.0).abs() < 1e-15);
+        assert_eq!(json["nu"].as_array().unwrap().len(), 6);
+        let rate = json["convergence_rate"].as_f64().unwrap();
+        assert!(
+            (rate
+                - 5.0
+                    * six_vehicle_report(Scheme::Continuous { gamma: 1.0 })
+                        .convergence_rate
+                        .unwrap())
+            .abs()
+                < 1e-12
+        );
+        assert!(json["sampled"]["factor_per_tick"].as_f64().unwrap() < 1.0);
+        // Time to 1e-3 from the initial disagreement 1.0 at the continuous rate.
+        let d0 = report.initial_disagreement.unwrap();
+        assert!((d0 - 1.0).abs() < 1e-12);
+        let t = report.time_to_tolerance_secs.unwrap();
+        assert!((t - (d0 / 1e-3).ln() / rate).abs() < 1e-9);
+        let text = report.to_string();
+        assert!(
+            text.contains("roots (agents reaching all others): 1, 2"),
+            "{text}"
+        );
+        assert!(
+            text.contains("predicted equilibrium νᵀξ(0) = [0.185714, 0.285714]"),
+            "{text}"
+        );
     }
-}
 
-impl fmt::Display for SwitchingReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "{} agents, {} graphs", self.agents, self.graphs.len())?;
-        for (k, g) in self.graphs.iter().enumerate() {
-            match g.has_spanning_tree {
-                true => writeln!(
-                    f,
-                    "  graph {}: spanning tree, roots {}",
-                    k + 1,
-                    agents_list(&g.roots)
-                )?,
-                false => writeln!(f, "  graph {}: no spanning tree", k + 1)?,
-            }
-        }
-        match self.has_spanning_tree {
-            true => writeln!(
-                f,
-                "union: spanning tree, roots {}",
-                agents_list(&self.roots)
-            )?,
-            false => writeln!(
-                f,
-                "union: no spanning tree — consensus cannot be reached (Thm 3.4.1/3.4.2)"
-            )?,
-        }
-        if let Some(leader) = self.leader {
-            writeln!(
-                f,
-                "leader: agent {leader} (no incoming link in any graph); every agent follows its ξ(0)"
-            )?;
-        }
-        if let Some(p) = &self.predicted {
-            writeln!(f, "predicted equilibrium = {}", list(p))?;
-        }
-        if let Some(w) = &self.windows {
-            write!(
-                f,
-                "schedule: {} windows whose union has a spanning tree",
-                w.windows
-            )?;
-            if let (Some(len), Some(at)) = (w.longest_window_secs, w.longest_window_start_secs) {
-                write!(f, ", longest {len:.3} s (from {at:.3} s)")?;
-            }
-            writeln!(f)?;
-            if let Some(at) = w.tail_start_secs {
-                writeln!(
-                    f,
-                    "  the last {:.3} s (from {at:.3} s) complete no spanning tree",
-                    w.tail_secs
-                )?;
-            }
-            match w.frequently_enough {
-                true => writeln!(f, "  spanning tree frequently enough: yes")?,
-                false => writeln!(f, "  spanning tree frequently enough: no")?,
-            }
-        }
-        Ok(())
+    #[test]
+    fn the_discrete_report_uses_nu_of_d() {
+        let report = six_vehicle_report(Scheme::Discrete { self_weight: 1.0 });
+        let nu_d = discrete_nu(&examples::six_vehicles(), &[1.0; 6])
+            .unwrap()
+            .unwrap();
+        assert_eq!(report.nu.as_deref(), Some(nu_d.as_slice()));
+        let slem = report.slem.unwrap();
+        assert!((report.convergence_rate.unwrap() - (-slem.ln() / 0.01)).abs() < 1e-9);
+        assert_eq!(report.sampled, None);
+        let json = serde_json::to_value(&report).unwrap();
+        assert_eq!(
+            (json["scheme"].as_str(), json["self_weight"].as_f64()),
+            (Some("discrete"), Some(1.0))
+        );
+        assert!(report.to_string().contains("SLEM of D"));
     }
-}
 
-impl fmt::Display for TopologyReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Fixed(r) => r.fmt(f),
-            Self::Switching(r) => r.fmt(f),
+    #[test]
+    fn without_a_spanning_tree_the_report_predicts_nothing() {
+        let g = Digraph::new(
+            3,
+            [Edge {
+                from: 0,
+                to: 1,
+                weight: 1.0,
+            }],
+        )
+        .unwrap();
+        let initial = vec![vec![0.0], vec![1.0], vec![2.0]];
+        let options = AnalysisOptions {
+            scheme: Scheme::Continuous { gamma: 1.0 },
+            dt: 0.01,
+            initial: Some(&initial),
+            tolerance: Some(1e-3),
+        };
+        let report = GraphReport::new(&g, &options).unwrap();
+        let json = serde_json::to_value(&report).unwrap();
+        assert_eq!(json["has_spanning_tree"], false);
+        assert_eq!(json["roots"], serde_json::json!([]));
+        for key in [
+            "nu",
+            "predicted",
+            "convergence_rate",
+            "time_to_tolerance_secs",
+        ] {
+            assert!(json[key].is_null(), "{key} = {}", json[key]);
         }
+        assert!(report.to_string().contains("spanning tree: no"));
+        let bad = AnalysisOptions {
+            scheme: Scheme::Continuous { gamma: -1.0 },
+            ..options
+        };
+        assert_eq!(
+            GraphReport::new(&g, &bad),
+            Err(AnalysisError::BadGain { gamma: -1.0 })
+        );
+        let bad = AnalysisOptions {
+            initial: Some(&initial[..2]),
+            ..options
+        };
+        assert!(GraphReport::new(&g, &bad).is_err());
+    }
+
+    #[test]
+    fn the_switching_report_has_per_graph_and_union_verdicts() {
+        let edge = |from, to| Edge {
+            from,
+            to,
+            weight: 1.0,
+        };
+        let graphs = vec![
+            Digraph::new(4, [edge(0, 1)]).unwrap(),
+            Digraph::new(4, [edge(1, 2), edge(1, 3)]).unwrap(),
+        ];
+        let schedule = Schedule::realise(
+            &Switching::Random {
+                dwell: vec![0.5, 1.0],
+            },
+            2,
+            0.1,
+            200,
+            9,
+        );
+        let initial: Vec<Vec<f64>> = (1..=4).map(|i| vec![i as f64, -(i as f64)]).collect();
+        let report = SwitchingReport::new(&graphs, Some(&schedule), 0.1, Some(&initial)).unwrap();
+        let json = serde_json::to_value(TopologyReport::Switching(report.clone())).unwrap();
+        assert_eq!(json["kind"], "switching");
+        assert_eq!(json["graphs"][0]["has_spanning_tree"], false);
+        assert_eq!(json["graphs"][1]["roots"], serde_json::json!([]));
+        assert_eq!(json["has_spanning_tree"], true);
+        assert_eq!(json["roots"], serde_json::json!([1]));
+        assert_eq!(json["leader"], 1);
+        assert_eq!(json["nu"], serde_json::json!([1.0, 0.0, 0.0, 0.0]));
+        assert_eq!(json["predicted"], serde_json::json!([1.0, -1.0]));
+        assert!(json["convergence_rate"].is_null());
+        let check = WindowCheck::of(&graphs, &schedule, 0.1).unwrap();
+        assert_eq!(json["windows"]["windows"], check.windows);
+        assert!(check.windows > 0);
+        let text = report.to_string();
+        assert!(
+            text.contains("graph 1: no spanning tree") && text.contains("leader: agent 1"),
+            "{text}"
+        );
     }
 }

@@ -60,7 +60,7 @@ impl SwitchingVerdict {
     }
 
     /// The predicted common value when a leader exists: every agent converges to the leader's
-    /// ξ(0), since the leader's own update has no neighbour (ξ̇ = 0, or ξ[k+1] = ξ[k]) and every
+    /// ξ(0), since the leader's own update has no neighbour (ξ̇ = 0, or `ξ[k+1] = ξ[k]`) and every
     /// window's union has a spanning tree, necessarily rooted at it. This presumes the windows
     /// condition holds ([`WindowCheck::frequently_enough`]). `Ok(None)` without a leader: the
     /// equilibrium of a switching set then depends on the switching sequence.
