@@ -450,6 +450,11 @@ mod tests {
     }
 
     #[tokio::test(flavor = "multi_thread")]
+    async fn suite_publication_after_token_is_delivered() {
+        suite::publication_after_token_is_delivered(&fixture()).await;
+    }
+
+    #[tokio::test(flavor = "multi_thread")]
     async fn suite_queryable_round_trip() {
         suite::queryable_round_trip(&fixture()).await;
     }

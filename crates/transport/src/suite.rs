@@ -128,6 +128,52 @@ pub async fn liveliness_put_then_delete(fixture: &dyn Fixture) {
     );
 }
 
+/// The start-up handshake stepped mode relies on: a session that subscribes *and then*
+/// declares its token receives every publication made after its token was seen, without
+/// waiting for matching status. Repeated with fresh sessions to catch races.
+pub async fn publication_after_token_is_delivered(fixture: &dyn Fixture) {
+    const ROUNDS: usize = 10;
+    let publishing = fixture.open().await;
+    for round in 0..ROUNDS {
+        let key = format!("test/round{round}/state/1");
+        let early = publishing
+            .declare_publisher(&key, PublishOptions::default())
+            .expect("publisher");
+        let mut watch = publishing
+            .watch_liveliness(&format!("test/round{round}/alive"))
+            .expect("watch");
+        let subscribing = fixture.open().await;
+        let mut subscription = subscribing
+            .subscribe(&format!("test/round{round}/state/*"))
+            .expect("subscribe");
+        let _token = subscribing
+            .declare_token(&format!("test/round{round}/alive"))
+            .expect("token");
+        assert_eq!(
+            guarded("token", watch.recv()).await.map(|a| a.alive),
+            Some(true)
+        );
+        early.put(b"early".to_vec()).expect("put");
+        let late = publishing
+            .declare_publisher(&key, PublishOptions { express: true })
+            .expect("publisher");
+        late.put(b"late".to_vec()).expect("put");
+        // Order is promised per publisher only; these are two publishers.
+        let mut got = Vec::new();
+        for _ in 0..2 {
+            got.push(
+                guarded("sample", subscription.recv())
+                    .await
+                    .expect("open")
+                    .payload,
+            );
+        }
+        got.sort();
+        assert_eq!(got, [b"early".to_vec(), b"late".to_vec()], "round {round}");
+        subscribing.close().expect("close");
+    }
+}
+
 /// A key is alive while at least one token on it exists, whichever sessions hold them: a
 /// second token on a living key, or the loss of one of two, is not reported. (A restarted agent
 /// whose predecessor's token still lingers is thus not seen to join; it announces itself with

@@ -50,6 +50,11 @@ async fn suite_liveliness_is_per_key() {
 }
 
 #[tokio::test(flavor = "multi_thread")]
+async fn suite_publication_after_token_is_delivered() {
+    suite::publication_after_token_is_delivered(&fixture().await).await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
 async fn suite_queryable_round_trip() {
     suite::queryable_round_trip(&fixture().await).await;
 }
