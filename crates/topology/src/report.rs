@@ -229,7 +229,7 @@ pub struct VerdictReport {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WindowReport {
     /// Complete windows: consecutive stretches whose union has a spanning tree.
-    pub windows: u64,
+    pub window_count: u64,
     /// The longest window, seconds.
     pub longest_window_secs: Option<f64>,
     /// Where it starts, seconds.
@@ -245,7 +245,7 @@ pub struct WindowReport {
 impl From<&WindowCheck> for WindowReport {
     fn from(check: &WindowCheck) -> Self {
         Self {
-            windows: check.windows,
+            window_count: check.windows,
             longest_window_secs: check.longest_window_secs(),
             longest_window_start_secs: check.longest.map(|w| w.start_tick as f64 * check.dt),
             tail_secs: check.tail_secs(),
@@ -521,7 +521,7 @@ mod tests {
         assert_eq!(json["predicted"], serde_json::json!([1.0, -1.0]));
         assert!(json["convergence_rate"].is_null());
         let check = WindowCheck::of(&graphs, &schedule, 0.1).unwrap();
-        assert_eq!(json["windows"]["windows"], check.windows);
+        assert_eq!(json["windows"]["window_count"], check.windows);
         assert!(check.windows > 0);
         let text = report.to_string();
         assert!(

@@ -125,7 +125,7 @@ impl fmt::Display for SwitchingReport {
         if let Some(leader) = self.leader {
             writeln!(
                 f,
-                "leader: agent {leader} (no incoming link in any graph); every agent follows its ξ(0)"
+                "leader: agent {leader} (no incoming link in any graph); every agent converges to its ξ(0)"
             )?;
         }
         if let Some(p) = &self.predicted {
@@ -135,7 +135,7 @@ impl fmt::Display for SwitchingReport {
             write!(
                 f,
                 "schedule: {} windows whose union has a spanning tree",
-                w.windows
+                w.window_count
             )?;
             if let (Some(len), Some(at)) = (w.longest_window_secs, w.longest_window_start_secs) {
                 write!(f, ", longest {len:.3} s (from {at:.3} s)")?;
@@ -144,7 +144,7 @@ impl fmt::Display for SwitchingReport {
             if let Some(at) = w.tail_start_secs {
                 writeln!(
                     f,
-                    "  the last {:.3} s (from {at:.3} s) complete no spanning tree",
+                    "  the last {:.3} s (from {at:.3} s) do not complete a spanning tree",
                     w.tail_secs
                 )?;
             }
