@@ -1,1 +1,28 @@
-fn main() {}
+//! `flotilla`: the one binary. `main` only sets up logging and parses the command line; each
+//! subcommand lives in `commands/` and returns an [`exit::Outcome`] or an [`exit::Failure`].
+
+mod cli;
+mod commands;
+mod exit;
+mod load;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+use tracing_subscriber::EnvFilter;
+
+fn main() -> ExitCode {
+    let filter = EnvFilter::try_from_env("FLOTILLA_LOG").unwrap_or_else(|_| EnvFilter::new("warn"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = cli::Cli::parse();
+    match commands::run(cli.command) {
+        Ok(outcome) => outcome.code(),
+        Err(failure) => {
+            eprintln!("error: {:#}", failure.error());
+            failure.code()
+        }
+    }
+}

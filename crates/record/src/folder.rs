@@ -1,0 +1,198 @@
+//! The run folder of BRIEF §5: `scenario.toml`, `summary.json`, `events.jsonl`,
+//! `telemetry.csv`, `plots/*.png`.
+//!
+//! Everything is written at the end of a run, from the whole record, sorted by (tick, agent):
+//! two runs that produced the same numbers produce byte-identical telemetry whatever order
+//! their samples arrived in.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use reference::Sample;
+
+use crate::fonts;
+use crate::plots;
+use crate::series::Disagreement;
+use crate::summary::{RunData, Summary, summarize};
+
+/// Why the run folder could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The folder exists and holds files: refuse to mix two runs.
+    #[error("{0} already exists and is not empty; choose another --out folder or remove it")]
+    NotEmpty(PathBuf),
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The telemetry CSV could not be written.
+    #[error("cannot write {path}: {source}")]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: csv::Error,
+    },
+    /// The summary could not be serialised.
+    #[error("cannot serialise the summary: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// A run folder being written.
+#[derive(Debug, Clone)]
+pub struct RunFolder {
+    dir: PathBuf,
+}
+
+impl RunFolder {
+    /// Creates `dir` (and its parents); an existing empty folder is fine.
+    pub fn create(dir: &Path) -> Result<Self, RecordError> {
+        let io = |source| RecordError::Io {
+            path: dir.to_path_buf(),
+            source,
+        };
+        if dir.exists() && fs::read_dir(dir).map_err(io)?.next().is_some() {
+            return Err(RecordError::NotEmpty(dir.to_path_buf()));
+        }
+        fs::create_dir_all(dir.join("plots")).map_err(io)?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// The folder's path.
+    pub fn path(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Writes the whole folder and returns the summary it wrote.
+    pub fn write(&self, run: &RunData<'_>) -> Result<Summary, RecordError> {
+        self.write_text("scenario.toml", &run.scenario.to_resolved_toml())?;
+        let mut events = String::new();
+        for e in run.events {
+            events.push_str(&serde_json::to_string(e)?);
+            events.push('\n');
+        }
+        self.write_text("events.jsonl", &events)?;
+        let mut samples: Vec<&Sample> = run.samples.iter().collect();
+        samples.sort_by_key(|s| (s.tick, s.agent));
+        self.write_telemetry(&samples)?;
+        let mut summary = summarize(run);
+        summary.plots = self.write_plots(run, &summary);
+        self.write_text(
+            "summary.json",
+            &(serde_json::to_string_pretty(&summary)? + "\n"),
+        )?;
+        Ok(summary)
+    }
+
+    fn write_text(&self, name: &str, text: &str) -> Result<(), RecordError> {
+        let path = self.dir.join(name);
+        fs::write(&path, text).map_err(|source| RecordError::Io { path, source })
+    }
+
+    fn write_telemetry(&self, samples: &[&Sample]) -> Result<(), RecordError> {
+        let path = self.dir.join("telemetry.csv");
+        let csv_err = |source| RecordError::Csv {
+            path: path.clone(),
+            source,
+        };
+        let mut out = csv::Writer::from_path(&path).map_err(csv_err)?;
+        out.write_record(header(samples.first().copied()))
+            .map_err(csv_err)?;
+        let mut row: Vec<String> = Vec::new();
+        for s in samples {
+            row.clear();
+            row.extend([
+                format_number(s.time),
+                s.tick.to_string(),
+                (s.agent + 1).to_string(),
+            ]);
+            row.extend(s.xi.iter().map(|v| format_number(*v)));
+            if let Some(v) = &s.vehicle {
+                let numbers = v.state.iter().chain(&v.desired).chain(&v.controls);
+                row.extend(numbers.map(|x| format_number(*x)));
+                row.extend([v.tracking_error, v.goal_error, v.sync_error].map(format_number));
+            }
+            out.write_record(&row).map_err(csv_err)?;
+        }
+        out.flush().map_err(|source| RecordError::Io {
+            path: path.clone(),
+            source,
+        })
+    }
+
+    /// Draws the plots; returns the notes for the summary (files written, or why not).
+    fn write_plots(&self, run: &RunData<'_>, summary: &Summary) -> Vec<String> {
+        if let Err(why) = fonts::ensure_font() {
+            return vec![format!("plots skipped: {why}")];
+        }
+        let mut notes = Vec::new();
+        let mut attempt = |name: &str, result: Result<(), String>| match result {
+            Ok(()) => notes.push(format!("plots/{name}")),
+            Err(e) => notes.push(format!("plots/{name} failed: {e}")),
+        };
+        let dir = self.dir.join("plots");
+        if let Some(c) = &summary.consensus {
+            let title = format!("{}: information states ξᵢ(t)", run.scenario.name);
+            attempt(
+                "information-states.png",
+                plots::information_states(&dir.join("information-states.png"), run.samples, &title),
+            );
+            let live: Vec<Sample> = run
+                .samples
+                .iter()
+                .filter(|s| c.alive.get(s.agent).copied().unwrap_or(false))
+                .cloned()
+                .collect();
+            let series = Disagreement::from_samples(&live);
+            attempt(
+                "disagreement.png",
+                plots::disagreement(&dir.join("disagreement.png"), &series, c.predicted_rate),
+            );
+        }
+        if run.scenario.topology.is_switching() {
+            let graphs = run.scenario.topology.graphs.len();
+            attempt(
+                "switching.png",
+                plots::switching(
+                    &dir.join("switching.png"),
+                    run.events,
+                    graphs,
+                    summary.final_time,
+                ),
+            );
+        }
+        notes
+    }
+}
+
+/// Column names: time, tick, agent, ξ components, then the vehicle's columns if any.
+fn header(first: Option<&Sample>) -> Vec<String> {
+    let mut names: Vec<String> = ["time", "tick", "agent"].map(String::from).to_vec();
+    if let Some(s) = first {
+        names.extend((1..=s.xi.len()).map(|c| format!("xi_{c}")));
+        if let Some(v) = &s.vehicle {
+            names.extend((1..=v.state.len()).map(|c| format!("state_{c}")));
+            names.extend((1..=v.desired.len()).map(|c| format!("desired_{c}")));
+            names.extend((1..=v.controls.len()).map(|c| format!("control_{c}")));
+            names.extend(["tracking_error", "goal_error", "sync_error"].map(String::from));
+        }
+    }
+    names
+}
+
+/// Shortest representation that reads back to the same f64 (Rust's `Display` for f64).
+fn format_number(x: f64) -> String {
+    format!("{x}")
+}
+
+/// Writes a run folder in one call: creates `dir`, writes everything, returns the summary.
+pub fn write_run_folder(dir: &Path, run: &RunData<'_>) -> Result<Summary, RecordError> {
+    let folder = RunFolder::create(dir)?;
+    folder.write(run)
+}

@@ -1,0 +1,146 @@
+//! `flotilla simulate SCENARIO [--out DIR]`: the centralized reference, written to a run folder.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Context;
+use record::{RunData, Summary};
+use reference::{Collect, Observer, Sample, simulate_consensus};
+use scenario::Scenario;
+use wire::{Header, Message, Sender};
+
+use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
+use crate::load;
+
+/// Runs the reference and writes the run folder; exit 1 if an `[expect]` check failed.
+pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
+    let scenario = load::scenario_file(path)?;
+    let folder = out.map_or_else(|| load::default_run_folder(&scenario), Path::to_path_buf);
+    let started = Instant::now();
+    let mut collect = Progress {
+        inner: Collect::default(),
+        last_percent: 0,
+        quiet: false,
+    };
+    let end = simulate_consensus(&scenario, &mut collect).or_usage()?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let run = RunData {
+        scenario: &scenario,
+        samples: &collect.inner.samples,
+        events: &collect.inner.events,
+        counters: end.counters,
+        state_bytes_sent: end.counters.sent * state_message_bytes(&scenario),
+        wall_seconds,
+    };
+    let summary = record::write_run_folder(&folder, &run)
+        .with_context(|| format!("cannot write the run folder {}", folder.display()))
+        .or_runtime()?;
+    print_summary(&summary, &folder);
+    Ok(Outcome::from_checks(summary.expect.passed))
+}
+
+/// The encoded size of one `State` message of this scenario, for the bandwidth figure.
+fn state_message_bytes(scenario: &Scenario) -> u64 {
+    let p = scenario.consensus.as_ref().map_or(0, |c| c.components());
+    let header = Header::new(
+        scenario.name.clone(),
+        Sender::Agent(scenario.topology.agents as u32),
+        scenario.run.ticks(),
+        scenario.run.duration,
+    );
+    wire::encode(&Message::State {
+        header,
+        xi: vec![0.5; p],
+    })
+    .len() as u64
+}
+
+/// Collects everything and prints a progress line every 10 %.
+struct Progress {
+    inner: Collect,
+    last_percent: u64,
+    quiet: bool,
+}
+
+impl Observer for Progress {
+    fn sample(&mut self, sample: &Sample) {
+        self.inner.sample(sample);
+    }
+    fn event(&mut self, event: &reference::Event) {
+        self.inner.event(event);
+    }
+    fn progress(&mut self, tick: u64, total: u64) {
+        let percent = (tick + 1) * 100 / total.max(1);
+        if !self.quiet && percent >= self.last_percent + 10 {
+            self.last_percent = percent / 10 * 10;
+            eprintln!("simulate: {percent:>3} % ({} of {total} ticks)", tick + 1);
+        }
+    }
+}
+
+/// The short report on the terminal.
+pub fn print_summary(summary: &Summary, folder: &Path) {
+    println!(
+        "{}: {} agents ({} alive), {} ticks, {} s simulated, {:.2} s wall",
+        summary.scenario,
+        summary.agents,
+        summary.agents_alive,
+        summary.ticks,
+        summary.final_time,
+        summary.wall_seconds
+    );
+    if let Some(c) = &summary.consensus {
+        let first_live = c.alive.iter().position(|a| *a).unwrap_or(0);
+        if let Some(xi) = c.r#final.get(first_live) {
+            println!(
+                "  final ξ of agent {}: {}",
+                first_live + 1,
+                format_vector(xi)
+            );
+        }
+        println!("  max disagreement at the end: {:.3e}", c.max_disagreement);
+        match (&c.predicted, &c.prediction_basis, c.prediction_error) {
+            (Some(p), Some(basis), Some(err)) => {
+                println!(
+                    "  predicted: {} ({basis}); largest error {err:.3e}",
+                    format_vector(p)
+                );
+            }
+            _ => println!("  predicted: none (no single value follows from theory here)"),
+        }
+        let rate = |r: Option<f64>| r.map_or("—".to_string(), |r| format!("{r:.5}"));
+        println!(
+            "  decay rate [1/s]: predicted {}, sampled law {}, measured {}",
+            rate(c.predicted_rate),
+            rate(c.predicted_sampled_rate),
+            rate(c.measured_rate)
+        );
+        if let Some(t) = c.time_to_tolerance {
+            println!("  within {:.1e} from t = {t:.2} s", c.tolerance);
+        }
+    }
+    println!(
+        "  messages: sent {}, received {}, dropped {}, rejected {}; {:.1} B per agent per simulated second",
+        summary.messages.sent,
+        summary.messages.received,
+        summary.messages.dropped,
+        summary.messages.rejected,
+        summary.bytes_per_agent_per_second
+    );
+    for check in &summary.expect.checks {
+        let value = check
+            .value
+            .map_or("unmeasured".to_string(), |v| format!("{v:.3e}"));
+        let verdict = if check.passed { "ok" } else { "FAILED" };
+        println!(
+            "  expect {} (limit {:.3e}): {value} {verdict}",
+            check.name, check.limit
+        );
+    }
+    println!("  run folder: {}", folder.display());
+}
+
+fn format_vector(x: &[f64]) -> String {
+    let parts: Vec<String> = x.iter().map(|v| format!("{v:.6}")).collect();
+    format!("[{}]", parts.join(", "))
+}

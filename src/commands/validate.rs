@@ -1,0 +1,18 @@
+//! `flotilla validate SCENARIO`: check a file, print the resolved scenario.
+
+use std::path::Path;
+
+use crate::exit::{Failure, Outcome};
+use crate::load;
+
+/// Prints the resolved scenario (defaults filled in) to stdout.
+pub fn run(path: &Path) -> Result<Outcome, Failure> {
+    let scenario = load::scenario_file(path)?;
+    print!("{}", scenario.to_resolved_toml());
+    eprintln!(
+        "{}: valid ({} agents)",
+        path.display(),
+        scenario.topology.agents
+    );
+    Ok(Outcome::Done)
+}
