@@ -95,7 +95,7 @@ pub fn encode(message: &Message) -> Vec<u8> {
 ///
 /// Checks, in order: the size limit, the prefix length, the magic, the version, the body, and
 /// that nothing follows the body. Never panics, whatever the input. Does not check the
-/// contents (run id, sender, finiteness): that is [`crate::validate`]'s job.
+/// contents (run id, sender, finiteness): that is [`crate::validate()`]'s job.
 pub fn decode(frame: &[u8]) -> Result<Message, DecodeError> {
     if frame.len() > MAX_MESSAGE_BYTES {
         return Err(DecodeError::TooLarge {

@@ -5,7 +5,7 @@
 //! - [`message`]: the [`Message`] enum and the [`Header`] every message carries;
 //! - [`codec`]: [`encode`] / [`decode`], the only way messages become bytes and back
 //!   (frame = magic + [`PROTOCOL_VERSION`] + postcard body, at most [`MAX_MESSAGE_BYTES`]);
-//! - [`validate`](mod@validate): [`validate`] / [`accept`] — run id, sender, finiteness;
+//! - [`validate`](mod@validate): [`validate()`] / [`accept`] — run id, sender, finiteness;
 //! - [`keys`]: every key expression under `flotilla/<run-id>/…`, and [`keys::parse`].
 //!
 //! The protocol is described in `docs/PROTOCOL.md`.

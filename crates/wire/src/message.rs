@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 /// Who sent a message: an agent (vehicle or information-only), the supervisor or the launcher.
 ///
 /// Agent ids are 1-based, as in the dissertation and everywhere a user sees them; `Agent(0)` is
-/// never valid and is rejected by [`crate::validate`].
+/// never valid and is rejected by [`crate::validate()`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Sender {
     /// Agent `i` (1-based, `1..=N`).
