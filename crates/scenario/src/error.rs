@@ -71,7 +71,11 @@ fn reword(message: &str) -> String {
         m = if let Some((key, allowed)) = rest.split_once(", expected one of ") {
             format!("unknown key {key}: the keys allowed here are {allowed}")
         } else if let Some((key, allowed)) = rest.split_once(", expected ") {
-            format!("unknown key {key}: the only key allowed here is {allowed}")
+            if allowed.contains(" or ") {
+                format!("unknown key {key}: the keys allowed here are {allowed}")
+            } else {
+                format!("unknown key {key}: the only key allowed here is {allowed}")
+            }
         } else if let Some((key, _)) = rest.split_once(", there are no fields") {
             format!("unknown key {key}: no keys are allowed here")
         } else {

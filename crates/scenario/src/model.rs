@@ -110,23 +110,11 @@ impl Topology {
     /// ξ(0), which is the predicted equilibrium of a switching set. 0-based.
     pub fn leader(&self) -> Option<usize> {
         let union = self.union();
-        let mut heads = (0..self.agents).filter(|&i| union.in_neighbours(i).is_empty());
-        let leader = heads.next()?;
-        if heads.next().is_some() {
-            return None;
+        match union.roots().as_slice() {
+            // A root without in-links is the only root: nothing can reach it.
+            &[root] if union.in_neighbours(root).is_empty() => Some(root),
+            _ => None,
         }
-        let mut reached = vec![false; self.agents];
-        reached[leader] = true;
-        let mut stack = vec![leader];
-        while let Some(j) = stack.pop() {
-            for e in union.edges().iter().filter(|e| e.from == j) {
-                if !reached[e.to] {
-                    reached[e.to] = true;
-                    stack.push(e.to);
-                }
-            }
-        }
-        reached.iter().all(|&r| r).then_some(leader)
     }
 }
 

@@ -1,7 +1,8 @@
 //! The resolved scenario written back as TOML, every default filled in, in the file's schema.
 //!
-//! Parsing the output again gives an equal [`Scenario`]. Graphs are written as adjacency
-//! matrices (row = receiver) up to [`ADJACENCY_MAX_AGENTS`] agents, as edge lists above.
+//! Parsing the output again gives an equal [`Scenario`]. A single graph is written as an
+//! adjacency matrix (row = receiver) up to [`ADJACENCY_MAX_AGENTS`] agents and as an edge list
+//! above; the graphs of a switching set are always edge lists.
 
 use std::fmt::Write as _;
 
@@ -94,6 +95,9 @@ impl Scenario {
 
         let e = &self.expect;
         line(o, "\n[expect]");
+        if *e == crate::model::Expect::default() {
+            line(o, "# no self-checks");
+        }
         let checks = [
             ("consensus_within", e.consensus_within),
             ("equilibrium_within", e.equilibrium_within),
@@ -135,12 +139,12 @@ impl Scenario {
         };
         line(o, &format!("heal = \"{heal}\""));
         if t.graphs.len() == 1 && t.switching == Switching::Fixed {
-            line(o, &graph_keys(&t.graphs[0], "", "\n"));
+            line(o, &graph_keys(&t.graphs[0]));
             return;
         }
         line(o, "graphs = [");
         for g in &t.graphs {
-            line(o, &format!("  {{ {} }},", graph_keys(g, "  ", " ")));
+            line(o, &format!("  {{ {} }},", edge_list(g)));
         }
         line(o, "]");
         let sw = match &t.switching {
@@ -179,33 +183,32 @@ impl Scenario {
     }
 }
 
-/// The keys of one graph: `adjacency` (small N) or `edges`. Inside an inline table (`sep` =
-/// " ") everything stays on one line, as TOML 1.0 requires.
-fn graph_keys(g: &Digraph, indent: &str, sep: &str) -> String {
+/// The keys of one graph written directly in `[topology]`: an adjacency matrix (row =
+/// receiver) for small N, an edge list above.
+fn graph_keys(g: &Digraph) -> String {
     let n = g.agents();
-    if n <= ADJACENCY_MAX_AGENTS {
-        let rows: Vec<String> = (0..n)
-            .map(|to| {
-                let row: Vec<f64> = (0..n)
-                    .map(|from| g.weight(from, to).unwrap_or(0.0))
-                    .collect();
-                list(&row)
-            })
-            .collect();
-        if sep == "\n" {
-            let body: Vec<String> = rows.iter().map(|r| format!("{indent}  {r},")).collect();
-            format!("adjacency = [\n{}\n{indent}]", body.join("\n"))
-        } else {
-            format!("adjacency = [{}]", rows.join(", "))
-        }
-    } else {
-        let edges: Vec<String> = g
-            .edges()
-            .iter()
-            .map(|e| format!("[{}, {}, {}]", e.from + 1, e.to + 1, num(e.weight)))
-            .collect();
-        format!("edges = [{}]", edges.join(", "))
+    if n > ADJACENCY_MAX_AGENTS {
+        return edge_list(g);
     }
+    let rows: Vec<String> = (0..n)
+        .map(|to| {
+            let row: Vec<f64> = (0..n)
+                .map(|from| g.weight(from, to).unwrap_or(0.0))
+                .collect();
+            format!("  {},", list(&row))
+        })
+        .collect();
+    format!("adjacency = [\n{}\n]", rows.join("\n"))
+}
+
+/// `edges = [[from, to, weight], …]`, 1-based, on one line (as inline tables require).
+fn edge_list(g: &Digraph) -> String {
+    let edges: Vec<String> = g
+        .edges()
+        .iter()
+        .map(|e| format!("[{}, {}, {}]", e.from + 1, e.to + 1, num(e.weight)))
+        .collect();
+    format!("edges = [{}]", edges.join(", "))
 }
 
 fn link_keys(o: &mut String, m: &LinkModel) {

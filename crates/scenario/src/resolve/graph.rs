@@ -26,7 +26,7 @@ pub(crate) fn build(
     label: &str,
     src: &Source,
 ) -> Result<Digraph, ScenarioError> {
-    let forms: Vec<(Range<usize>, &str)> = [
+    let mut forms: Vec<(Range<usize>, &str)> = [
         keys.adjacency.map(|v| (v.span(), "adjacency")),
         keys.kind.map(|v| (v.span(), "kind")),
         keys.edges.map(|v| (v.span(), "edges")),
@@ -34,6 +34,8 @@ pub(crate) fn build(
     .into_iter()
     .flatten()
     .collect();
+    // In file order, so that the error points at the key written second.
+    forms.sort_by_key(|(span, _)| span.start);
     match forms.as_slice() {
         [] => Err(src.error(
             whole,
