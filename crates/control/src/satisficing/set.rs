@@ -296,7 +296,7 @@ mod tests {
             f: Vector2::new(-1.0, 0.0),
             ..r
         };
-        let text = (2.0 * -1.0 + 2.0 * (1.0f64 + 8.0).sqrt()) / 4.0;
+        let text = (-2.0 + 2.0 * (1.0f64 + 8.0).sqrt()) / 4.0;
         assert!((s.b_lower().unwrap() - text).abs() < 1e-12);
     }
 

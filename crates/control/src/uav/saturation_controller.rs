@@ -155,7 +155,7 @@ mod tests {
     proptest! {
         #[test]
         fn closed_form_equals_sat_form_and_stays_in_u1_and_u2(
-            xe in -300.0..300.0f64, ye in -300.0..300.0f64, he in -3.14..3.14f64,
+            xe in -300.0..300.0f64, ye in -300.0..300.0f64, he in -3.1..3.1f64,
             vr in 9.5..11.5f64, wr in -0.471..0.471f64,
         ) {
             let p = UavParams::table_5_1();

@@ -2,6 +2,9 @@
 //! reference with piecewise-continuous `v_r`, `ω_r`, against clipped Kanayama.
 
 use super::*;
+use crate::disturbance::{
+    InputUncertainty, NoiseKey, PoseNoise, lemma_5_2_5_bound, perturb_command, w_asymptotic_infimum,
+};
 use crate::trajectory::{Pose, Trajectory, TurnRadius, WaypointPlan};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
@@ -159,13 +162,104 @@ fn saturation_controller_tracks_better_than_clipped_kanayama_near_the_reference(
     }
 }
 
+#[test]
+fn sensor_noise_leaves_a_bounded_error_and_commands_stay_in_u1() {
+    // Figs. 5.6/5.7: zero-mean white noise on every measurement (here GPS-like 0.5 m on x, y
+    // and 0.02 rad on ψ at 50 Hz, seeded), autopilot plant (5.1). The error stays bounded.
+    let p = UavParams::table_5_1();
+    let traj = reference();
+    let ctrl = SaturationController::new(&p);
+    let noise = PoseNoise {
+        position_std_m: 0.5,
+        heading_std_rad: 0.02,
+    };
+    let measure = |k: usize, s: &Pose| {
+        noise.corrupt_at(
+            s,
+            NoiseKey {
+                seed: 2,
+                stream: 0,
+                step: k as u64,
+            },
+        )
+    };
+    let run = simulate_velocity_tracking(
+        &ctrl,
+        &traj,
+        Pose::new(-20.0, 15.0, 0.5),
+        autopilot(),
+        timing(0.02, 200.0),
+        measure,
+    );
+    let tail = TrackingMetrics::max_position_error_after(&run, 60.0);
+    println!("sensor noise 0.5 m / 0.02 rad: max error after 60 s {tail:.2} m");
+    assert!(run.iter().all(|s| p.limits.contains(s.command)));
+    assert!(tail < 5.0, "{tail}");
+}
+
+/// Lemma 5.2.5: an input uncertainty with ‖Δu‖ below λμ/‖b₂‖ keeps the error ultimately
+/// bounded, and a larger one leaves a larger error.
+#[test]
+fn input_uncertainty_within_lemma_5_2_5_keeps_the_error_small() {
+    struct Perturbed<'a> {
+        inner: &'a SaturationController,
+        uncertainty: InputUncertainty,
+        step: std::cell::Cell<u64>,
+    }
+    impl VelocityTracker for Perturbed<'_> {
+        fn velocity_command(
+            &self,
+            measured: &Pose,
+            reference: &crate::trajectory::ReferenceSample,
+        ) -> VelocityCommand {
+            let step = self.step.replace(self.step.get() + 1);
+            let delta = self.uncertainty.sample_at(NoiseKey {
+                seed: 3,
+                stream: 0,
+                step,
+            });
+            perturb_command(self.inner.velocity_command(measured, reference), delta)
+        }
+    }
+    let p = UavParams::table_5_1();
+    let traj = reference();
+    let ctrl = SaturationController::new(&p);
+    let mu = w_asymptotic_infimum(&p.clf, &p.limits, &p.margins);
+    let bound = lemma_5_2_5_bound(mu, 0.9, p.clf.m, p.clf.k1);
+    let tails: Vec<f64> = [1.0, 5.0, 20.0]
+        .iter()
+        .map(|scale| {
+            let tracker = Perturbed {
+                inner: &ctrl,
+                uncertainty: InputUncertainty::with_norm(bound * scale, 1.0, 1.0),
+                step: std::cell::Cell::new(0),
+            };
+            let run = simulate_velocity_tracking(
+                &tracker,
+                &traj,
+                Pose::new(-20.0, 15.0, 0.5),
+                VelocityPlant::Kinematic,
+                timing(0.02, 200.0),
+                |_, s| *s,
+            );
+            TrackingMetrics::max_position_error_after(&run, 60.0)
+        })
+        .collect();
+    println!(
+        "μ = {mu}, Lemma 5.2.5 bound (λ = 0.9) = {bound:.4}; max error after 60 s at 1×, 5×, 20× the bound: {tails:?}"
+    );
+    assert!(mu > 0.0);
+    assert!(tails[0] < 0.05, "{tails:?}");
+    assert!(tails.windows(2).all(|w| w[1] > w[0]), "{tails:?}");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
     /// From any initial error the commands stay in 𝒰₁ at every update and the error converges.
     #[test]
     fn commands_stay_in_u1_from_random_initial_errors(
-        x_e in -200.0..200.0f64, y_e in -200.0..200.0f64, heading_e in -3.14..3.14f64,
+        x_e in -200.0..200.0f64, y_e in -200.0..200.0f64, heading_e in -3.1..3.1f64,
     ) {
         let p = UavParams::table_5_1();
         let traj = reference();
