@@ -124,6 +124,8 @@ pub enum KeyKind {
     SupervisorAlive,
     /// `query/agent/<i>`: agent i's queryable.
     AgentQuery(u32),
+    /// `replay/<i>`: requests that agent i re-publish its states (any agent may send one).
+    Replay(u32),
 }
 
 /// A parsed concrete key: its run and its kind.
@@ -145,7 +147,8 @@ impl Key {
             | KeyKind::Event(a)
             | KeyKind::Join(a)
             | KeyKind::AgentAlive(a)
-            | KeyKind::AgentQuery(a) => Some(a),
+            | KeyKind::AgentQuery(a)
+            | KeyKind::Replay(a) => Some(a),
             KeyKind::SupervisorStatus | KeyKind::Command | KeyKind::SupervisorAlive => None,
         }
     }
@@ -162,7 +165,10 @@ impl Key {
             | KeyKind::Join(a)
             | KeyKind::AgentQuery(a) => Some(Sender::Agent(a)),
             KeyKind::SupervisorStatus => Some(Sender::Supervisor),
-            KeyKind::Command | KeyKind::AgentAlive(_) | KeyKind::SupervisorAlive => None,
+            KeyKind::Command
+            | KeyKind::AgentAlive(_)
+            | KeyKind::SupervisorAlive
+            | KeyKind::Replay(_) => None,
         }
     }
 
@@ -180,6 +186,7 @@ impl Key {
             KeyKind::AgentAlive(a) => agent_alive(run, a),
             KeyKind::SupervisorAlive => supervisor_alive(run),
             KeyKind::AgentQuery(a) => agent_query(run, a),
+            KeyKind::Replay(a) => replay(run, a),
         }
     }
 }
@@ -279,6 +286,11 @@ pub fn alive_all(run: &RunId) -> String {
     key(run, "alive/**")
 }
 
+/// `flotilla/<run>/replay/<agent>`: replay requests to agent `agent` (docs/PROTOCOL.md §9.5).
+pub fn replay(run: &RunId, agent: u32) -> String {
+    key(run, &format!("replay/{agent}"))
+}
+
 /// `flotilla/<run>/query/agent/<agent>`: agent `agent`'s queryable.
 pub fn agent_query(run: &RunId, agent: u32) -> String {
     key(run, &format!("query/agent/{agent}"))
@@ -328,6 +340,7 @@ pub fn parse(key_expr: &str) -> Option<Key> {
         ["alive", "agent", a] => KeyKind::AgentAlive(parse_agent(a)?),
         ["alive", "supervisor"] => KeyKind::SupervisorAlive,
         ["query", "agent", a] => KeyKind::AgentQuery(parse_agent(a)?),
+        ["replay", a] => KeyKind::Replay(parse_agent(a)?),
         _ => return None,
     };
     Some(Key { run, kind })
@@ -354,7 +367,8 @@ mod tests {
             Just(KeyKind::Command),
             agent.clone().prop_map(KeyKind::AgentAlive),
             Just(KeyKind::SupervisorAlive),
-            agent.prop_map(KeyKind::AgentQuery),
+            agent.clone().prop_map(KeyKind::AgentQuery),
+            agent.prop_map(KeyKind::Replay),
         ]
     }
 

@@ -116,6 +116,8 @@ pub struct Counters {
     pub dropped: u64,
     /// Inbound messages rejected: undecodable, wrong version or run, spoofed, non-finite.
     pub rejected: u64,
+    /// Encoded bytes of the `State` messages published.
+    pub bytes_sent: u64,
 }
 
 /// What the supervisor (or launcher) tells the agents.
@@ -136,6 +138,11 @@ pub enum Command {
     },
     /// Stop: publish a final status and exit.
     Finish,
+    /// Stepped mode: continue past the hold at fault tick `stamp` (docs/PROTOCOL.md §9.1).
+    Resume {
+        /// The fault tick at which the agents hold.
+        stamp: u64,
+    },
 }
 
 /// Something an agent observed and reports for `events.jsonl` and the supervisor.
@@ -227,6 +234,14 @@ pub enum Message {
         /// What happened.
         event: AgentEvent,
     },
+    /// A request, published on the target's `replay/<j>` key, that agent j re-publish its
+    /// `State` messages from `from_stamp` on (docs/PROTOCOL.md §9.5).
+    Replay {
+        /// Common header; `sender` is the requesting agent.
+        header: Header,
+        /// The first stamp wanted.
+        from_stamp: u64,
+    },
 }
 
 impl Message {
@@ -238,7 +253,8 @@ impl Message {
             | Message::Status { header, .. }
             | Message::Join { header, .. }
             | Message::Command { header, .. }
-            | Message::Event { header, .. } => header,
+            | Message::Event { header, .. }
+            | Message::Replay { header, .. } => header,
         }
     }
 
@@ -251,6 +267,7 @@ impl Message {
             Message::Join { .. } => MessageKind::Join,
             Message::Command { .. } => MessageKind::Command,
             Message::Event { .. } => MessageKind::Event,
+            Message::Replay { .. } => MessageKind::Replay,
         }
     }
 }
@@ -270,6 +287,8 @@ pub enum MessageKind {
     Command,
     /// [`Message::Event`].
     Event,
+    /// [`Message::Replay`].
+    Replay,
 }
 
 impl MessageKind {
@@ -306,6 +325,7 @@ impl std::fmt::Display for MessageKind {
             MessageKind::Join => "Join",
             MessageKind::Command => "Command",
             MessageKind::Event => "Event",
+            MessageKind::Replay => "Replay",
         };
         f.write_str(name)
     }

@@ -59,6 +59,7 @@ fn arb_command() -> impl Strategy<Value = Command> {
         (any::<u32>(), any::<u64>())
             .prop_map(|(index, start_stamp)| Command::Pattern { index, start_stamp }),
         Just(Command::Finish),
+        any::<u64>().prop_map(|stamp| Command::Resume { stamp }),
     ]
 }
 
@@ -101,7 +102,7 @@ pub fn arb_message() -> impl Strategy<Value = Message> {
             arb_phase(),
             prop::option::of(any::<u32>()),
             (arb_finite(), arb_finite(), arb_finite()),
-            any::<[u64; 4]>(),
+            any::<[u64; 5]>(),
             any::<u64>(),
         )
             .prop_map(|(header, phase, pattern, m, c, telemetry_sent)| {
@@ -119,6 +120,7 @@ pub fn arb_message() -> impl Strategy<Value = Message> {
                         received: c[1],
                         dropped: c[2],
                         rejected: c[3],
+                        bytes_sent: c[4],
                     },
                     telemetry_sent,
                 }
@@ -131,6 +133,8 @@ pub fn arb_message() -> impl Strategy<Value = Message> {
             .prop_map(|(header, command)| Message::Command { header, command }),
         (arb_agent_header(), arb_event())
             .prop_map(|(header, event)| Message::Event { header, event }),
+        (arb_agent_header(), any::<u64>())
+            .prop_map(|(header, from_stamp)| Message::Replay { header, from_stamp }),
     ]
 }
 
@@ -169,6 +173,7 @@ pub fn float_slots(message: &mut Message) -> Vec<&mut f64> {
         ],
         Message::Join { header, .. }
         | Message::Command { header, .. }
-        | Message::Event { header, .. } => vec![&mut header.time],
+        | Message::Event { header, .. }
+        | Message::Replay { header, .. } => vec![&mut header.time],
     }
 }
