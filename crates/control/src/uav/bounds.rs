@@ -206,6 +206,16 @@ mod tests {
         // α → 1, β = 0.646 it is ≈ 2[−β² + (2 − 1/√2)β + 1/√2]/m ≈ 2.25/m.
         let (p, bounds) = TheoreticalBounds::satisfying_params(&UavParams::table_5_1(), 1.05);
         let scaled = bounds.m3 * p.clf.m;
+        println!(
+            "Table 5.1 limits: m ≥ {:.1}; at m = {:.1}: κ_ω = {:.3}, κ_v = {:.3}, M₃ = {:.2e}, M₄ = {:.3}, M₅ = {:.3}",
+            bounds.m_lower_bound,
+            p.clf.m,
+            bounds.kappa_omega,
+            bounds.kappa_v,
+            bounds.m3,
+            bounds.m4,
+            bounds.m5
+        );
         assert!(scaled > 2.2 && scaled < 2.4, "{scaled}");
         assert!(p.gains.eta_omega > bounds.kappa_omega && p.gains.eta_v > bounds.kappa_v);
     }

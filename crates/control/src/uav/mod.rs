@@ -41,3 +41,9 @@ pub use model::{
     kinematics, reduced_autopilot_dynamics, step_autopilot, step_kinematics,
 };
 pub use saturation_controller::{SaturationController, SaturationOutput, sat};
+
+/// The dissertation's name for the constraint set (5.4) on `(v^c, ω^c)`.
+pub type U1 = VelocityLimits;
+
+/// The dissertation's name for the transformed constraint set (5.10) on `(u₀, u₁)`.
+pub type U2 = InputBounds;
