@@ -55,16 +55,18 @@ mod tests {
 
     #[test]
     fn rk4_is_fourth_order_on_a_harmonic_oscillator() {
-        // ẍ = −x, x(0) = 1, ẋ(0) = 0 ⇒ x(t) = cos t. Halving h divides the error by ≈ 16.
+        // ẍ = −x, x(0) = 1, ẋ(0) = 0 ⇒ x(t) = cos t. At t = 1 s the phase error dominates,
+        // which is O(h⁴): halving h divides the error by ≈ 16. (At t = π the phase error does
+        // not show in x, and the O(h⁵) amplitude error would give ≈ 32.)
         let err = |h: f64| {
-            let steps = (std::f64::consts::PI / h).round() as usize;
+            let steps = (1.0 / h).round() as usize;
             let mut x = Vector2::new(1.0, 0.0);
             for k in 0..steps {
                 x = rk4_step(|_, s| Vector2::new(s[1], -s[0]), k as f64 * h, &x, h);
             }
-            (x[0] - (steps as f64 * h).cos()).abs()
+            (x[0] - 1f64.cos()).abs()
         };
-        let ratio = err(0.02) / err(0.01);
+        let ratio = err(0.1) / err(0.05);
         assert!((12.0..20.0).contains(&ratio), "error ratio {ratio}");
     }
 }
