@@ -128,25 +128,44 @@ pub(crate) fn whole_ticks(
     if is_whole_ticks(secs, dt) {
         return Ok(());
     }
-    let below = (secs / dt).floor() * dt;
-    let above = (secs / dt).ceil() * dt;
+    let below = tidy((secs / dt).floor() * dt);
+    let above = tidy((secs / dt).ceil() * dt);
+    let suggestion = if below > 0.0 {
+        format!("{below} or {above}")
+    } else {
+        format!("{above}")
+    };
     Err(src.error(
         v.span(),
         format!(
             "{key} = {secs} s is not a whole number of ticks of dt = {dt} s: {why}; \
-             use a multiple of dt such as {} or {}",
-            tidy(below),
-            tidy(above)
+             use a multiple of dt such as {suggestion}"
         ),
     ))
 }
 
 /// A number rounded to 12 significant digits for messages (0.30000000000000004 → 0.3).
 pub(crate) fn tidy(x: f64) -> f64 {
+    significant(x, 12)
+}
+
+/// A positive limit rounded *down* to 4 significant digits, so that "keep x < short(limit)"
+/// stays true (1/120 → 0.008333, 2/3 → 0.6666).
+pub(crate) fn short(x: f64) -> f64 {
+    if x <= 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(3 - x.log10().floor() as i32);
+    // Rounding first removes binary noise (2 must stay 2, not 1.999).
+    let exact = (x * scale * 1e6).round() / 1e6;
+    exact.floor() / scale
+}
+
+fn significant(x: f64, digits: i32) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
-    let scale = 10f64.powi(11 - x.abs().log10().floor() as i32);
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
     (x * scale).round() / scale
 }
 
@@ -168,5 +187,10 @@ mod tests {
         assert_eq!(tidy(0.30000000000000004), 0.3);
         assert_eq!(tidy(0.0625), 0.0625);
         assert_eq!(tidy(-2.5e-7), -2.5e-7);
+        assert_eq!(short(1.0 / 120.0), 0.008333);
+        assert_eq!(short(100.0 / 3.0), 33.33);
+        assert_eq!(short(2.0 / 3.0), 0.6666);
+        assert_eq!(short(2.0), 2.0);
+        assert_eq!(short(0.02), 0.02);
     }
 }

@@ -127,7 +127,7 @@ fn initial(
                     return Err(src.error(
                             e.span(),
                             format!(
-                                "initial row {} has {} components but row 1 has {}: every ξ_i(0) has the same length p",
+                                "initial row {} has {} component(s) but row 1 has {}: every ξ_i(0) has the same length p",
                                 i + 1,
                                 row.len(),
                                 first.len()

@@ -10,7 +10,7 @@ use std::ops::Range;
 
 use topology::Digraph;
 
-use super::check::tidy;
+use super::check::{short, tidy};
 use crate::error::{ScenarioError, Source};
 use crate::model::{FaultKind, Heal, Scenario, Scheme};
 
@@ -74,8 +74,8 @@ pub(crate) fn check(s: &Scenario, span: Range<usize>, src: &Source) -> Result<()
                             c.gamma,
                             tidy(sum),
                             tidy(product),
-                            tidy(1.0 / (c.gamma * sum)),
-                            tidy(1.0 / (h * sum)),
+                            short(1.0 / (c.gamma * sum)),
+                            short(1.0 / (h * sum)),
                         ),
                     ));
                 }

@@ -10,11 +10,12 @@ use crate::model::{Heal, Run, Topology};
 use crate::raw::{RawHeal, RawSwitchMode, RawSwitching, RawTopology, S};
 
 /// The number of agents an agent section implies (e.g. the rows of `consensus.initial`),
-/// used when `[topology]` is absent.
+/// used when `[topology]` gives neither a graph nor `agents`.
 pub(crate) type AgentsHint = Option<usize>;
 
-/// Resolves `[topology]`. Without the section, the agents listen to both ring neighbours
-/// (kind = "bidirectional-ring", weight 1) and N comes from `hint`.
+/// Resolves `[topology]`. Without a graph (no section, or a section without `adjacency`,
+/// `kind`, `edges` or `graphs`), the agents listen to both ring neighbours
+/// (kind = "bidirectional-ring", weight 1), on `agents` agents or else on as many as `hint`.
 pub(crate) fn resolve(
     raw: Option<&S<RawTopology>>,
     hint: AgentsHint,
@@ -22,20 +23,7 @@ pub(crate) fn resolve(
     src: &Source,
 ) -> Result<Topology, ScenarioError> {
     let Some(raw) = raw else {
-        let Some(n) = hint.filter(|&n| n > 0) else {
-            return Err(src.error(
-                0..0,
-                "missing section [topology]: give the interaction graph, e.g. [topology] kind = \"ring\", agents = 5",
-            ));
-        };
-        let ring = Digraph::bidirectional_ring(n, 1.0)
-            .map_err(|e| src.error(0..0, format!("default topology: {e}")))?;
-        return Ok(Topology {
-            agents: n,
-            graphs: vec![ring],
-            switching: Switching::Fixed,
-            heal: Heal::Bypass,
-        });
+        return default_ring(hint, 0..0, Heal::Bypass, src);
     };
     let t = raw.get_ref();
     let agents = match &t.agents {
@@ -98,6 +86,19 @@ pub(crate) fn resolve(
                     "`switching` needs a set of graphs: write graphs = [ { … }, { … } ] in [topology]",
                 ));
             }
+            if direct.adjacency.is_none() && direct.kind.is_none() && direct.edges.is_none() {
+                let stray = direct
+                    .weight
+                    .map(|v| v.span())
+                    .or(direct.bidirectional.map(|v| v.span()));
+                if let Some(span) = stray {
+                    return Err(src.error(
+                        span,
+                        "`weight` and `bidirectional` apply to `kind = …` only: add e.g. kind = \"ring\"",
+                    ));
+                }
+                return default_ring(agents.or(hint), raw.span(), heal, src);
+            }
             let n = agents.or(graph::implied_agents(&direct).map(|(n, _)| n));
             let g = graph::build(&direct, n, raw.span(), "[topology]", src)?;
             (vec![g], Switching::Fixed)
@@ -108,6 +109,29 @@ pub(crate) fn resolve(
         agents: n,
         graphs,
         switching,
+        heal,
+    })
+}
+
+/// The default graph: a bidirectional ring with weight 1 on `n` agents.
+fn default_ring(
+    n: Option<usize>,
+    span: Range<usize>,
+    heal: Heal,
+    src: &Source,
+) -> Result<Topology, ScenarioError> {
+    let Some(n) = n.filter(|&n| n > 0) else {
+        return Err(src.error(
+            span,
+            "cannot tell the number of agents: give a graph in [topology] (e.g. kind = \"ring\", agents = 5) or the initial states (consensus.initial)",
+        ));
+    };
+    let ring = Digraph::bidirectional_ring(n, 1.0)
+        .map_err(|e| src.error(span.clone(), format!("default topology: {e}")))?;
+    Ok(Topology {
+        agents: n,
+        graphs: vec![ring],
+        switching: Switching::Fixed,
         heal,
     })
 }
