@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
+mod agent;
 mod simulate;
+mod supervisor;
 mod topology;
 mod validate;
 
@@ -13,5 +15,11 @@ pub fn run(command: Command) -> Result<Outcome, Failure> {
         Command::Simulate { scenario, out } => simulate::run(&scenario, out.as_deref()),
         Command::Topology { scenario, json } => topology::run(&scenario, json),
         Command::Validate { scenario } => validate::run(&scenario),
+        Command::Agent {
+            process,
+            id,
+            resume,
+        } => agent::run(&process, id, resume.as_deref()),
+        Command::Supervisor { process, recover } => supervisor::run(&process, recover),
     }
 }

@@ -1,0 +1,50 @@
+//! What can stop an agent.
+
+use transport::TransportError;
+
+/// Why an agent process ended with an error.
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    /// The transport failed (router unreachable, session closed…).
+    #[error("transport failure: {0}")]
+    Transport(#[from] TransportError),
+    /// The scenario has no law this agent can run.
+    #[error("scenario `{0}` has no [consensus] section; this agent runtime runs consensus agents")]
+    NoLaw(String),
+    /// The agent id is outside the scenario.
+    #[error("agent {id} is outside 1…{agents}; pick an id the scenario has")]
+    NoSuchAgent {
+        /// The id given, 1-based.
+        id: u32,
+        /// Agents in the scenario.
+        agents: usize,
+    },
+    /// The resume state does not fit the scenario.
+    #[error("the resume state has {got} components, the scenario's ξ has {expected}")]
+    ResumeShape {
+        /// Components given.
+        got: usize,
+        /// Components expected.
+        expected: usize,
+    },
+    /// Nothing arrived for too long while waiting.
+    #[error(
+        "stalled for {secs} s at tick {tick} waiting for {what}; is the router up and every agent running?"
+    )]
+    Stalled {
+        /// The tick.
+        tick: u64,
+        /// What was awaited.
+        what: String,
+        /// How long.
+        secs: u64,
+    },
+    /// The inbound channels closed (the session ended) while waiting.
+    #[error("the session closed at tick {tick} while waiting for {what}")]
+    Closed {
+        /// The tick.
+        tick: u64,
+        /// What was awaited.
+        what: String,
+    },
+}

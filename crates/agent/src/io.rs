@@ -1,0 +1,413 @@
+//! The agent's side of the transport: its publishers, its subscriptions merged into one
+//! inbound stream, inbound checking, and the counters of what went out and what was refused.
+//!
+//! Every inbound frame passes `wire::accept` (decode, version, run id, sender = key, finite
+//! numbers); a refused frame is counted and logged, never applied (BRIEF §2).
+
+use std::collections::BTreeSet;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use tokio::sync::mpsc::{UnboundedReceiver, UnboundedSender, unbounded_channel};
+use tokio::task::JoinHandle;
+use transport::{LivelinessToken, PublishOptions, Publisher, Queryable, Transport, TransportError};
+use wire::keys::{self, KeyKind, RunId};
+use wire::{
+    AgentEvent, Command, Counters, Expected, Header, Measures, Message, Phase, Sender,
+    VehicleSample,
+};
+
+/// What the loop learns from the outside world.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Signal {
+    /// A neighbour's state (sender 0-based).
+    State {
+        /// Sender, 0-based.
+        sender: usize,
+        /// Its tick.
+        stamp: u64,
+        /// Its ξ.
+        xi: Vec<f64>,
+    },
+    /// An agent (re)joined from `start_stamp`.
+    Join {
+        /// Sender, 0-based.
+        sender: usize,
+        /// First stamp of its new life.
+        start_stamp: u64,
+    },
+    /// A command from the supervisor or the launcher.
+    Command(Command),
+    /// Another agent asks this one to replay its states.
+    Replay {
+        /// First stamp wanted.
+        from_stamp: u64,
+    },
+    /// Agent (0-based) lost its liveliness token.
+    AgentDied(usize),
+    /// The supervisor's token appeared (`true`) or vanished (`false`).
+    Supervisor(bool),
+}
+
+/// Raw inbound items before checking.
+enum Raw {
+    Frame { key: String, payload: Vec<u8> },
+    Alive { key: String, alive: bool },
+}
+
+/// The agent's publishers and merged inbound stream.
+pub struct Io {
+    transport: Arc<dyn Transport>,
+    run: RunId,
+    me: u32,
+    raw_tx: UnboundedSender<Raw>,
+    raw_rx: UnboundedReceiver<Raw>,
+    state: Publisher,
+    telemetry: Publisher,
+    status: Publisher,
+    event: Publisher,
+    join: Publisher,
+    replay_publishers: Vec<(usize, Publisher)>,
+    subscribed_states: BTreeSet<usize>,
+    forwarders: Vec<JoinHandle<()>>,
+    token: Option<LivelinessToken>,
+    _queryable: Queryable,
+    snapshot: Arc<Mutex<Vec<u8>>>,
+    /// What went out and what was refused.
+    pub counters: Counters,
+    /// Telemetry messages published.
+    pub telemetry_sent: u64,
+    /// Length every received ξ must have.
+    xi_len: usize,
+}
+
+impl Io {
+    /// Declares this agent's publishers, its queryable and its subscriptions to the command
+    /// key, every `join/*`, its own `replay/<me>`, liveliness of every agent and of the
+    /// supervisor. The liveliness token comes later ([`Io::announce`]), once everything the
+    /// others rely on is declared (PROTOCOL §7, "Declaration order").
+    pub fn open(
+        transport: Arc<dyn Transport>,
+        run: RunId,
+        me: u32,
+        xi_len: usize,
+    ) -> Result<Self, TransportError> {
+        let express = PublishOptions { express: true };
+        let batched = PublishOptions { express: false };
+        let snapshot = Arc::new(Mutex::new(Vec::new()));
+        let answer = Arc::clone(&snapshot);
+        let queryable = transport.declare_queryable(
+            &keys::agent_query(&run, me),
+            Box::new(move |_| {
+                answer
+                    .lock()
+                    .ok()
+                    .map(|bytes| bytes.clone())
+                    .filter(|b| !b.is_empty())
+            }),
+        )?;
+        let (raw_tx, raw_rx) = unbounded_channel();
+        let mut io = Self {
+            state: transport.declare_publisher(&keys::state(&run, me), express)?,
+            telemetry: transport.declare_publisher(&keys::telemetry(&run, me), batched)?,
+            status: transport.declare_publisher(&keys::status(&run, me), express)?,
+            event: transport.declare_publisher(&keys::event(&run, me), express)?,
+            join: transport.declare_publisher(&keys::join(&run, me), express)?,
+            replay_publishers: Vec::new(),
+            subscribed_states: BTreeSet::new(),
+            forwarders: Vec::new(),
+            token: None,
+            _queryable: queryable,
+            snapshot,
+            counters: Counters::default(),
+            telemetry_sent: 0,
+            xi_len,
+            transport,
+            run,
+            me,
+            raw_tx,
+            raw_rx,
+        };
+        for key in [
+            keys::command(&io.run),
+            keys::join_all(&io.run),
+            keys::replay(&io.run, me),
+        ] {
+            io.forward_subscription(&key)?;
+        }
+        for key in [
+            keys::agent_alive_all(&io.run),
+            keys::supervisor_alive(&io.run),
+        ] {
+            io.forward_liveliness(&key)?;
+        }
+        Ok(io)
+    }
+
+    fn forward_subscription(&mut self, key_expr: &str) -> Result<(), TransportError> {
+        let mut subscription = self.transport.subscribe(key_expr)?;
+        let tx = self.raw_tx.clone();
+        self.forwarders.push(tokio::spawn(async move {
+            while let Some(sample) = subscription.recv().await {
+                if tx
+                    .send(Raw::Frame {
+                        key: sample.key,
+                        payload: sample.payload,
+                    })
+                    .is_err()
+                {
+                    break;
+                }
+            }
+        }));
+        Ok(())
+    }
+
+    fn forward_liveliness(&mut self, key_expr: &str) -> Result<(), TransportError> {
+        let mut watch = self.transport.watch_liveliness(key_expr)?;
+        let tx = self.raw_tx.clone();
+        self.forwarders.push(tokio::spawn(async move {
+            while let Some(change) = watch.recv().await {
+                if tx
+                    .send(Raw::Alive {
+                        key: change.key,
+                        alive: change.alive,
+                    })
+                    .is_err()
+                {
+                    break;
+                }
+            }
+        }));
+        Ok(())
+    }
+
+    /// Subscribes to `sender`'s states (0-based) unless already subscribed; returns whether a
+    /// new subscription was made.
+    pub fn listen_to(&mut self, sender: usize) -> Result<bool, TransportError> {
+        if !self.subscribed_states.insert(sender) {
+            return Ok(false);
+        }
+        let key = keys::state(&self.run, sender as u32 + 1);
+        self.forward_subscription(&key)?;
+        Ok(true)
+    }
+
+    /// Asks `target` (0-based) to replay its states from `from_stamp` (PROTOCOL §9.5).
+    pub fn request_replay(
+        &mut self,
+        target: usize,
+        from_stamp: u64,
+        stamp: u64,
+        time: f64,
+    ) -> Result<(), TransportError> {
+        let index = match self
+            .replay_publishers
+            .iter()
+            .position(|(t, _)| *t == target)
+        {
+            Some(index) => index,
+            None => {
+                let key = keys::replay(&self.run, target as u32 + 1);
+                let publisher = self
+                    .transport
+                    .declare_publisher(&key, PublishOptions { express: true })?;
+                self.replay_publishers.push((target, publisher));
+                self.replay_publishers.len() - 1
+            }
+        };
+        let message = Message::Replay {
+            header: self.header(stamp, time),
+            from_stamp,
+        };
+        self.replay_publishers[index].1.put(wire::encode(&message))
+    }
+
+    /// Declares the liveliness token: from now on the others may rely on this agent.
+    pub fn announce(&mut self) -> Result<(), TransportError> {
+        if self.token.is_none() {
+            self.token = Some(
+                self.transport
+                    .declare_token(&keys::agent_alive(&self.run, self.me))?,
+            );
+        }
+        Ok(())
+    }
+
+    fn header(&self, stamp: u64, time: f64) -> Header {
+        Header::new(self.run.as_str(), Sender::Agent(self.me), stamp, time)
+    }
+
+    /// Publishes ξ at `stamp` on `state/<me>` and counts it.
+    pub fn publish_state(
+        &mut self,
+        stamp: u64,
+        time: f64,
+        xi: &[f64],
+    ) -> Result<(), TransportError> {
+        let frame = wire::encode(&Message::State {
+            header: self.header(stamp, time),
+            xi: xi.to_vec(),
+        });
+        self.counters.sent += 1;
+        self.counters.bytes_sent += frame.len() as u64;
+        self.state.put(frame)
+    }
+
+    /// Re-publishes a recorded state (a replay); not counted as a new `State`.
+    pub fn republish_state(&self, stamp: u64, time: f64, xi: &[f64]) -> Result<(), TransportError> {
+        self.state.put(wire::encode(&Message::State {
+            header: self.header(stamp, time),
+            xi: xi.to_vec(),
+        }))
+    }
+
+    /// Publishes one telemetry record.
+    pub fn publish_telemetry(
+        &mut self,
+        stamp: u64,
+        time: f64,
+        xi: &[f64],
+        vehicle: Option<VehicleSample>,
+    ) -> Result<(), TransportError> {
+        let message = Message::Telemetry {
+            header: self.header(stamp, time),
+            xi: xi.to_vec(),
+            vehicle,
+        };
+        self.telemetry_sent += 1;
+        self.telemetry.put(wire::encode(&message))
+    }
+
+    /// Publishes the agent's status and keeps it as the queryable's answer.
+    pub fn publish_status(
+        &mut self,
+        stamp: u64,
+        time: f64,
+        phase: Phase,
+        pattern: Option<u32>,
+        measures: Measures,
+    ) -> Result<(), TransportError> {
+        let message = Message::Status {
+            header: self.header(stamp, time),
+            phase,
+            pattern,
+            measures,
+            counters: self.counters,
+            telemetry_sent: self.telemetry_sent,
+        };
+        let frame = wire::encode(&message);
+        if let Ok(mut snapshot) = self.snapshot.lock() {
+            snapshot.clone_from(&frame);
+        }
+        self.status.put(frame)
+    }
+
+    /// Publishes an event.
+    pub fn publish_event(
+        &self,
+        stamp: u64,
+        time: f64,
+        event: AgentEvent,
+    ) -> Result<(), TransportError> {
+        self.event.put(wire::encode(&Message::Event {
+            header: self.header(stamp, time),
+            event,
+        }))
+    }
+
+    /// Announces a (re)join from `start_stamp`.
+    pub fn publish_join(&self, start_stamp: u64, time: f64) -> Result<(), TransportError> {
+        self.join.put(wire::encode(&Message::Join {
+            header: self.header(start_stamp, time),
+            start_stamp,
+        }))
+    }
+
+    /// The next checked signal, waiting at most `timeout`; `Ok(None)` on timeout, `Err(())`
+    /// when the session's streams have all ended.
+    pub async fn next(&mut self, timeout: Duration) -> Result<Option<Signal>, ()> {
+        let deadline = tokio::time::Instant::now() + timeout;
+        loop {
+            let raw = match tokio::time::timeout_at(deadline, self.raw_rx.recv()).await {
+                Err(_) => return Ok(None),
+                Ok(None) => return Err(()),
+                Ok(Some(raw)) => raw,
+            };
+            if let Some(signal) = self.check(raw) {
+                return Ok(Some(signal));
+            }
+        }
+    }
+
+    /// A signal that is already waiting, without blocking.
+    pub fn try_next(&mut self) -> Option<Signal> {
+        while let Ok(raw) = self.raw_rx.try_recv() {
+            if let Some(signal) = self.check(raw) {
+                return Some(signal);
+            }
+        }
+        None
+    }
+
+    /// Turns a raw item into a signal, or counts it as rejected / ignores our own echoes.
+    fn check(&mut self, raw: Raw) -> Option<Signal> {
+        let (key, payload) = match raw {
+            Raw::Alive { key, alive } => {
+                return match keys::parse(&key).map(|k| k.kind) {
+                    Some(KeyKind::AgentAlive(a)) if !alive && a != self.me => {
+                        Some(Signal::AgentDied(a as usize - 1))
+                    }
+                    Some(KeyKind::SupervisorAlive) => Some(Signal::Supervisor(alive)),
+                    _ => None,
+                };
+            }
+            Raw::Frame { key, payload } => (key, payload),
+        };
+        let message = match wire::accept(&payload, &Expected::for_key(&self.run, &key)) {
+            Ok(message) => message,
+            Err(e) => {
+                self.counters.rejected += 1;
+                tracing::warn!(key = %key, reason = e.label(), "rejected an inbound message: {e}");
+                return None;
+            }
+        };
+        let sender = match message.header().sender {
+            Sender::Agent(id) => Some(id as usize - 1),
+            _ => None,
+        };
+        match message {
+            Message::State { header, xi } => {
+                if xi.len() != self.xi_len {
+                    self.counters.rejected += 1;
+                    tracing::warn!(key = %key, got = xi.len(), expected = self.xi_len, "rejected a state of the wrong dimension");
+                    return None;
+                }
+                Some(Signal::State {
+                    sender: sender?,
+                    stamp: header.stamp,
+                    xi,
+                })
+            }
+            Message::Join {
+                start_stamp,
+                header,
+            } if header.sender != Sender::Agent(self.me) => Some(Signal::Join {
+                sender: sender?,
+                start_stamp,
+            }),
+            Message::Command { command, .. } => Some(Signal::Command(command)),
+            Message::Replay { from_stamp, .. } => Some(Signal::Replay { from_stamp }),
+            _ => None,
+        }
+    }
+
+    /// Closes the session: the token vanishes, subscriptions end.
+    pub fn close(self) -> Result<(), TransportError> {
+        for forwarder in &self.forwarders {
+            forwarder.abort();
+        }
+        drop(self.token);
+        self.transport.close()
+    }
+}
