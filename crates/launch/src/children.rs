@@ -1,0 +1,467 @@
+//! The child processes of a launch: spawning, logs, SIGKILL, reaping, and the guarantee that
+//! none outlives the launcher.
+//!
+//! Every child gets:
+//! - a **stdin pipe** whose write end the launcher holds for the child's whole life; with
+//!   `--exit-with-parent` the child exits when it reads end-of-file, so even a SIGKILLed
+//!   launcher leaves nothing behind (docs/PROTOCOL.md §8);
+//! - its stdout and stderr in `<run>/logs/<name>.log`;
+//! - its **own process group**, so that a Ctrl-C at the terminal reaches only the launcher,
+//!   which then stops the children itself (a child dying of the terminal's SIGINT would look
+//!   like a crash);
+//! - `kill_on_drop`: dropping [`Children`] (an error path, a panic, a cancelled future) sends
+//!   SIGKILL to every child still running.
+//!
+//! A watcher task per child owns its `tokio::process::Child`, reaps it, and reports its exit on
+//! one channel. `<run>/logs/pids.json` lists the launcher's and every child's PID (rewritten at
+//! each spawn), so that tests can check that no process is left.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::process::{ExitStatus, Stdio};
+use std::time::Duration;
+
+use serde::Serialize;
+use tokio::process::{ChildStdin, Command};
+use tokio::sync::{mpsc, oneshot};
+
+use crate::error::LaunchError;
+
+/// What a child process is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Role {
+    /// Agent `i` (1-based).
+    Agent(u32),
+    /// The supervisor.
+    Supervisor,
+}
+
+impl Role {
+    /// The name used in logs and messages: `agent-3`, `supervisor`.
+    pub fn name(self) -> String {
+        match self {
+            Role::Agent(i) => format!("agent-{i}"),
+            Role::Supervisor => "supervisor".to_owned(),
+        }
+    }
+}
+
+/// A child's exit, as its watcher reports it.
+#[derive(Debug)]
+pub struct ChildExit {
+    /// Who exited.
+    pub role: Role,
+    /// Which life of that role (1 = first start, 2 = first restart …).
+    pub life: u32,
+    /// How it ended (an error if it could not be waited for).
+    pub status: Result<ExitStatus, String>,
+    /// Whether the launcher asked for it (a SIGKILL of the fault schedule or of the clean-up).
+    pub expected: bool,
+}
+
+impl ChildExit {
+    /// The exit status as text ("exit code 1", "signal 9" …).
+    pub fn status_text(&self) -> String {
+        match &self.status {
+            Ok(status) => describe(*status),
+            Err(e) => format!("unknown status: {e}"),
+        }
+    }
+
+    /// Whether it ended with exit code 0.
+    pub fn success(&self) -> bool {
+        matches!(&self.status, Ok(s) if s.success())
+    }
+}
+
+fn describe(status: ExitStatus) -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        if let Some(signal) = status.signal() {
+            return format!("killed by signal {signal}");
+        }
+    }
+    match status.code() {
+        Some(code) => format!("exit code {code}"),
+        None => "no exit code".to_owned(),
+    }
+}
+
+struct Entry {
+    role: Role,
+    life: u32,
+    name: String,
+    pid: Option<u32>,
+    log: PathBuf,
+    /// The write end of the child's stdin: dropping it tells a `--exit-with-parent` child to go.
+    stdin: Option<ChildStdin>,
+    /// Sending (or dropping) asks the watcher to SIGKILL the child.
+    kill: Option<oneshot::Sender<()>>,
+    running: bool,
+}
+
+/// Every child of a launch. Kills the ones still running when dropped.
+pub struct Children {
+    program: PathBuf,
+    log_dir: PathBuf,
+    entries: Vec<Entry>,
+    exits_tx: mpsc::UnboundedSender<ChildExit>,
+    exits_rx: mpsc::UnboundedReceiver<ChildExit>,
+}
+
+#[derive(Serialize)]
+struct PidFile<'a> {
+    launcher: u32,
+    children: Vec<PidEntry<'a>>,
+}
+
+#[derive(Serialize)]
+struct PidEntry<'a> {
+    name: &'a str,
+    pid: Option<u32>,
+}
+
+impl Children {
+    /// No children yet; they will run `program` and log into `log_dir` (created if needed).
+    pub fn new(program: &Path, log_dir: &Path) -> Result<Self, LaunchError> {
+        std::fs::create_dir_all(log_dir).map_err(|source| LaunchError::Io {
+            action: "create the log folder",
+            path: log_dir.to_path_buf(),
+            source,
+        })?;
+        let (exits_tx, exits_rx) = mpsc::unbounded_channel();
+        Ok(Self {
+            program: program.to_path_buf(),
+            log_dir: log_dir.to_path_buf(),
+            entries: Vec::new(),
+            exits_tx,
+            exits_rx,
+        })
+    }
+
+    /// The log folder.
+    pub fn log_dir(&self) -> &Path {
+        &self.log_dir
+    }
+
+    /// The log file of `role`'s current (latest) life.
+    pub fn log_of(&self, role: Role) -> PathBuf {
+        self.entries
+            .iter()
+            .rev()
+            .find(|e| e.role == role)
+            .map_or_else(
+                || self.log_dir.join(format!("{}.log", role.name())),
+                |e| e.log.clone(),
+            )
+    }
+
+    /// The name with life of `role`'s current life (`agent-3`, `agent-3-life-2`).
+    fn life_name(role: Role, life: u32) -> String {
+        if life == 1 {
+            role.name()
+        } else {
+            format!("{}-life-{life}", role.name())
+        }
+    }
+
+    /// Starts `program args…` as `role`; its output goes to `<logs>/<name>.log`. Returns its
+    /// PID.
+    pub fn spawn(&mut self, role: Role, args: &[String]) -> Result<u32, LaunchError> {
+        let life = self.entries.iter().filter(|e| e.role == role).count() as u32 + 1;
+        let name = Self::life_name(role, life);
+        let log = self.log_dir.join(format!("{name}.log"));
+        let io = |action, source| LaunchError::Io {
+            action,
+            path: log.clone(),
+            source,
+        };
+        let stdout = File::create(&log).map_err(|e| io("create the log file", e))?;
+        let stderr = stdout.try_clone().map_err(|e| io("open the log file", e))?;
+        let mut command = Command::new(&self.program);
+        command
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(stdout)
+            .stderr(stderr)
+            .kill_on_drop(true);
+        #[cfg(unix)]
+        command.process_group(0);
+        let mut child = command.spawn().map_err(|source| LaunchError::Spawn {
+            name: name.clone(),
+            program: self.program.clone(),
+            source,
+        })?;
+        let pid = child.id();
+        let stdin = child.stdin.take();
+        let (kill_tx, kill_rx) = oneshot::channel::<()>();
+        let exits = self.exits_tx.clone();
+        tokio::spawn(async move {
+            let (status, expected) = tokio::select! {
+                status = child.wait() => (status, false),
+                // A kill request, or the launcher dropping its handle: SIGKILL, then reap.
+                _ = kill_rx => {
+                    if let Err(e) = child.start_kill() {
+                        tracing::debug!("SIGKILL of a child that already ended: {e}");
+                    }
+                    (child.wait().await, true)
+                }
+            };
+            let _ = exits.send(ChildExit {
+                role,
+                life,
+                status: status.map_err(|e| e.to_string()),
+                expected,
+            });
+        });
+        tracing::info!(
+            "started {name} (pid {pid:?}): {} {}",
+            self.program.display(),
+            args.join(" ")
+        );
+        self.entries.push(Entry {
+            role,
+            life,
+            name,
+            pid,
+            log,
+            stdin,
+            kill: Some(kill_tx),
+            running: true,
+        });
+        self.write_pid_file()?;
+        pid.ok_or_else(|| LaunchError::Spawn {
+            name: Self::life_name(role, life),
+            program: self.program.clone(),
+            source: std::io::Error::other("the child ended before its PID could be read"),
+        })
+    }
+
+    /// Writes `<logs>/pids.json` (atomically: a temporary file renamed over it).
+    fn write_pid_file(&self) -> Result<(), LaunchError> {
+        let file = PidFile {
+            launcher: std::process::id(),
+            children: self
+                .entries
+                .iter()
+                .map(|e| PidEntry {
+                    name: &e.name,
+                    pid: e.pid,
+                })
+                .collect(),
+        };
+        let path = self.log_dir.join("pids.json");
+        let temporary = self.log_dir.join("pids.json.tmp");
+        let text = serde_json::to_string_pretty(&file).unwrap_or_default();
+        std::fs::write(&temporary, text + "\n")
+            .and_then(|()| std::fs::rename(&temporary, &path))
+            .map_err(|source| LaunchError::Io {
+                action: "write",
+                path,
+                source,
+            })
+    }
+
+    /// Whether `role`'s current life is running (started and not yet reported exited).
+    pub fn is_running(&self, role: Role) -> bool {
+        self.entries.iter().any(|e| e.role == role && e.running)
+    }
+
+    /// Names of the children still running.
+    pub fn running(&self) -> Vec<String> {
+        self.entries
+            .iter()
+            .filter(|e| e.running)
+            .map(|e| e.name.clone())
+            .collect()
+    }
+
+    /// Asks for SIGKILL of `role`'s running life; its exit arrives through
+    /// [`Children::next_exit`] marked `expected`.
+    pub fn kill(&mut self, role: Role) {
+        for entry in self
+            .entries
+            .iter_mut()
+            .filter(|e| e.role == role && e.running)
+        {
+            if let Some(kill) = entry.kill.take() {
+                let _ = kill.send(());
+            }
+        }
+    }
+
+    /// The next child exit. Also closes the child's stdin pipe. Cancel-safe.
+    pub async fn next_exit(&mut self) -> ChildExit {
+        // The channel cannot close: `self` holds a sender.
+        let exit = match self.exits_rx.recv().await {
+            Some(exit) => exit,
+            None => std::future::pending().await,
+        };
+        self.note_exit(&exit);
+        exit
+    }
+
+    fn note_exit(&mut self, exit: &ChildExit) {
+        if let Some(entry) = self
+            .entries
+            .iter_mut()
+            .find(|e| e.role == exit.role && e.life == exit.life)
+        {
+            entry.running = false;
+            entry.stdin = None;
+            entry.kill = None;
+            let how = exit.status_text();
+            if exit.expected || exit.success() {
+                tracing::info!("{} ended ({how})", entry.name);
+            } else {
+                tracing::warn!("{} ended ({how}); see {}", entry.name, entry.log.display());
+            }
+        }
+    }
+
+    /// Waits until every child has exited by itself, at most `timeout`; returns the exits
+    /// seen, and the names of those still running at the deadline.
+    pub async fn wait_all(&mut self, timeout: Duration) -> (Vec<ChildExit>, Vec<String>) {
+        let deadline = tokio::time::Instant::now() + timeout;
+        let mut exits = Vec::new();
+        while self.entries.iter().any(|e| e.running) {
+            match tokio::time::timeout_at(deadline, self.next_exit()).await {
+                Ok(exit) => exits.push(exit),
+                Err(_) => break,
+            }
+        }
+        (exits, self.running())
+    }
+
+    /// SIGKILLs every child still running and reaps them (waiting at most `timeout`).
+    pub async fn kill_all(&mut self, timeout: Duration) {
+        for entry in self.entries.iter_mut().filter(|e| e.running) {
+            if let Some(kill) = entry.kill.take() {
+                let _ = kill.send(());
+            }
+        }
+        let (_, left) = self.wait_all(timeout).await;
+        if !left.is_empty() {
+            tracing::warn!("{left:?} could not be reaped within {timeout:?}");
+        }
+    }
+}
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        // Dropping the kill senders makes every watcher SIGKILL its child; `kill_on_drop`
+        // covers watchers that never get to run (runtime shutting down).
+        for entry in &mut self.entries {
+            entry.kill = None;
+            entry.stdin = None;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!(
+            "flotilla-launch-children-{name}-{}-{:x}",
+            std::process::id(),
+            rand::random::<u32>()
+        ));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        dir
+    }
+
+    fn alive(pid: u32) -> bool {
+        // A reaped process has no /proc entry; a zombie counts as gone.
+        match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+            Ok(stat) => !stat
+                .rsplit(')')
+                .next()
+                .is_some_and(|rest| rest.trim_start().starts_with('Z')),
+            Err(_) => false,
+        }
+    }
+
+    const GUARD: Duration = Duration::from_secs(20);
+
+    #[tokio::test(flavor = "multi_thread")]
+    async fn output_goes_to_the_log_and_the_exit_is_reported() {
+        let dir = temp_dir("log");
+        let mut children = Children::new(Path::new("/bin/sh"), &dir).expect("children");
+        children
+            .spawn(
+                Role::Agent(1),
+                &["-c".into(), "echo hello; echo oops >&2; exit 3".into()],
+            )
+            .expect("spawn");
+        let exit = tokio::time::timeout(GUARD, children.next_exit())
+            .await
+            .expect("exit");
+        assert_eq!(exit.role, Role::Agent(1));
+        assert!(!exit.expected);
+        assert_eq!(exit.status_text(), "exit code 3");
+        let log = std::fs::read_to_string(dir.join("agent-1.log")).expect("log");
+        assert!(log.contains("hello") && log.contains("oops"), "{log}");
+        let pids: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("pids.json")).expect("pids"))
+                .expect("json");
+        assert_eq!(pids["children"][0]["name"], "agent-1");
+        assert_eq!(pids["launcher"], std::process::id());
+        assert!(!children.is_running(Role::Agent(1)));
+    }
+
+    #[tokio::test(flavor = "multi_thread")]
+    async fn kill_is_expected_and_lives_get_their_own_logs() {
+        let dir = temp_dir("kill");
+        let mut children = Children::new(Path::new("/bin/sh"), &dir).expect("children");
+        let first = children
+            .spawn(Role::Supervisor, &["-c".into(), "sleep 60".into()])
+            .expect("spawn");
+        assert!(alive(first));
+        children.kill(Role::Supervisor);
+        let exit = tokio::time::timeout(GUARD, children.next_exit())
+            .await
+            .expect("exit");
+        assert!(exit.expected);
+        assert_eq!(exit.status_text(), "killed by signal 9");
+        assert!(!alive(first));
+        children
+            .spawn(Role::Supervisor, &["-c".into(), "exit 0".into()])
+            .expect("respawn");
+        assert!(dir.join("supervisor-life-2.log").exists());
+        let (exits, left) = children.wait_all(GUARD).await;
+        assert!(left.is_empty());
+        assert_eq!(exits.len(), 1);
+        assert_eq!(exits[0].life, 2);
+        assert!(exits[0].success());
+    }
+
+    #[tokio::test(flavor = "multi_thread")]
+    async fn closing_stdin_and_dropping_kill_every_child() {
+        let dir = temp_dir("drop");
+        let mut children = Children::new(Path::new("/bin/sh"), &dir).expect("children");
+        // `cat` ends at end-of-file on stdin: what `--exit-with-parent` does.
+        let reader = children
+            .spawn(Role::Agent(1), &["-c".into(), "cat >/dev/null".into()])
+            .expect("spawn");
+        let sleeper = children
+            .spawn(Role::Agent(2), &["-c".into(), "exec sleep 60".into()])
+            .expect("spawn");
+        assert!(alive(reader) && alive(sleeper));
+        children.kill_all(GUARD).await;
+        assert!(!alive(reader) && !alive(sleeper));
+        assert!(children.running().is_empty());
+
+        let orphan = children
+            .spawn(Role::Agent(3), &["-c".into(), "exec sleep 60".into()])
+            .expect("spawn");
+        drop(children);
+        let deadline = std::time::Instant::now() + GUARD;
+        while alive(orphan) && std::time::Instant::now() < deadline {
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+        assert!(!alive(orphan), "dropping Children must kill its children");
+    }
+}

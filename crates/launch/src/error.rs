@@ -1,0 +1,167 @@
+//! Why a launch failed.
+
+use std::path::PathBuf;
+
+use transport::TransportError;
+
+/// Everything that can stop [`crate::launch`]. Whatever the error, every child process has
+/// been killed and reaped by the time it is returned.
+#[derive(Debug, thiserror::Error)]
+pub enum LaunchError {
+    /// The run folder could not be created or written.
+    #[error("run folder: {0}")]
+    Folder(#[from] record::RecordError),
+    /// A file of the run folder could not be written or read.
+    #[error("cannot {action} {path}: {source}")]
+    Io {
+        /// What was being done ("write", "create the folder" …).
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The resolved scenario the launcher wrote does not read back: a bug in the scenario
+    /// writer, since every child parses that file.
+    #[error("the resolved scenario {path} does not read back ({source}); please report this bug")]
+    ResolvedScenario {
+        /// The file written.
+        path: PathBuf,
+        /// The parse error.
+        #[source]
+        source: scenario::ScenarioError,
+    },
+    /// The run id could not be formed.
+    #[error("cannot form a run id: {0}")]
+    RunId(#[from] wire::keys::RunIdError),
+    /// The `--zenoh-config` file is unreadable or invalid.
+    #[error("--zenoh-config {path}: {source}")]
+    ZenohConfig {
+        /// The file given.
+        path: PathBuf,
+        /// What is wrong with it.
+        #[source]
+        source: TransportError,
+    },
+    /// A `--router` endpoint is not valid.
+    #[error("--router {endpoints:?}: {source}")]
+    RouterEndpoints {
+        /// The endpoints given.
+        endpoints: Vec<String>,
+        /// What is wrong.
+        #[source]
+        source: TransportError,
+    },
+    /// The routers given with `--router` could not be reached.
+    #[error(
+        "cannot connect to the router at {endpoints:?}: {source}; is it running and reachable?"
+    )]
+    Connect {
+        /// The endpoints given.
+        endpoints: Vec<String>,
+        /// The cause.
+        #[source]
+        source: TransportError,
+    },
+    /// The embedded router could not be started.
+    #[error("cannot start the embedded Zenoh router: {0}")]
+    Router(#[source] TransportError),
+    /// The launcher's own session failed (subscribing, publishing a command …).
+    #[error("the launcher's Zenoh session failed: {0}")]
+    Transport(#[from] TransportError),
+    /// A child process could not be started.
+    #[error("cannot start {name} ({program}): {source}; check that the flotilla executable exists")]
+    Spawn {
+        /// The child's name ("agent-3", "supervisor").
+        name: String,
+        /// The executable.
+        program: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A child process ended when it should not have.
+    #[error("{name} exited unexpectedly ({status}) while {during}; see {log}")]
+    ChildExited {
+        /// The child's name.
+        name: String,
+        /// Its exit status, as text.
+        status: String,
+        /// What the launcher was waiting for.
+        during: String,
+        /// Its log file.
+        log: PathBuf,
+    },
+    /// Nothing happened for too long while waiting for something.
+    #[error(
+        "no progress for {secs} s while waiting for {what} ({detail}); the logs in {logs} say what each process was doing"
+    )]
+    Stalled {
+        /// What was awaited.
+        what: String,
+        /// Who or what was still missing.
+        detail: String,
+        /// The stall timeout.
+        secs: u64,
+        /// The log folder.
+        logs: PathBuf,
+    },
+    /// Children still ran long after the run ended; they were killed.
+    #[error(
+        "{names:?} did not exit within {secs} s after the run ended and were killed; see their logs in {logs}"
+    )]
+    Lingered {
+        /// The children that did not exit.
+        names: Vec<String>,
+        /// How long they were given.
+        secs: u64,
+        /// The log folder.
+        logs: PathBuf,
+    },
+    /// A child ended with a failure after the run ended.
+    #[error("{name} ended with {status} after the run; see {log}")]
+    ChildFailed {
+        /// The child's name.
+        name: String,
+        /// Its exit status.
+        status: String,
+        /// Its log file.
+        log: PathBuf,
+    },
+    /// A restart was due, but no telemetry of the agent had been recorded to resume from.
+    #[error(
+        "cannot restart agent {agent}: no telemetry of it was recorded before it was killed; kill it later in the run"
+    )]
+    NothingToResume {
+        /// The agent, 1-based.
+        agent: u32,
+    },
+    /// The signal handlers could not be installed.
+    #[error("cannot install the SIGINT/SIGTERM handlers: {0}")]
+    Signals(#[source] std::io::Error),
+    /// The launcher received SIGINT or SIGTERM; every child was stopped.
+    #[error(
+        "interrupted by {signal}: every child process was stopped; the partial run is in {folder}"
+    )]
+    Interrupted {
+        /// "SIGINT" or "SIGTERM".
+        signal: &'static str,
+        /// The run folder (scenario and logs only).
+        folder: PathBuf,
+    },
+}
+
+impl LaunchError {
+    /// Whether the error is the user's input (exit code 2) rather than a runtime failure
+    /// (exit code 3): a bad `--router` endpoint or `--zenoh-config` file, or a run folder that
+    /// already holds another run.
+    pub fn is_usage(&self) -> bool {
+        matches!(
+            self,
+            LaunchError::ZenohConfig { .. }
+                | LaunchError::RouterEndpoints { .. }
+                | LaunchError::Folder(record::RecordError::NotEmpty(_))
+        )
+    }
+}

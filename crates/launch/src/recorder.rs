@@ -1,0 +1,634 @@
+//! The recorder: everything the agents and the supervisor publish that the launcher needs —
+//! telemetry for `telemetry.csv`, statuses for holds, progress and counters, events for fault
+//! detection — and who is alive.
+//!
+//! It subscribes to `telemetry/*`, `status/*`, `event/*` and `command`, and watches `alive/**`
+//! (docs/PROTOCOL.md §2), all declared before any child starts. Every frame goes through
+//! `wire::accept`; a rejected one is counted and logged, never applied.
+//!
+//! Agent **lives**: a restarted agent is a new process whose counters start again at 0. The
+//! launcher opens a new life ([`RecordState::begin_life`]) just before it starts the new
+//! process; messages of the agent go to its current life. The end-of-run counters are the sum,
+//! over lives, of each life's last `Status`, and a life's telemetry is complete when the number
+//! of telemetry messages received equals its last `telemetry_sent`.
+//!
+//! Ordering: data and liveliness arrive on separate channels. The task drains every data
+//! channel before it applies a liveliness change (a biased select), so a process's last
+//! messages are applied before its death, as the router forwarded them.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Instant;
+
+use reference::Sample;
+use tokio::sync::watch;
+use tokio::task::JoinHandle;
+use transport::{Alive, Transport, TransportError};
+use wire::keys::{self, KeyKind, RunId};
+use wire::{AgentEvent, Command, Counters, Expected, Message, Phase};
+
+/// The latest `Status` of one agent life (or of the supervisor).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StatusRecord {
+    /// Its phase.
+    pub phase: Phase,
+    /// Its stamp (tick).
+    pub stamp: u64,
+    /// Counters since the process started.
+    pub counters: Counters,
+    /// Telemetry messages the process published.
+    pub telemetry_sent: u64,
+}
+
+/// The last telemetry of a life: what a restart resumes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LastTelemetry {
+    /// Its tick.
+    pub stamp: u64,
+    /// ξᵢ.
+    pub xi: Vec<f64>,
+    /// The vehicle's physical state, for vehicle agents.
+    pub vehicle_state: Option<Vec<f64>>,
+}
+
+/// One process lifetime of an agent.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Life {
+    /// Telemetry messages received from this life.
+    pub telemetry_received: u64,
+    /// Its latest status.
+    pub status: Option<StatusRecord>,
+    /// Its latest telemetry.
+    pub last_telemetry: Option<LastTelemetry>,
+    /// The highest stamp seen from it (telemetry or status).
+    pub latest_stamp: Option<u64>,
+}
+
+impl Life {
+    /// Whether its latest status says it holds at `tick`.
+    pub fn holds_at(&self, tick: u64) -> bool {
+        self.status
+            .is_some_and(|s| s.phase == Phase::Holding && s.stamp == tick)
+    }
+
+    /// Whether it reported `Finished`.
+    pub fn finished(&self) -> bool {
+        self.status.is_some_and(|s| s.phase == Phase::Finished)
+    }
+
+    /// Whether every telemetry message it announced has arrived.
+    pub fn telemetry_complete(&self) -> bool {
+        self.status
+            .is_some_and(|s| s.telemetry_sent == self.telemetry_received)
+    }
+}
+
+/// What is known of one agent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentRecord {
+    /// Whether its liveliness token exists.
+    pub alive: bool,
+    /// Its lives, the current one last (one from the start).
+    pub lives: Vec<Life>,
+}
+
+impl AgentRecord {
+    /// The current life.
+    pub fn life(&self) -> &Life {
+        // Invariant: `lives` starts with one life and only grows.
+        &self.lives[self.lives.len() - 1]
+    }
+
+    fn life_mut(&mut self) -> &mut Life {
+        let last = self.lives.len() - 1;
+        &mut self.lives[last]
+    }
+}
+
+/// An event an agent reported, with when the launcher received it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Report {
+    /// The reporting agent, 1-based.
+    pub reporter: u32,
+    /// What it saw.
+    pub event: AgentEvent,
+    /// When it reached the recorder.
+    pub received: Instant,
+}
+
+/// Everything recorded so far.
+#[derive(Debug)]
+pub struct RecordState {
+    run: RunId,
+    /// Per agent, 0-based index.
+    pub agents: Vec<AgentRecord>,
+    /// Whether the supervisor's token exists.
+    pub supervisor_alive: bool,
+    /// How many times the supervisor's token appeared.
+    pub supervisor_appearances: u64,
+    /// The supervisor's latest status.
+    pub supervisor_status: Option<StatusRecord>,
+    /// Every telemetry sample, in arrival order.
+    pub samples: Vec<Sample>,
+    /// Every agent event, in arrival order.
+    pub reports: Vec<Report>,
+    /// When the first `Command::Start` was seen.
+    pub started: Option<Instant>,
+    /// When the first `Command::Finish` was seen.
+    pub finish_seen: Option<Instant>,
+    /// Frames the recorder rejected.
+    pub rejected: u64,
+    /// Frames accepted.
+    pub accepted: u64,
+    /// Counts every change that shows the run moving: telemetry, a status with a new phase or
+    /// stamp, an event, a command, a liveliness change. Periodic statuses that repeat
+    /// themselves do not count, so a stuck run is seen as stuck.
+    pub progress: u64,
+}
+
+impl RecordState {
+    /// Nothing recorded yet for a run of `agents` agents.
+    pub fn new(run: RunId, agents: usize) -> Self {
+        Self {
+            run,
+            agents: vec![
+                AgentRecord {
+                    alive: false,
+                    lives: vec![Life::default()],
+                };
+                agents
+            ],
+            supervisor_alive: false,
+            supervisor_appearances: 0,
+            supervisor_status: None,
+            samples: Vec::new(),
+            reports: Vec::new(),
+            started: None,
+            finish_seen: None,
+            rejected: 0,
+            accepted: 0,
+            progress: 0,
+        }
+    }
+
+    /// Opens a new life for agent `agent` (1-based): call just before starting its process.
+    pub fn begin_life(&mut self, agent: u32) {
+        if let Some(record) = self.agent_mut(agent) {
+            record.lives.push(Life::default());
+        }
+    }
+
+    /// Agent `agent` (1-based).
+    pub fn agent(&self, agent: u32) -> Option<&AgentRecord> {
+        (agent as usize)
+            .checked_sub(1)
+            .and_then(|i| self.agents.get(i))
+    }
+
+    fn agent_mut(&mut self, agent: u32) -> Option<&mut AgentRecord> {
+        (agent as usize)
+            .checked_sub(1)
+            .and_then(|i| self.agents.get_mut(i))
+    }
+
+    /// Applies one publication received on `key`.
+    pub fn apply_sample(&mut self, key: &str, payload: &[u8], now: Instant) {
+        let message = match wire::accept(payload, &Expected::for_key(&self.run, key)) {
+            Ok(message) => message,
+            Err(e) => {
+                self.rejected += 1;
+                tracing::warn!("recorder rejected a frame on {key}: {e}");
+                return;
+            }
+        };
+        let kind = keys::parse(key).map(|k| k.kind);
+        let n = self.agents.len();
+        let known = |a: u32| a >= 1 && a as usize <= n;
+        self.accepted += 1;
+        match (kind, message) {
+            (
+                Some(KeyKind::Telemetry(a)),
+                Message::Telemetry {
+                    header,
+                    xi,
+                    vehicle,
+                },
+            ) if known(a) => {
+                let stamp = header.stamp;
+                self.progress += 1;
+                self.samples.push(Sample {
+                    agent: a as usize - 1,
+                    tick: stamp,
+                    time: header.time,
+                    xi: xi.clone(),
+                    vehicle: vehicle.clone(),
+                });
+                if let Some(record) = self.agent_mut(a) {
+                    let life = record.life_mut();
+                    life.telemetry_received += 1;
+                    life.latest_stamp = life.latest_stamp.max(Some(stamp));
+                    life.last_telemetry = Some(LastTelemetry {
+                        stamp,
+                        xi,
+                        vehicle_state: vehicle.map(|v| v.state),
+                    });
+                }
+            }
+            (
+                Some(KeyKind::Status(a)),
+                Message::Status {
+                    header,
+                    phase,
+                    counters,
+                    telemetry_sent,
+                    ..
+                },
+            ) if known(a) => {
+                let status = StatusRecord {
+                    phase,
+                    stamp: header.stamp,
+                    counters,
+                    telemetry_sent,
+                };
+                if let Some(record) = self.agent_mut(a) {
+                    let life = record.life_mut();
+                    life.latest_stamp = life.latest_stamp.max(Some(header.stamp));
+                    let moved = life
+                        .status
+                        .is_none_or(|s| (s.phase, s.stamp) != (phase, status.stamp));
+                    life.status = Some(status);
+                    self.progress += u64::from(moved);
+                }
+            }
+            (
+                Some(KeyKind::SupervisorStatus),
+                Message::Status {
+                    header,
+                    phase,
+                    counters,
+                    telemetry_sent,
+                    ..
+                },
+            ) => {
+                let moved = self
+                    .supervisor_status
+                    .is_none_or(|s| (s.phase, s.stamp) != (phase, header.stamp));
+                self.progress += u64::from(moved);
+                self.supervisor_status = Some(StatusRecord {
+                    phase,
+                    stamp: header.stamp,
+                    counters,
+                    telemetry_sent,
+                });
+            }
+            (Some(KeyKind::Event(a)), Message::Event { event, .. }) if known(a) => {
+                self.progress += 1;
+                self.reports.push(Report {
+                    reporter: a,
+                    event,
+                    received: now,
+                });
+            }
+            (Some(KeyKind::Command), Message::Command { command, header }) => {
+                self.progress += 1;
+                match command {
+                    Command::Start { .. } => {
+                        self.started.get_or_insert(now);
+                    }
+                    Command::Finish => {
+                        tracing::info!("Finish sent by the {}", header.sender);
+                        self.finish_seen.get_or_insert(now);
+                    }
+                    Command::Pattern { .. } | Command::Resume { .. } => {}
+                }
+            }
+            (kind, message) => {
+                tracing::debug!("recorder ignores a {} on {kind:?}", message.kind());
+            }
+        }
+    }
+
+    /// Applies a liveliness change.
+    pub fn apply_alive(&mut self, change: &Alive) {
+        self.progress += 1;
+        match keys::parse(&change.key).map(|k| k.kind) {
+            Some(KeyKind::AgentAlive(a)) => {
+                if let Some(record) = self.agent_mut(a) {
+                    record.alive = change.alive;
+                }
+            }
+            Some(KeyKind::SupervisorAlive) => {
+                if change.alive && !self.supervisor_alive {
+                    self.supervisor_appearances += 1;
+                }
+                self.supervisor_alive = change.alive;
+            }
+            _ => tracing::debug!("recorder ignores liveliness of {}", change.key),
+        }
+    }
+
+    /// The reports received from index `from` on.
+    pub fn reports_since(&self, from: usize) -> &[Report] {
+        self.reports.get(from..).unwrap_or_default()
+    }
+}
+
+/// The recorder task and its shared state.
+pub struct Recorder {
+    state: Arc<Mutex<RecordState>>,
+    changes: watch::Receiver<u64>,
+    task: JoinHandle<()>,
+}
+
+impl Recorder {
+    /// Declares the recorder's subscriptions on `transport` (at once, so that they exist before
+    /// any child starts) and starts the task that applies what arrives.
+    pub fn start(
+        transport: &dyn Transport,
+        run: &RunId,
+        agents: usize,
+    ) -> Result<Self, TransportError> {
+        let mut telemetry = transport.subscribe(&keys::telemetry_all(run))?;
+        let mut status = transport.subscribe(&keys::status_all(run))?;
+        let mut events = transport.subscribe(&keys::event_all(run))?;
+        let mut commands = transport.subscribe(&keys::command(run))?;
+        let mut alive = transport.watch_liveliness(&keys::alive_all(run))?;
+        let state = Arc::new(Mutex::new(RecordState::new(run.clone(), agents)));
+        let (notify, changes) = watch::channel(0u64);
+        let shared = Arc::clone(&state);
+        let task = tokio::spawn(async move {
+            loop {
+                // Biased: data first, so that a process's last messages are applied before
+                // the liveliness change that reports its death.
+                let sample = tokio::select! {
+                    biased;
+                    Some(s) = telemetry.recv() => Ok(s),
+                    Some(s) = status.recv() => Ok(s),
+                    Some(s) = events.recv() => Ok(s),
+                    Some(s) = commands.recv() => Ok(s),
+                    Some(a) = alive.recv() => Err(a),
+                    else => break,
+                };
+                let now = Instant::now();
+                {
+                    let mut state = lock(&shared);
+                    match &sample {
+                        Ok(s) => state.apply_sample(&s.key, &s.payload, now),
+                        Err(a) => state.apply_alive(a),
+                    }
+                    // Apply whatever else is already buffered under the same lock.
+                    for _ in 0..256 {
+                        let next = telemetry
+                            .try_recv()
+                            .or_else(|| status.try_recv())
+                            .or_else(|| events.try_recv())
+                            .or_else(|| commands.try_recv());
+                        match next {
+                            Some(s) => state.apply_sample(&s.key, &s.payload, now),
+                            None => break,
+                        }
+                    }
+                }
+                notify.send_modify(|version| *version += 1);
+            }
+        });
+        Ok(Self {
+            state,
+            changes,
+            task,
+        })
+    }
+
+    /// The state, locked.
+    pub fn lock(&self) -> MutexGuard<'_, RecordState> {
+        lock(&self.state)
+    }
+
+    /// A shared handle on the state (for the progress display).
+    pub fn shared(&self) -> Arc<Mutex<RecordState>> {
+        Arc::clone(&self.state)
+    }
+
+    /// Marks the current state as seen; [`Recorder::changed`] then waits for the next change.
+    pub fn mark_seen(&mut self) {
+        self.changes.borrow_and_update();
+    }
+
+    /// Waits until something new was recorded since [`Recorder::mark_seen`]. Cancel-safe.
+    pub async fn changed(&mut self) {
+        if self.changes.changed().await.is_err() {
+            // The task ended (session closed): nothing will change any more.
+            std::future::pending::<()>().await;
+        }
+    }
+
+    /// Stops the task and hands over the state.
+    pub fn stop(self) -> Arc<Mutex<RecordState>> {
+        self.task.abort();
+        self.state
+    }
+}
+
+/// Locks the state; a poisoned lock (a panic while holding it) still holds valid data.
+pub fn lock(state: &Mutex<RecordState>) -> MutexGuard<'_, RecordState> {
+    state
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wire::{Header, Measures, Sender, VehicleSample};
+
+    fn run() -> RunId {
+        RunId::new("rec").expect("run id")
+    }
+
+    fn telemetry(agent: u32, stamp: u64, xi: Vec<f64>) -> Vec<u8> {
+        wire::encode(&Message::Telemetry {
+            header: Header::new("rec", Sender::Agent(agent), stamp, stamp as f64 * 0.01),
+            xi,
+            vehicle: None,
+        })
+    }
+
+    fn status(agent: u32, stamp: u64, phase: Phase, sent: u64, telemetry_sent: u64) -> Vec<u8> {
+        wire::encode(&Message::Status {
+            header: Header::new("rec", Sender::Agent(agent), stamp, 0.0),
+            phase,
+            pattern: None,
+            measures: Measures::default(),
+            counters: Counters {
+                sent,
+                bytes_sent: sent * 10,
+                ..Counters::default()
+            },
+            telemetry_sent,
+        })
+    }
+
+    #[test]
+    fn telemetry_becomes_samples_of_the_current_life() {
+        let run = run();
+        let mut state = RecordState::new(run.clone(), 2);
+        let now = Instant::now();
+        state.apply_sample(&keys::telemetry(&run, 2), &telemetry(2, 7, vec![0.5]), now);
+        assert_eq!(state.samples.len(), 1);
+        let sample = &state.samples[0];
+        assert_eq!(
+            (sample.agent, sample.tick, sample.xi.clone()),
+            (1, 7, vec![0.5])
+        );
+        let life = state.agent(2).expect("agent 2").life();
+        assert_eq!(life.telemetry_received, 1);
+        assert_eq!(life.latest_stamp, Some(7));
+        assert_eq!(
+            life.last_telemetry.as_ref().map(|t| t.xi.clone()),
+            Some(vec![0.5])
+        );
+        assert_eq!(
+            state.agent(1).expect("agent 1").life().telemetry_received,
+            0
+        );
+    }
+
+    #[test]
+    fn vehicle_state_is_kept_for_a_restart() {
+        let run = run();
+        let mut state = RecordState::new(run.clone(), 1);
+        let frame = wire::encode(&Message::Telemetry {
+            header: Header::new("rec", Sender::Agent(1), 3, 0.03),
+            xi: vec![1.0],
+            vehicle: Some(VehicleSample {
+                state: vec![4.0, 5.0],
+                desired: vec![0.0, 0.0],
+                controls: vec![],
+                tracking_error: 0.0,
+                goal_error: 0.0,
+                sync_error: 0.0,
+            }),
+        });
+        state.apply_sample(&keys::telemetry(&run, 1), &frame, Instant::now());
+        let last = state.agent(1).expect("agent").life().last_telemetry.clone();
+        assert_eq!(last.and_then(|t| t.vehicle_state), Some(vec![4.0, 5.0]));
+    }
+
+    #[test]
+    fn lives_keep_their_own_status_and_completeness() {
+        let run = run();
+        let mut state = RecordState::new(run.clone(), 1);
+        let now = Instant::now();
+        let key = keys::status(&run, 1);
+        state.apply_sample(&keys::telemetry(&run, 1), &telemetry(1, 0, vec![0.0]), now);
+        state.apply_sample(&key, &status(1, 5, Phase::Holding, 6, 1), now);
+        let first = state.agent(1).expect("agent").life().clone();
+        assert!(first.holds_at(5) && !first.holds_at(4));
+        assert!(first.telemetry_complete());
+        state.begin_life(1);
+        state.apply_sample(&key, &status(1, 9, Phase::Finished, 2, 1), now);
+        let record = state.agent(1).expect("agent");
+        assert_eq!(record.lives.len(), 2);
+        assert!(record.life().finished());
+        // The new life announced one telemetry message it has not delivered yet.
+        assert!(!record.life().telemetry_complete());
+        assert_eq!(record.lives[0].status.map(|s| s.counters.sent), Some(6));
+    }
+
+    #[test]
+    fn frames_that_fail_validation_are_counted_not_applied() {
+        let run = run();
+        let mut state = RecordState::new(run.clone(), 2);
+        let now = Instant::now();
+        // Agent 1 claiming to be agent 2.
+        state.apply_sample(&keys::telemetry(&run, 2), &telemetry(1, 0, vec![0.0]), now);
+        // Garbage.
+        state.apply_sample(&keys::status(&run, 1), b"nonsense", now);
+        // Non-finite ξ.
+        state.apply_sample(
+            &keys::telemetry(&run, 1),
+            &telemetry(1, 0, vec![f64::NAN]),
+            now,
+        );
+        assert_eq!(state.rejected, 3);
+        assert!(state.samples.is_empty());
+        assert!(state.agent(1).expect("agent").life().status.is_none());
+    }
+
+    #[test]
+    fn events_commands_and_liveliness_are_tracked() {
+        let run = run();
+        let mut state = RecordState::new(run.clone(), 3);
+        let now = Instant::now();
+        let event = wire::encode(&Message::Event {
+            header: Header::new("rec", Sender::Agent(2), 5, 0.05),
+            event: AgentEvent::NeighbourLost { agent: 3 },
+        });
+        state.apply_sample(&keys::event(&run, 2), &event, now);
+        assert_eq!(state.reports_since(0).len(), 1);
+        assert_eq!(state.reports_since(0)[0].reporter, 2);
+        assert!(state.reports_since(1).is_empty());
+        assert!(state.reports_since(7).is_empty());
+
+        let start = wire::encode(&Message::Command {
+            header: Header::new("rec", Sender::Supervisor, 0, 0.0),
+            command: Command::Start { start_stamp: 0 },
+        });
+        state.apply_sample(&keys::command(&run), &start, now);
+        assert_eq!(state.started, Some(now));
+
+        state.apply_alive(&Alive {
+            key: keys::agent_alive(&run, 3),
+            alive: true,
+        });
+        assert!(state.agent(3).expect("agent").alive);
+        state.apply_alive(&Alive {
+            key: keys::supervisor_alive(&run),
+            alive: true,
+        });
+        state.apply_alive(&Alive {
+            key: keys::supervisor_alive(&run),
+            alive: false,
+        });
+        state.apply_alive(&Alive {
+            key: keys::supervisor_alive(&run),
+            alive: true,
+        });
+        assert!(state.supervisor_alive);
+        assert_eq!(state.supervisor_appearances, 2);
+    }
+
+    #[tokio::test(flavor = "multi_thread")]
+    async fn the_task_records_what_a_client_publishes() {
+        use std::time::Duration;
+        use transport::{MemoryHub, PublishOptions};
+        let hub = MemoryHub::new();
+        let launcher = hub.session();
+        let run = run();
+        let mut recorder = Recorder::start(&launcher, &run, 1).expect("recorder");
+        let agent = hub.session();
+        let _token = agent
+            .declare_token(&keys::agent_alive(&run, 1))
+            .expect("token");
+        let publisher = agent
+            .declare_publisher(&keys::telemetry(&run, 1), PublishOptions::default())
+            .expect("publisher");
+        publisher.put(telemetry(1, 0, vec![0.25])).expect("put");
+        let wait = async {
+            loop {
+                recorder.mark_seen();
+                {
+                    let state = recorder.lock();
+                    if state.samples.len() == 1 && state.agent(1).is_some_and(|a| a.alive) {
+                        return;
+                    }
+                }
+                recorder.changed().await;
+            }
+        };
+        tokio::time::timeout(Duration::from_secs(20), wait)
+            .await
+            .expect("recorded in time");
+        let state = recorder.stop();
+        assert_eq!(lock(&state).samples[0].xi, vec![0.25]);
+    }
+}

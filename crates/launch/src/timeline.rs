@@ -1,0 +1,202 @@
+//! The run's `events.jsonl`: start, topology switches, faults and their detection, end — in
+//! the order the reference simulator emits them, so that both runs' event files read alike.
+//!
+//! Switches are not reported by the agents: every process realises the same schedule from the
+//! scenario and its seed (`scenario.topology.schedule(&run)`), so the launcher realises it too.
+//! As in the reference, a switch is an event at the first tick k < K of a segment whose graph
+//! differs from the previous one; at one tick, fault events come before the switch.
+
+use reference::{Event, EventKind};
+use scenario::Scenario;
+
+/// Builds the event list of a run.
+#[derive(Debug, Clone)]
+pub struct Timeline {
+    dt: f64,
+    ticks: u64,
+    agents: usize,
+    switches: Vec<Event>,
+    faults: Vec<Event>,
+}
+
+impl Timeline {
+    /// The timeline of `scenario`, its switches realised.
+    pub fn new(scenario: &Scenario) -> Self {
+        let dt = scenario.run.dt;
+        let ticks = scenario.run.ticks();
+        let schedule = scenario.topology.schedule(&scenario.run);
+        let mut switches = Vec::new();
+        let mut previous: Option<usize> = None;
+        for segment in schedule.segments() {
+            if segment.start_tick >= ticks {
+                break;
+            }
+            if previous.is_some_and(|p| p != segment.graph) {
+                switches.push(Event {
+                    time: segment.start_tick as f64 * dt,
+                    tick: segment.start_tick,
+                    kind: EventKind::Switch {
+                        graph: segment.graph + 1,
+                    },
+                });
+            }
+            previous = Some(segment.graph);
+        }
+        Self {
+            dt,
+            ticks,
+            agents: scenario.topology.agents,
+            switches,
+            faults: Vec::new(),
+        }
+    }
+
+    /// Records a fault event (kill, detection, restart …) at `tick`.
+    pub fn fault(&mut self, tick: u64, kind: EventKind) {
+        self.faults.push(Event {
+            time: tick as f64 * self.dt,
+            tick,
+            kind,
+        });
+    }
+
+    /// The fault events recorded so far.
+    pub fn faults(&self) -> &[Event] {
+        &self.faults
+    }
+
+    /// Every event in order: start, then per tick the faults and the switch, then the end.
+    pub fn events(&self) -> Vec<Event> {
+        let mut middle: Vec<(u64, u8, &Event)> = self
+            .faults
+            .iter()
+            .map(|e| (e.tick, 0, e))
+            .chain(self.switches.iter().map(|e| (e.tick, 1, e)))
+            .collect();
+        // Stable: faults of one tick keep the order in which they were applied.
+        middle.sort_by_key(|(tick, order, _)| (*tick, *order));
+        let mut events = Vec::with_capacity(middle.len() + 2);
+        events.push(Event {
+            time: 0.0,
+            tick: 0,
+            kind: EventKind::Start {
+                agents: self.agents,
+            },
+        });
+        events.extend(middle.into_iter().map(|(_, _, e)| e.clone()));
+        events.push(Event {
+            time: self.ticks as f64 * self.dt,
+            tick: self.ticks,
+            kind: EventKind::End,
+        });
+        events
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use reference::Collect;
+
+    fn load(text: &str) -> Scenario {
+        Scenario::from_toml_str(text, "timeline-test.toml").expect("valid scenario")
+    }
+
+    /// The timeline's events equal the reference's, except the detection delays.
+    fn assert_same_as_reference(scenario: &Scenario, mut timeline: Timeline) {
+        let mut reference = Collect::default();
+        reference::simulate_consensus(scenario, &mut reference).expect("reference runs");
+        for fault in reference::fault_ticks(scenario) {
+            let kinds: Vec<EventKind> = match fault.kind {
+                scenario::FaultKind::Kill(a) => vec![
+                    EventKind::Kill { agent: a + 1 },
+                    EventKind::Detection {
+                        agent: a + 1,
+                        after_s: 0.0,
+                    },
+                ],
+                scenario::FaultKind::Restart(a) => vec![EventKind::Restart { agent: a + 1 }],
+                scenario::FaultKind::KillSupervisor => vec![EventKind::KillSupervisor],
+                scenario::FaultKind::RestartSupervisor => vec![EventKind::RestartSupervisor],
+            };
+            for kind in kinds {
+                timeline.fault(fault.tick, kind);
+            }
+        }
+        assert_eq!(timeline.events(), reference.events);
+    }
+
+    #[test]
+    fn random_switching_gives_the_reference_switch_events() {
+        let scenario = load(
+            r#"
+            name = "sw"
+            [run]
+            dt = 0.01
+            duration = 6.0
+            seed = 3
+            [topology]
+            agents = 3
+            graphs = [ { edges = [[1, 2, 1.0]] }, { edges = [[2, 3, 1.0]] }, { edges = [[3, 1, 1.0]] } ]
+            switching = { mode = "random", dwell = [0.2, 0.5] }
+            [consensus]
+            initial = [0.0, 0.5, 1.0]
+            "#,
+        );
+        let timeline = Timeline::new(&scenario);
+        assert!(
+            timeline.switches.len() > 3,
+            "a 6 s random schedule with dwell ≤ 0.5 s switches several times"
+        );
+        assert_same_as_reference(&scenario, timeline);
+    }
+
+    #[test]
+    fn faults_come_before_a_switch_at_the_same_tick() {
+        let scenario = load(
+            r#"
+            name = "sw-faults"
+            [run]
+            dt = 0.1
+            duration = 4.0
+            [topology]
+            agents = 3
+            graphs = [ { kind = "complete" }, { kind = "bidirectional-ring" } ]
+            switching = { mode = "cycle", dwell = [1.0] }
+            [consensus]
+            initial = [0.0, 0.5, 1.0]
+            [[fault]]
+            kind = "kill"
+            agent = 2
+            at = 1.0
+            [[fault]]
+            kind = "restart"
+            agent = 2
+            at = 3.0
+            "#,
+        );
+        assert_same_as_reference(&scenario, Timeline::new(&scenario));
+    }
+
+    #[test]
+    fn a_fixed_graph_has_only_start_and_end() {
+        let scenario = load(
+            r#"
+            name = "fixed"
+            [run]
+            duration = 1.0
+            [topology]
+            adjacency = [[0.0, 1.0], [1.0, 0.0]]
+            [consensus]
+            initial = [0.0, 1.0]
+            "#,
+        );
+        let events = Timeline::new(&scenario).events();
+        assert_eq!(events.len(), 2);
+        assert_eq!(events[0].kind, EventKind::Start { agents: 2 });
+        assert_eq!(
+            (events[1].tick, events[1].kind.clone()),
+            (100, EventKind::End)
+        );
+    }
+}
