@@ -149,7 +149,7 @@ impl RunFolder {
                 .filter(|s| c.alive.get(s.agent).copied().unwrap_or(false))
                 .cloned()
                 .collect();
-            let series = Disagreement::from_samples(&live);
+            let series = Disagreement::of_run(&live, run.scenario.run.mode, run.scenario.run.dt);
             attempt(
                 "disagreement.png",
                 plots::disagreement(&dir.join("disagreement.png"), &series, c.predicted_rate),

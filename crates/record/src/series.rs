@@ -32,6 +32,48 @@ impl Disagreement {
         Self { points }
     }
 
+    /// Wall mode: agents update on their own clocks, so their samples share no tick. On a grid
+    /// of `step` seconds from 0 to the last sample, each agent contributes its newest sample at
+    /// or before the grid time (a zero-order hold, as a neighbour would see it).
+    pub fn on_time_grid(samples: &[Sample], step: f64) -> Self {
+        let mut by_agent: BTreeMap<usize, Vec<(f64, &[f64])>> = BTreeMap::new();
+        for s in samples {
+            by_agent.entry(s.agent).or_default().push((s.time, &s.xi));
+        }
+        for series in by_agent.values_mut() {
+            series.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        let t_end = samples.iter().map(|s| s.time).fold(0.0, f64::max);
+        let steps = if step > 0.0 {
+            (t_end / step).floor() as usize
+        } else {
+            0
+        };
+        let mut points = Vec::with_capacity(steps + 1);
+        for g in 0..=steps {
+            let t = g as f64 * step;
+            let held: Vec<&[f64]> = by_agent
+                .values()
+                .filter_map(|series| {
+                    let k = series.partition_point(|(ts, _)| *ts <= t + 1e-12);
+                    (k > 0).then(|| series[k - 1].1)
+                })
+                .collect();
+            if held.len() >= 2 {
+                points.push((t, disagreement(held)));
+            }
+        }
+        Self { points }
+    }
+
+    /// The series a run's mode calls for: per tick (stepped) or on a grid of `dt` (wall).
+    pub fn of_run(samples: &[Sample], mode: scenario::Mode, dt: f64) -> Self {
+        match mode {
+            scenario::Mode::Stepped => Self::from_samples(samples),
+            scenario::Mode::Wall => Self::on_time_grid(samples, dt),
+        }
+    }
+
     /// The disagreement at the first recorded tick.
     pub fn initial(&self) -> Option<f64> {
         self.points.first().map(|p| p.1)
@@ -107,6 +149,26 @@ mod tests {
             .measured_rate()
             .unwrap();
         assert!((rate - 0.7).abs() < 1e-9, "rate {rate}");
+    }
+
+    #[test]
+    fn the_time_grid_holds_each_agents_newest_value() {
+        let at = |agent, time: f64, xi: f64| Sample {
+            agent,
+            tick: 0,
+            time,
+            xi: vec![xi],
+            vehicle: None,
+        };
+        let samples = [
+            at(0, 0.0, 0.0),
+            at(1, 0.0, 4.0),
+            at(1, 0.5, 2.0),
+            at(0, 0.7, 1.0),
+        ];
+        let d = Disagreement::on_time_grid(&samples, 0.25);
+        let values: Vec<f64> = d.points.iter().map(|p| p.1).collect();
+        assert_eq!(values, vec![4.0, 4.0, 2.0]);
     }
 
     #[test]

@@ -243,7 +243,7 @@ fn consensus_summary(run: &RunData<'_>, alive: &[bool]) -> ConsensusSummary {
         .filter(|s| alive.get(s.agent).copied().unwrap_or(false))
         .cloned()
         .collect();
-    let series = Disagreement::from_samples(&live_samples);
+    let series = Disagreement::of_run(&live_samples, scenario.run.mode, scenario.run.dt);
     let tolerance = scenario
         .expect
         .consensus_within

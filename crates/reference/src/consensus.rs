@@ -208,14 +208,15 @@ impl<'a> Simulation<'a> {
     ) {
         let (seed, dt, p) = (self.scenario.run.seed, self.scenario.run.dt, self.p);
         let depth = self.history.len() as u64;
-        let graph = self.life.graph_at(k, t, observer).clone();
+        let graph = self.life.graph_at(k, t, observer);
         self.next.copy_from_slice(&self.xi);
+        let mut weights: Vec<f64> = Vec::new();
         for i in 0..self.n {
             if !self.life.alive[i] || !self.clock.updates_at(i, k) {
                 continue;
             }
             // Gather the neighbour values this update uses, in sender order.
-            let mut weights = Vec::with_capacity(graph.in_neighbours(i).len());
+            weights.clear();
             let mut used = 0;
             for edge in graph.in_neighbours(i) {
                 let j = edge.from;

@@ -9,6 +9,8 @@
 //! ([`topology::Digraph::bypassing`]). A restarted agent rejoins at its restart tick with the
 //! state it last recorded; its messages stamped before the rejoin tick do not exist.
 
+use std::sync::Arc;
+
 use scenario::{FaultKind, Heal, Scenario};
 use topology::{Digraph, Schedule};
 
@@ -48,7 +50,7 @@ pub struct Lifecycle {
     pub alive: Vec<bool>,
     /// The first stamp of each agent's current life (0, or its rejoin tick).
     pub join_stamp: Vec<u64>,
-    current: Digraph,
+    current: Arc<Digraph>,
     current_key: Option<(usize, Vec<bool>)>,
 }
 
@@ -66,7 +68,7 @@ impl Lifecycle {
     pub fn new(scenario: &Scenario) -> Self {
         let n = scenario.topology.agents;
         let graphs = scenario.topology.graphs.clone();
-        let current = graphs[0].clone();
+        let current = Arc::new(graphs[0].clone());
         Self {
             schedule: scenario.topology.schedule(&scenario.run),
             graphs,
@@ -120,7 +122,7 @@ impl Lifecycle {
 
     /// The graph the updates of `tick` use: the scheduled graph, healed around the dead.
     /// Emits a `switch` event when the scheduled graph changes after tick 0.
-    pub fn graph_at(&mut self, tick: u64, time: f64, observer: &mut dyn Observer) -> &Digraph {
+    pub fn graph_at(&mut self, tick: u64, time: f64, observer: &mut dyn Observer) -> Arc<Digraph> {
         let index = self.schedule.graph_at(tick);
         let key = (index, self.alive.clone());
         if self.current_key.as_ref() != Some(&key) {
@@ -136,14 +138,14 @@ impl Lifecycle {
                 });
             }
             let dead: Vec<bool> = self.alive.iter().map(|a| !a).collect();
-            self.current = match self.heal {
+            self.current = Arc::new(match self.heal {
                 _ if !dead.contains(&true) => self.graphs[index].clone(),
                 Heal::Bypass => self.graphs[index].bypassing(&dead),
                 Heal::None => self.graphs[index].without_agents(&dead),
-            };
+            });
             self.current_key = Some(key);
         }
-        &self.current
+        Arc::clone(&self.current)
     }
 
     /// Number of live agents.

@@ -20,11 +20,8 @@ fn load(file: &str) -> Scenario {
 
 #[test]
 fn every_shipped_scenario_loads_round_trips_and_explains_itself() {
-    let mut files: Vec<PathBuf> = fs::read_dir(shipped_dir())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
+    let mut files = Vec::new();
+    collect_toml(&shipped_dir(), &mut files);
     files.sort();
     assert!(files.len() >= 9, "only {} shipped scenarios", files.len());
     for path in files {
@@ -44,6 +41,18 @@ fn every_shipped_scenario_loads_round_trips_and_explains_itself() {
         let again = Scenario::from_toml_str(&resolved, "resolved.toml")
             .unwrap_or_else(|e| panic!("{file}: {e}\n{resolved}"));
         assert_eq!(again, s, "{file}: the resolved TOML changes the scenario");
+    }
+}
+
+/// Every `.toml` file under `dir`, subfolders included (`scenarios/bench/` …).
+fn collect_toml(dir: &Path, files: &mut Vec<PathBuf>) {
+    for entry in fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            collect_toml(&path, files);
+        } else if path.extension().is_some_and(|x| x == "toml") {
+            files.push(path);
+        }
     }
 }
 
