@@ -16,6 +16,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Launch a distributed run: a Zenoh router, the supervisor and one process per agent.
+    Launch(crate::commands::launch::LaunchArgs),
     /// Run the centralized reference: the same laws for all agents in one process.
     Simulate {
         /// The scenario file.
@@ -58,6 +60,8 @@ pub enum Command {
         #[arg(long)]
         recover: bool,
     },
+    /// A standalone Zenoh router for runs spread over several hosts.
+    Router(crate::commands::router::RouterArgs),
 }
 
 /// What every agent and supervisor process needs.

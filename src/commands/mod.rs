@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
 mod agent;
+pub mod launch;
+pub mod router;
 mod simulate;
 mod supervisor;
 mod topology;
@@ -21,5 +23,7 @@ pub fn run(command: Command) -> Result<Outcome, Failure> {
             resume,
         } => agent::run(&process, id, resume.as_deref()),
         Command::Supervisor { process, recover } => supervisor::run(&process, recover),
+        Command::Launch(args) => launch::run(&args),
+        Command::Router(args) => router::run(&args),
     }
 }
