@@ -14,6 +14,7 @@
 //! | [`virtual_structure`] | the coordination vector ξ, (4.1), (4.2), (4.8)–(4.11) |
 //! | [`spacecraft`] | (4.3), (4.4), force (4.6) and torque (4.7) with saturation |
 //! | [`formation`] | E_G, E_S, coordination error, V of (4.12), gain design of Sec. 4.2.3 |
+//! | [`sequencer`] | the discrete-event pattern supervisor G of Figs. 4.2/4.3 |
 //! | [`satisficing`] | Sec. 4.3: (4.21)–(4.25), (4.29)–(4.31) |
 //! | [`unicycle`] | unicycle kinematics and the off-axis point linearisation of Sec. 4.3.3 |
 //! | [`uav`] | Sec. 5.2: (5.1)–(5.35) |
@@ -29,6 +30,7 @@ pub mod integrate;
 pub mod links;
 pub mod robot;
 pub mod satisficing;
+pub mod sequencer;
 pub mod spacecraft;
 pub mod trajectory;
 pub mod uav;
