@@ -82,6 +82,12 @@ impl Stepped {
         }
     }
 
+    /// Copies the law's received/dropped counts into the counters the status reports.
+    fn sync_counters(&mut self) {
+        self.io.counters.received = self.core.counters.received;
+        self.io.counters.dropped = self.core.counters.dropped;
+    }
+
     fn time(&self, k: u64) -> f64 {
         k as f64 * self.cfg.scenario.run.dt
     }
@@ -105,6 +111,7 @@ impl Stepped {
             self.request_replays(self.first_stamp)?;
         }
         self.io.announce()?;
+        self.sync_counters();
         self.io.publish_status(
             self.first_stamp,
             self.time(self.first_stamp),
@@ -132,6 +139,7 @@ impl Stepped {
                 self.io.publish_telemetry(k, t, &xi, None)?;
             }
             if fault_ticks.contains(&k) {
+                self.sync_counters();
                 self.io
                     .publish_status(k, t, Phase::Holding, None, Measures::default())?;
                 self.wait_until(k, "the launcher's Resume", move |s| s.resumed.contains(&k))
@@ -147,6 +155,7 @@ impl Stepped {
                 .prune_before((k + 1).saturating_sub(self.longest_delay));
             k += 1;
         }
+        self.sync_counters();
         self.io.publish_status(
             ticks,
             self.time(ticks),

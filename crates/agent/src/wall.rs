@@ -49,6 +49,12 @@ impl Wall {
         }
     }
 
+    /// Copies the law's received/dropped counts into the counters the status reports.
+    fn sync_counters(&mut self) {
+        self.io.counters.received = self.core.counters.received;
+        self.io.counters.dropped = self.core.counters.dropped;
+    }
+
     fn wall_secs(&self) -> f64 {
         self.origin.map_or(0.0, |o| o.elapsed().as_secs_f64())
     }
@@ -64,6 +70,7 @@ impl Wall {
             self.io.listen_to(sender)?;
         }
         self.io.announce()?;
+        self.sync_counters();
         self.io
             .publish_status(0, 0.0, Phase::Ready, None, Measures::default())?;
         if self.cfg.resume.is_some() {
@@ -96,6 +103,7 @@ impl Wall {
             next += period;
         }
         let end = run.duration;
+        self.sync_counters();
         self.io
             .publish_status(update, end, Phase::Finished, None, Measures::default())?;
         self.pump_until(update, "the Finish command", |w| w.finish)
