@@ -1,7 +1,7 @@
 //! `flotilla simulate SCENARIO [--out DIR]`: the centralized reference, written to a run folder.
 
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use record::{RunData, Summary};
@@ -19,8 +19,8 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     let started = Instant::now();
     let mut collect = Progress {
         inner: Collect::default(),
-        last_percent: 0,
-        quiet: false,
+        started,
+        last_print: started,
     };
     let end = simulate_consensus(&scenario, &mut collect).or_usage()?;
     let wall_seconds = started.elapsed().as_secs_f64();
@@ -29,7 +29,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         samples: &collect.inner.samples,
         events: &collect.inner.events,
         counters: end.counters,
-        state_bytes_sent: end.counters.sent * state_message_bytes(&scenario),
+        state_bytes_sent: state_bytes(&scenario, end.counters.sent),
         wall_seconds,
     };
     let summary = record::write_run_folder(&folder, &run)
@@ -39,27 +39,37 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     Ok(Outcome::from_checks(summary.expect.passed))
 }
 
-/// The encoded size of one `State` message of this scenario, for the bandwidth figure.
-fn state_message_bytes(scenario: &Scenario) -> u64 {
+/// The encoded bytes of the `State` messages a launch of this scenario sends, for the
+/// bandwidth figure: `sent` messages whose headers carry a run id of the launcher's form
+/// (`<name>-<timestamp>-<hex>`), agent ids 1…N and stamps 0…K−1 (postcard varints: their
+/// length grows with the value), the mean taken over agents and stamps.
+fn state_bytes(scenario: &Scenario, sent: u64) -> u64 {
     let p = scenario.consensus.as_ref().map_or(0, |c| c.components());
-    let header = Header::new(
-        scenario.name.clone(),
-        Sender::Agent(scenario.topology.agents as u32),
-        scenario.run.ticks(),
-        scenario.run.duration,
-    );
-    wire::encode(&Message::State {
+    let run_id = launch::run_id::run_id_from_parts(&scenario.name, "20260101T000000Z", 0)
+        .map_or_else(|_| scenario.name.clone(), |r| r.as_str().to_string());
+    let header = Header::new(run_id, Sender::Agent(1), 0, 0.0);
+    let base = wire::encode(&Message::State {
         header,
         xi: vec![0.5; p],
     })
-    .len() as u64
+    .len() as f64;
+    let varint_extra = |x: u64| ((64 - x.leading_zeros()).max(1) as f64 / 7.0).ceil() - 1.0;
+    let n = scenario.topology.agents as u64;
+    let ticks = scenario.run.ticks().max(1);
+    let mean_agent = (1..=n).map(varint_extra).sum::<f64>() / n as f64;
+    let mean_stamp = (0..ticks).map(varint_extra).sum::<f64>() / ticks as f64;
+    (sent as f64 * (base + mean_agent + mean_stamp)).round() as u64
 }
 
-/// Collects everything and prints a progress line every 10 %.
+/// How often a long simulation reports progress on stderr.
+const PROGRESS_EVERY: Duration = Duration::from_secs(2);
+
+/// Collects everything; on runs longer than a couple of seconds, prints a progress line every
+/// [`PROGRESS_EVERY`].
 struct Progress {
     inner: Collect,
-    last_percent: u64,
-    quiet: bool,
+    started: Instant,
+    last_print: Instant,
 }
 
 impl Observer for Progress {
@@ -70,10 +80,14 @@ impl Observer for Progress {
         self.inner.event(event);
     }
     fn progress(&mut self, tick: u64, total: u64) {
-        let percent = (tick + 1) * 100 / total.max(1);
-        if !self.quiet && percent >= self.last_percent + 10 {
-            self.last_percent = percent / 10 * 10;
-            eprintln!("simulate: {percent:>3} % ({} of {total} ticks)", tick + 1);
+        if self.last_print.elapsed() >= PROGRESS_EVERY {
+            self.last_print = Instant::now();
+            let percent = (tick + 1) * 100 / total.max(1);
+            let secs = self.started.elapsed().as_secs();
+            eprintln!(
+                "simulate: {percent:>3} % ({} of {total} ticks, {secs} s)",
+                tick + 1
+            );
         }
     }
 }
