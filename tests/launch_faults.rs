@@ -1,0 +1,116 @@
+//! Fault injection end to end (BRIEF §1.2, docs/PROTOCOL.md §9.4): SIGKILL of an agent, its
+//! restart, kill and restart of the supervisor — each applied by `flotilla launch` at exactly
+//! the fault's tick, so the run still equals the reference, which applies the same rules.
+
+mod launch_support;
+
+use launch_support::*;
+
+#[test]
+fn killed_agent_is_detected_within_a_second_and_the_survivors_agree() {
+    let scenario = repo("tests/fixtures/launch-kill.toml");
+    let launched = fresh_dir("kill-launch");
+    let simulated = fresh_dir("kill-simulate");
+    launch(&scenario, &launched, 0);
+    simulate(&scenario, &simulated, 0);
+    let (l, s) = (summary(&launched), summary(&simulated));
+    assert_launch_equals_simulate(&l, &s);
+    assert_eq!(l["agents_alive"], 5);
+    assert_eq!(
+        l["consensus"]["alive"],
+        serde_json::json!([true, true, false, true, true, true])
+    );
+
+    let faults = l["faults"].as_array().expect("faults");
+    assert_eq!(faults.len(), 1, "{faults:?}");
+    assert_eq!(
+        (faults[0]["kind"].as_str(), faults[0]["agent"].as_u64()),
+        (Some("kill"), Some(3))
+    );
+    assert_eq!(faults[0]["tick"], 500);
+    let detected = faults[0]["detected_after_s"]
+        .as_f64()
+        .expect("detected_after_s");
+    assert!(
+        (0.0..=1.0).contains(&detected),
+        "the kill must be detected within 1 s, took {detected} s"
+    );
+
+    // The five survivors agree; agent 3 keeps the value it had when it died.
+    let disagreement = l["consensus"]["max_disagreement"]
+        .as_f64()
+        .expect("disagreement");
+    assert!(disagreement < 1e-5, "survivors disagree by {disagreement}");
+    let finals = finals(&l);
+    let survivor = &finals[0];
+    assert!(
+        (finals[2][0] - survivor[0]).abs() > 1e-3,
+        "agent 3 froze at 5 s: {finals:?}"
+    );
+
+    let kinds: Vec<String> = events(&launched)
+        .iter()
+        .map(|e| e["kind"].as_str().unwrap_or_default().to_owned())
+        .collect();
+    assert_eq!(kinds, ["start", "kill", "detection", "end"]);
+    assert_eq!(
+        events_without_delays(&launched),
+        events_without_delays(&simulated)
+    );
+    assert_eq!(l["expect"]["passed"], true);
+}
+
+#[test]
+fn restarted_agent_and_supervisor_rejoin_exactly_where_the_reference_does() {
+    let scenario = repo("tests/fixtures/launch-restart.toml");
+    let launched = fresh_dir("restart-launch");
+    let simulated = fresh_dir("restart-simulate");
+    launch(&scenario, &launched, 0);
+    simulate(&scenario, &simulated, 0);
+    let (l, s) = (summary(&launched), summary(&simulated));
+    assert_launch_equals_simulate(&l, &s);
+    assert_eq!(l["agents_alive"], 5);
+    assert_eq!(
+        events_without_delays(&launched),
+        events_without_delays(&simulated)
+    );
+    let telemetry = |dir: &std::path::Path| {
+        std::fs::read_to_string(dir.join("telemetry.csv")).expect("telemetry.csv")
+    };
+    assert_eq!(telemetry(&launched), telemetry(&simulated));
+
+    // The second life of agent 2 resumed from its last recorded state, at the restart tick.
+    let resume: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(launched.join("logs/agent-2-resume-400.json")).expect("resume"),
+    )
+    .expect("JSON");
+    assert_eq!(resume["tick"], 400);
+    assert_eq!(resume["dead"], serde_json::json!([]));
+    let names: Vec<String> = child_pids(&launched).into_iter().map(|(n, _)| n).collect();
+    for name in [
+        "agent-2",
+        "agent-2-life-2",
+        "supervisor",
+        "supervisor-life-2",
+    ] {
+        assert!(
+            names.contains(&name.to_owned()),
+            "{name} missing from {names:?}"
+        );
+    }
+}
+
+#[test]
+fn without_a_supervisor_the_launcher_finishes_the_run() {
+    let scenario = repo("tests/fixtures/launch-no-supervisor.toml");
+    let launched = fresh_dir("no-supervisor-launch");
+    let simulated = fresh_dir("no-supervisor-simulate");
+    launch(&scenario, &launched, 0);
+    simulate(&scenario, &simulated, 0);
+    assert_launch_equals_simulate(&summary(&launched), &summary(&simulated));
+    let kinds: Vec<String> = events(&launched)
+        .iter()
+        .map(|e| e["kind"].as_str().unwrap_or_default().to_owned())
+        .collect();
+    assert_eq!(kinds, ["start", "kill-supervisor", "end"]);
+}
