@@ -9,16 +9,24 @@
 //! Pure: this crate parses text and never opens files; the binary reads them.
 
 mod error;
+mod formation_model;
 mod formula;
 mod model;
 mod raw;
 mod resolve;
+mod study_model;
 mod write;
 
 pub use error::ScenarioError;
+pub use formation_model::{Formation, FormationExpect, VehicleModel};
 pub use formula::{Formula, FormulaError};
 pub use model::{
     Consensus, Expect, Fault, FaultKind, Heal, Links, Mode, Record, Run, Scenario, Scheme, Timing,
     Topology,
 };
 pub use resolve::DEFAULT_DT;
+pub use study_model::{
+    InitialPose, KanayamaTuning, PathSpec, ReferencePath, RobotCase, RobotLaw, RobotPlant,
+    RobotStudy, SatisficingStudy, Study, StudyKind, Sweep, UavCase, UavController, UavPlant,
+    UavStudy,
+};

@@ -26,6 +26,10 @@ pub struct Scenario {
     pub timing: Timing,
     /// `[consensus]`: present for information-only scenarios (chapter 3).
     pub consensus: Option<Consensus>,
+    /// `[study]`: present for the single-process worked examples (Sec. 4.3.3, 5.2.4, 5.3).
+    pub study: Option<crate::study_model::Study>,
+    /// `[vehicle]`, `[formation]`, `[[pattern]]`, `[sequencer]`: spacecraft in formation (Sec. 4.2).
+    pub formation: Option<crate::formation_model::Formation>,
     /// `[[fault]]`: the fault schedule, sorted by time.
     pub faults: Vec<Fault>,
     /// `[expect]`: self-checks.

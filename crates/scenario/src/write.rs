@@ -11,6 +11,9 @@ use topology::{Digraph, Switching};
 
 use crate::model::{FaultKind, Heal, Mode, Scenario, Scheme};
 
+mod formation;
+mod study;
+
 /// Largest N for which graphs are written as matrices rather than edge lists.
 pub(crate) const ADJACENCY_MAX_AGENTS: usize = 10;
 
@@ -49,21 +52,24 @@ impl Scenario {
         line(o, &format!("seed = {}", self.run.seed));
         line(o, &format!("time_scale = {}", num(self.run.time_scale)));
 
-        self.write_topology(o);
-        self.write_links(o);
+        // A study runs in one process: it has no graph, links or per-agent timing.
+        if self.study.is_none() {
+            self.write_topology(o);
+            self.write_links(o);
 
-        line(o, "\n[timing]");
-        line(
-            o,
-            &format!("periods = {}", per_agent(&self.timing.periods_secs)),
-        );
-        line(
-            o,
-            &format!(
-                "start_offsets = {}",
-                per_agent(&self.timing.start_offsets_secs)
-            ),
-        );
+            line(o, "\n[timing]");
+            line(
+                o,
+                &format!("periods = {}", per_agent(&self.timing.periods_secs)),
+            );
+            line(
+                o,
+                &format!(
+                    "start_offsets = {}",
+                    per_agent(&self.timing.start_offsets_secs)
+                ),
+            );
+        }
 
         if let Some(c) = &self.consensus {
             line(o, "\n[consensus]");
@@ -93,10 +99,22 @@ impl Scenario {
             }
         }
 
+        if let Some(f) = &self.formation {
+            formation::write(o, f, self.run.dt);
+        }
+
+        if let Some(study) = &self.study {
+            study::write(o, study);
+        }
+
         let e = &self.expect;
-        line(o, "\n[expect]");
-        if *e == crate::model::Expect::default() {
-            line(o, "# no self-checks");
+        // A study has no [expect] (its claims are its checks).
+        if self.study.is_none() {
+            line(o, "\n[expect]");
+            let no_formation_checks = self.formation.as_ref().is_none_or(|f| f.expect.is_empty());
+            if *e == crate::model::Expect::default() && no_formation_checks {
+                line(o, "# no self-checks");
+            }
         }
         let checks = [
             ("consensus_within", e.consensus_within),
@@ -111,6 +129,9 @@ impl Scenario {
         }
         if let Some(k) = e.agents_alive {
             line(o, &format!("agents_alive = {k}"));
+        }
+        if let Some(f) = &self.formation {
+            formation::write_expect(o, &f.expect);
         }
 
         line(o, "\n[record]");

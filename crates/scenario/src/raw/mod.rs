@@ -5,9 +5,16 @@
 //! (`deny_unknown_fields` on every table). Keys are snake_case, string values kebab-case.
 
 mod either;
+mod vehicle;
+mod study;
 
 pub(crate) use either::{RawDelay, RawEdge, RawNumOrList};
+pub(crate) use vehicle::{
+    RawAttitude, RawFormation, RawGains, RawGyroscopic, RawInitialXi, RawMatrix3, RawOneOrMany,
+    RawPattern, RawSequencer, RawTracking, RawVehicle, RawVehicleModel,
+};
 use serde::Deserialize;
+pub(crate) use study::*;
 use toml::Spanned;
 
 /// A value and its byte span in the file.
@@ -29,6 +36,15 @@ pub(crate) struct RawScenario {
     /// Information-only agents (chapter 3). Vehicle scenarios will add their own section as
     /// the alternative; [`crate::resolve`] requires exactly one agent section.
     pub consensus: Option<S<RawConsensus>>,
+    /// A single-process worked example (Sec. 4.3.3, 5.2.4, 5.3), the other agent section.
+    pub study: Option<S<RawStudy>>,
+    /// Vehicles in formation (Sec. 4.2), the other agent section, with what they do:
+    /// `[formation]`, `[[pattern]]` and `[sequencer]`.
+    pub vehicle: Option<S<RawVehicle>>,
+    pub formation: Option<S<RawFormation>>,
+    #[serde(default)]
+    pub pattern: Vec<S<RawPattern>>,
+    pub sequencer: Option<S<RawSequencer>>,
     #[serde(default)]
     pub fault: Vec<S<RawFault>>,
     pub expect: Option<S<RawExpect>>,
@@ -302,6 +318,9 @@ pub(crate) struct RawExpect {
     pub disagreement_above: Option<S<f64>>,
     pub agents_alive: Option<S<i64>>,
     pub detection_within: Option<S<f64>>,
+    pub patterns_completed: Option<S<i64>>,
+    pub coordination_within: Option<S<f64>>,
+    pub tracking_within: Option<S<f64>>,
 }
 
 /// `[record]`.

@@ -9,33 +9,60 @@ mod check;
 mod consensus;
 mod expect;
 mod faults;
+mod formation;
 mod graph;
 mod links;
 mod run;
 mod stability;
+mod study;
 mod timing;
 mod topology;
 
 use crate::error::{ScenarioError, Source};
 use crate::model::Scenario;
-use crate::raw::{RawConsensus, RawScenario, S};
+use crate::raw::{RawConsensus, RawScenario, RawStudy, RawVehicle, S};
 
 pub use run::DEFAULT_DT;
 
 /// The section that says what the agents are.
+#[derive(Clone, Copy)]
 enum AgentSection<'a> {
     /// `[consensus]`: information-only agents (chapter 3).
     Consensus(&'a S<RawConsensus>),
+    /// `[study]`: a single-process worked example (Sec. 4.3.3, 5.2.4, 5.3).
+    Study(&'a S<RawStudy>),
+    /// `[vehicle]`: spacecraft in formation (Sec. 4.2), with the number of place-holders.
+    Vehicle {
+        section: &'a S<RawVehicle>,
+        places: Option<usize>,
+    },
 }
 
 impl<'a> AgentSection<'a> {
     /// The agent section of `raw`; exactly one must be present.
     fn of(raw: &'a RawScenario, src: &Source) -> Result<Self, ScenarioError> {
-        match &raw.consensus {
-            Some(c) => Ok(AgentSection::Consensus(c)),
-            None => Err(src.error(
+        if let Some(section) = &raw.vehicle {
+            let other = raw.consensus.as_ref().map(|c| c.span());
+            if let Some(span) = other.or_else(|| raw.study.as_ref().map(|s| s.span())) {
+                return Err(src.error(
+                    span,
+                    "a scenario has one agent section, but this one has [vehicle] and another ([consensus] or [study]): keep one of them",
+                ));
+            }
+            let places = formation::agents_hint(raw);
+            return Ok(AgentSection::Vehicle { section, places });
+        }
+        formation::reject_without_vehicle(raw, src)?;
+        match (&raw.consensus, &raw.study) {
+            (Some(_), Some(s)) => Err(src.error(
+                s.span(),
+                "a scenario has one agent section, but this one has [consensus] and [study]: keep one of them",
+            )),
+            (Some(c), None) => Ok(AgentSection::Consensus(c)),
+            (None, Some(s)) => Ok(AgentSection::Study(s)),
+            (None, None) => Err(src.error(
                 0..0,
-                "missing section [consensus]: a scenario says what its agents run, e.g. [consensus] initial = [[0.1], [0.2]]",
+                "missing section [consensus]: a scenario says what its agents run, e.g. [consensus] initial = [[0.1], [0.2]] (or a worked example in [study])",
             )),
         }
     }
@@ -44,6 +71,8 @@ impl<'a> AgentSection<'a> {
     fn agents_hint(&self) -> Option<usize> {
         match self {
             AgentSection::Consensus(c) => consensus::agents_hint(c),
+            AgentSection::Study(s) => study::agents_hint(s),
+            AgentSection::Vehicle { places, .. } => *places,
         }
     }
 }
@@ -80,6 +109,17 @@ fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
     let timing = timing::resolve(raw.timing.as_ref(), n, &run, src)?;
     let consensus = match section {
         AgentSection::Consensus(c) => Some(consensus::resolve(c, n, &run, src)?),
+        AgentSection::Study(_) | AgentSection::Vehicle { .. } => None,
+    };
+    let study = match section {
+        AgentSection::Study(s) => Some(study::resolve(s, raw, &run, src)?),
+        AgentSection::Consensus(_) | AgentSection::Vehicle { .. } => None,
+    };
+    let formation = match section {
+        AgentSection::Vehicle { section, .. } => {
+            Some(formation::resolve(section, raw, n, &run, src)?)
+        }
+        AgentSection::Consensus(_) | AgentSection::Study(_) => None,
     };
     let faults = faults::resolve(&raw.fault, n, &run, src)?;
     let expect = expect::resolve(raw.expect.as_ref(), &topology, src)?;
@@ -92,6 +132,8 @@ fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
         links,
         timing,
         consensus,
+        study,
+        formation,
         faults,
         expect,
         record,

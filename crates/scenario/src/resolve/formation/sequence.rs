@@ -1,0 +1,190 @@
+//! `[[pattern]]`, `[sequencer]` and the formation keys of `[expect]`: the pattern sequence
+//! ξ^{d(k)} of Sec. 4.2.2, the discrete-event supervisor G, and the run's self-checks.
+
+use control::sequencer::{SequencerConfig, Thresholds};
+use control::virtual_structure::{CoordinationVector, FormationPattern};
+
+use super::super::check;
+use super::structure::expansion;
+use super::values::{attitude, vector3};
+use crate::error::{ScenarioError, Source};
+use crate::formation_model::FormationExpect;
+use crate::model::Run;
+use crate::raw::{RawExpect, RawPattern, RawSequencer, S};
+
+/// Default check interval C and lookahead L, in ticks.
+const DEFAULT_CHECK_TICKS: u64 = 10;
+/// Default completion thresholds.
+const DEFAULT_THRESHOLD: f64 = 0.1;
+
+/// The pattern sequence; parts not given are the previous pattern's (for the first, those of
+/// agent 1's ξ(0)).
+pub(crate) fn patterns(
+    raw: &[S<RawPattern>],
+    first_initial: &CoordinationVector,
+    src: &Source,
+) -> Result<Vec<FormationPattern>, ScenarioError> {
+    if raw.is_empty() {
+        return Err(src.error(
+            0..0,
+            "missing [[pattern]]: a formation needs at least one pattern ξ^d, e.g. [[pattern]] attitude = { axis = [0, 0, 1], angle_deg = 45 }",
+        ));
+    }
+    let mut previous = FormationPattern::from(first_initial);
+    let mut out = Vec::with_capacity(raw.len());
+    for (k, p) in raw.iter().enumerate() {
+        let key = format!("pattern {}", k + 1);
+        let r = p.get_ref();
+        let position = match &r.position {
+            Some(v) => vector3(src, v, &format!("{key} position"), "r_F^d in metres")?,
+            None => previous.position,
+        };
+        let q = match &r.attitude {
+            Some(a) => attitude(src, a.span(), a.get_ref(), &format!("{key} attitude"))?,
+            None => previous.attitude,
+        };
+        let lambda = match &r.expansion {
+            Some(e) => expansion(src, e, &format!("{key} expansion"))?,
+            None => previous.expansion,
+        };
+        previous = FormationPattern::new(position, q, lambda);
+        out.push(previous);
+    }
+    Ok(out)
+}
+
+/// `[sequencer]` for `patterns` patterns; times in seconds, whole ticks of `dt`.
+pub(crate) fn sequencer(
+    raw: Option<&S<RawSequencer>>,
+    patterns: usize,
+    run: &Run,
+    src: &Source,
+) -> Result<SequencerConfig, ScenarioError> {
+    let s = raw.map(|r| r.get_ref());
+    let ticks = |v: Option<&S<f64>>,
+                 key: &str,
+                 what: &str,
+                 at_least_one: bool,
+                 default: u64|
+     -> Result<u64, ScenarioError> {
+        let Some(v) = v else { return Ok(default) };
+        let secs = if at_least_one {
+            check::positive(src, v, key, what)?
+        } else {
+            check::non_negative(src, v, key, what)?
+        };
+        check::whole_ticks(src, v, secs, key, run.dt, "the supervisor decides on ticks")?;
+        Ok((secs / run.dt).round() as u64)
+    };
+    let check_every_ticks = ticks(
+        s.and_then(|s| s.check_every.as_ref()),
+        "check_every",
+        "the seconds between the supervisor's checks",
+        true,
+        DEFAULT_CHECK_TICKS,
+    )?;
+    let lookahead_ticks = ticks(
+        s.and_then(|s| s.lookahead.as_ref()),
+        "lookahead",
+        "the seconds from a decision to the start of the next pattern",
+        true,
+        check_every_ticks,
+    )?;
+    let hold_ticks = ticks(
+        s.and_then(|s| s.hold.as_ref()),
+        "hold",
+        "the seconds every agent must stay within the thresholds",
+        false,
+        0,
+    )?;
+    let threshold = |v: Option<&S<f64>>, key: &str, what: &str| match v {
+        Some(v) => check::non_negative(src, v, key, what),
+        None => Ok(DEFAULT_THRESHOLD),
+    };
+    let thresholds = Thresholds {
+        goal: threshold(
+            s.and_then(|s| s.goal_within.as_ref()),
+            "goal_within",
+            "the largest goal-seeking error ‖ξ_i − ξ^d‖ of a completed pattern",
+        )?,
+        sync: threshold(
+            s.and_then(|s| s.sync_within.as_ref()),
+            "sync_within",
+            "the largest synchronisation error ‖ξ_i − ξ_j‖ of a completed pattern",
+        )?,
+        tracking: threshold(
+            s.and_then(|s| s.tracking_within.as_ref()),
+            "tracking_within",
+            "the largest tracking error ‖X_i − X_i^d‖ of a completed pattern",
+        )?,
+    };
+    let config = SequencerConfig {
+        patterns,
+        check_every_ticks,
+        lookahead_ticks,
+        thresholds,
+        hold_ticks,
+    };
+    config
+        .validate()
+        .map_err(|e| src.error(raw.map_or(0..0, |r| r.span()), format!("[sequencer]: {e}")))?;
+    Ok(config)
+}
+
+/// The formation keys of `[expect]`; the consensus keys are refused (they measure ξ of
+/// information-only agents).
+pub(crate) fn expect(
+    raw: Option<&S<RawExpect>>,
+    patterns: usize,
+    src: &Source,
+) -> Result<FormationExpect, ScenarioError> {
+    let Some(raw) = raw else {
+        return Ok(FormationExpect::default());
+    };
+    let e = raw.get_ref();
+    for (key, v) in [
+        ("consensus_within", &e.consensus_within),
+        ("equilibrium_within", &e.equilibrium_within),
+        ("disagreement_above", &e.disagreement_above),
+    ] {
+        if let Some(v) = v {
+            return Err(src.error(
+                v.span(),
+                format!("{key} checks information-only agents ([consensus]); a formation checks patterns_completed, coordination_within and tracking_within"),
+            ));
+        }
+    }
+    let patterns_completed = match &e.patterns_completed {
+        Some(v) => {
+            let k = *v.get_ref();
+            if k < 0 || k as u64 > patterns as u64 {
+                return Err(src.error(
+                    v.span(),
+                    format!(
+                        "patterns_completed = {k}: expected a number of patterns in 0…{patterns}"
+                    ),
+                ));
+            }
+            Some(k as usize)
+        }
+        None => None,
+    };
+    let tolerance = |v: &Option<S<f64>>, key: &str, what: &str| {
+        v.as_ref()
+            .map(|v| check::non_negative(src, v, key, what))
+            .transpose()
+    };
+    Ok(FormationExpect {
+        patterns_completed,
+        coordination_within: tolerance(
+            &e.coordination_within,
+            "coordination_within",
+            "the largest average coordination error (1/N)Σ‖ξ_i − ξ̄‖ allowed at the end",
+        )?,
+        tracking_within: tolerance(
+            &e.tracking_within,
+            "tracking_within",
+            "the largest tracking error ‖X_i − X_i^d‖ allowed at the end",
+        )?,
+    })
+}
