@@ -62,7 +62,12 @@ pub fn continuous_step(
 /// discrete_step(&[1.0], &[(1.0, &[4.0][..])], 2.0, &mut next);
 /// assert_eq!(next[0], 2.0); // (2·1 + 1·4) / 3
 /// ```
-pub fn discrete_step(own: &[f64], neighbours: &[Neighbour<'_>], self_weight: f64, next: &mut [f64]) {
+pub fn discrete_step(
+    own: &[f64],
+    neighbours: &[Neighbour<'_>],
+    self_weight: f64,
+    next: &mut [f64],
+) {
     let total: f64 = self_weight + neighbours.iter().map(|(w, _)| w).sum::<f64>();
     for (c, out) in next.iter_mut().enumerate() {
         let mut sum = self_weight * own[c];

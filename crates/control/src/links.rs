@@ -228,17 +228,26 @@ mod tests {
 
     #[test]
     fn decisions_differ_between_links_and_streams() {
-        let m = LinkModel { dropout: 0.5, ..LinkModel::PERFECT };
+        let m = LinkModel {
+            dropout: 0.5,
+            ..LinkModel::PERFECT
+        };
         let other = LinkId { from: 4, to: 1 };
         let same = (0..1000).filter(|&s| m.is_dropped(9, LINK, s) == m.is_dropped(9, other, s));
         let agreement = same.count();
-        assert!((400..600).contains(&agreement), "links not independent: {agreement}/1000");
+        assert!(
+            (400..600).contains(&agreement),
+            "links not independent: {agreement}/1000"
+        );
     }
 
     #[test]
     fn uniform_delay_with_jitter_stays_in_range_and_covers_it() {
         let m = LinkModel {
-            delay: Delay::Uniform { min_secs: 0.05, max_secs: 0.2 },
+            delay: Delay::Uniform {
+                min_secs: 0.05,
+                max_secs: 0.2,
+            },
             jitter_secs: 0.05,
             ..LinkModel::PERFECT
         };
@@ -250,14 +259,24 @@ mod tests {
 
     #[test]
     fn dropped_messages_are_reported_with_their_stamp() {
-        let m = LinkModel { dropout: 1.0, delay: Delay::Fixed { secs: 0.3 }, ..LinkModel::PERFECT };
-        assert_eq!(m.reception(0, LINK, 10, 0.1), Reception::Dropped { stamp: 7 });
+        let m = LinkModel {
+            dropout: 1.0,
+            delay: Delay::Fixed { secs: 0.3 },
+            ..LinkModel::PERFECT
+        };
+        assert_eq!(
+            m.reception(0, LINK, 10, 0.1),
+            Reception::Dropped { stamp: 7 }
+        );
         assert_eq!(m.reception(0, LINK, 2, 0.1), Reception::BeforeStart);
     }
 
     #[test]
     fn noise_has_the_requested_spread() {
-        let m = LinkModel { noise_std: 0.5, ..LinkModel::PERFECT };
+        let m = LinkModel {
+            noise_std: 0.5,
+            ..LinkModel::PERFECT
+        };
         let samples: Vec<f64> = (0..20_000)
             .map(|k| {
                 let mut v = [0.0];
