@@ -114,3 +114,33 @@ fn without_a_supervisor_the_launcher_finishes_the_run() {
         .collect();
     assert_eq!(kinds, ["start", "kill-supervisor", "end"]);
 }
+
+#[test]
+fn wall_mode_kill_happens_at_its_wall_time_and_stays_close_to_the_reference() {
+    let scenario = repo("tests/fixtures/launch-wall-kill.toml");
+    let launched = fresh_dir("wall-kill-launch");
+    let simulated = fresh_dir("wall-kill-simulate");
+    launch(&scenario, &launched, 0);
+    simulate(&scenario, &simulated, 0);
+    let (l, s) = (summary(&launched), summary(&simulated));
+    assert_eq!(l["mode"], "wall");
+    assert_eq!(l["agents_alive"], 3);
+    let faults = l["faults"].as_array().expect("faults");
+    assert_eq!(
+        (faults[0]["kind"].as_str(), faults[0]["agent"].as_u64()),
+        (Some("kill"), Some(2))
+    );
+    assert!(faults[0]["detected_after_s"].as_f64().expect("detected") < 1.0);
+    // Timers and arrival times vary from run to run: compare by tolerance. The survivors'
+    // values converge to within a few 1e-3 of the reference's (agent 2 froze at about 1 s of
+    // wall time, give or take a control period).
+    let difference = largest_difference(&finals(&l), &finals(&s));
+    assert!(
+        difference < 0.1,
+        "wall run and reference differ by {difference}"
+    );
+    let disagreement = l["consensus"]["max_disagreement"]
+        .as_f64()
+        .expect("disagreement");
+    assert!(disagreement < 1e-2, "survivors disagree by {disagreement}");
+}

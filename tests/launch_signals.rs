@@ -12,8 +12,8 @@ use launch_support::*;
 
 /// Starts a long launch and returns once it is mid-run: every child started and a progress
 /// line showing ticks done. Returns the launcher and its remaining stderr lines.
-fn start_mid_run(out: &std::path::Path) -> (Child, mpsc::Receiver<String>) {
-    let scenario = repo("tests/fixtures/launch-long.toml");
+fn start_mid_run(fixture: &str, out: &std::path::Path) -> (Child, mpsc::Receiver<String>) {
+    let scenario = repo(fixture);
     let mut child = Command::new(flotilla())
         .args(["launch", scenario.to_str().expect("utf-8"), "--out"])
         .arg(out)
@@ -53,7 +53,7 @@ fn start_mid_run(out: &std::path::Path) -> (Child, mpsc::Receiver<String>) {
 #[test]
 fn sigint_stops_every_child_and_exits_3() {
     let out = fresh_dir("sigint");
-    let (child, lines) = start_mid_run(&out);
+    let (child, lines) = start_mid_run("tests/fixtures/launch-long.toml", &out);
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -76,7 +76,7 @@ fn sigint_stops_every_child_and_exits_3() {
 #[test]
 fn children_exit_by_themselves_when_the_launcher_is_sigkilled() {
     let out = fresh_dir("sigkill");
-    let (mut child, _lines) = start_mid_run(&out);
+    let (mut child, _lines) = start_mid_run("tests/fixtures/launch-long.toml", &out);
     child.kill().expect("SIGKILL the launcher");
     child.wait().expect("reap the launcher");
     assert_no_process_left(&out);
@@ -87,6 +87,40 @@ fn children_exit_by_themselves_when_the_launcher_is_sigkilled() {
             "{name} should have left through its parent watchdog; its log:\n{log}"
         );
     }
+}
+
+#[test]
+fn an_agent_killed_by_hand_is_a_fault_the_run_survives() {
+    let out = fresh_dir("by-hand");
+    let (child, lines) = start_mid_run("tests/fixtures/launch-by-hand.toml", &out);
+    let (_, victim) = child_pids(&out)
+        .into_iter()
+        .find(|(name, _)| name == "agent-4")
+        .expect("agent-4 in pids.json");
+    let status = Command::new("kill")
+        .args(["-KILL", &victim.to_string()])
+        .status()
+        .expect("run kill");
+    assert!(status.success());
+    let (code, stderr) = finish_with_lines(child, lines);
+    assert_eq!(code, Some(0), "stderr:\n{stderr}");
+    assert!(stderr.contains("outside the fault schedule"), "{stderr}");
+    assert_no_process_left(&out);
+    let s = summary(&out);
+    assert_eq!(s["agents_alive"], 5);
+    let faults = s["faults"].as_array().expect("faults");
+    assert_eq!(faults.len(), 1, "{faults:?}");
+    assert_eq!(faults[0]["kind"], "kill");
+    assert_eq!(faults[0]["agent"], 4);
+    let detected = faults[0]["detected_after_s"].as_f64().expect("detected");
+    assert!(detected < 1.0, "detected after {detected} s");
+    let disagreement = s["consensus"]["max_disagreement"]
+        .as_f64()
+        .expect("disagreement");
+    assert!(
+        disagreement < 1e-3,
+        "the survivors still agree: {disagreement}"
+    );
 }
 
 /// Waits for the launcher's end; returns its exit code and the rest of its stderr.

@@ -68,6 +68,19 @@ impl ChildExit {
         }
     }
 
+    /// The signal that killed it, if one did.
+    pub fn signal(&self) -> Option<i32> {
+        #[cfg(unix)]
+        {
+            use std::os::unix::process::ExitStatusExt;
+            self.status.as_ref().ok().and_then(|s| s.signal())
+        }
+        #[cfg(not(unix))]
+        {
+            None
+        }
+    }
+
     /// Whether it ended with exit code 0.
     pub fn success(&self) -> bool {
         matches!(&self.status, Ok(s) if s.success())
@@ -261,6 +274,16 @@ impl Children {
                 path,
                 source,
             })
+    }
+
+    /// The number of `role`'s latest life (0 if it never started).
+    pub fn current_life(&self, role: Role) -> u32 {
+        self.entries
+            .iter()
+            .filter(|e| e.role == role)
+            .map(|e| e.life)
+            .max()
+            .unwrap_or(0)
     }
 
     /// Whether `role`'s current life is running (started and not yet reported exited).

@@ -28,7 +28,7 @@ use wire::{AgentEvent, Command};
 
 use crate::children::Role;
 use crate::error::LaunchError;
-use crate::orchestrate::Orchestrator;
+use crate::orchestrate::{Orchestrator, PendingDetection};
 
 /// The `--resume FILE` of a restarted agent (JSON; the agent's `Resume` type reads it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,11 +70,12 @@ impl Orchestrator<'_> {
     /// Stepped mode: hold, apply, resume, for every fault tick.
     pub(crate) async fn run_stepped_faults(&mut self) -> Result<(), LaunchError> {
         for (tick, kinds) in faults_by_tick(&fault_ticks(self.scenario)) {
-            let live = self.live_ids();
             self.wait_for(&format!("every live agent to hold at tick {tick}"), |s| {
-                let missing: Vec<String> = live
-                    .iter()
-                    .filter_map(|&id| {
+                let missing: Vec<String> = s
+                    .roster
+                    .live_ids()
+                    .into_iter()
+                    .filter_map(|id| {
                         let life = s.agent(id)?.life();
                         (!life.holds_at(tick)).then(|| match life.status {
                             Some(st) => format!("agent {id} ({:?} at tick {})", st.phase, st.stamp),
@@ -131,7 +132,7 @@ impl Orchestrator<'_> {
             FaultKind::Restart(a) => self.restart_agent(tick, a as u32 + 1, hold).await,
             FaultKind::KillSupervisor => {
                 self.children.kill(Role::Supervisor);
-                self.supervisor_up = false;
+                self.recorder.lock().roster.supervisor = false;
                 self.timeline.fault(tick, EventKind::KillSupervisor);
                 self.wait_for("the supervisor's token to vanish", |s| {
                     if s.supervisor_alive {
@@ -160,17 +161,23 @@ impl Orchestrator<'_> {
 
     /// SIGKILL agent `id`, then wait for its detection by every survivor.
     async fn kill_agent(&mut self, tick: u64, id: u32) -> Result<(), LaunchError> {
-        let index = id as usize - 1;
-        if !self.alive[index] {
-            return Ok(());
-        }
-        let mark = self.recorder.lock().reports.len();
-        let killed = std::time::Instant::now();
+        let mark = {
+            let mut state = self.recorder.lock();
+            if !state.roster.is_live(id) {
+                return Ok(());
+            }
+            state.roster.set_live(id, false);
+            state.reports.len()
+        };
+        let pending = PendingDetection {
+            agent: id,
+            tick,
+            killed: std::time::Instant::now(),
+            mark,
+        };
         self.children.kill(Role::Agent(id));
-        self.alive[index] = false;
         self.timeline
             .fault(tick, EventKind::Kill { agent: id as usize });
-        let survivors = self.live_ids();
         let last_report = self
             .wait_for(
                 &format!("every survivor to detect the loss of agent {id}"),
@@ -178,61 +185,30 @@ impl Orchestrator<'_> {
                     if s.agent(id).is_some_and(|a| a.alive) {
                         return Err(format!("agent {id}'s liveliness token is still there"));
                     }
-                    let mut last = killed;
-                    let mut missing = Vec::new();
-                    for &survivor in &survivors {
-                        let report = s.reports_since(mark).iter().find(|r| {
-                            r.reporter == survivor
-                                && r.event == AgentEvent::NeighbourLost { agent: id }
-                        });
-                        match report {
-                            Some(r) => last = last.max(r.received),
-                            None => missing.push(survivor.to_string()),
-                        }
-                    }
-                    if missing.is_empty() {
-                        Ok(last)
-                    } else {
-                        Err(format!(
-                            "no NeighbourLost {{ agent: {id} }} yet from agents {}",
-                            missing.join(", ")
-                        ))
-                    }
+                    pending.settled(s)
                 },
             )
             .await?;
-        let after_s = last_report.saturating_duration_since(killed).as_secs_f64();
-        tracing::info!(
-            "the loss of agent {id} was detected by every survivor after {after_s:.4} s"
-        );
-        self.timeline.fault(
-            tick,
-            EventKind::Detection {
-                agent: id as usize,
-                after_s,
-            },
-        );
+        self.record_detection(tick, id, pending.killed, last_report);
         Ok(())
     }
 
     /// Start agent `id` again from its last recorded telemetry; wait for it to rejoin.
     async fn restart_agent(&mut self, tick: u64, id: u32, hold: Hold) -> Result<(), LaunchError> {
-        let index = id as usize - 1;
-        if self.alive[index] {
+        if self.recorder.lock().roster.is_live(id) {
             return Ok(());
         }
         let file = self.write_resume_file(tick, id)?;
         let mark = {
             let mut state = self.recorder.lock();
             state.begin_life(id);
+            state.roster.set_live(id, true);
+            state.roster.join_tick[id as usize - 1] = tick;
             state.reports.len()
         };
         self.spawn_agent(id, Some(&file))?;
-        self.alive[index] = true;
-        self.join_tick[index] = tick;
         self.timeline
             .fault(tick, EventKind::Restart { agent: id as usize });
-        let others: Vec<u32> = self.live_ids().into_iter().filter(|&j| j != id).collect();
         self.wait_for(&format!("agent {id} to rejoin at tick {tick}"), |s| {
             let mut missing = Vec::new();
             let back = match hold {
@@ -245,8 +221,11 @@ impl Orchestrator<'_> {
                     Hold::Wall => format!("agent {id}'s token is not there yet"),
                 });
             }
-            let silent: Vec<String> = others
+            let silent: Vec<String> = s
+                .roster
+                .live_ids()
                 .iter()
+                .filter(|&&j| j != id)
                 .filter(|&&j| {
                     !s.reports_since(mark).iter().any(|r| {
                         r.reporter == j && r.event == AgentEvent::NeighbourJoined { agent: id }
@@ -271,24 +250,26 @@ impl Orchestrator<'_> {
 
     /// Writes `<logs>/agent-<id>-resume-<tick>.json` from the agent's last recorded telemetry.
     fn write_resume_file(&self, tick: u64, id: u32) -> Result<PathBuf, LaunchError> {
-        let last = {
+        let (last, roster) = {
             let state = self.recorder.lock();
-            state
+            let last = state
                 .agent(id)
-                .and_then(|a| a.lives.iter().rev().find_map(|l| l.last_telemetry.clone()))
+                .and_then(|a| a.lives.iter().rev().find_map(|l| l.last_telemetry.clone()));
+            (last, state.roster.clone())
         };
         let resume = match last {
             Some(last) => ResumeFile {
                 tick,
                 xi: last.xi,
                 vehicle_state: last.vehicle_state,
-                dead: (0..self.alive.len())
-                    .filter(|&j| !self.alive[j] && j + 1 != id as usize)
-                    .map(|j| j as u32 + 1)
-                    .collect(),
-                join_stamps: (0..self.alive.len())
-                    .filter(|&j| self.alive[j] && self.join_tick[j] > 0)
-                    .map(|j| (j as u32 + 1, self.join_tick[j]))
+                dead: roster.dead_ids().into_iter().filter(|&j| j != id).collect(),
+                join_stamps: roster
+                    .live_ids()
+                    .into_iter()
+                    .filter_map(|j| {
+                        let join = roster.join_tick[j as usize - 1];
+                        (join > 0).then_some((j, join))
+                    })
                     .collect(),
             },
             None => return Err(LaunchError::NothingToResume { agent: id }),

@@ -1,18 +1,24 @@
 //! The launch flow: start the processes, apply the fault schedule, wait for the end.
 //!
 //! Every wait goes through [`Orchestrator::wait_for`], which watches, at the same time, the
-//! recorder (the condition), the children (an unexpected exit fails the run at once, naming
-//! the child and its log) and a stall timer (no progress at all for the stall timeout fails
-//! the run, saying who is missing). No wait is a fixed sleep.
+//! recorder (the condition), the children and a stall timer (no progress at all for the stall
+//! timeout fails the run, saying who is missing). No wait is a fixed sleep.
+//!
+//! A child that **crashes** (exits by itself before `Finish`) fails the run at once, naming it
+//! and its log. A child **killed by a signal outside the fault schedule** (someone ran
+//! `kill -9` on it) is a fault injected by hand: the run goes on without it, as the agents do
+//! (docs/PROTOCOL.md §9.4, last point), with `kill` and `detection` events at the tick it
+//! was last seen — such a run is not reproducible.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use reference::EventKind;
 use scenario::{Mode, Scenario};
 use tokio::time::Instant;
 use transport::{PublishOptions, Publisher, Transport};
 use wire::keys::{self, RunId};
-use wire::{Command, Header, Message, Sender};
+use wire::{AgentEvent, Command, Header, Message, Sender};
 
 use crate::children::{ChildExit, Children, Role};
 use crate::error::LaunchError;
@@ -51,13 +57,49 @@ pub struct Orchestrator<'a> {
     pub(crate) recorder: Recorder,
     pub(crate) timeline: Timeline,
     pub(crate) stall: Duration,
-    /// The launcher's view of who lives (0-based): false from a kill to a restart.
-    pub(crate) alive: Vec<bool>,
-    /// The first tick of each agent's current life (0, or its restart tick), 0-based.
-    pub(crate) join_tick: Vec<u64>,
-    /// Whether the supervisor should be running.
-    pub(crate) supervisor_up: bool,
+    /// Kills seen outside the fault schedule whose detection is still awaited.
+    pending_detections: Vec<PendingDetection>,
     command: Publisher,
+}
+
+/// A kill whose detection by every survivor is awaited.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PendingDetection {
+    /// The killed agent, 1-based.
+    pub agent: u32,
+    /// The tick of its `kill` event.
+    pub tick: u64,
+    /// When it was killed.
+    pub killed: std::time::Instant,
+    /// Reports before this index predate the kill.
+    pub mark: usize,
+}
+
+impl PendingDetection {
+    /// When every agent on the roster reported the loss: the last report's arrival; otherwise
+    /// who has not reported yet.
+    pub(crate) fn settled(&self, s: &RecordState) -> Result<std::time::Instant, String> {
+        let mut last = self.killed;
+        let mut missing = Vec::new();
+        for survivor in s.roster.live_ids() {
+            let report = s.reports_since(self.mark).iter().find(|r| {
+                r.reporter == survivor && r.event == AgentEvent::NeighbourLost { agent: self.agent }
+            });
+            match report {
+                Some(r) => last = last.max(r.received),
+                None => missing.push(survivor.to_string()),
+            }
+        }
+        if missing.is_empty() {
+            Ok(last)
+        } else {
+            Err(format!(
+                "no NeighbourLost {{ agent: {} }} yet from agents {}",
+                self.agent,
+                missing.join(", ")
+            ))
+        }
+    }
 }
 
 impl<'a> Orchestrator<'a> {
@@ -73,7 +115,6 @@ impl<'a> Orchestrator<'a> {
             &keys::command(&settings.run_id),
             PublishOptions { express: true },
         )?;
-        let n = scenario.topology.agents;
         Ok(Self {
             scenario,
             scenario_file: settings.scenario_file,
@@ -84,9 +125,7 @@ impl<'a> Orchestrator<'a> {
             recorder,
             timeline: Timeline::new(scenario),
             stall: settings.stall,
-            alive: vec![true; n],
-            join_tick: vec![0; n],
-            supervisor_up: false,
+            pending_detections: Vec::new(),
             command,
         })
     }
@@ -131,7 +170,7 @@ impl<'a> Orchestrator<'a> {
             args.push("--recover".to_owned());
         }
         self.children.spawn(Role::Supervisor, &args)?;
-        self.supervisor_up = true;
+        self.recorder.lock().roster.supervisor = true;
         Ok(())
     }
 
@@ -157,16 +196,8 @@ impl<'a> Orchestrator<'a> {
         Ok(())
     }
 
-    /// The live agents' ids (1-based), by the launcher's view.
-    pub(crate) fn live_ids(&self) -> Vec<u32> {
-        (0..self.alive.len())
-            .filter(|&i| self.alive[i])
-            .map(|i| i as u32 + 1)
-            .collect()
-    }
-
-    /// Waits until `condition` gives `Ok`. It gets the recorder's state and returns `Err` with
-    /// what is still missing. Fails at once if a child exits unexpectedly, and after
+    /// Waits until `condition` gives `Ok`. It gets the recorder's state (with the roster) and
+    /// returns `Err` with what is still missing. Fails at once if a child crashes, and after
     /// [`Orchestrator::stall`] without progress.
     pub(crate) async fn wait_for<T>(
         &mut self,
@@ -177,6 +208,7 @@ impl<'a> Orchestrator<'a> {
         let mut deadline = Instant::now() + self.stall;
         loop {
             self.recorder.mark_seen();
+            self.settle_detections();
             let detail = {
                 let state = self.recorder.lock();
                 match condition(&state) {
@@ -193,7 +225,7 @@ impl<'a> Orchestrator<'a> {
             };
             tokio::select! {
                 () = self.recorder.changed() => {}
-                exit = self.children.next_exit() => self.check_exit(&exit, what)?,
+                exit = self.children.next_exit() => self.on_exit(&exit, what)?,
                 () = tokio::time::sleep_until(deadline) => {
                     return Err(LaunchError::Stalled {
                         what: what.to_owned(),
@@ -215,16 +247,25 @@ impl<'a> Orchestrator<'a> {
         loop {
             tokio::select! {
                 () = tokio::time::sleep_until(until) => return Ok(()),
-                exit = self.children.next_exit() => self.check_exit(&exit, what)?,
+                exit = self.children.next_exit() => self.on_exit(&exit, what)?,
             }
         }
     }
 
-    /// An exit the launcher asked for, or a clean exit after `Finish`, is fine; any other
-    /// fails the run.
-    fn check_exit(&self, exit: &ChildExit, during: &str) -> Result<(), LaunchError> {
+    /// An exit the launcher asked for, or a clean exit after `Finish`, is fine; a kill by
+    /// someone else takes the child off the roster; any other exit fails the run.
+    fn on_exit(&mut self, exit: &ChildExit, during: &str) -> Result<(), LaunchError> {
         let finishing = self.recorder.lock().finish_seen.is_some();
         if exit.expected || (finishing && exit.success()) {
+            return Ok(());
+        }
+        if exit.signal().is_some() && exit.life == self.children.current_life(exit.role) {
+            tracing::warn!(
+                "{} was killed outside the fault schedule ({}); the run goes on without it and is not reproducible",
+                exit.role.name(),
+                exit.status_text()
+            );
+            self.unscheduled_kill(exit.role);
             return Ok(());
         }
         Err(LaunchError::ChildExited {
@@ -233,6 +274,81 @@ impl<'a> Orchestrator<'a> {
             during: during.to_owned(),
             log: self.children.log_of(exit.role),
         })
+    }
+
+    /// Records a kill nobody scheduled, at the tick its victim was last seen at.
+    fn unscheduled_kill(&mut self, role: Role) {
+        let mut state = self.recorder.lock();
+        let tick = match role {
+            Role::Agent(id) => state
+                .agent(id)
+                .and_then(|a| a.life().latest_stamp)
+                .unwrap_or(0),
+            Role::Supervisor => crate::progress::Snapshot::of(&state).ticks_done,
+        };
+        match role {
+            Role::Agent(id) if state.roster.is_live(id) => {
+                state.roster.set_live(id, false);
+                let mark = state.reports.len();
+                drop(state);
+                self.timeline
+                    .fault(tick, EventKind::Kill { agent: id as usize });
+                self.pending_detections.push(PendingDetection {
+                    agent: id,
+                    tick,
+                    killed: std::time::Instant::now(),
+                    mark,
+                });
+            }
+            Role::Supervisor if state.roster.supervisor => {
+                state.roster.supervisor = false;
+                drop(state);
+                self.timeline.fault(tick, EventKind::KillSupervisor);
+            }
+            Role::Agent(_) | Role::Supervisor => {}
+        }
+    }
+
+    /// Records the detection of every pending kill that every survivor has reported.
+    fn settle_detections(&mut self) {
+        if self.pending_detections.is_empty() {
+            return;
+        }
+        let state = self.recorder.lock();
+        let mut settled = Vec::new();
+        self.pending_detections
+            .retain(|pending| match pending.settled(&state) {
+                Ok(last) => {
+                    settled.push((*pending, last));
+                    false
+                }
+                Err(_) => true,
+            });
+        drop(state);
+        for (pending, last) in settled {
+            self.record_detection(pending.tick, pending.agent, pending.killed, last);
+        }
+    }
+
+    /// Adds the `detection` event of a kill.
+    pub(crate) fn record_detection(
+        &mut self,
+        tick: u64,
+        agent: u32,
+        killed: std::time::Instant,
+        last_report: std::time::Instant,
+    ) {
+        let after_s = last_report.saturating_duration_since(killed).as_secs_f64();
+        tracing::info!(
+            "the loss of agent {agent} was detected by every survivor after {after_s:.4} s"
+        );
+        self.timeline.fault(
+            tick,
+            EventKind::Detection {
+                agent: agent as usize,
+                after_s,
+            },
+        );
     }
 
     /// Runs the fault schedule in the scenario's mode.
@@ -247,78 +363,29 @@ impl<'a> Orchestrator<'a> {
     /// telemetry complete; `Finish` sent (by the supervisor, or by the launcher when there is
     /// none); every child exited.
     pub async fn finish(&mut self) -> Result<(), LaunchError> {
-        let live = self.live_ids();
-        let dead: Vec<u32> = (1..=self.alive.len() as u32)
-            .filter(|id| !live.contains(id))
-            .collect();
         self.wait_for(
             "every live agent to finish and its telemetry to arrive",
-            |s| {
-                let mut missing = Vec::new();
-                for &id in &live {
-                    let Some(record) = s.agent(id) else { continue };
-                    let life = record.life();
-                    match life.status {
-                        _ if life.finished() && life.telemetry_complete() => {}
-                        Some(status) if life.finished() => missing.push(format!(
-                            "agent {id}: telemetry {}/{}",
-                            life.telemetry_received, status.telemetry_sent
-                        )),
-                        Some(status) => missing.push(format!(
-                            "agent {id}: {:?} at tick {}",
-                            status.phase, status.stamp
-                        )),
-                        None => missing.push(format!("agent {id}: no status yet")),
-                    }
-                }
-                // Lives that ended (killed) must have delivered their telemetry too.
-                for &id in &dead {
-                    if let Some(record) = s.agent(id)
-                        && !record.life().telemetry_complete()
-                    {
-                        let life = record.life();
-                        missing.push(format!(
-                            "killed agent {id}: telemetry {}/{}",
-                            life.telemetry_received,
-                            life.status.map_or(0, |st| st.telemetry_sent)
-                        ));
-                    }
-                }
-                for (i, record) in s.agents.iter().enumerate() {
-                    let ended = &record.lives[..record.lives.len() - 1];
-                    for life in ended.iter().filter(|l| !l.telemetry_complete()) {
-                        missing.push(format!(
-                            "an earlier life of agent {}: telemetry {}/{}",
-                            i + 1,
-                            life.telemetry_received,
-                            life.status.map_or(0, |st| st.telemetry_sent)
-                        ));
-                    }
-                }
-                if missing.is_empty() {
-                    Ok(())
-                } else {
-                    Err(missing.join(", "))
-                }
-            },
+            end_of_run,
         )
         .await?;
-        if self.supervisor_up {
-            let grace = Instant::now() + SUPERVISOR_FINISH_GRACE;
-            let sent = tokio::select! {
-                result = self.wait_for("the supervisor to send Finish", |s| {
-                    s.finish_seen.map(|_| ()).ok_or_else(|| "no Finish yet".to_owned())
-                }) => result.map(|()| true)?,
-                () = tokio::time::sleep_until(grace) => false,
-            };
-            if !sent {
+        let grace = Instant::now() + SUPERVISOR_FINISH_GRACE;
+        let supervisor_sent = tokio::select! {
+            result = self.wait_for("the supervisor to send Finish", |s| {
+                match (s.finish_seen, s.roster.supervisor) {
+                    (Some(_), _) => Ok(true),
+                    (None, false) => Ok(false),
+                    (None, true) => Err("no Finish yet".to_owned()),
+                }
+            }) => result?,
+            () = tokio::time::sleep_until(grace) => {
                 tracing::warn!(
                     "the supervisor has not sent Finish {} s after every agent finished; the launcher sends it",
                     SUPERVISOR_FINISH_GRACE.as_secs()
                 );
-                self.publish(Command::Finish, self.scenario.run.ticks())?;
+                false
             }
-        } else {
+        };
+        if !supervisor_sent {
             self.publish(Command::Finish, self.scenario.run.ticks())?;
         }
         let (exits, left) = self.children.wait_all(EXIT_GRACE).await;
@@ -337,5 +404,157 @@ impl<'a> Orchestrator<'a> {
             });
         }
         Ok(())
+    }
+}
+
+/// The end-of-run condition: every agent on the roster finished with all its telemetry
+/// received, and every ended life delivered what its last status announced.
+fn end_of_run(s: &RecordState) -> Result<(), String> {
+    let mut missing = Vec::new();
+    for id in s.roster.live_ids() {
+        let Some(record) = s.agent(id) else { continue };
+        let life = record.life();
+        match life.status {
+            _ if life.finished() && life.telemetry_complete() => {}
+            Some(status) if life.finished() => missing.push(format!(
+                "agent {id}: telemetry {}/{}",
+                life.telemetry_received, status.telemetry_sent
+            )),
+            Some(status) => missing.push(format!(
+                "agent {id}: {:?} at tick {}",
+                status.phase, status.stamp
+            )),
+            None => missing.push(format!("agent {id}: no status yet")),
+        }
+    }
+    for (i, record) in s.agents.iter().enumerate() {
+        let id = i as u32 + 1;
+        let current_ended = !s.roster.is_live(id);
+        let ended = if current_ended {
+            &record.lives[..]
+        } else {
+            &record.lives[..record.lives.len() - 1]
+        };
+        for life in ended.iter().filter(|l| !l.ended_life_complete()) {
+            missing.push(format!(
+                "a killed life of agent {id}: telemetry {}/{}",
+                life.telemetry_received,
+                life.status.map_or(0, |st| st.telemetry_sent)
+            ));
+        }
+    }
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(missing.join(", "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wire::{Counters, Measures, Phase};
+
+    fn run() -> RunId {
+        RunId::new("orch").expect("run id")
+    }
+
+    fn status(state: &mut RecordState, agent: u32, phase: Phase, stamp: u64, telemetry: u64) {
+        let frame = wire::encode(&Message::Status {
+            header: Header::new("orch", Sender::Agent(agent), stamp, 0.0),
+            phase,
+            pattern: None,
+            measures: Measures::default(),
+            counters: Counters::default(),
+            telemetry_sent: telemetry,
+        });
+        state.apply_sample(
+            &keys::status(&run(), agent),
+            &frame,
+            std::time::Instant::now(),
+        );
+    }
+
+    fn telemetry(state: &mut RecordState, agent: u32, stamp: u64) {
+        let frame = wire::encode(&Message::Telemetry {
+            header: Header::new("orch", Sender::Agent(agent), stamp, 0.0),
+            xi: vec![0.0],
+            vehicle: None,
+        });
+        state.apply_sample(
+            &keys::telemetry(&run(), agent),
+            &frame,
+            std::time::Instant::now(),
+        );
+    }
+
+    fn event(state: &mut RecordState, reporter: u32, event: AgentEvent) {
+        let frame = wire::encode(&Message::Event {
+            header: Header::new("orch", Sender::Agent(reporter), 0, 0.0),
+            event,
+        });
+        state.apply_sample(
+            &keys::event(&run(), reporter),
+            &frame,
+            std::time::Instant::now(),
+        );
+    }
+
+    #[test]
+    fn the_run_ends_when_every_live_agent_finished_with_all_its_telemetry() {
+        let mut state = RecordState::new(run(), 2);
+        assert!(end_of_run(&state).is_err());
+        telemetry(&mut state, 1, 0);
+        status(&mut state, 1, Phase::Finished, 10, 2);
+        status(&mut state, 2, Phase::Running, 7, 0);
+        let missing = end_of_run(&state).expect_err("not finished");
+        assert!(missing.contains("agent 1: telemetry 1/2"), "{missing}");
+        assert!(missing.contains("agent 2: Running at tick 7"), "{missing}");
+        telemetry(&mut state, 1, 10);
+        // Agent 2 killed: off the roster, and its life announced nothing it has not sent.
+        state.roster.set_live(2, false);
+        assert_eq!(end_of_run(&state), Ok(()));
+    }
+
+    #[test]
+    fn a_killed_life_must_deliver_what_its_hold_announced() {
+        let mut state = RecordState::new(run(), 1);
+        status(&mut state, 1, Phase::Holding, 5, 1);
+        state.roster.set_live(1, false);
+        let missing = end_of_run(&state).expect_err("telemetry missing");
+        assert!(
+            missing.contains("a killed life of agent 1: telemetry 0/1"),
+            "{missing}"
+        );
+        telemetry(&mut state, 1, 5);
+        assert_eq!(end_of_run(&state), Ok(()));
+        // Restarted: the old life is checked as ended, the new one as live.
+        state.begin_life(1);
+        state.roster.set_live(1, true);
+        assert!(end_of_run(&state).is_err());
+        status(&mut state, 1, Phase::Finished, 9, 0);
+        assert_eq!(end_of_run(&state), Ok(()));
+    }
+
+    #[test]
+    fn a_detection_needs_every_survivor_and_only_reports_after_the_kill() {
+        let mut state = RecordState::new(run(), 3);
+        event(&mut state, 1, AgentEvent::NeighbourLost { agent: 3 });
+        let pending = PendingDetection {
+            agent: 3,
+            tick: 4,
+            killed: std::time::Instant::now(),
+            mark: state.reports.len(),
+        };
+        state.roster.set_live(3, false);
+        // The report before the mark (an earlier life's loss) does not count.
+        let missing = pending.settled(&state).expect_err("nobody reported yet");
+        assert!(missing.contains("agents 1, 2"), "{missing}");
+        event(&mut state, 2, AgentEvent::NeighbourLost { agent: 3 });
+        event(&mut state, 1, AgentEvent::NeighbourJoined { agent: 3 });
+        assert!(pending.settled(&state).is_err());
+        event(&mut state, 1, AgentEvent::NeighbourLost { agent: 3 });
+        let last = pending.settled(&state).expect("both reported");
+        assert!(last >= pending.killed);
     }
 }

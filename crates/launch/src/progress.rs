@@ -100,7 +100,7 @@ impl Progress {
                 LINE_INTERVAL
             };
             let mut previous: Option<(Instant, u64)> = None;
-            let mut rate = 0.0;
+            let mut rate: Option<f64> = None;
             loop {
                 tokio::select! {
                     _ = &mut stop_rx => break,
@@ -111,7 +111,7 @@ impl Progress {
                 if let Some((then, states)) = previous {
                     let secs = now.duration_since(then).as_secs_f64();
                     if secs > 0.0 {
-                        rate = snapshot.states.saturating_sub(states) as f64 / secs;
+                        rate = Some(snapshot.states.saturating_sub(states) as f64 / secs);
                     }
                 }
                 previous = Some((now, snapshot.states));
@@ -119,8 +119,9 @@ impl Progress {
                     Some(bar) => {
                         bar.set_position(snapshot.ticks_done);
                         bar.set_message(format!(
-                            "{}/{agents} agents alive, {rate:.0} states/s",
-                            snapshot.alive
+                            "{}/{agents} agents alive, {} states/s",
+                            snapshot.alive,
+                            format_rate(rate)
                         ));
                     }
                     None => eprintln!("{}", line(&snapshot, total_ticks, agents, rate)),
@@ -154,13 +155,19 @@ fn new_bar(total_ticks: u64) -> ProgressBar {
     bar
 }
 
-/// One plain progress line.
-pub fn line(snapshot: &Snapshot, total_ticks: u64, agents: usize, rate: f64) -> String {
+/// One plain progress line; `rate` is `None` until two snapshots have been taken.
+pub fn line(snapshot: &Snapshot, total_ticks: u64, agents: usize, rate: Option<f64>) -> String {
     let percent = snapshot.ticks_done * 100 / total_ticks.max(1);
     format!(
-        "launch: tick {}/{total_ticks} ({percent} %), {}/{agents} agents alive, {rate:.0} states/s",
-        snapshot.ticks_done, snapshot.alive
+        "launch: tick {}/{total_ticks} ({percent} %), {}/{agents} agents alive, {} states/s",
+        snapshot.ticks_done,
+        snapshot.alive,
+        format_rate(rate)
     )
+}
+
+fn format_rate(rate: Option<f64>) -> String {
+    rate.map_or_else(|| "—".to_owned(), |r| format!("{r:.0}"))
 }
 
 #[cfg(test)]
@@ -194,10 +201,12 @@ mod tests {
         assert_eq!(snapshot.ticks_done, 25);
         assert_eq!(snapshot.alive, 2);
         assert_eq!(snapshot.states, 41 + 26 + 8);
-        let text = line(&snapshot, 100, 3, 1234.4);
+        let text = line(&snapshot, 100, 3, Some(1234.4));
         assert_eq!(
             text,
             "launch: tick 25/100 (25 %), 2/3 agents alive, 1234 states/s"
         );
+        let first = line(&snapshot, 100, 3, None);
+        assert!(first.ends_with("2/3 agents alive, — states/s"), "{first}");
     }
 }

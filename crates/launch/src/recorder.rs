@@ -80,6 +80,14 @@ impl Life {
         self.status
             .is_some_and(|s| s.telemetry_sent == self.telemetry_received)
     }
+
+    /// For a life that ended by a kill: whether the telemetry its last status announced has
+    /// arrived. Exact in stepped mode, where that status is the hold at the kill tick; a lower
+    /// bound in wall mode, where the process may have published more after its last status.
+    pub fn ended_life_complete(&self) -> bool {
+        self.status
+            .is_none_or(|s| self.telemetry_received >= s.telemetry_sent)
+    }
 }
 
 /// What is known of one agent.
@@ -115,9 +123,60 @@ pub struct Report {
     pub received: Instant,
 }
 
+/// The launcher's roster: who should be running. Kept with the recorded state so that every
+/// wait re-reads it (a process killed by hand mid-wait leaves the roster at once).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Roster {
+    /// Per agent (0-based): started and not killed since.
+    pub agents: Vec<bool>,
+    /// Per agent (0-based): the first tick of its current life (0, or its restart tick).
+    pub join_tick: Vec<u64>,
+    /// Whether the supervisor should be running.
+    pub supervisor: bool,
+}
+
+impl Roster {
+    /// The agents on the roster, 1-based.
+    pub fn live_ids(&self) -> Vec<u32> {
+        (0..self.agents.len())
+            .filter(|&i| self.agents[i])
+            .map(|i| i as u32 + 1)
+            .collect()
+    }
+
+    /// The agents off the roster, 1-based.
+    pub fn dead_ids(&self) -> Vec<u32> {
+        (0..self.agents.len())
+            .filter(|&i| !self.agents[i])
+            .map(|i| i as u32 + 1)
+            .collect()
+    }
+
+    /// Whether agent `id` (1-based) is on the roster.
+    pub fn is_live(&self, id: u32) -> bool {
+        (id as usize)
+            .checked_sub(1)
+            .and_then(|i| self.agents.get(i))
+            .copied()
+            .unwrap_or(false)
+    }
+
+    /// Puts agent `id` (1-based) on or off the roster.
+    pub fn set_live(&mut self, id: u32, live: bool) {
+        if let Some(slot) = (id as usize)
+            .checked_sub(1)
+            .and_then(|i| self.agents.get_mut(i))
+        {
+            *slot = live;
+        }
+    }
+}
+
 /// Everything recorded so far.
 #[derive(Debug)]
 pub struct RecordState {
+    /// Who the launcher has running (not received: the launcher's own view).
+    pub roster: Roster,
     run: RunId,
     /// Per agent, 0-based index.
     pub agents: Vec<AgentRecord>,
@@ -149,6 +208,11 @@ impl RecordState {
     /// Nothing recorded yet for a run of `agents` agents.
     pub fn new(run: RunId, agents: usize) -> Self {
         Self {
+            roster: Roster {
+                agents: vec![true; agents],
+                join_tick: vec![0; agents],
+                supervisor: false,
+            },
             run,
             agents: vec![
                 AgentRecord {
