@@ -8,6 +8,7 @@ mod consensus;
 mod lifecycle;
 mod output;
 mod prediction;
+pub mod studies;
 mod timing;
 
 pub use consensus::{ConsensusOutcome, ReferenceError, simulate_consensus};

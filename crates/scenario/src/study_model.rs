@@ -265,6 +265,9 @@ pub struct Sweep {
     pub position_m: f64,
     /// Half-width of the heading interval (rad).
     pub heading_rad: f64,
+    /// Whether the comparison on this sweep is a claim (saturation controller better than each
+    /// baseline), or only reported.
+    pub claim: bool,
 }
 
 /// The mobile robot of Sec. 5.3: Table 5.2, a reference, one robot per case.

@@ -226,6 +226,7 @@ pub(crate) struct RawSweep {
     pub count: S<i64>,
     pub position: S<f64>,
     pub heading: S<f64>,
+    pub claim: Option<S<bool>>,
 }
 
 /// `[study.robot]`: the mobile robot of Sec. 5.3.

@@ -142,6 +142,7 @@ fn uav(o: &mut String, u: &UavStudy) {
         line(o, &format!("count = {}", s.count));
         line(o, &format!("position = {}", num(s.position_m)));
         line(o, &format!("heading = {}", num(s.heading_rad)));
+        line(o, &format!("claim = {}", s.claim));
     }
 }
 

@@ -126,7 +126,7 @@ pub(super) fn resolve(
         settle_tolerance_m: number(
             src,
             r.settle_tolerance.as_ref(),
-            0.02,
+            0.05,
             "settle_tolerance",
             Rule::Positive,
             "the position error in metres under which a case counts as settled",

@@ -481,5 +481,6 @@ fn sweep(src: &Source, raw: &S<RawSweep>, seen: &[String]) -> Result<Sweep, Scen
             "the half-width of the position box in metres",
         )?,
         heading_rad,
+        claim: s.claim.as_ref().is_none_or(|v| *v.get_ref()),
     })
 }

@@ -1,0 +1,448 @@
+//! What the tracking studies (Sec. 5.2.4, 5.3) share: the sampled velocity-commanded loop with
+//! sensor noise and input uncertainty, the per-case trace and its numbers, the sweeps.
+//!
+//! Telemetry per case (one agent each) and update: `xi = []`; `state = [x, y, θ, v, ω]` (the
+//! true pose and the vehicle's actual speed and turn rate); `desired = [x_r, y_r, θ_r, v_r, ω_r]`;
+//! `controls = [v^c, ω^c]` for the UAV, `[v^c, ω^c, F, τ]` for the robot (`F = τ = 0` on the
+//! kinematic robot; under backstepping `v^c, ω^c` is the velocity law `φ` and `F, τ` the law's
+//! output before clipping); `tracking_error = ‖(x_r − x, y_r − y)‖`; `goal_error = |θ_e|`
+//! (the heading error of (5.6)); `sync_error = 0`.
+
+use control::disturbance::{InputUncertainty, NoiseKey, PoseNoise, perturb_command};
+use control::robot::{ActuatorLimits, ForceTorque};
+use control::trajectory::{Pose, ReferenceSample, Trajectory};
+use control::uav::{
+    AutopilotState, LoopTiming, TrackingError, VelocityCommand, VelocityLimits, VelocityPlant,
+    VelocityTracker, step_autopilot, step_kinematics,
+};
+use serde::Serialize;
+use wire::VehicleSample;
+
+use super::Claim;
+use crate::output::Sample;
+
+/// Whether a case commands velocities or forces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CaseKind {
+    /// `(v^c, ω^c)` to a kinematic vehicle or to autopilots.
+    Velocity,
+    /// `(F, τ)` from nonsmooth backstepping (5.61)/(5.62).
+    Backstepping,
+}
+
+/// One vehicle at one controller update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaseStep {
+    /// Time (s).
+    pub t_s: f64,
+    /// True pose.
+    pub pose: Pose,
+    /// The vehicle's actual `(v, ω)` at the update.
+    pub velocity: VelocityCommand,
+    /// The reference.
+    pub reference: ReferenceSample,
+    /// The velocity law's `(v^c, ω^c)` (for backstepping, `φ(t, χ)`).
+    pub command: VelocityCommand,
+    /// The backstepping law's `(F, τ)` before actuator clipping.
+    pub force_torque: Option<ForceTorque>,
+    /// Whether the actuators clipped `(F, τ)`.
+    pub clipped: bool,
+    /// True error coordinates (5.6).
+    pub error: TrackingError,
+}
+
+impl CaseStep {
+    /// The telemetry row of this update for agent `agent` at tick `tick`; `with_forces` adds
+    /// `F, τ` to the controls.
+    pub(crate) fn sample(&self, agent: usize, tick: u64, with_forces: bool) -> Sample {
+        let (p, r) = (&self.pose, &self.reference);
+        let mut controls = vec![self.command.v, self.command.omega];
+        if with_forces {
+            let ft = self.force_torque.unwrap_or_default();
+            controls.extend([ft.force_n, ft.torque_n_m]);
+        }
+        Sample {
+            agent,
+            tick,
+            time: self.t_s,
+            xi: Vec::new(),
+            vehicle: Some(VehicleSample {
+                state: vec![p.x, p.y, p.heading, self.velocity.v, self.velocity.omega],
+                desired: vec![r.pose.x, r.pose.y, r.pose.heading, r.v, r.omega],
+                controls,
+                tracking_error: self.error.position_norm(),
+                goal_error: self.error.heading_e.abs(),
+                sync_error: 0.0,
+            }),
+        }
+    }
+}
+
+/// One case's numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CaseMetrics {
+    /// `∫ ‖(x_r − x, y_r − y)‖ dt` (m·s), the comparison metric.
+    pub integrated_position_error_m_s: f64,
+    /// Largest position error (m).
+    pub max_position_error_m: f64,
+    /// Position error at the last update (m).
+    pub final_position_error_m: f64,
+    /// `|ψ_e|` at the last update (rad).
+    pub final_heading_error_rad: f64,
+    /// Largest position error over the second half of the run (m).
+    pub tail_max_position_error_m: f64,
+    /// From when on the position error stays within the study's `settle_tolerance` (s); none
+    /// if it is outside at the end.
+    pub settle_time_s: Option<f64>,
+    /// `Σ |v^c_k − v^c_{k−1}|` (m/s).
+    pub speed_command_variation: f64,
+    /// `Σ |ω^c_k − ω^c_{k−1}|` (rad/s).
+    pub turn_rate_command_variation: f64,
+    /// Updates where `v^c` jumps by more than half of `v_max − v_min`.
+    pub speed_command_switches: usize,
+    /// Updates where `ω^c` jumps by more than `ω_max`.
+    pub turn_rate_command_switches: usize,
+    /// Smallest `v^c` (m/s).
+    pub min_speed_command: f64,
+    /// Largest `v^c` (m/s).
+    pub max_speed_command: f64,
+    /// Largest `|ω^c|` (rad/s).
+    pub max_abs_turn_rate_command: f64,
+    /// Updates with `(v^c, ω^c)` outside 𝒰₁ (5.4)/(5.45).
+    pub updates_outside_limits: usize,
+    /// `∫ ((v^c − v_r)² + (ω^c − ω_r)²) dt`, the feedback part of the commands.
+    pub feedback_effort: f64,
+    /// Largest `|F|` of the law (N), backstepping only.
+    pub max_abs_force_n: Option<f64>,
+    /// Largest `|τ|` of the law (N·m), backstepping only.
+    pub max_abs_torque_n_m: Option<f64>,
+    /// `Σ |F_k − F_{k−1}|` (N), backstepping only.
+    pub force_variation: Option<f64>,
+    /// `Σ |τ_k − τ_{k−1}|` (N·m), backstepping only.
+    pub torque_variation: Option<f64>,
+    /// Updates where `(F, τ)` exceeded the actuator limits, backstepping only.
+    pub updates_beyond_actuators: Option<usize>,
+    /// `Σ |ω_k − ω_{k−1}|` of the actual turn rate (rad/s), backstepping only.
+    pub turn_rate_variation: Option<f64>,
+}
+
+impl CaseMetrics {
+    /// The numbers of `steps` (equally spaced updates) against `limits`, settling within
+    /// `settle_tolerance_m`; `backstepping` adds the force and torque numbers.
+    pub fn of(
+        steps: &[CaseStep],
+        limits: &VelocityLimits,
+        settle_tolerance_m: f64,
+        backstepping: Option<&ActuatorLimits>,
+    ) -> Self {
+        let dt = if steps.len() > 1 {
+            steps[1].t_s - steps[0].t_s
+        } else {
+            0.0
+        };
+        let err = |s: &CaseStep| s.error.position_norm();
+        let t_end = steps.last().map_or(0.0, |s| s.t_s);
+        let max = |it: &mut dyn Iterator<Item = f64>| it.fold(0.0, f64::max);
+        let variation = |f: &dyn Fn(&CaseStep) -> f64| -> f64 {
+            steps.windows(2).map(|w| (f(&w[1]) - f(&w[0])).abs()).sum()
+        };
+        let jumps = |f: &dyn Fn(&CaseStep) -> f64, size: f64| -> usize {
+            steps
+                .windows(2)
+                .filter(|w| (f(&w[1]) - f(&w[0])).abs() > size)
+                .count()
+        };
+        let last_outside = steps.iter().rposition(|s| err(s) > settle_tolerance_m);
+        let settle_time_s = match last_outside {
+            None => steps.first().map(|s| s.t_s),
+            Some(k) => steps.get(k + 1).map(|s| s.t_s),
+        };
+        let force = |s: &CaseStep| s.force_torque.unwrap_or_default().force_n;
+        let torque = |s: &CaseStep| s.force_torque.unwrap_or_default().torque_n_m;
+        let bs = |v: f64| backstepping.map(|_| v);
+        Self {
+            integrated_position_error_m_s: steps.iter().map(err).sum::<f64>() * dt,
+            max_position_error_m: max(&mut steps.iter().map(err)),
+            final_position_error_m: steps.last().map_or(0.0, err),
+            final_heading_error_rad: steps.last().map_or(0.0, |s| s.error.heading_e.abs()),
+            tail_max_position_error_m: max(&mut steps
+                .iter()
+                .filter(|s| s.t_s >= 0.5 * t_end)
+                .map(err)),
+            settle_time_s,
+            speed_command_variation: variation(&|s| s.command.v),
+            turn_rate_command_variation: variation(&|s| s.command.omega),
+            speed_command_switches: jumps(&|s| s.command.v, 0.5 * (limits.v_max - limits.v_min)),
+            turn_rate_command_switches: jumps(&|s| s.command.omega, limits.omega_max),
+            min_speed_command: steps
+                .iter()
+                .map(|s| s.command.v)
+                .fold(f64::INFINITY, f64::min),
+            max_speed_command: steps
+                .iter()
+                .map(|s| s.command.v)
+                .fold(f64::NEG_INFINITY, f64::max),
+            max_abs_turn_rate_command: max(&mut steps.iter().map(|s| s.command.omega.abs())),
+            updates_outside_limits: steps.iter().filter(|s| !limits.contains(s.command)).count(),
+            feedback_effort: steps
+                .iter()
+                .map(|s| {
+                    (s.command.v - s.reference.v).powi(2)
+                        + (s.command.omega - s.reference.omega).powi(2)
+                })
+                .sum::<f64>()
+                * dt,
+            max_abs_force_n: bs(max(&mut steps.iter().map(|s| force(s).abs()))),
+            max_abs_torque_n_m: bs(max(&mut steps.iter().map(|s| torque(s).abs()))),
+            force_variation: bs(variation(&force)),
+            torque_variation: bs(variation(&torque)),
+            updates_beyond_actuators: backstepping.map(|a| {
+                steps
+                    .iter()
+                    .filter(|s| !a.contains(s.force_torque.unwrap_or_default()))
+                    .count()
+            }),
+            turn_rate_variation: bs(variation(&|s| s.velocity.omega)),
+        }
+    }
+}
+
+/// One case of a tracking study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseOutcome {
+    /// The case's name in the scenario.
+    pub name: String,
+    /// What it runs, with its equations.
+    pub label: String,
+    /// Velocity-commanded or backstepping.
+    pub kind: CaseKind,
+    /// Whether it saw sensor noise.
+    pub noise: bool,
+    /// Every controller update.
+    pub steps: Vec<CaseStep>,
+    /// Its numbers.
+    pub metrics: CaseMetrics,
+}
+
+/// One case's totals over a sweep of starting poses.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepCase {
+    /// The case.
+    pub name: String,
+    /// `Σ` over the starts of `∫ ‖p_r − p‖ dt` (m·s).
+    pub total_integrated_error_m_s: f64,
+    /// The largest final position error over the starts (m).
+    pub worst_final_position_error_m: f64,
+    /// Starts on which this case had the smallest integrated error.
+    pub best_on: usize,
+}
+
+/// A sweep: the cases flown from `count` seeded starting poses.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepOutcome {
+    /// The sweep's name.
+    pub name: String,
+    /// Number of starts.
+    pub count: usize,
+    /// Half-width of the position box (m).
+    pub position_m: f64,
+    /// Half-width of the heading interval (rad).
+    pub heading_rad: f64,
+    /// Per case.
+    pub cases: Vec<SweepCase>,
+}
+
+/// The outcome of a tracking study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackingOutcome {
+    /// The cases, in the scenario's order.
+    pub cases: Vec<CaseOutcome>,
+    /// The sweeps, in the scenario's order.
+    pub sweeps: Vec<SweepOutcome>,
+    /// The text's claims, checked.
+    pub claims: Vec<Claim>,
+}
+
+/// Sensor noise and input uncertainty of one case, drawn from `(seed, stream)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Disturbances {
+    /// Noise on the measured pose.
+    pub noise: Option<PoseNoise>,
+    /// Uncertainty `Δu` on the applied command.
+    pub uncertainty: Option<InputUncertainty>,
+    /// The run's seed.
+    pub seed: u64,
+    /// This case's stream (noise uses `2·stream`, uncertainty `2·stream + 1`).
+    pub stream: u64,
+}
+
+/// The sampled loop of `control::uav::simulate_velocity_tracking`, recording what the studies
+/// need: the tracker runs every `control_period_steps` plant steps on the measured pose, the
+/// applied command (the tracker's, perturbed by `Δu`) is held while the plant integrates.
+pub(crate) fn run_velocity(
+    tracker: &dyn VelocityTracker,
+    trajectory: &Trajectory,
+    initial: Pose,
+    plant: VelocityPlant,
+    timing: LoopTiming,
+    disturbances: Disturbances,
+) -> Vec<CaseStep> {
+    let per_update = timing.control_period_steps.max(1);
+    let update_dt = timing.plant_dt_s * per_update as f64;
+    let updates = (timing.duration_s / update_dt).round() as usize;
+    let mut state = AutopilotState {
+        pose: initial,
+        v: match plant {
+            VelocityPlant::Autopilot { initial_v, .. } => initial_v,
+            VelocityPlant::Kinematic => 0.0,
+        },
+    };
+    let key = |stream: u64, k: usize| NoiseKey {
+        seed: disturbances.seed,
+        stream,
+        step: k as u64,
+    };
+    let mut out = Vec::with_capacity(updates);
+    for k in 0..updates {
+        let t_s = k as f64 * update_dt;
+        let reference = trajectory.sample(t_s);
+        let measured = match &disturbances.noise {
+            Some(n) => n.corrupt_at(&state.pose, key(2 * disturbances.stream, k)),
+            None => state.pose,
+        };
+        let command = tracker.velocity_command(&measured, &reference);
+        let applied = match &disturbances.uncertainty {
+            Some(u) => perturb_command(command, u.sample_at(key(2 * disturbances.stream + 1, k))),
+            None => command,
+        };
+        let velocity = VelocityCommand {
+            v: match plant {
+                VelocityPlant::Kinematic => applied.v,
+                VelocityPlant::Autopilot { .. } => state.v,
+            },
+            omega: applied.omega,
+        };
+        out.push(CaseStep {
+            t_s,
+            pose: state.pose,
+            velocity,
+            reference,
+            command,
+            force_torque: None,
+            clipped: false,
+            error: TrackingError::new(&state.pose, &reference.pose),
+        });
+        for _ in 0..per_update {
+            state = match plant {
+                VelocityPlant::Kinematic => AutopilotState {
+                    pose: step_kinematics(&state.pose, applied, timing.plant_dt_s),
+                    v: applied.v,
+                },
+                VelocityPlant::Autopilot { constants, .. } => {
+                    step_autopilot(&state, applied, &constants, timing.plant_dt_s)
+                }
+            };
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use control::trajectory::{TurnRadius, WaypointPlan};
+    use control::uav::{SaturationController, UavParams, simulate_velocity_tracking};
+
+    #[test]
+    fn without_disturbances_the_loop_is_the_control_crates_loop() {
+        let p = UavParams::table_5_1();
+        let plan = WaypointPlan {
+            waypoints: vec![[0.0, 0.0], [300.0, 0.0], [300.0, 300.0]],
+            leg_speeds: vec![10.0, 11.0],
+            turn_radius: TurnRadius::FromLimits,
+        };
+        let traj = Trajectory::from_waypoints(&plan, &p.envelope()).unwrap();
+        let ctrl = SaturationController::new(&p);
+        let timing = LoopTiming {
+            plant_dt_s: 0.02,
+            control_period_steps: 2,
+            duration_s: 40.0,
+        };
+        let initial = Pose::new(-20.0, 10.0, 0.4);
+        for plant in [
+            VelocityPlant::Kinematic,
+            VelocityPlant::Autopilot {
+                constants: p.autopilot,
+                initial_v: 10.0,
+            },
+        ] {
+            let theirs =
+                simulate_velocity_tracking(&ctrl, &traj, initial, plant, timing, |_, p| *p);
+            let ours = run_velocity(
+                &ctrl,
+                &traj,
+                initial,
+                plant,
+                timing,
+                Disturbances::default(),
+            );
+            assert_eq!(theirs.len(), ours.len());
+            for (a, b) in theirs.iter().zip(&ours) {
+                assert_eq!(
+                    (a.t_s, a.pose, a.command, a.error),
+                    (b.t_s, b.pose, b.command, b.error)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn metrics_by_hand() {
+        let limits = VelocityLimits {
+            v_min: 1.0,
+            v_max: 3.0,
+            omega_max: 1.0,
+        };
+        let step = |t_s: f64, x_e: f64, v: f64, omega: f64| CaseStep {
+            t_s,
+            pose: Pose::default(),
+            velocity: VelocityCommand { v, omega },
+            reference: ReferenceSample {
+                v: 2.0,
+                ..Default::default()
+            },
+            command: VelocityCommand { v, omega },
+            force_torque: None,
+            clipped: false,
+            error: TrackingError {
+                x_e,
+                y_e: 0.0,
+                heading_e: 0.0,
+            },
+        };
+        let steps = [
+            step(0.0, 3.0, 3.0, 1.0),
+            step(1.0, 2.0, 1.0, -1.0),
+            step(2.0, 0.5, 2.0, 0.0),
+            step(3.0, 0.1, 2.0, 2.0),
+        ];
+        let m = CaseMetrics::of(&steps, &limits, 1.0, None);
+        assert!((m.integrated_position_error_m_s - 5.6).abs() < 1e-12);
+        assert_eq!(m.settle_time_s, Some(2.0));
+        assert_eq!(
+            (m.speed_command_variation, m.turn_rate_command_variation),
+            (3.0, 5.0)
+        );
+        // Jumps larger than (3 − 1)/2 = 1 in v (only 3 → 1) and larger than 1 in ω (two).
+        assert_eq!(
+            (m.speed_command_switches, m.turn_rate_command_switches),
+            (1, 2)
+        );
+        assert_eq!(m.updates_outside_limits, 1); // ω = 2 > ω_max
+        // (v^c − v_r)² + (ω^c − ω_r)²: 1 + 1, 1 + 1, 0 + 0, 0 + 4.
+        assert_eq!(m.feedback_effort, 8.0);
+        assert_eq!(m.tail_max_position_error_m, 0.5);
+        assert!(m.max_abs_force_n.is_none());
+    }
+}
