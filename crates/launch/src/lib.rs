@@ -135,6 +135,7 @@ impl LaunchReport {
 pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError> {
     let started = Instant::now();
     let mut signals = signals::Signals::install().map_err(LaunchError::Signals)?;
+    Network::check(&options.routers, options.zenoh_config.as_deref())?;
     let folder = RunFolder::create(&options.run_folder)?;
     let scenario_file =
         std::path::absolute(folder.path().join("scenario.toml")).map_err(|source| {

@@ -69,6 +69,24 @@ impl Network {
         })
     }
 
+    /// Checks the `--router` endpoints and the `--zenoh-config` file without opening anything,
+    /// so that bad input is reported before the run folder is created.
+    pub fn check(routers: &[String], zenoh_config: Option<&Path>) -> Result<(), LaunchError> {
+        if let Some(path) = zenoh_config {
+            config_from_file(path, routers).map_err(|source| LaunchError::ZenohConfig {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        }
+        if !routers.is_empty() {
+            client_config(routers, None).map_err(|source| LaunchError::RouterEndpoints {
+                endpoints: routers.to_vec(),
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
     /// The endpoints every child connects to.
     pub fn endpoints(&self) -> &[String] {
         &self.endpoints
