@@ -32,6 +32,8 @@ pub enum ProgressMode {
 
 /// How often the bar is refreshed.
 const BAR_INTERVAL: Duration = Duration::from_millis(200);
+/// The shortest interval over which the message rate is measured.
+const RATE_WINDOW: Duration = Duration::from_secs(1);
 /// How often a line is printed.
 const LINE_INTERVAL: Duration = Duration::from_secs(2);
 
@@ -108,13 +110,17 @@ impl Progress {
                 }
                 let now = Instant::now();
                 let snapshot = Snapshot::of(&lock(&state));
-                if let Some((then, states)) = previous {
-                    let secs = now.duration_since(then).as_secs_f64();
-                    if secs > 0.0 {
+                match previous {
+                    // The rate is measured over at least RATE_WINDOW, so the bar's figure
+                    // does not jump with every refresh.
+                    Some((then, states)) if now.duration_since(then) >= RATE_WINDOW => {
+                        let secs = now.duration_since(then).as_secs_f64();
                         rate = Some(snapshot.states.saturating_sub(states) as f64 / secs);
+                        previous = Some((now, snapshot.states));
                     }
+                    Some(_) => {}
+                    None => previous = Some((now, snapshot.states)),
                 }
-                previous = Some((now, snapshot.states));
                 match &bar {
                     Some(bar) => {
                         bar.set_position(snapshot.ticks_done);
