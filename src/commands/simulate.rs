@@ -22,6 +22,9 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         started,
         last_print: started,
     };
+    if scenario.study.is_some() {
+        return run_study(&scenario, &folder, started, collect);
+    }
     let end = simulate_consensus(&scenario, &mut collect).or_usage()?;
     let wall_seconds = started.elapsed().as_secs_f64();
     let run = RunData {
@@ -36,6 +39,30 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         .with_context(|| format!("cannot write the run folder {}", folder.display()))
         .or_runtime()?;
     print_summary(&summary, &folder);
+    Ok(Outcome::from_checks(summary.expect.passed))
+}
+
+/// A `[study]` (Sec. 4.3.3, 5.2.4, 5.3): its runner, and the run folder with the study's
+/// summary block, claims and figures.
+fn run_study(
+    scenario: &Scenario,
+    folder: &Path,
+    started: Instant,
+    mut collect: Progress,
+) -> Result<Outcome, Failure> {
+    let outcome = reference::studies::simulate_study(scenario, &mut collect).or_usage()?;
+    let run = RunData {
+        scenario,
+        samples: &collect.inner.samples,
+        events: &collect.inner.events,
+        counters: reference::Counters::default(),
+        state_bytes_sent: 0,
+        wall_seconds: started.elapsed().as_secs_f64(),
+    };
+    let summary = record::studies::write_study_run_folder(folder, &run, &outcome)
+        .with_context(|| format!("cannot write the run folder {}", folder.display()))
+        .or_runtime()?;
+    print_summary(&summary, folder);
     Ok(Outcome::from_checks(summary.expect.passed))
 }
 
@@ -133,15 +160,26 @@ pub fn print_summary(summary: &Summary, folder: &Path) {
             println!("  within {:.1e} from t = {t:.2} s", c.tolerance);
         }
     }
-    println!(
-        "  messages: sent {}, received {}, dropped {}, rejected {}; {:.1} B per agent per simulated second",
-        summary.messages.sent,
-        summary.messages.received,
-        summary.messages.dropped,
-        summary.messages.rejected,
-        summary.bytes_per_agent_per_second
-    );
-    for check in &summary.expect.checks {
+    // A study prints its numbers and its claims (which are also its checks).
+    for line in record::studies::report_lines(summary) {
+        println!("{line}");
+    }
+    if summary.study.is_none() {
+        println!(
+            "  messages: sent {}, received {}, dropped {}, rejected {}; {:.1} B per agent per simulated second",
+            summary.messages.sent,
+            summary.messages.received,
+            summary.messages.dropped,
+            summary.messages.rejected,
+            summary.bytes_per_agent_per_second
+        );
+    }
+    for check in summary
+        .expect
+        .checks
+        .iter()
+        .filter(|c| !c.name.starts_with("claim:"))
+    {
         let value = check
             .value
             .map_or("unmeasured".to_string(), |v| format!("{v:.3e}"));

@@ -71,6 +71,16 @@ impl RunFolder {
 
     /// Writes the whole folder and returns the summary it wrote.
     pub fn write(&self, run: &RunData<'_>) -> Result<Summary, RecordError> {
+        self.write_extended(run, |_, _| {})
+    }
+
+    /// [`RunFolder::write`], with `extend` completing the summary and drawing more plots into
+    /// the plots folder it is given, before `summary.json` is written (the studies use it).
+    pub(crate) fn write_extended(
+        &self,
+        run: &RunData<'_>,
+        extend: impl FnOnce(&mut Summary, &Path),
+    ) -> Result<Summary, RecordError> {
         self.write_text("scenario.toml", &run.scenario.to_resolved_toml())?;
         let mut events = String::new();
         for e in run.events {
@@ -83,6 +93,7 @@ impl RunFolder {
         self.write_telemetry(&samples)?;
         let mut summary = summarize(run);
         summary.plots = self.write_plots(run, &summary);
+        extend(&mut summary, &self.dir.join("plots"));
         self.write_text(
             "summary.json",
             &(serde_json::to_string_pretty(&summary)? + "\n"),

@@ -8,12 +8,13 @@ mod folder;
 mod fonts;
 mod plots;
 mod series;
+pub mod studies;
 mod summary;
 
 pub use folder::{RecordError, RunFolder, write_run_folder};
 pub use fonts::ensure_font;
 pub use series::Disagreement;
 pub use summary::{
-    Check, ConsensusSummary, DEFAULT_TOLERANCE, ExpectSummary, FaultSummary, RunData, Summary,
-    summarize,
+    Check, ConsensusSummary, DEFAULT_TOLERANCE, ExpectSummary, FaultSummary, FormationSummary,
+    RunData, Summary, summarize,
 };

@@ -46,6 +46,12 @@ pub struct Summary {
     /// Present for information-only scenarios.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub consensus: Option<ConsensusSummary>,
+    /// Present for vehicle formations (BRIEF §5).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub formation: Option<FormationSummary>,
+    /// Present for `[study]` scenarios: the worked example's numbers, figures and claims.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub study: Option<crate::studies::StudySummary>,
     /// Message counters (definitions in docs/PROTOCOL.md).
     pub messages: Counters,
     /// `State` bytes sent per agent per simulated second (the dissertation's bandwidth measure,
@@ -57,6 +63,21 @@ pub struct Summary {
     pub expect: ExpectSummary,
     /// The plots written, or why one was not.
     pub plots: Vec<String>,
+}
+
+/// The formation block of the summary (BRIEF §5).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FormationSummary {
+    /// Formation patterns (maneuvers) in the run.
+    pub patterns_total: usize,
+    /// Patterns completed.
+    pub patterns_completed: usize,
+    /// Largest tracking error of any vehicle (m).
+    pub max_tracking_error: f64,
+    /// Largest tracking error at the end (m).
+    pub final_tracking_error: f64,
+    /// Largest disagreement between the vehicles' coordination-vector instances.
+    pub max_coordination_error: f64,
 }
 
 /// The consensus block of the summary.
@@ -115,8 +136,8 @@ pub struct ExpectSummary {
 /// One `[expect]` check.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Check {
-    /// The `[expect]` key.
-    pub name: &'static str,
+    /// The `[expect]` key (`claim:<id>` for a study's claim).
+    pub name: String,
     /// The limit in the scenario.
     pub limit: f64,
     /// The measured value (null when it could not be measured).
@@ -149,6 +170,8 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
         ticks: scenario.run.ticks(),
         wall_seconds: run.wall_seconds,
         consensus,
+        formation: None,
+        study: None,
         messages: run.counters,
         bytes_per_agent_per_second: run.state_bytes_sent as f64 / n as f64 / duration,
         faults,
@@ -271,7 +294,7 @@ fn expect_checks(scenario: &Scenario, summary: &Summary) -> Vec<Check> {
         if let Some(limit) = limit {
             let passed = value.is_some_and(|v| ok(v, limit));
             checks.push(Check {
-                name,
+                name: String::from(name),
                 limit,
                 value,
                 passed,

@@ -386,7 +386,7 @@ fn claims(m: &SatisficingMetrics) -> Vec<Claim> {
     ));
     claims.push(Claim::new(
         "finite-completion-time",
-        "s reaches s₂ in finite time (Lemma 4.3.1; the text: about 261 s)",
+        "s reaches s₂ in finite time (Lemma 4.3.1; the text: about 261 s for s ∈ [0, 5])",
         m.completion_time_s.is_some(),
         m.completion_time_s,
         None,
