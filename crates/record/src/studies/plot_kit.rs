@@ -204,7 +204,7 @@ fn draw_panel(
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RED.stroke_width(2)));
         }
     }
-    draw_lines(&mut chart, &panel.lines)?;
+    draw_lines(&mut chart, &panel.lines, 1)?;
     legend(&mut chart)
 }
 
@@ -214,9 +214,12 @@ type Chart<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-fn draw_lines(chart: &mut Chart<'_, '_>, lines: &[Line]) -> PlotResult {
+/// Draws `lines` `width` pixels wide. Time panels use 1: plotters joins wide segments with
+/// unbounded mitres, which throw spikes across the picture where a signal reverses sharply
+/// (a switching command does at every update).
+fn draw_lines(chart: &mut Chart<'_, '_>, lines: &[Line], width: u32) -> PlotResult {
     for line in lines {
-        let style = line.color.stroke_width(2);
+        let style = line.color.stroke_width(width);
         let color = line.color;
         let series = if line.dashed {
             chart
@@ -292,7 +295,7 @@ pub(crate) fn plane(
         .label_style((FAMILY, 14))
         .draw()
         .map_err(err)?;
-    draw_lines(&mut chart, lines)?;
+    draw_lines(&mut chart, lines, 2)?;
     for m in markers {
         let style = m.color.stroke_width(2);
         let e = EmptyElement::at(m.at);

@@ -201,49 +201,41 @@ fn errors(path: &Path, g: &Group<'_>) -> PlotResult {
     time_panels(path, &title, &panels)
 }
 
+/// One `v` and one `ω` panel per case (overlaid, a switching law would hide the others), each
+/// with the reference and the limits.
 fn velocities(
     path: &Path,
     g: &Group<'_>,
     f: fn(&CaseStep) -> (f64, f64),
     what: &str,
 ) -> PlotResult {
-    let Some((_, first)) = g.cases.first() else {
-        return Ok(());
-    };
     let l = g.limits;
-    let mut v = Panel {
-        y_label: "v [m/s]".to_string(),
-        lines: vec![Line::dashed("v_r", BLACK, series(first, |s| s.reference.v))],
-        limits: vec![
-            (l.v_min, format!("limits [{}, {}]", l.v_min, l.v_max)),
-            (l.v_max, String::new()),
-        ],
-        marks: Vec::new(),
-    };
-    let mut w = Panel {
-        y_label: "ω [rad/s]".to_string(),
-        lines: vec![Line::dashed(
-            "ω_r",
-            BLACK,
-            series(first, |s| s.reference.omega),
-        )],
-        limits: vec![
-            (l.omega_max, format!("limits ±{}", l.omega_max)),
-            (-l.omega_max, String::new()),
-        ],
-        marks: Vec::new(),
-    };
+    let mut panels = Vec::with_capacity(2 * g.cases.len());
     for (i, c) in &g.cases {
-        v.lines.push(Line::solid(
-            format!("{} v", c.name),
-            color(*i),
-            series(c, |s| f(s).0),
-        ));
-        w.lines.push(Line::solid(
-            format!("{} ω", c.name),
-            color(*i),
-            series(c, |s| f(s).1),
-        ));
+        panels.push(Panel {
+            y_label: format!("{}: v [m/s]", c.name),
+            lines: vec![
+                Line::solid(format!("{what} v"), color(*i), series(c, |s| f(s).0)),
+                Line::dashed("v_r", BLACK, series(c, |s| s.reference.v)),
+            ],
+            limits: vec![
+                (l.v_min, format!("limits [{}, {}]", l.v_min, l.v_max)),
+                (l.v_max, String::new()),
+            ],
+            marks: Vec::new(),
+        });
+        panels.push(Panel {
+            y_label: format!("{}: ω [rad/s]", c.name),
+            lines: vec![
+                Line::solid(format!("{what} ω"), color(*i), series(c, |s| f(s).1)),
+                Line::dashed("ω_r", BLACK, series(c, |s| s.reference.omega)),
+            ],
+            limits: vec![
+                (l.omega_max, format!("limits ±{}", l.omega_max)),
+                (-l.omega_max, String::new()),
+            ],
+            marks: Vec::new(),
+        });
     }
     let figure = if g.actuators.is_some() {
         g.figures.velocities
@@ -251,9 +243,10 @@ fn velocities(
         g.figures.commands
     };
     let title = format!("Fig. {figure}: {} reference and {what} velocities", g.what);
-    time_panels(path, &title, &[v, w])
+    time_panels(path, &title, &panels)
 }
 
+/// One `F` and one `τ` panel per case.
 fn forces(path: &Path, g: &Group<'_>, a: &ActuatorLimits) -> PlotResult {
     let force = |s: &CaseStep| s.force_torque.unwrap_or_default().force_n;
     let torque = |s: &CaseStep| s.force_torque.unwrap_or_default().torque_n_m;
@@ -275,28 +268,21 @@ fn forces(path: &Path, g: &Group<'_>, a: &ActuatorLimits) -> PlotResult {
             Vec::new()
         }
     };
-    let panel = |label: String, f: fn(&CaseStep) -> f64, limits: Vec<(f64, String)>| Panel {
-        y_label: label,
-        lines: g
-            .cases
-            .iter()
-            .map(|(i, c)| Line::solid(c.name.clone(), color(*i), series(c, f)))
-            .collect(),
-        limits,
-        marks: Vec::new(),
-    };
-    let panels = [
-        panel(
-            format!("F [N] (limit ±{})", a.force_n),
-            force,
-            limits(a.force_n, largest(&force), "N"),
-        ),
-        panel(
-            format!("τ [N·m] (limit ±{})", a.torque_n_m),
-            torque,
-            limits(a.torque_n_m, largest(&torque), "N·m"),
-        ),
-    ];
+    let mut panels = Vec::with_capacity(2 * g.cases.len());
+    for (i, c) in &g.cases {
+        panels.push(Panel {
+            y_label: format!("{}: F [N] (limit ±{})", c.name, a.force_n),
+            lines: vec![Line::solid("F", color(*i), series(c, force))],
+            limits: limits(a.force_n, largest(&force), "N"),
+            marks: Vec::new(),
+        });
+        panels.push(Panel {
+            y_label: format!("{}: τ [N·m] (limit ±{})", c.name, a.torque_n_m),
+            lines: vec![Line::solid("τ", color(*i), series(c, torque))],
+            limits: limits(a.torque_n_m, largest(&torque), "N·m"),
+            marks: Vec::new(),
+        });
+    }
     let title = format!(
         "Fig. {}: {} control forces and torques (5.62)",
         g.figures.forces, g.what
