@@ -1,0 +1,315 @@
+//! One spacecraft agent of Sec. 4.2 as a plain struct: its coordination-vector instantiation
+//! ξ_i, its spacecraft X_i, the control it holds, and the tick-by-tick rules of a stepped run.
+//! This is the per-agent core the reference drives for all N agents and a distributed vehicle
+//! agent drives for itself; both feed it the same neighbour values in the same order.
+//!
+//! Per tick k (docs/PROTOCOL.md §9.1):
+//!
+//! 1. [`VehicleAgent::snapshot`]: what it publishes at k — ξ_i[k], X_i[k], X_i^d(ξ_i[k]) (4.1),
+//!    the control it holds, and its measures (goal, sync and tracking errors).
+//! 2. [`VehicleAgent::update`] if it updates at k (its period m_i and offset o_i): the control
+//!    update [`control::formation::agent_update`] from ξ_i[k], X_i[k] and the neighbour values
+//!    received (already impaired: delayed, noisy; dropped ones left out). The saturated control is
+//!    held until the next update, and a new **segment** of ξ_i starts: over the period, ξ_i
+//!    follows (4.8)–(4.11) with the neighbour values, the pattern and e_Ti held, integrated tick
+//!    by tick ([`integrate_xi`]; the update's `next_xi` is the value at the end of the period).
+//!    Published values between updates are thus the instantiation at the current time, not a
+//!    held or a look-ahead value.
+//! 3. [`VehicleAgent::advance`]: the plant (4.3)/(4.4) one RK4 step of dt with the control held
+//!    ([`control::spacecraft::plant_step`]), and ξ_i to tick k + 1 along its segment.
+//!
+//! Before its first update an agent holds ξ_i(0) and applies no control.
+
+use control::formation::{AgentInput, AgentUpdate, agent_update};
+use control::sequencer::AgentMeasures;
+use control::spacecraft::{
+    self, PlaceHolder, SpacecraftControl, SpacecraftParams, SpacecraftState, TrackingGains,
+};
+use control::virtual_structure::{
+    self, CoordinationVector, FormationPattern, VirtualStructureGains, XI_LEN,
+};
+use nalgebra::{SVector, Vector3};
+use scenario::Formation;
+use wire::VehicleSample;
+
+/// The ξ_i segment started at an update: ξ_i at the end of each tick of the period.
+#[derive(Debug, Clone)]
+struct Segment {
+    /// Ticks since the update.
+    elapsed: usize,
+    values: Vec<CoordinationVector>,
+}
+
+/// What an agent publishes at one tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleSnapshot {
+    /// ξ_i[k], flat (19 components).
+    pub xi: [f64; XI_LEN],
+    /// The telemetry record.
+    pub sample: VehicleSample,
+    /// The measures the supervisor reads at check ticks (the sample's three errors).
+    pub measures: AgentMeasures,
+}
+
+/// One spacecraft agent (module doc).
+#[derive(Debug, Clone)]
+pub struct VehicleAgent {
+    params: SpacecraftParams,
+    tracking: TrackingGains,
+    place: PlaceHolder,
+    gains: VirtualStructureGains,
+    dt: f64,
+    period_ticks: u64,
+    xi: CoordinationVector,
+    state: SpacecraftState,
+    control: SpacecraftControl,
+    sync_error: f64,
+    segment: Option<Segment>,
+}
+
+const NO_CONTROL: SpacecraftControl = SpacecraftControl {
+    force: Vector3::new(0.0, 0.0, 0.0),
+    torque: Vector3::new(0.0, 0.0, 0.0),
+};
+
+impl VehicleAgent {
+    /// Agent `me` (0-based) of `formation` at t = 0: ξ_me(0) and its initial spacecraft state,
+    /// with plant step `dt` and control period `period_ticks`·dt.
+    pub fn new(formation: &Formation, me: usize, dt: f64, period_ticks: u64) -> Self {
+        Self::resume(
+            formation,
+            me,
+            dt,
+            period_ticks,
+            formation.initial[me],
+            formation.initial_state(me),
+        )
+    }
+
+    /// Agent `me` resuming with instantiation `xi` and spacecraft state `state` (a restart: the
+    /// last recorded physical state, ξ seeded from the neighbours), no control held.
+    pub fn resume(
+        formation: &Formation,
+        me: usize,
+        dt: f64,
+        period_ticks: u64,
+        xi: CoordinationVector,
+        state: SpacecraftState,
+    ) -> Self {
+        Self {
+            params: formation.vehicles[me],
+            tracking: formation.tracking[me],
+            place: formation.places[me],
+            gains: formation.gains,
+            dt,
+            period_ticks: period_ticks.max(1),
+            xi,
+            state,
+            control: NO_CONTROL,
+            sync_error: 0.0,
+            segment: None,
+        }
+    }
+
+    /// ξ_i now.
+    pub fn xi(&self) -> &CoordinationVector {
+        &self.xi
+    }
+
+    /// X_i now.
+    pub fn state(&self) -> &SpacecraftState {
+        &self.state
+    }
+
+    /// The control held now.
+    pub fn control(&self) -> &SpacecraftControl {
+        &self.control
+    }
+
+    /// The control period h = m_i·dt in seconds.
+    pub fn control_period_secs(&self) -> f64 {
+        self.period_ticks as f64 * self.dt
+    }
+
+    /// What the agent publishes now, measured against `pattern` (the pattern in force):
+    /// goal error `‖ξ_i − ξ^d‖` (sign-aligned quaternions), the synchronisation error of its
+    /// latest update (0 before the first), and the tracking error `‖X_i − X_i^d(ξ_i)‖`.
+    pub fn snapshot(&self, pattern: &FormationPattern) -> VehicleSnapshot {
+        let desired = spacecraft::desired_state(&self.xi, &self.place);
+        let tracking = spacecraft::tracking_error(&self.state, &desired)
+            .squared_norm
+            .sqrt();
+        let goal = self.xi.difference(&pattern.to_coordination_vector()).norm();
+        let c = &self.control;
+        let measures = AgentMeasures {
+            goal,
+            sync: self.sync_error,
+            tracking,
+        };
+        VehicleSnapshot {
+            xi: self.xi.to_array(),
+            sample: VehicleSample {
+                state: self.state.to_array().to_vec(),
+                desired: desired.to_array().to_vec(),
+                controls: vec![
+                    c.force.x, c.force.y, c.force.z, c.torque.x, c.torque.y, c.torque.z,
+                ],
+                tracking_error: tracking,
+                goal_error: goal,
+                sync_error: self.sync_error,
+            },
+            measures,
+        }
+    }
+
+    /// The control update at this tick with the neighbour values `neighbours` = `[(a_ij, ξ_j)]`
+    /// as received, in sender order, and the pattern in force. Holds the new control and starts a
+    /// new ξ segment; returns the update (X^d, Ẋ^d, errors, ξ̇, control, ξ one period later).
+    pub fn update(
+        &mut self,
+        neighbours: Vec<(f64, CoordinationVector)>,
+        pattern: &FormationPattern,
+    ) -> AgentUpdate {
+        let refs: Vec<(f64, &CoordinationVector)> =
+            neighbours.iter().map(|(a, x)| (*a, x)).collect();
+        let mut update = agent_update(&AgentInput {
+            xi: &self.xi,
+            neighbours: &refs,
+            pattern,
+            gains: &self.gains,
+            place: &self.place,
+            state: &self.state,
+            params: &self.params,
+            tracking: &self.tracking,
+            control_period: self.control_period_secs(),
+        });
+        let values = integrate_xi(
+            &self.xi,
+            &refs,
+            pattern,
+            update.tracking_error.squared_norm,
+            &self.gains,
+            self.dt,
+            self.period_ticks,
+        );
+        if let Some(last) = values.last() {
+            update.next_xi = *last;
+        }
+        if !neighbours.is_empty() {
+            self.sync_error = neighbours
+                .iter()
+                .map(|(_, x)| self.xi.difference(x).norm())
+                .fold(0.0, f64::max);
+        }
+        self.control = update.control;
+        self.segment = Some(Segment { elapsed: 0, values });
+        update
+    }
+
+    /// From tick k to k + 1: the plant one step of dt with the control held, ξ_i along its
+    /// segment (held when there is none).
+    pub fn advance(&mut self) {
+        self.state = spacecraft::plant_step(&self.state, &self.control, &self.params, self.dt);
+        let Some(seg) = &mut self.segment else { return };
+        if let Some(next) = seg.values.get(seg.elapsed) {
+            self.xi = *next;
+        }
+        seg.elapsed += 1;
+        if seg.elapsed >= seg.values.len() {
+            self.segment = None;
+        }
+    }
+}
+
+/// ξ_i over `ticks` ticks of `dt` seconds under (4.8)–(4.11) with the neighbours, the pattern
+/// and `e_Ti` held: the value at the end of each tick, each tick being `s` equal RK4 steps of
+/// [`virtual_structure::step`], `s = ⌈dt·ρ/2⌉ ≥ 1`, where ρ bounds the fastest rate of the
+/// instantiation (the damping `J_F⁻¹(Γ_Gi + Σ_j a_ij D_S)` with `Γ_Gi = D_G + K_F e_Ti`, plus the
+/// stiffness frequency).
+///
+/// [`control::formation::agent_update`] advances ξ_i by one RK4 step over the whole control
+/// period; that is unstable once `h·Γ_Gi > 2.78`, and formation feedback makes `Γ_Gi` grow with
+/// the tracking error by design (Fig. 4.4: `Γ_Gi → ∞` stops the instantiation). Stepping tick by
+/// tick, in sub-steps when needed, keeps every RK4 step inside its stability region
+/// (`h_sub·ρ ≤ 2`) and gives the values between updates on the way.
+pub fn integrate_xi(
+    start: &CoordinationVector,
+    neighbours: &[(f64, &CoordinationVector)],
+    pattern: &FormationPattern,
+    tracking_error_sq: f64,
+    gains: &VirtualStructureGains,
+    dt: f64,
+    ticks: u64,
+) -> Vec<CoordinationVector> {
+    let gamma = virtual_structure::goal_feedback_gain(gains, tracking_error_sq);
+    let weights: f64 = neighbours.iter().map(|(a, _)| a.abs()).sum();
+    let inverse_inertia = gains
+        .virtual_inertia
+        .try_inverse()
+        .map_or(1.0, |m| m.norm())
+        .max(1.0);
+    let damping = inverse_inertia * (gamma.norm() + weights * gains.sync_damping.norm());
+    let stiffness = inverse_inertia
+        * (gains.goal_stiffness.norm()
+            + gains.goal_attitude_stiffness
+            + weights * (gains.sync_stiffness.norm() + gains.sync_attitude_stiffness));
+    let rho = damping + stiffness.sqrt();
+    let steps = if rho.is_finite() {
+        (dt * rho / 2.0).ceil().clamp(1.0, 1e6) as usize
+    } else {
+        1
+    };
+    let h = dt / steps as f64;
+    let mut xi = *start;
+    let mut out = Vec::with_capacity(ticks as usize);
+    for _ in 0..ticks {
+        for _ in 0..steps {
+            xi = virtual_structure::step(&xi, neighbours, pattern, tracking_error_sq, gains, h);
+        }
+        out.push(xi);
+    }
+    out
+}
+
+/// A neighbour's ξ_j as received: the flat values (noise already added) read back as a
+/// coordination vector (quaternion renormalised, canonical). `None` if they are not a valid
+/// coordination vector (noise can in principle cancel the quaternion); the value is then not
+/// used.
+pub fn received_xi(values: &[f64]) -> Option<CoordinationVector> {
+    CoordinationVector::from_slice(values).ok()
+}
+
+/// The ξ_i a restarted agent starts from: the weighted mean of its in-neighbours' values
+/// `[(a_ij, ξ_j)]` (those its first update at the rejoin tick would use), component by
+/// component on the flat 19-vectors, each quaternion first put in the hemisphere of the first
+/// neighbour's, the mean quaternion then renormalised and made canonical. `None` without
+/// neighbours or with a zero total weight.
+///
+/// ```
+/// use control::virtual_structure::CoordinationVector;
+/// use nalgebra::{UnitQuaternion, Vector3};
+/// let at = |x: f64, yaw: f64| CoordinationVector::at_rest(Vector3::new(x, 0.0, 0.0),
+///     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw), Vector3::repeat(1.0));
+/// let seed = reference::seed_from_neighbours(&[(1.0, at(0.0, 0.1)), (1.0, at(2.0, 0.3))]).unwrap();
+/// assert!((seed.position.x - 1.0).abs() < 1e-12);
+/// assert!((seed.attitude.angle() - 0.2).abs() < 1e-9);
+/// ```
+pub fn seed_from_neighbours(values: &[(f64, CoordinationVector)]) -> Option<CoordinationVector> {
+    let (_, first) = values.first()?;
+    let total: f64 = values.iter().map(|(a, _)| a).sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let mut sum = SVector::<f64, XI_LEN>::zeros();
+    for (a, x) in values {
+        let mut v = x.to_vector();
+        if x.attitude.coords.dot(&first.attitude.coords) < 0.0 {
+            for k in 6..10 {
+                v[k] = -v[k];
+            }
+        }
+        sum += v * *a;
+    }
+    let mean = sum / total;
+    CoordinationVector::from_slice(mean.as_slice()).ok()
+}
