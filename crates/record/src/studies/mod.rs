@@ -169,7 +169,7 @@ fn draw(dir: &Path, kind: &StudyKind, outcome: &StudyOutcome) -> Vec<Drawn> {
                 dir,
                 &Group {
                     prefix: "velocity-",
-                    what: "robot, velocity laws,",
+                    what: "robot (velocity laws)",
                     cases: group(CaseKind::Velocity, o),
                     reference: &r.reference,
                     limits: &r.params.limits,
@@ -181,7 +181,7 @@ fn draw(dir: &Path, kind: &StudyKind, outcome: &StudyOutcome) -> Vec<Drawn> {
                 dir,
                 &Group {
                     prefix: "backstepping-",
-                    what: "robot, nonsmooth backstepping,",
+                    what: "robot (backstepping)",
                     cases: group(CaseKind::Backstepping, o),
                     reference: &r.reference,
                     limits: &r.params.limits,
@@ -239,7 +239,10 @@ pub fn report_lines(summary: &Summary) -> Vec<String> {
                     m.updates_outside_limits
                 );
                 if let (Some(f), Some(tau)) = (m.max_abs_force_n, m.max_abs_torque_n_m) {
-                    line.push_str(&format!(", max |F| {f:.2} N, max |τ| {tau:.3} N·m"));
+                    line.push_str(&format!(
+                        ", max |F| {f:.2} N, max |τ| {tau:.3} N·m, actual v ≤ {:.3} m/s, |ω| ≤ {:.3} rad/s",
+                        m.max_actual_speed, m.max_abs_actual_turn_rate
+                    ));
                 }
                 lines.push(line);
             }

@@ -279,7 +279,7 @@ pub(crate) fn plane(
     let root = BitMapBackend::new(path, (960, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 22))
+        .caption(title, (FAMILY, 20))
         .margin(14)
         .x_label_area_size(42)
         .y_label_area_size(70)

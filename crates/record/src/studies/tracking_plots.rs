@@ -169,7 +169,7 @@ fn trajectories(path: &Path, g: &Group<'_>) -> PlotResult {
         marks(&c.steps, &|s| (s.pose.x, s.pose.y), color(*i), &mut markers);
     }
     let title = format!(
-        "Fig. {}: {} reference and actual trajectories (○ t = 0, + every {:.0} s, □ t = {:.0} s, ◆ threats)",
+        "Fig. {}: {}, trajectories (○ 0 s, + every {:.0} s, □ {:.0} s, ◆ threats)",
         g.figures.trajectories,
         g.what,
         t_end / 5.0,
@@ -195,7 +195,7 @@ fn errors(path: &Path, g: &Group<'_>) -> PlotResult {
         panel("ψ_e [rad]", |s| s.error.heading_e),
     ];
     let title = format!(
-        "Fig. {}: {} tracking errors (5.6)",
+        "Fig. {}: {}, tracking errors (5.6)",
         g.figures.errors, g.what
     );
     time_panels(path, &title, &panels)
@@ -242,7 +242,7 @@ fn velocities(
     } else {
         g.figures.commands
     };
-    let title = format!("Fig. {figure}: {} reference and {what} velocities", g.what);
+    let title = format!("Fig. {figure}: {}, reference and {what} velocities", g.what);
     time_panels(path, &title, &panels)
 }
 
@@ -284,7 +284,7 @@ fn forces(path: &Path, g: &Group<'_>, a: &ActuatorLimits) -> PlotResult {
         });
     }
     let title = format!(
-        "Fig. {}: {} control forces and torques (5.62)",
+        "Fig. {}: {}, control forces and torques (5.62)",
         g.figures.forces, g.what
     );
     time_panels(path, &title, &panels)

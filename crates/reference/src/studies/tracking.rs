@@ -111,6 +111,11 @@ pub struct CaseMetrics {
     pub max_abs_turn_rate_command: f64,
     /// Updates with `(v^c, ω^c)` outside 𝒰₁ (5.4)/(5.45).
     pub updates_outside_limits: usize,
+    /// Largest actual speed `v` (m/s): under backstepping the constraints bind `φ`, not the
+    /// dynamic robot's `v`, which may overshoot them.
+    pub max_actual_speed: f64,
+    /// Largest actual `|ω|` (rad/s).
+    pub max_abs_actual_turn_rate: f64,
     /// `∫ ((v^c − v_r)² + (ω^c − ω_r)²) dt`, the feedback part of the commands.
     pub feedback_effort: f64,
     /// Largest `|F|` of the law (N), backstepping only.
@@ -185,6 +190,11 @@ impl CaseMetrics {
                 .fold(f64::NEG_INFINITY, f64::max),
             max_abs_turn_rate_command: max(&mut steps.iter().map(|s| s.command.omega.abs())),
             updates_outside_limits: steps.iter().filter(|s| !limits.contains(s.command)).count(),
+            max_actual_speed: steps
+                .iter()
+                .map(|s| s.velocity.v)
+                .fold(f64::NEG_INFINITY, f64::max),
+            max_abs_actual_turn_rate: max(&mut steps.iter().map(|s| s.velocity.omega.abs())),
             feedback_effort: steps
                 .iter()
                 .map(|s| {
