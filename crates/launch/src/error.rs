@@ -109,7 +109,7 @@ pub enum LaunchError {
     },
     /// Children still ran long after the run ended; they were killed.
     #[error(
-        "{names:?} did not exit within {secs} s after the run ended and were killed; see their logs in {logs}"
+        "{names:?} did not exit within {secs} s after the run ended and were killed (the run folder was written); see their logs in {logs}"
     )]
     Lingered {
         /// The children that did not exit.
@@ -120,7 +120,7 @@ pub enum LaunchError {
         logs: PathBuf,
     },
     /// A child ended with a failure after the run ended.
-    #[error("{name} ended with {status} after the run; see {log}")]
+    #[error("{name} ended with {status} after the run (the run folder was written); see {log}")]
     ChildFailed {
         /// The child's name.
         name: String,

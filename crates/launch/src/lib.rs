@@ -175,7 +175,8 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         orchestrator.start_processes().await?;
         orchestrator.run_faults().await?;
         orchestrator.finish().await?;
-        Ok::<_, LaunchError>(orchestrator.timeline.events())
+        let reaped = orchestrator.reap().await;
+        Ok::<_, LaunchError>((orchestrator.timeline.events(), reaped.err()))
     };
     let outcome = tokio::select! {
         outcome = flow => outcome,
@@ -187,7 +188,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     progress.finish().await;
     children.kill_all(EXIT_GRACE).await;
     network.close();
-    let events = outcome?;
+    let (events, exit_problem) = outcome?;
     let state = recorder::lock(&state);
     let (counters, state_bytes_sent) = sum_counters(&state);
     let run = RunData {
@@ -199,6 +200,9 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         wall_seconds: started.elapsed().as_secs_f64(),
     };
     let summary = folder.write(&run)?;
+    if let Some(problem) = exit_problem {
+        return Err(problem);
+    }
     let run_seconds = match (state.started, state.finish_seen) {
         (Some(start), Some(finish)) => Some(finish.saturating_duration_since(start).as_secs_f64()),
         _ => None,

@@ -361,7 +361,7 @@ impl<'a> Orchestrator<'a> {
 
     /// The end of the run (docs/PROTOCOL.md §9.3): every live agent finished and its
     /// telemetry complete; `Finish` sent (by the supervisor, or by the launcher when there is
-    /// none); every child exited.
+    /// none). [`Orchestrator::reap`] then waits for the children to exit.
     pub async fn finish(&mut self) -> Result<(), LaunchError> {
         self.wait_for(
             "every live agent to finish and its telemetry to arrive",
@@ -388,6 +388,13 @@ impl<'a> Orchestrator<'a> {
         if !supervisor_sent {
             self.publish(Command::Finish, self.scenario.run.ticks())?;
         }
+        Ok(())
+    }
+
+    /// Waits for every child to exit after `Finish`. The run's data is complete by then, so
+    /// an error here (a child that lingers or ends badly) is reported after the run folder is
+    /// written.
+    pub async fn reap(&mut self) -> Result<(), LaunchError> {
         let (exits, left) = self.children.wait_all(EXIT_GRACE).await;
         if !left.is_empty() {
             return Err(LaunchError::Lingered {

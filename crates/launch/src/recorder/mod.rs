@@ -120,7 +120,14 @@ impl Recorder {
     /// Stops the task and hands over the state.
     pub fn stop(self) -> Arc<Mutex<RecordState>> {
         self.task.abort();
-        self.state
+        Arc::clone(&self.state)
+    }
+}
+
+impl Drop for Recorder {
+    /// Stops the task (its subscriptions are undeclared as it ends).
+    fn drop(&mut self) {
+        self.task.abort();
     }
 }
 
