@@ -87,7 +87,7 @@ impl ConsensusAgent {
 
     /// Whether this agent updates at tick `k` (its own period and start offset).
     pub fn updates_at(&self, k: u64) -> bool {
-        k >= self.offset_ticks && (k - self.offset_ticks) % self.period_ticks == 0
+        k >= self.offset_ticks && (k - self.offset_ticks).is_multiple_of(self.period_ticks)
     }
 
     /// The agent's step h in seconds.

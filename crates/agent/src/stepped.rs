@@ -134,7 +134,7 @@ impl Stepped {
                 self.io.publish_state(k, t, &xi)?;
                 self.history.push(xi);
             }
-            if k % every == 0 || k == ticks || (rejoining && k == self.first_stamp) {
+            if k.is_multiple_of(every) || k == ticks || (rejoining && k == self.first_stamp) {
                 let xi = self.core.xi().to_vec();
                 self.io.publish_telemetry(k, t, &xi, None)?;
             }

@@ -19,7 +19,7 @@ impl UpdateClock {
     /// The clock of `scenario`'s agents.
     pub fn new(scenario: &Scenario) -> Self {
         let dt = scenario.run.dt;
-        let ticks = |secs: &f64| ((secs / dt).round() as u64).max(0);
+        let ticks = |secs: &f64| (secs / dt).round().max(0.0) as u64;
         Self {
             period_ticks: scenario
                 .timing
@@ -40,7 +40,7 @@ impl UpdateClock {
     /// Whether agent `i` updates at tick `k`.
     pub fn updates_at(&self, i: usize, k: u64) -> bool {
         let (m, o) = (self.period_ticks[i], self.offset_ticks[i]);
-        k >= o && (k - o) % m == 0
+        k >= o && (k - o).is_multiple_of(m)
     }
 
     /// Agent `i`'s step h in seconds.

@@ -148,16 +148,15 @@ fn forward(
             let expected = Expected::for_key(&run_for_status, &sample.key);
             match wire::accept(&sample.payload, &expected) {
                 Ok(Message::Status { header, phase, .. }) => {
-                    if let Sender::Agent(id) = header.sender {
-                        if status_tx
+                    if let Sender::Agent(id) = header.sender
+                        && status_tx
                             .send(Inbound::Status {
                                 agent: id as usize - 1,
                                 phase,
                             })
                             .is_err()
-                        {
-                            break;
-                        }
+                    {
+                        break;
                     }
                 }
                 Ok(_) => {}
@@ -167,16 +166,15 @@ fn forward(
     });
     let b = tokio::spawn(async move {
         while let Some(change) = watch.recv().await {
-            if let Some(KeyKind::AgentAlive(id)) = keys::parse(&change.key).map(|k| k.kind) {
-                if tx
+            if let Some(KeyKind::AgentAlive(id)) = keys::parse(&change.key).map(|k| k.kind)
+                && tx
                     .send(Inbound::Alive {
                         agent: id as usize - 1,
                         alive: change.alive,
                     })
                     .is_err()
-                {
-                    break;
-                }
+            {
+                break;
             }
         }
     });
