@@ -20,6 +20,10 @@
 //! folder. Whatever ends the launch — the end, an error, SIGINT/SIGTERM — every child is
 //! killed and reaped before [`launch`] returns, and children started with
 //! `--exit-with-parent` exit by themselves if the launcher is SIGKILLed.
+//!
+//! Besides the files of BRIEF §5 the run folder holds `logs/`: one log per process life
+//! (`agent-3.log`, `agent-3-life-2.log`, `supervisor.log` …), `pids.json` (the launcher's and
+//! every child's PID) and the resume file of each restart (`agent-3-resume-<tick>.json`).
 
 pub mod children;
 mod error;
