@@ -16,6 +16,9 @@ use crate::io::{Io, Signal};
 use crate::mailbox::Mailbox;
 use crate::stepped::AgentReport;
 
+/// A wall-mode agent publishes its status (with its counters) every this many updates.
+const STATUS_EVERY_UPDATES: u64 = 10;
+
 /// How long a wall-mode agent waits for `Start` or `Finish` before it gives up.
 const WAIT_LIMIT: Duration = Duration::from_secs(300);
 
@@ -73,19 +76,29 @@ impl Wall {
         self.sync_counters();
         self.io
             .publish_status(0, 0.0, Phase::Ready, None, Measures::default())?;
-        if self.cfg.resume.is_some() {
-            self.io.publish_join(0, 0.0)?;
+        // A restarted agent continues the run's clock where it stands (its restart time), not
+        // from zero: its update counter and simulated time pick up from there.
+        let period_sim = self.cfg.scenario.timing.periods_secs[me];
+        let offset_sim = self.cfg.scenario.timing.start_offsets_secs[me];
+        let resumed_at = self.cfg.resume.as_ref().map(|r| r.tick as f64 * run.dt);
+        let mut update: u64 = resumed_at.map_or(0, |t| {
+            ((t - offset_sim) / period_sim).floor().max(0.0) as u64
+        });
+        if let Some(t) = resumed_at {
+            self.io.publish_join(update, t)?;
             self.started = true;
         }
         self.pump_until(0, "the supervisor's Start", |w| w.started)
             .await?;
-        let origin = Instant::now();
+        let now = Instant::now();
+        let elapsed = Duration::from_secs_f64(resumed_at.unwrap_or(0.0) / scale);
+        let origin = now.checked_sub(elapsed).unwrap_or(now);
         self.origin = Some(origin);
+        let t0 = resumed_at.unwrap_or(0.0);
         let xi = self.core.xi().to_vec();
-        self.io.publish_state(0, 0.0, &xi)?;
-        self.io.publish_telemetry(0, 0.0, &xi, None)?;
-        let mut update: u64 = 0;
-        let mut next = origin + offset + period;
+        self.io.publish_state(update, t0, &xi)?;
+        self.io.publish_telemetry(update, t0, &xi, None)?;
+        let mut next = origin + offset + period * (update as u32 + 1);
         loop {
             self.pump_until_instant(update, next).await?;
             update += 1;
@@ -100,6 +113,12 @@ impl Wall {
             let xi = self.core.xi().to_vec();
             self.io.publish_state(update, t, &xi)?;
             self.io.publish_telemetry(update, t, &xi, None)?;
+            if update.is_multiple_of(STATUS_EVERY_UPDATES) {
+                // Keeps the launcher's counters current, so a killed agent's traffic counts.
+                self.sync_counters();
+                self.io
+                    .publish_status(update, t, Phase::Running, None, Measures::default())?;
+            }
             next += period;
         }
         let end = run.duration;
