@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use record::{RunData, Summary};
-use reference::{Collect, Observer, Sample, simulate_consensus};
+use reference::{Collect, Observer, Sample, simulate_consensus, simulate_formation};
 use scenario::Scenario;
 use wire::{Header, Message, Sender};
 
@@ -25,14 +25,23 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     if scenario.study.is_some() {
         return run_study(&scenario, &folder, started, collect);
     }
-    let end = simulate_consensus(&scenario, &mut collect).or_usage()?;
+    // Spacecraft in formation (Sec. 4.2), or information-only agents (chapter 3).
+    let counters = if scenario.formation.is_some() {
+        simulate_formation(&scenario, &mut collect)
+            .or_usage()?
+            .counters
+    } else {
+        simulate_consensus(&scenario, &mut collect)
+            .or_usage()?
+            .counters
+    };
     let wall_seconds = started.elapsed().as_secs_f64();
     let run = RunData {
         scenario: &scenario,
         samples: &collect.inner.samples,
         events: &collect.inner.events,
-        counters: end.counters,
-        state_bytes_sent: state_bytes(&scenario, end.counters.sent),
+        counters,
+        state_bytes_sent: state_bytes(&scenario, counters.sent),
         wall_seconds,
     };
     let summary = record::write_run_folder(&folder, &run)
@@ -71,7 +80,11 @@ fn run_study(
 /// (`<name>-<timestamp>-<hex>`), agent ids 1…N and stamps 0…K−1 (postcard varints: their
 /// length grows with the value), the mean taken over agents and stamps.
 fn state_bytes(scenario: &Scenario, sent: u64) -> u64 {
-    let p = scenario.consensus.as_ref().map_or(0, |c| c.components());
+    let p = match (&scenario.consensus, &scenario.formation) {
+        (Some(c), _) => c.components(),
+        (None, Some(_)) => control::virtual_structure::XI_LEN,
+        (None, None) => 0,
+    };
     let run_id = launch::run_id::run_id_from_parts(&scenario.name, "20260101T000000Z", 0)
         .map_or_else(|_| scenario.name.clone(), |r| r.as_str().to_string());
     let header = Header::new(run_id, Sender::Agent(1), 0, 0.0);
@@ -158,6 +171,34 @@ pub fn print_summary(summary: &Summary, folder: &Path) {
         );
         if let Some(t) = c.time_to_tolerance {
             println!("  within {:.1e} from t = {t:.2} s", c.tolerance);
+        }
+    }
+    if let (Some(f), None) = (&summary.formation, &summary.study) {
+        println!(
+            "  patterns completed: {} of {}; max coordination error {:.3e}; tracking error max {:.3}, final {:.3e}",
+            f.patterns_completed,
+            f.patterns_total,
+            f.max_coordination_error,
+            f.max_tracking_error,
+            f.final_tracking_error
+        );
+        if let Some(d) = &f.details {
+            for p in &d.patterns {
+                let done = p.completed_at.map_or("not completed".to_string(), |t| {
+                    format!("completed at {t:.1} s")
+                });
+                println!(
+                    "  pattern {}: from {:.1} s, {done}",
+                    p.pattern, p.started_at
+                );
+            }
+            println!(
+                "  position error max {:.3} m, final {:.3e} m; attitude error max {:.4}, final {:.3e}",
+                d.max_position_error_m,
+                d.final_position_error_m,
+                d.max_attitude_error,
+                d.final_attitude_error
+            );
         }
     }
     // A study prints its numbers and its claims (which are also its checks).

@@ -90,7 +90,7 @@ impl RunFolder {
         self.write_text("events.jsonl", &events)?;
         let mut samples: Vec<&Sample> = run.samples.iter().collect();
         samples.sort_by_key(|s| (s.tick, s.agent));
-        self.write_telemetry(&samples)?;
+        self.write_telemetry(&samples, run.scenario.formation.is_some())?;
         let mut summary = summarize(run);
         summary.plots = self.write_plots(run, &summary);
         extend(&mut summary, &self.dir.join("plots"));
@@ -106,15 +106,19 @@ impl RunFolder {
         fs::write(&path, text).map_err(|source| RecordError::Io { path, source })
     }
 
-    fn write_telemetry(&self, samples: &[&Sample]) -> Result<(), RecordError> {
+    fn write_telemetry(&self, samples: &[&Sample], spacecraft: bool) -> Result<(), RecordError> {
         let path = self.dir.join("telemetry.csv");
         let csv_err = |source| RecordError::Csv {
             path: path.clone(),
             source,
         };
         let mut out = csv::Writer::from_path(&path).map_err(csv_err)?;
-        out.write_record(header(samples.first().copied()))
-            .map_err(csv_err)?;
+        let names = if spacecraft {
+            crate::formation::telemetry_header()
+        } else {
+            header(samples.first().copied())
+        };
+        out.write_record(names).map_err(csv_err)?;
         let mut row: Vec<String> = Vec::new();
         for s in samples {
             row.clear();
@@ -177,6 +181,9 @@ impl RunFolder {
                     summary.final_time,
                 ),
             );
+        }
+        if let Some(f) = &run.scenario.formation {
+            notes.extend(crate::formation::draw(&dir, run, f));
         }
         notes
     }

@@ -6,6 +6,7 @@
 
 mod folder;
 mod fonts;
+pub mod formation;
 mod plots;
 mod series;
 pub mod studies;

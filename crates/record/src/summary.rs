@@ -72,12 +72,16 @@ pub struct FormationSummary {
     pub patterns_total: usize,
     /// Patterns completed.
     pub patterns_completed: usize,
-    /// Largest tracking error of any vehicle (m).
+    /// Largest tracking error of any vehicle (m; for spacecraft `‖X_i − X_i^d‖`, whose
+    /// position part in m dominates).
     pub max_tracking_error: f64,
-    /// Largest tracking error at the end (m).
+    /// Largest tracking error at the end (same measure).
     pub final_tracking_error: f64,
     /// Largest disagreement between the vehicles' coordination-vector instances.
     pub max_coordination_error: f64,
+    /// Spacecraft formations (Sec. 4.2): the numbers of Figs. 4.6–4.9, flattened into the block.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub details: Option<crate::formation::FormationDetails>,
 }
 
 /// The consensus block of the summary.
@@ -170,7 +174,10 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
         ticks: scenario.run.ticks(),
         wall_seconds: run.wall_seconds,
         consensus,
-        formation: None,
+        formation: scenario
+            .formation
+            .as_ref()
+            .map(|f| crate::formation::summary(run, f, &alive)),
         study: None,
         messages: run.counters,
         bytes_per_agent_per_second: run.state_bytes_sent as f64 / n as f64 / duration,
@@ -181,7 +188,11 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
         },
         plots: Vec::new(),
     };
-    let checks = expect_checks(scenario, &summary_without_checks);
+    let mut checks = expect_checks(scenario, &summary_without_checks);
+    checks.extend(crate::formation::checks(
+        scenario,
+        summary_without_checks.formation.as_ref(),
+    ));
     Summary {
         expect: ExpectSummary {
             passed: checks.iter().all(|c| c.passed),

@@ -9,7 +9,7 @@
 //! | UAV | `trajectories`, `tracking-errors`, `commands` | 5.3, 5.4, 5.5 (5.6, 5.7 with noise) |
 //! | robot | `velocity-{trajectories, tracking-errors, commands}`, `backstepping-{trajectories, tracking-errors, velocities, forces}` | 5.12–5.14 (5.19–5.21), 5.15–5.18 |
 
-mod plot_kit;
+pub(crate) mod plot_kit;
 mod satisficing_plots;
 mod summary;
 mod tracking_plots;
@@ -97,6 +97,7 @@ fn extend(summary: &mut Summary, plots: &Path, scenario: &Scenario, outcome: &St
                 .fold(0.0, f64::max),
             // One s, shared exactly by both robots in the centralized run.
             max_coordination_error: 0.0,
+            details: None,
         });
     }
     if study.expect_claims {
