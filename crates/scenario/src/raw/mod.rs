@@ -5,17 +5,17 @@
 //! (`deny_unknown_fields` on every table). Keys are snake_case, string values kebab-case.
 
 mod either;
-mod vehicle;
 mod study;
+mod vehicle;
 
 pub(crate) use either::{RawDelay, RawEdge, RawNumOrList};
+use serde::Deserialize;
+pub(crate) use study::*;
+use toml::Spanned;
 pub(crate) use vehicle::{
     RawAttitude, RawFormation, RawGains, RawGyroscopic, RawInitialXi, RawMatrix3, RawOneOrMany,
     RawPattern, RawSequencer, RawTracking, RawVehicle, RawVehicleModel,
 };
-use serde::Deserialize;
-pub(crate) use study::*;
-use toml::Spanned;
 
 /// A value and its byte span in the file.
 pub(crate) type S<T> = Spanned<T>;

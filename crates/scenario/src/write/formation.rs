@@ -128,13 +128,9 @@ fn write_structure(o: &mut String, f: &Formation) {
     }
     line(o, "]");
     let attitudes: Vec<UnitQuaternion<f64>> = f.places.iter().map(|p| p.attitude).collect();
-    one_or_list(
-        o,
-        "place_attitudes",
-        &attitudes,
-        attitude,
-        |q| *q == UnitQuaternion::identity(),
-    );
+    one_or_list(o, "place_attitudes", &attitudes, attitude, |q| {
+        *q == UnitQuaternion::identity()
+    });
     one_or_list(
         o,
         "initial",
@@ -156,13 +152,9 @@ fn write_structure(o: &mut String, f: &Formation) {
         }
         line(o, "]");
     }
-    one_or_list(
-        o,
-        "attitude_errors",
-        &f.attitude_errors,
-        attitude,
-        |q| *q == UnitQuaternion::identity(),
-    );
+    one_or_list(o, "attitude_errors", &f.attitude_errors, attitude, |q| {
+        *q == UnitQuaternion::identity()
+    });
     let g = &f.gains;
     line(o, "\n[formation.gains]");
     line(o, &format!("virtual_mass = {}", num(g.virtual_mass)));
