@@ -39,6 +39,9 @@ pub struct Resume {
     /// Agents (1-based) that rejoined earlier, with their rejoin ticks.
     #[serde(default)]
     pub join_stamps: Vec<(u32, u64)>,
+    /// Formation runs: the latest supervisor decision the others hold (the pattern in force).
+    #[serde(default)]
+    pub decision: Option<wire::Decision>,
 }
 
 impl AgentConfig {

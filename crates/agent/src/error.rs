@@ -9,8 +9,18 @@ pub enum AgentError {
     #[error("transport failure: {0}")]
     Transport(#[from] TransportError),
     /// The scenario has no law this agent can run.
-    #[error("scenario `{0}` has no [consensus] section; this agent runtime runs consensus agents")]
+    #[error(
+        "scenario `{0}` has neither [consensus] nor [vehicle]: agents run one of the two; [study] scenarios run with `flotilla simulate`"
+    )]
     NoLaw(String),
+    /// Vehicle formations run stepped only, for now.
+    #[error(
+        "scenario `{0}` is a vehicle formation in wall mode; formations run in stepped mode (set [run] mode = \"stepped\")"
+    )]
+    WallFormation(String),
+    /// The resume file does not describe this agent's state.
+    #[error("bad resume state: {0}")]
+    Resume(String),
     /// The agent id is outside the scenario.
     #[error("agent {id} is outside 1…{agents}; pick an id the scenario has")]
     NoSuchAgent {

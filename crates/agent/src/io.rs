@@ -77,6 +77,8 @@ pub struct Io {
     pub counters: Counters,
     /// Telemetry messages published.
     pub telemetry_sent: u64,
+    /// The latest supervisor decision held, echoed in every status (formation runs).
+    pub decision: Option<wire::Decision>,
     /// Length every received ξ must have.
     xi_len: usize,
 }
@@ -121,6 +123,7 @@ impl Io {
             snapshot,
             counters: Counters::default(),
             telemetry_sent: 0,
+            decision: None,
             xi_len,
             transport,
             run,
@@ -295,6 +298,7 @@ impl Io {
             measures,
             counters: self.counters,
             telemetry_sent: self.telemetry_sent,
+            decision: self.decision,
         };
         let frame = wire::encode(&message);
         if let Ok(mut snapshot) = self.snapshot.lock() {

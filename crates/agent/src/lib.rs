@@ -2,8 +2,9 @@
 //! neighbours over a [`transport::Transport`].
 //!
 //! - [`mailbox`]: what arrived from in-neighbours, by sender and stamp;
-//! - [`consensus_agent`]: the agent's ξᵢ and its update, calling `control`'s laws with the
-//!   pure link decisions (no I/O);
+//! - [`law`]: what the stepped loop needs from a law; [`consensus_agent`] (chapter 3) and
+//!   [`formation_agent`] (Sec. 4.2 spacecraft) implement it, calling `control`'s laws with the
+//!   pure link decisions (no I/O); [`graph_view`]: the graph each tick, healed around the dead;
 //! - `io`: publishers, merged subscriptions, inbound checking (`wire::accept`);
 //! - `stepped` / `wall`: the two clocks of BRIEF §2 (docs/PROTOCOL.md §9);
 //! - [`run`]: wiring it together.
@@ -11,8 +12,12 @@
 mod config;
 pub mod consensus_agent;
 mod error;
+pub mod formation_agent;
+pub mod graph_view;
 mod io;
+pub mod law;
 pub mod mailbox;
+mod receive;
 mod runtime;
 mod stepped;
 mod wall;

@@ -1,4 +1,4 @@
-//! Wiring an agent process: scenario + id + transport → the right clock's loop.
+//! Wiring an agent process: scenario + id + transport → the right law and clock.
 
 use std::sync::Arc;
 
@@ -8,7 +8,9 @@ use transport::Transport;
 use crate::config::AgentConfig;
 use crate::consensus_agent::ConsensusAgent;
 use crate::error::AgentError;
+use crate::formation_agent::FormationAgent;
 use crate::io::Io;
+use crate::law::Law;
 use crate::stepped::{AgentReport, Stepped};
 use crate::wall::Wall;
 
@@ -19,30 +21,53 @@ pub async fn run(
     config: AgentConfig,
     transport: Arc<dyn Transport>,
 ) -> Result<AgentReport, AgentError> {
-    let agents = config.scenario.topology.agents;
+    let scenario = Arc::clone(&config.scenario);
+    let agents = scenario.topology.agents;
     if config.agent >= agents {
         return Err(AgentError::NoSuchAgent {
             id: config.id(),
             agents,
         });
     }
+    if scenario.formation.is_some() {
+        if scenario.run.mode == Mode::Wall {
+            return Err(AgentError::WallFormation(scenario.name.clone()));
+        }
+        let resume = config
+            .resume
+            .as_ref()
+            .map(|r| (r.xi.as_slice(), r.vehicle_state.as_deref()));
+        let law = match FormationAgent::new(&scenario, config.agent, resume) {
+            Some(Ok(law)) => law,
+            Some(Err(e)) => return Err(AgentError::Resume(e.to_string())),
+            None => return Err(AgentError::NoLaw(scenario.name.clone())),
+        };
+        let io = Io::open(
+            transport,
+            config.run_id.clone(),
+            config.id(),
+            control::virtual_structure::XI_LEN,
+        )?;
+        let (report, io) = Stepped::new(config, Box::new(law), io).run().await?;
+        io.close()?;
+        return Ok(report);
+    }
     let resume_xi = config.resume.as_ref().map(|r| r.xi.clone());
-    let core = ConsensusAgent::new(&config.scenario, config.agent, resume_xi)
-        .ok_or_else(|| AgentError::NoLaw(config.scenario.name.clone()))?;
-    let p = config
-        .scenario
-        .consensus
-        .as_ref()
-        .map_or(0, |c| c.components());
-    if core.xi().len() != p {
+    let core = ConsensusAgent::new(&scenario, config.agent, resume_xi)
+        .ok_or_else(|| AgentError::NoLaw(scenario.name.clone()))?;
+    let p = scenario.consensus.as_ref().map_or(0, |c| c.components());
+    if core.state().len() != p {
         return Err(AgentError::ResumeShape {
-            got: core.xi().len(),
+            got: core.state().len(),
             expected: p,
         });
     }
     let io = Io::open(transport, config.run_id.clone(), config.id(), p)?;
-    let (report, io) = match config.scenario.run.mode {
-        Mode::Stepped => Stepped::new(config, core, io).run().await?,
+    let (report, io) = match scenario.run.mode {
+        Mode::Stepped => {
+            let law: Box<dyn Law> = Box::new(core);
+            Stepped::new(config, law, io).run().await?
+        }
         Mode::Wall => Wall::new(config, core, io).run().await?,
     };
     io.close()?;

@@ -12,6 +12,7 @@ use wire::{AgentEvent, Command, Measures, Phase};
 use crate::config::AgentConfig;
 use crate::consensus_agent::ConsensusAgent;
 use crate::error::AgentError;
+use crate::graph_view::GraphView;
 use crate::io::{Io, Signal};
 use crate::mailbox::Mailbox;
 use crate::stepped::AgentReport;
@@ -25,6 +26,7 @@ const WAIT_LIMIT: Duration = Duration::from_secs(300);
 pub(crate) struct Wall {
     pub cfg: AgentConfig,
     pub core: ConsensusAgent,
+    pub view: GraphView,
     pub mailbox: Mailbox,
     pub io: Io,
     origin: Option<Instant>,
@@ -42,6 +44,7 @@ impl Wall {
             }
         }
         Self {
+            view: GraphView::new(&cfg.scenario, cfg.agent),
             cfg,
             core,
             mailbox,
@@ -69,20 +72,29 @@ impl Wall {
         let period = Duration::from_secs_f64(self.cfg.scenario.timing.periods_secs[me] / scale);
         let offset =
             Duration::from_secs_f64(self.cfg.scenario.timing.start_offsets_secs[me] / scale);
-        for sender in self.core.possible_senders() {
+        let dead: Vec<bool> = (0..self.cfg.scenario.topology.agents)
+            .map(|j| self.mailbox.is_dead(j))
+            .collect();
+        for sender in self.view.possible_senders(&dead) {
             self.io.listen_to(sender)?;
         }
         self.io.announce()?;
         self.sync_counters();
         self.io
             .publish_status(0, 0.0, Phase::Ready, None, Measures::default())?;
-        // A restarted agent continues the run's clock where it stands (its restart time), not
-        // from zero: its update counter and simulated time pick up from there.
+        // Update m = 1, 2, … fires at start_offset + (m − 1)·period (PROTOCOL §9.6; the
+        // reference's ticks o_i + (m − 1)·m_i). A restarted agent continues the run's clock
+        // where it stands (its restart time), not from zero: its update counter is the number
+        // of updates due by then, and its simulated time picks up from there.
         let period_sim = self.cfg.scenario.timing.periods_secs[me];
         let offset_sim = self.cfg.scenario.timing.start_offsets_secs[me];
         let resumed_at = self.cfg.resume.as_ref().map(|r| r.tick as f64 * run.dt);
         let mut update: u64 = resumed_at.map_or(0, |t| {
-            ((t - offset_sim) / period_sim).floor().max(0.0) as u64
+            if t < offset_sim {
+                0
+            } else {
+                ((t - offset_sim) / period_sim).floor() as u64 + 1
+            }
         });
         if let Some(t) = resumed_at {
             self.io.publish_join(update, t)?;
@@ -95,10 +107,10 @@ impl Wall {
         let origin = now.checked_sub(elapsed).unwrap_or(now);
         self.origin = Some(origin);
         let t0 = resumed_at.unwrap_or(0.0);
-        let xi = self.core.xi().to_vec();
+        let xi = self.core.state().to_vec();
         self.io.publish_state(update, t0, &xi)?;
         self.io.publish_telemetry(update, t0, &xi, None)?;
-        let mut next = origin + offset + period * (update as u32 + 1);
+        let mut next = origin + offset + period * (update as u32);
         loop {
             self.pump_until_instant(update, next).await?;
             update += 1;
@@ -106,11 +118,10 @@ impl Wall {
             if t > run.duration + 1e-9 {
                 break;
             }
-            let k_for_graph = (t / run.dt).round() as u64;
             let now = self.wall_secs();
             self.core
-                .wall_update(update, k_for_graph, &self.mailbox, now);
-            let xi = self.core.xi().to_vec();
+                .wall_update(update, t, &mut self.view, &self.mailbox, now);
+            let xi = self.core.state().to_vec();
             self.io.publish_state(update, t, &xi)?;
             self.io.publish_telemetry(update, t, &xi, None)?;
             if update.is_multiple_of(STATUS_EVERY_UPDATES) {
@@ -129,7 +140,7 @@ impl Wall {
             .await?;
         Ok((
             AgentReport {
-                final_xi: self.core.xi().to_vec(),
+                final_xi: self.core.state().to_vec(),
                 last_tick: update,
             },
             self.io,
@@ -241,14 +252,8 @@ impl Wall {
         let dead: Vec<bool> = (0..self.cfg.scenario.topology.agents)
             .map(|j| self.mailbox.is_dead(j))
             .collect();
-        for graph in &self.cfg.scenario.topology.graphs {
-            let healed = match self.cfg.scenario.topology.heal {
-                scenario::Heal::Bypass => graph.bypassing(&dead),
-                scenario::Heal::None => graph.without_agents(&dead),
-            };
-            for edge in healed.in_neighbours(self.cfg.agent) {
-                self.io.listen_to(edge.from)?;
-            }
+        for sender in self.view.possible_senders(&dead) {
+            self.io.listen_to(sender)?;
         }
         Ok(())
     }

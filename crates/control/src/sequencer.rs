@@ -145,6 +145,20 @@ pub enum Verdict {
     },
 }
 
+/// What a [`Sequencer`] knows besides its configuration and hold timer (see
+/// [`Sequencer::state`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SequencerState {
+    /// The pattern in force (0-based).
+    pub current: usize,
+    /// The tick from which it has been in force.
+    pub current_start: u64,
+    /// A committed transition not yet in force.
+    pub pending: Option<Transition>,
+    /// Patterns accomplished.
+    pub completed: usize,
+}
+
 /// The supervisor's state machine (module doc).
 ///
 /// ```
@@ -196,6 +210,33 @@ impl Sequencer {
             within_since: None,
             alive: true,
             completed: current,
+        })
+    }
+
+    /// Its state after the last check: what the supervisor publishes at every check tick and
+    /// what a restarted supervisor rebuilds itself from ([`Sequencer::recover`]).
+    pub fn state(&self) -> SequencerState {
+        SequencerState {
+            current: self.current,
+            current_start: self.current_start,
+            pending: self.pending,
+            completed: self.completed,
+        }
+    }
+
+    /// A live supervisor rebuilt from the state the agents hold (the last decision they
+    /// received), its hold timer empty. Followed by [`Sequencer::restart`] at the restart tick it
+    /// behaves exactly as the killed supervisor would after `kill()` and `restart()`.
+    pub fn recover(config: SequencerConfig, state: SequencerState) -> Result<Self, SequencerError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            current: state.current.min(config.patterns - 1),
+            current_start: state.current_start,
+            pending: state.pending,
+            within_since: None,
+            alive: true,
+            completed: state.completed.min(config.patterns),
         })
     }
 
@@ -339,6 +380,28 @@ mod tests {
         sync: 0.5,
         tracking: 5.0,
     };
+
+    #[test]
+    fn a_recovered_supervisor_behaves_as_the_killed_and_restarted_one() {
+        let good = [Some(IN), Some(IN)];
+        let mut lived = Sequencer::new(config(3, 5, 7, 5)).unwrap();
+        for k in (0..=20).step_by(5) {
+            lived.check(k, &good);
+        }
+        let at_kill = lived.state();
+        assert!(
+            at_kill.pending.is_some(),
+            "a transition is committed when the supervisor dies"
+        );
+        lived.kill();
+        lived.restart(27);
+        let mut rebuilt = Sequencer::recover(config(3, 5, 7, 5), at_kill).unwrap();
+        rebuilt.restart(27);
+        assert_eq!(rebuilt, lived);
+        for k in (30..=80).step_by(5) {
+            assert_eq!(rebuilt.check(k, &good), lived.check(k, &good), "tick {k}");
+        }
+    }
 
     #[test]
     fn validation_names_the_problem() {

@@ -13,10 +13,7 @@ pub mod studies;
 mod timing;
 
 pub use consensus::{ConsensusOutcome, ReferenceError, simulate_consensus};
-pub use formation::{
-    FormationError, FormationOutcome, PatternSpan, VehicleAgent, VehicleSnapshot, integrate_xi,
-    received_xi, seed_from_neighbours, simulate_formation,
-};
+pub use formation::{FormationError, FormationOutcome, PatternSpan, simulate_formation};
 pub use lifecycle::{Lifecycle, Membership, TimedFault, fault_ticks};
 pub use output::{Collect, Counters, Event, EventKind, Observer, Sample};
 pub use prediction::{Prediction, predicted_final, predicted_rate, predicted_sampled_rate};

@@ -38,6 +38,33 @@ pub struct Scenario {
     pub record: Record,
 }
 
+impl Scenario {
+    /// The ticks at which faults happen (k = round(at/dt)), where every stepped agent holds.
+    pub fn fault_ticks(&self) -> std::collections::BTreeSet<u64> {
+        self.faults
+            .iter()
+            .map(|f| (f.at / self.run.dt).round() as u64)
+            .collect()
+    }
+
+    /// Whether the supervisor is alive at `tick` under the fault schedule: faults at a tick take
+    /// effect at that tick, before the supervisor's check of that tick (docs/PROTOCOL.md §9).
+    pub fn supervisor_alive_at(&self, tick: u64) -> bool {
+        let mut alive = true;
+        for f in &self.faults {
+            if (f.at / self.run.dt).round() as u64 > tick {
+                continue;
+            }
+            match f.kind {
+                FaultKind::KillSupervisor => alive = false,
+                FaultKind::RestartSupervisor => alive = true,
+                FaultKind::Kill(_) | FaultKind::Restart(_) => {}
+            }
+        }
+        alive
+    }
+}
+
 /// `[run]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {

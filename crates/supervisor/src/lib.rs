@@ -1,9 +1,19 @@
-//! The supervisor process (`flotilla supervisor`): the start semaphore and the end of the run
-//! (BRIEF §2; docs/PROTOCOL.md §9.3). It waits until all N agents' liveliness tokens exist,
-//! announces the common start, follows the agents' statuses, and sends `Finish` once every
-//! live agent has finished. A restarted supervisor (`recover`) asks the agents where the run
-//! stands instead of starting it again.
+//! The supervisor process (`flotilla supervisor`): the start semaphore, the discrete-event
+//! pattern sequencer G of Fig. 4.3, and the end of the run (BRIEF §2; docs/PROTOCOL.md §9.3,
+//! §9.7).
+//!
+//! It waits until all N agents' liveliness tokens exist and announces the common start. For
+//! formations it then answers every check tick with a [`wire::Decision`] — the state of the pure
+//! state machine `control::sequencer::Sequencer` after its check, evaluated from the measures
+//! the live agents reported for that tick. It sends `Finish` once every live agent has finished.
+//! A restarted supervisor (`recover`) rebuilds the sequencer from the latest decision the agents
+//! hold and continues: no pattern is skipped or repeated.
 
+mod book;
+mod config;
+mod inbound;
 mod runtime;
 
-pub use runtime::{SupervisorConfig, SupervisorError, SupervisorReport, run};
+pub use book::CheckBook;
+pub use config::{SupervisorConfig, SupervisorError, SupervisorReport};
+pub use runtime::run;

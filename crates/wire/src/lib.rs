@@ -31,7 +31,7 @@ mod test_support;
 
 pub use codec::{DecodeError, MAGIC, MAX_MESSAGE_BYTES, PROTOCOL_VERSION, decode, encode};
 pub use message::{
-    AgentEvent, Command, Counters, Header, Measures, Message, MessageKind, Phase, Sender,
+    AgentEvent, Command, Counters, Decision, Header, Measures, Message, MessageKind, Phase, Sender,
     VehicleSample,
 };
 pub use validate::{Expected, InboundError, Rejection, accept, validate};

@@ -143,6 +143,36 @@ pub enum Command {
         /// The fault tick at which the agents hold.
         stamp: u64,
     },
+    /// The supervisor's state after its check at tick `check_stamp` (PROTOCOL §9.7): which
+    /// pattern is in force from `check_stamp + L` on, and what was completed.
+    Decision(Decision),
+}
+
+/// The pattern sequencer's state after one check (`control::sequencer`), as the supervisor
+/// publishes it at every check tick it is alive for, and as the agents echo it in their status
+/// so that a restarted supervisor can rebuild it. Pattern indices are 0-based.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Decision {
+    /// The check tick this decision was taken at.
+    pub check_stamp: u64,
+    /// The pattern in force at the check.
+    pub current: u32,
+    /// The tick from which `current` has been in force.
+    pub current_start: u64,
+    /// A committed transition not yet in force: (next pattern, its first tick).
+    pub pending: Option<(u32, u64)>,
+    /// Number of patterns accomplished so far.
+    pub completed: u32,
+}
+
+impl Decision {
+    /// The pattern in force at `tick` according to this decision (for ticks from the check on).
+    pub fn pattern_at(&self, tick: u64) -> u32 {
+        match self.pending {
+            Some((next, start)) if tick >= start => next,
+            _ => self.current,
+        }
+    }
 }
 
 /// Something an agent observed and reports for `events.jsonl` and the supervisor.
@@ -212,6 +242,9 @@ pub enum Message {
         counters: Counters,
         /// Telemetry messages published since start.
         telemetry_sent: u64,
+        /// The latest supervisor decision this agent holds (formation runs), for a restarted
+        /// supervisor to rebuild its state from.
+        decision: Option<Decision>,
     },
     /// A (re)started agent announcing the first tick it will publish.
     Join {
@@ -359,6 +392,7 @@ mod tests {
                 measures: Measures::default(),
                 counters: Counters::default(),
                 telemetry_sent: 0,
+                decision: None,
             },
             Message::Join {
                 header: h.clone(),

@@ -1,7 +1,8 @@
 //! Proptest strategies over every message kind, and access to every float in a message.
 
 use crate::message::{
-    AgentEvent, Command, Counters, Header, Measures, Message, Phase, Sender, VehicleSample,
+    AgentEvent, Command, Counters, Decision, Header, Measures, Message, Phase, Sender,
+    VehicleSample,
 };
 use proptest::prelude::*;
 
@@ -60,7 +61,27 @@ fn arb_command() -> impl Strategy<Value = Command> {
             .prop_map(|(index, start_stamp)| Command::Pattern { index, start_stamp }),
         Just(Command::Finish),
         any::<u64>().prop_map(|stamp| Command::Resume { stamp }),
+        arb_decision().prop_map(Command::Decision),
     ]
+}
+
+fn arb_decision() -> impl Strategy<Value = Decision> {
+    (
+        any::<u64>(),
+        any::<u32>(),
+        any::<u64>(),
+        any::<Option<(u32, u64)>>(),
+        any::<u32>(),
+    )
+        .prop_map(
+            |(check_stamp, current, current_start, pending, completed)| Decision {
+                check_stamp,
+                current,
+                current_start,
+                pending,
+                completed,
+            },
+        )
 }
 
 fn arb_event() -> impl Strategy<Value = AgentEvent> {
@@ -104,8 +125,9 @@ pub fn arb_message() -> impl Strategy<Value = Message> {
             (arb_finite(), arb_finite(), arb_finite()),
             any::<[u64; 5]>(),
             any::<u64>(),
+            prop::option::of(arb_decision()),
         )
-            .prop_map(|(header, phase, pattern, m, c, telemetry_sent)| {
+            .prop_map(|(header, phase, pattern, m, c, telemetry_sent, decision)| {
                 Message::Status {
                     header,
                     phase,
@@ -123,6 +145,7 @@ pub fn arb_message() -> impl Strategy<Value = Message> {
                         bytes_sent: c[4],
                     },
                     telemetry_sent,
+                    decision,
                 }
             }),
         (arb_agent_header(), any::<u64>()).prop_map(|(header, start_stamp)| Message::Join {

@@ -12,6 +12,7 @@
 mod agent;
 pub mod design;
 pub mod lyapunov;
+mod vehicle_agent;
 
 #[cfg(test)]
 mod closed_loop_tests;
@@ -20,6 +21,9 @@ pub use agent::{AgentInput, AgentUpdate, agent_update};
 pub use design::{DesignError, SecondOrderDesign};
 pub use lyapunov::{
     AgentLyapunovInput, Lyapunov, lyapunov, spacecraft_lyapunov, virtual_structure_lyapunov,
+};
+pub use vehicle_agent::{
+    VehicleAgent, VehicleSetup, VehicleSnapshot, integrate_xi, received_xi, seed_from_neighbours,
 };
 
 use crate::virtual_structure::{self, CoordinationVector, FormationPattern, VirtualStructureGains};

@@ -8,22 +8,20 @@
 //! supervisor checks (at check ticks) from the agents' measures; every agent that updates at k
 //! (its own period and start offset, [`crate::UpdateClock`]) gathers its in-neighbours' values
 //! ξ_j[k − d] per link (delay, dropout and noise from `control::links`, sender order, the graph
-//! of the tick healed around the dead) and runs [`VehicleAgent::update`]; then every live
+//! of the tick healed around the dead) and runs `control::formation::VehicleAgent::update`; then every live
 //! spacecraft advances one plant step. Cost per tick is O(edges).
 //!
 //! Faults ([`crate::Lifecycle`]): a killed agent stops — its spacecraft is frozen at its state
 //! of the kill tick (the flight computer that simulated it is gone), it leaves the completion
 //! predicate, and with `heal = "bypass"` the ring closes around it. A restarted agent resumes
 //! its spacecraft from its last recorded state (recorded at every fault tick, so positions are
-//! continuous) and seeds ξ_i with [`seed_from_neighbours`] from the values its first update
+//! continuous) and seeds ξ_i with `control::formation::seed_from_neighbours` from the values its first update
 //! would use at the rejoin tick (its own last recorded ξ_i if there are none). A killed
 //! supervisor decides nothing until it is restarted; the agents hold the current pattern.
 
 mod run;
-mod vehicle;
 
 pub use run::{FormationOutcome, PatternSpan};
-pub use vehicle::{VehicleAgent, VehicleSnapshot, integrate_xi, received_xi, seed_from_neighbours};
 
 use scenario::Scenario;
 

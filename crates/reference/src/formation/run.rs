@@ -6,10 +6,10 @@ use control::spacecraft::SpacecraftState;
 use control::virtual_structure::{CoordinationVector, XI_LEN};
 use scenario::{FaultKind, Formation, Scenario};
 
-use super::vehicle::{VehicleAgent, received_xi, seed_from_neighbours};
 use crate::lifecycle::{Lifecycle, Membership, TimedFault, fault_ticks};
 use crate::output::{Counters, Event, EventKind, Observer, Sample};
 use crate::timing::UpdateClock;
+use control::formation::{VehicleAgent, received_xi, seed_from_neighbours};
 
 /// One pattern of the sequence as the run went.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,7 +78,7 @@ impl<'a> Simulation<'a> {
         let dt = scenario.run.dt;
         let clock = UpdateClock::new(scenario);
         let agents: Vec<VehicleAgent> = (0..n)
-            .map(|i| VehicleAgent::new(formation, i, dt, clock.period_ticks(i)))
+            .map(|i| formation.vehicle_agent(i, dt, clock.period_ticks(i)))
             .collect();
         // Healing can create links that no graph has, so every link model counts.
         let links = &scenario.links;
@@ -214,14 +214,10 @@ impl<'a> Simulation<'a> {
         let (last_xi, last_state) = self.last_recorded[a];
         let xi = seed_from_neighbours(&neighbours).unwrap_or(last_xi);
         let period = self.clock.period_ticks(a);
-        self.agents[a] = VehicleAgent::resume(
-            self.formation,
-            a,
-            self.scenario.run.dt,
-            period,
-            xi,
-            last_state,
-        );
+        let setup = self
+            .formation
+            .vehicle_setup(a, self.scenario.run.dt, period);
+        self.agents[a] = VehicleAgent::new(setup, xi, last_state);
     }
 
     /// The neighbour values agent `i` uses at tick `k`, in sender order (§9.1); `count` adds

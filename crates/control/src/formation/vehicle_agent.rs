@@ -8,7 +8,7 @@
 //! 1. [`VehicleAgent::snapshot`]: what it publishes at k — ξ_i[k], X_i[k], X_i^d(ξ_i[k]) (4.1),
 //!    the control it holds, and its measures (goal, sync and tracking errors).
 //! 2. [`VehicleAgent::update`] if it updates at k (its period m_i and offset o_i): the control
-//!    update [`control::formation::agent_update`] from ξ_i[k], X_i[k] and the neighbour values
+//!    update [`agent_update`] from ξ_i[k], X_i[k] and the neighbour values
 //!    received (already impaired: delayed, noisy; dropped ones left out). The saturated control is
 //!    held until the next update, and a new **segment** of ξ_i starts: over the period, ξ_i
 //!    follows (4.8)–(4.11) with the neighbour values, the pattern and e_Ti held, integrated tick
@@ -16,20 +16,19 @@
 //!    Published values between updates are thus the instantiation at the current time, not a
 //!    held or a look-ahead value.
 //! 3. [`VehicleAgent::advance`]: the plant (4.3)/(4.4) one RK4 step of dt with the control held
-//!    ([`control::spacecraft::plant_step`]), and ξ_i to tick k + 1 along its segment.
+//!    ([`spacecraft::plant_step`]), and ξ_i to tick k + 1 along its segment.
 //!
 //! Before its first update an agent holds ξ_i(0) and applies no control.
 
-use control::formation::{AgentInput, AgentUpdate, agent_update};
-use control::sequencer::AgentMeasures;
-use control::spacecraft::{
+use super::{AgentInput, AgentUpdate, agent_update};
+use crate::sequencer::AgentMeasures;
+use crate::spacecraft::{
     self, PlaceHolder, SpacecraftControl, SpacecraftParams, SpacecraftState, TrackingGains,
 };
-use control::virtual_structure::{
+use crate::virtual_structure::{
     self, CoordinationVector, FormationPattern, VirtualStructureGains, XI_LEN,
 };
 use nalgebra::{SVector, Vector3};
-use scenario::Formation;
 use wire::VehicleSample;
 
 /// The ξ_i segment started at an update: ξ_i at the end of each tick of the period.
@@ -49,6 +48,23 @@ pub struct VehicleSnapshot {
     pub sample: VehicleSample,
     /// The measures the supervisor reads at check ticks (the sample's three errors).
     pub measures: AgentMeasures,
+}
+
+/// What stays fixed for one spacecraft agent over a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleSetup {
+    /// Mass, inertia, actuator limits.
+    pub params: SpacecraftParams,
+    /// Gains of (4.6)/(4.7).
+    pub tracking: TrackingGains,
+    /// Its place-holder in the virtual structure.
+    pub place: PlaceHolder,
+    /// Gains of (4.8)–(4.11).
+    pub gains: VirtualStructureGains,
+    /// The plant step (the tick), seconds.
+    pub dt: f64,
+    /// The control period in ticks, ≥ 1.
+    pub period_ticks: u64,
 }
 
 /// One spacecraft agent (module doc).
@@ -73,36 +89,18 @@ const NO_CONTROL: SpacecraftControl = SpacecraftControl {
 };
 
 impl VehicleAgent {
-    /// Agent `me` (0-based) of `formation` at t = 0: ξ_me(0) and its initial spacecraft state,
-    /// with plant step `dt` and control period `period_ticks`·dt.
-    pub fn new(formation: &Formation, me: usize, dt: f64, period_ticks: u64) -> Self {
-        Self::resume(
-            formation,
-            me,
-            dt,
-            period_ticks,
-            formation.initial[me],
-            formation.initial_state(me),
-        )
-    }
-
-    /// Agent `me` resuming with instantiation `xi` and spacecraft state `state` (a restart: the
-    /// last recorded physical state, ξ seeded from the neighbours), no control held.
-    pub fn resume(
-        formation: &Formation,
-        me: usize,
-        dt: f64,
-        period_ticks: u64,
-        xi: CoordinationVector,
-        state: SpacecraftState,
-    ) -> Self {
+    /// An agent with its set-up, starting from instantiation `xi` and spacecraft state `state`
+    /// with no control held: ξ_i(0) and X_i(0) at the start of a run, or — on a restart — ξ
+    /// seeded from the neighbours ([`seed_from_neighbours`]) and the last recorded physical
+    /// state.
+    pub fn new(setup: VehicleSetup, xi: CoordinationVector, state: SpacecraftState) -> Self {
         Self {
-            params: formation.vehicles[me],
-            tracking: formation.tracking[me],
-            place: formation.places[me],
-            gains: formation.gains,
-            dt,
-            period_ticks: period_ticks.max(1),
+            params: setup.params,
+            tracking: setup.tracking,
+            place: setup.place,
+            gains: setup.gains,
+            dt: setup.dt,
+            period_ticks: setup.period_ticks.max(1),
             xi,
             state,
             control: NO_CONTROL,
@@ -227,7 +225,7 @@ impl VehicleAgent {
 /// instantiation (the damping `J_F⁻¹(Γ_Gi + Σ_j a_ij D_S)` with `Γ_Gi = D_G + K_F e_Ti`, plus the
 /// stiffness frequency).
 ///
-/// [`control::formation::agent_update`] advances ξ_i by one RK4 step over the whole control
+/// [`agent_update`] advances ξ_i by one RK4 step over the whole control
 /// period; that is unstable once `h·Γ_Gi > 2.78`, and formation feedback makes `Γ_Gi` grow with
 /// the tracking error by design (Fig. 4.4: `Γ_Gi → ∞` stops the instantiation). Stepping tick by
 /// tick, in sub-steps when needed, keeps every RK4 step inside its stability region
@@ -290,7 +288,7 @@ pub fn received_xi(values: &[f64]) -> Option<CoordinationVector> {
 /// use nalgebra::{UnitQuaternion, Vector3};
 /// let at = |x: f64, yaw: f64| CoordinationVector::at_rest(Vector3::new(x, 0.0, 0.0),
 ///     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw), Vector3::repeat(1.0));
-/// let seed = reference::seed_from_neighbours(&[(1.0, at(0.0, 0.1)), (1.0, at(2.0, 0.3))]).unwrap();
+/// let seed = control::formation::seed_from_neighbours(&[(1.0, at(0.0, 0.1)), (1.0, at(2.0, 0.3))]).unwrap();
 /// assert!((seed.position.x - 1.0).abs() < 1e-12);
 /// assert!((seed.attitude.angle() - 0.2).abs() < 1e-9);
 /// ```
@@ -312,135 +310,4 @@ pub fn seed_from_neighbours(values: &[(f64, CoordinationVector)]) -> Option<Coor
     }
     let mean = sum / total;
     CoordinationVector::from_slice(mean.as_slice()).ok()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::{Matrix3, UnitQuaternion};
-
-    fn formation() -> Formation {
-        let text = include_str!("../../../scenario/tests/fixtures/valid/formation-full.toml");
-        let s = scenario::Scenario::from_toml_str(text, "formation-full.toml").unwrap();
-        s.formation.unwrap()
-    }
-
-    fn at(x: f64, yaw: f64) -> CoordinationVector {
-        CoordinationVector::at_rest(
-            Vector3::new(x, 0.0, 0.0),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
-            Vector3::repeat(1.0),
-        )
-    }
-
-    #[test]
-    fn a_period_of_ticks_ends_on_the_updates_next_xi_and_holds_before_the_first_update() {
-        let f = formation();
-        let mut agent = VehicleAgent::new(&f, 1, 0.1, 5);
-        let x0 = *agent.xi();
-        agent.advance();
-        assert_eq!(*agent.xi(), x0, "no update yet: ξ held");
-        assert_eq!(*agent.control(), NO_CONTROL);
-        let update = agent.update(vec![(1.0, at(3.0, 0.1))], &f.patterns[0]);
-        let mut seen = Vec::new();
-        for _ in 0..5 {
-            agent.advance();
-            seen.push(*agent.xi());
-        }
-        assert_eq!(seen[4], update.next_xi, "the segment ends on next_xi");
-        assert!(
-            seen.windows(2).all(|w| w[0] != w[1]),
-            "ξ moves at every tick"
-        );
-        agent.advance();
-        assert_eq!(*agent.xi(), update.next_xi, "held after the segment");
-        // the held control is the update's
-        assert_eq!(*agent.control(), update.control);
-    }
-
-    #[test]
-    fn integrate_xi_is_one_step_per_tick_normally_and_stays_stable_when_feedback_is_stiff() {
-        let f = formation();
-        let neighbour = at(1.0, 0.2);
-        let refs = [(1.0, &neighbour)];
-        let start = at(0.0, 0.0);
-        let p = &f.patterns[0];
-        let plain = integrate_xi(&start, &refs, p, 0.0, &f.gains, 0.1, 3);
-        let mut xi = start;
-        for value in &plain {
-            xi = virtual_structure::step(&xi, &refs, p, 0.0, &f.gains, 0.1);
-            assert_eq!(*value, xi);
-        }
-        // Γ = D_G + K_F e_T with a huge tracking error: one RK4 step of a whole period blows up,
-        // the sub-stepped integration decays
-        let mut stiff = f.gains;
-        stiff.formation_feedback = Matrix3::identity() * 10.0;
-        let mut moving = start;
-        moving.angular_velocity = Vector3::new(0.0, 0.0, 0.01);
-        moving.velocity = Vector3::new(0.1, 0.0, 0.0);
-        let e_t = 100.0;
-        let one = virtual_structure::step(&moving, &refs, p, e_t, &stiff, 0.6);
-        assert!(
-            one.velocity.norm() > 10.0 * moving.velocity.norm(),
-            "{}",
-            one.velocity
-        );
-        let sub = integrate_xi(&moving, &refs, p, e_t, &stiff, 0.1, 6);
-        let end = sub.last().unwrap();
-        assert!(
-            end.velocity.norm() < 1e-3 * moving.velocity.norm(),
-            "{}",
-            end.velocity
-        );
-        assert!(end.angular_velocity.norm() < moving.angular_velocity.norm());
-    }
-
-    #[test]
-    fn the_seed_is_the_weighted_mean_with_quaternions_in_one_hemisphere() {
-        let mut flipped = at(4.0, 0.4);
-        flipped.attitude = UnitQuaternion::new_unchecked(-flipped.attitude.into_inner());
-        let seed = seed_from_neighbours(&[(3.0, at(0.0, 0.0)), (1.0, flipped)]).unwrap();
-        assert!((seed.position.x - 1.0).abs() < 1e-12);
-        assert!(seed.attitude.w > 0.9 && (seed.attitude.norm() - 1.0).abs() < 1e-15);
-        let yaw = seed.attitude.euler_angles().2;
-        assert!(yaw > 0.0 && yaw < 0.2, "between 0 and 0.4, nearer 0: {yaw}");
-        assert!(seed_from_neighbours(&[]).is_none());
-        assert!(seed_from_neighbours(&[(0.0, at(1.0, 0.0))]).is_none());
-        assert!(
-            received_xi(&[0.0; 19]).is_none(),
-            "a zero quaternion is not a coordination vector"
-        );
-    }
-
-    #[test]
-    fn the_snapshot_measures_goal_sync_and_tracking() {
-        let f = formation();
-        let mut agent = VehicleAgent::new(&f, 0, 0.1, 4);
-        let p = f.patterns[0];
-        let s = agent.snapshot(&p);
-        let goal = f.initial[0].difference(&p.to_coordination_vector()).norm();
-        assert_eq!(s.measures.goal, goal);
-        assert_eq!(
-            s.measures.sync, 0.0,
-            "nothing compared before the first update"
-        );
-        let expected = spacecraft::tracking_error(
-            &f.initial_state(0),
-            &spacecraft::desired_state(&f.initial[0], &f.places[0]),
-        );
-        assert_eq!(s.measures.tracking, expected.squared_norm.sqrt());
-        assert_eq!(s.sample.tracking_error, s.measures.tracking);
-        assert_eq!(
-            (
-                s.sample.state.len(),
-                s.sample.desired.len(),
-                s.sample.controls.len()
-            ),
-            (13, 13, 6)
-        );
-        let n = at(2.0, 0.0);
-        agent.update(vec![(1.0, n)], &p);
-        let after = agent.snapshot(&p);
-        assert_eq!(after.measures.sync, f.initial[0].difference(&n).norm());
-    }
 }

@@ -1,0 +1,98 @@
+//! What the supervisor listens to — the agents' statuses, their liveliness, the commands of the
+//! run (the launcher's `Resume`) — checked with `wire::accept` and merged into one channel.
+
+use std::sync::Arc;
+
+use tokio::sync::mpsc::{UnboundedReceiver, unbounded_channel};
+use tokio::task::JoinHandle;
+use transport::{Transport, TransportError};
+use wire::keys::{self, KeyKind, RunId};
+use wire::{Command, Expected, Measures, Message, Phase, Sender};
+
+/// One thing the supervisor heard.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Inbound {
+    /// An agent's status at `stamp`.
+    Status {
+        /// 0-based.
+        agent: usize,
+        /// The tick of the status.
+        stamp: u64,
+        /// Its phase.
+        phase: Phase,
+        /// Its measures at that tick.
+        measures: Measures,
+    },
+    /// An agent's token appeared or vanished.
+    Alive {
+        /// 0-based.
+        agent: usize,
+        /// Whether it is up.
+        alive: bool,
+    },
+    /// The launcher resumed the hold at fault tick `stamp`.
+    Resumed(u64),
+}
+
+/// The merged inbound stream; the forwarding tasks end with it.
+pub struct Inbox {
+    pub receiver: UnboundedReceiver<Inbound>,
+    tasks: Vec<JoinHandle<()>>,
+}
+
+impl Drop for Inbox {
+    fn drop(&mut self) {
+        for task in &self.tasks {
+            task.abort();
+        }
+    }
+}
+
+/// Subscribes to `status/*`, `command` and watches `alive/agent/*`.
+pub fn listen(transport: &Arc<dyn Transport>, run: &RunId) -> Result<Inbox, TransportError> {
+    let (tx, receiver) = unbounded_channel();
+    let mut tasks = Vec::new();
+    for key in [keys::status_all(run), keys::command(run)] {
+        let mut subscription = transport.subscribe(&key)?;
+        let tx = tx.clone();
+        let run = run.clone();
+        tasks.push(tokio::spawn(async move {
+            while let Some(sample) = subscription.recv().await {
+                let expected = Expected::for_key(&run, &sample.key);
+                let inbound = match wire::accept(&sample.payload, &expected) {
+                    Ok(Message::Status { header, phase, measures, .. }) => match header.sender {
+                        Sender::Agent(id) => Some(Inbound::Status { agent: id as usize - 1, stamp: header.stamp, phase, measures }),
+                        _ => None,
+                    },
+                    Ok(Message::Command { command: Command::Resume { stamp }, .. }) => Some(Inbound::Resumed(stamp)),
+                    Ok(_) => None,
+                    Err(e) => {
+                        tracing::warn!(key = %sample.key, reason = e.label(), "rejected an inbound message: {e}");
+                        None
+                    }
+                };
+                if let Some(inbound) = inbound
+                    && tx.send(inbound).is_err()
+                {
+                    break;
+                }
+            }
+        }));
+    }
+    let mut watch = transport.watch_liveliness(&keys::agent_alive_all(run))?;
+    tasks.push(tokio::spawn(async move {
+        while let Some(change) = watch.recv().await {
+            if let Some(KeyKind::AgentAlive(id)) = keys::parse(&change.key).map(|k| k.kind)
+                && tx
+                    .send(Inbound::Alive {
+                        agent: id as usize - 1,
+                        alive: change.alive,
+                    })
+                    .is_err()
+            {
+                break;
+            }
+        }
+    }));
+    Ok(Inbox { receiver, tasks })
+}
