@@ -14,8 +14,9 @@ use crate::load;
 /// The options of `flotilla launch`.
 #[derive(Debug, clap::Args)]
 pub struct LaunchArgs {
-    /// The scenario file.
-    pub scenario: PathBuf,
+    /// The scenario file; without one, the built-in default: the nine-spacecraft formation of
+    /// Sec. 4.2.4 (`scenarios/spacecraft-nine.toml`).
+    pub scenario: Option<PathBuf>,
     /// The run folder (default: runs/<name>-<timestamp>).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -30,6 +31,18 @@ pub struct LaunchArgs {
     /// How to show progress.
     #[arg(long, value_enum, default_value_t = ProgressArg::Auto)]
     pub progress: ProgressArg,
+}
+
+/// How the built-in default scenario is named in messages.
+const DEFAULT_SCENARIO_NAME: &str = "built-in scenarios/spacecraft-nine.toml";
+
+/// The built-in default scenario: the nine-spacecraft formation, compiled into the binary.
+const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/spacecraft-nine.toml");
+
+fn default_scenario() -> Result<scenario::Scenario, Failure> {
+    scenario::Scenario::from_toml_str(DEFAULT_SCENARIO, DEFAULT_SCENARIO_NAME)
+        .context("the built-in default scenario is invalid")
+        .or_runtime()
 }
 
 /// `--progress`.
@@ -59,7 +72,16 @@ impl From<ProgressArg> for ProgressMode {
 /// Launches the run; exit 1 if an `[expect]` check failed, 2 for bad input, 3 if the run
 /// failed (every child process is stopped in every case).
 pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
-    let scenario = load::scenario_file(&args.scenario)?;
+    let (path, scenario) = match &args.scenario {
+        Some(path) => (path.clone(), load::scenario_file(path)?),
+        None => (PathBuf::from(DEFAULT_SCENARIO_NAME), default_scenario()?),
+    };
+    if scenario.formation.is_some() && scenario.run.mode == scenario::Mode::Wall {
+        return Err(Failure::Usage(anyhow::anyhow!(
+            "{}: vehicle formations launch in stepped mode only; set [run] mode = \"stepped\" (or run `flotilla simulate`)",
+            path.display()
+        )));
+    }
     let folder = args
         .out
         .clone()
@@ -67,7 +89,7 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
     let executable = std::env::current_exe()
         .context("cannot find the path of this flotilla executable to start the children")
         .or_runtime()?;
-    let mut options = LaunchOptions::new(&args.scenario, scenario, folder, executable);
+    let mut options = LaunchOptions::new(&path, scenario, folder, executable);
     options.routers.clone_from(&args.router);
     options.zenoh_config.clone_from(&args.zenoh_config);
     options.progress = args.progress.into();

@@ -35,6 +35,15 @@ pub enum LaunchError {
     /// The run id could not be formed.
     #[error("cannot form a run id: {0}")]
     RunId(#[from] wire::keys::RunIdError),
+    /// The scenario is a `[study]` (a single-process worked example of Sec. 4.3.3, 5.2.4 or
+    /// 5.3), which has no agent processes to launch.
+    #[error(
+        "{path} is a [study] scenario, a single-process worked example with no agent processes to launch; run it with `flotilla simulate {path}`"
+    )]
+    Study {
+        /// The scenario file given.
+        path: PathBuf,
+    },
     /// The `--zenoh-config` file is unreadable or invalid.
     #[error("--zenoh-config {path}: {source}")]
     ZenohConfig {
@@ -154,12 +163,13 @@ pub enum LaunchError {
 
 impl LaunchError {
     /// Whether the error is the user's input (exit code 2) rather than a runtime failure
-    /// (exit code 3): a bad `--router` endpoint or `--zenoh-config` file, or a run folder that
-    /// already holds another run.
+    /// (exit code 3): a `[study]` scenario, a bad `--router` endpoint or `--zenoh-config`
+    /// file, or a run folder that already holds another run.
     pub fn is_usage(&self) -> bool {
         matches!(
             self,
-            LaunchError::ZenohConfig { .. }
+            LaunchError::Study { .. }
+                | LaunchError::ZenohConfig { .. }
                 | LaunchError::RouterEndpoints { .. }
                 | LaunchError::Folder(record::RecordError::NotEmpty(_))
         )

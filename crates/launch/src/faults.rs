@@ -43,6 +43,8 @@ pub struct ResumeFile {
     pub dead: Vec<u32>,
     /// Live agents (1-based) that rejoined earlier, with their rejoin ticks.
     pub join_stamps: Vec<(u32, u64)>,
+    /// Formation runs: the latest supervisor decision the live agents hold.
+    pub decision: Option<wire::Decision>,
 }
 
 /// Groups the schedule by tick, keeping the scenario's order within a tick.
@@ -250,12 +252,19 @@ impl Orchestrator<'_> {
 
     /// Writes `<logs>/agent-<id>-resume-<tick>.json` from the agent's last recorded telemetry.
     fn write_resume_file(&self, tick: u64, id: u32) -> Result<PathBuf, LaunchError> {
-        let (last, roster) = {
+        let (last, roster, decision) = {
             let state = self.recorder.lock();
             let last = state
                 .agent(id)
                 .and_then(|a| a.lives.iter().rev().find_map(|l| l.last_telemetry.clone()));
-            (last, state.roster.clone())
+            let decision = state
+                .roster
+                .live_ids()
+                .into_iter()
+                .filter(|&j| j != id)
+                .filter_map(|j| state.agent(j)?.lives.last()?.status?.decision)
+                .max_by_key(|d| d.check_stamp);
+            (last, state.roster.clone(), decision)
         };
         let resume = match last {
             Some(last) => ResumeFile {
@@ -271,6 +280,7 @@ impl Orchestrator<'_> {
                         (join > 0).then_some((j, join))
                     })
                     .collect(),
+                decision,
             },
             None => return Err(LaunchError::NothingToResume { agent: id }),
         };
@@ -326,6 +336,7 @@ mod tests {
             vehicle_state: None,
             dead: vec![6],
             join_stamps: vec![(2, 300)],
+            decision: None,
         };
         let json: serde_json::Value = serde_json::to_value(&resume).expect("serialises");
         assert_eq!(

@@ -139,6 +139,11 @@ impl LaunchReport {
 pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError> {
     let started = Instant::now();
     let mut signals = signals::Signals::install().map_err(LaunchError::Signals)?;
+    if options.scenario.study.is_some() {
+        return Err(LaunchError::Study {
+            path: options.scenario_path.clone(),
+        });
+    }
     Network::check(&options.routers, options.zenoh_config.as_deref())?;
     let folder = RunFolder::create(&options.run_folder)?;
     let scenario_file =
@@ -180,6 +185,8 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         orchestrator.run_faults().await?;
         orchestrator.finish().await?;
         let reaped = orchestrator.reap().await;
+        let decisions = orchestrator.recorder.lock().decisions.clone();
+        orchestrator.timeline.patterns(&decisions);
         Ok::<_, LaunchError>((orchestrator.timeline.events(), reaped.err()))
     };
     let outcome = tokio::select! {

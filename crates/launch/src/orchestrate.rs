@@ -474,6 +474,7 @@ mod tests {
             measures: Measures::default(),
             counters: Counters::default(),
             telemetry_sent: telemetry,
+            decision: None,
         });
         state.apply_sample(
             &keys::status(&run(), agent),

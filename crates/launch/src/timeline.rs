@@ -17,6 +17,9 @@ pub struct Timeline {
     agents: usize,
     switches: Vec<Event>,
     faults: Vec<Event>,
+    /// Formation runs: pattern starts and completions, from the supervisor's decisions.
+    patterns: Vec<(u64, u8, Event)>,
+    formation: bool,
 }
 
 impl Timeline {
@@ -48,7 +51,61 @@ impl Timeline {
             agents: scenario.topology.agents,
             switches,
             faults: Vec::new(),
+            patterns: Vec::new(),
+            formation: scenario.formation.is_some(),
         }
+    }
+
+    /// Records the pattern events the supervisor's decisions imply, as the formation reference
+    /// emits them: pattern 1 starts at tick 0; a pattern completes at the check tick whose
+    /// decision counts it; the next one starts at the tick its transition names.
+    pub fn patterns(&mut self, decisions: &[wire::Decision]) {
+        if !self.formation {
+            return;
+        }
+        let mut sorted = decisions.to_vec();
+        sorted.sort_by_key(|d| d.check_stamp);
+        sorted.dedup_by_key(|d| d.check_stamp);
+        let at = |tick: u64, kind| Event {
+            time: tick as f64 * self.dt,
+            tick,
+            kind,
+        };
+        let mut events = vec![(0, 0, at(0, EventKind::PatternStart { index: 1 }))];
+        let mut completed = 0;
+        let mut started: Vec<(u32, u64)> = Vec::new();
+        for d in &sorted {
+            for index in completed..d.completed {
+                events.push((
+                    d.check_stamp,
+                    2,
+                    at(
+                        d.check_stamp,
+                        EventKind::PatternComplete {
+                            index: index as usize + 1,
+                        },
+                    ),
+                ));
+            }
+            completed = completed.max(d.completed);
+            if let Some((next, start)) = d.pending
+                && start <= self.ticks
+                && !started.contains(&(next, start))
+            {
+                started.push((next, start));
+                events.push((
+                    start,
+                    0,
+                    at(
+                        start,
+                        EventKind::PatternStart {
+                            index: next as usize + 1,
+                        },
+                    ),
+                ));
+            }
+        }
+        self.patterns = events;
     }
 
     /// Records a fault event (kill, detection, restart …) at `tick`.
@@ -67,11 +124,18 @@ impl Timeline {
 
     /// Every event in order: start, then per tick the faults and the switch, then the end.
     pub fn events(&self) -> Vec<Event> {
+        // Per tick, as the references emit them: a pattern start, the faults, a pattern
+        // completion (the supervisor's check), the switch (the tick's updates).
         let mut middle: Vec<(u64, u8, &Event)> = self
             .faults
             .iter()
-            .map(|e| (e.tick, 0, e))
-            .chain(self.switches.iter().map(|e| (e.tick, 1, e)))
+            .map(|e| (e.tick, 1, e))
+            .chain(self.switches.iter().map(|e| (e.tick, 3, e)))
+            .chain(
+                self.patterns
+                    .iter()
+                    .map(|(tick, order, e)| (*tick, *order, e)),
+            )
             .collect();
         // Stable: faults of one tick keep the order in which they were applied.
         middle.sort_by_key(|(tick, order, _)| (*tick, *order));

@@ -21,6 +21,8 @@ pub struct StatusRecord {
     pub counters: Counters,
     /// Telemetry messages the process published.
     pub telemetry_sent: u64,
+    /// The latest supervisor decision the process holds (formation runs).
+    pub decision: Option<wire::Decision>,
 }
 
 /// The last telemetry of a life: what a restart resumes from.
@@ -178,6 +180,8 @@ pub struct RecordState {
     pub started: Option<Instant>,
     /// When the first `Command::Finish` was seen.
     pub finish_seen: Option<Instant>,
+    /// Every supervisor decision seen (formation runs), in arrival order.
+    pub decisions: Vec<wire::Decision>,
     /// Frames the recorder rejected.
     pub rejected: u64,
     /// Frames accepted.
@@ -212,6 +216,7 @@ impl RecordState {
             reports: Vec::new(),
             started: None,
             finish_seen: None,
+            decisions: Vec::new(),
             rejected: 0,
             accepted: 0,
             progress: 0,
@@ -288,6 +293,7 @@ impl RecordState {
                     phase,
                     counters,
                     telemetry_sent,
+                    decision,
                     ..
                 },
             ) if known(a) => {
@@ -296,6 +302,7 @@ impl RecordState {
                     stamp: header.stamp,
                     counters,
                     telemetry_sent,
+                    decision,
                 };
                 if let Some(record) = self.agent_mut(a) {
                     let life = record.life_mut();
@@ -314,6 +321,7 @@ impl RecordState {
                     phase,
                     counters,
                     telemetry_sent,
+                    decision,
                     ..
                 },
             ) => {
@@ -326,6 +334,7 @@ impl RecordState {
                     stamp: header.stamp,
                     counters,
                     telemetry_sent,
+                    decision,
                 });
             }
             (Some(KeyKind::Event(a)), Message::Event { event, .. }) if known(a) => {
@@ -346,6 +355,7 @@ impl RecordState {
                         tracing::info!("Finish sent by the {}", header.sender);
                         self.finish_seen.get_or_insert(now);
                     }
+                    Command::Decision(d) => self.decisions.push(d),
                     Command::Pattern { .. } | Command::Resume { .. } => {}
                 }
             }
@@ -409,6 +419,7 @@ mod tests {
                 ..Counters::default()
             },
             telemetry_sent,
+            decision: None,
         })
     }
 
