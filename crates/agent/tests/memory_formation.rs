@@ -7,11 +7,12 @@ use std::sync::Arc;
 
 use agent::{AgentConfig, Resume};
 use reference::{Collect, Sample};
+use scenario::FaultKind;
 use scenario::Scenario;
 use supervisor::SupervisorConfig;
 use transport::{MemoryHub, Transport};
 use wire::keys::{self, RunId};
-use wire::{Message, Phase};
+use wire::{AgentEvent, Message, Phase, Sender};
 
 fn spacecraft(extra: &str, duration: f64) -> Scenario {
     let path = format!(
@@ -30,15 +31,119 @@ fn sorted(mut samples: Vec<Sample>) -> Vec<Sample> {
     samples
 }
 
-/// Runs the scenario distributed; faults are applied the launcher's way (hold, act, resume).
+/// What the test's launcher has seen so far.
+#[derive(Default)]
+struct Seen {
+    samples: Vec<Sample>,
+    /// Each agent's last telemetry: what a restart resumes from.
+    last: std::collections::BTreeMap<usize, Sample>,
+    /// Each agent's latest Holding status: (tick, decision).
+    holding: std::collections::BTreeMap<usize, (u64, Option<wire::Decision>)>,
+    /// (reporter, event) pairs.
+    events: Vec<(usize, AgentEvent)>,
+    supervisor_up: bool,
+}
+
+/// The launcher's side of the in-memory run: it records telemetry, statuses, events and the
+/// supervisor's liveliness, and waits on them (never on a timer).
+struct Launcher {
+    telemetry: transport::Subscription,
+    statuses: transport::Subscription,
+    events: transport::Subscription,
+    supervisor: transport::LivelinessWatch,
+    seen: Seen,
+}
+
+impl Launcher {
+    async fn until(&mut self, what: &str, done: impl Fn(&Seen) -> bool) {
+        let guard = std::time::Duration::from_secs(60);
+        while !done(&self.seen) {
+            let step = async {
+                tokio::select! {
+                    Some(s) = self.telemetry.recv() => Inbound::Telemetry(s.payload),
+                    Some(s) = self.statuses.recv() => Inbound::Status(s.payload),
+                    Some(s) = self.events.recv() => Inbound::Event(s.payload),
+                    Some(a) = self.supervisor.recv() => Inbound::Supervisor(a.alive),
+                }
+            };
+            let inbound = tokio::time::timeout(guard, step)
+                .await
+                .unwrap_or_else(|_| panic!("no news while waiting for {what}"));
+            self.apply(inbound);
+        }
+    }
+
+    fn apply(&mut self, inbound: Inbound) {
+        let seen = &mut self.seen;
+        match inbound {
+            Inbound::Telemetry(p) => {
+                if let Ok(Message::Telemetry {
+                    header,
+                    xi,
+                    vehicle,
+                }) = wire::decode(&p)
+                    && let Sender::Agent(a) = header.sender
+                {
+                    let sample = Sample {
+                        agent: a as usize - 1,
+                        tick: header.stamp,
+                        time: header.time,
+                        xi,
+                        vehicle,
+                    };
+                    seen.last.insert(sample.agent, sample.clone());
+                    seen.samples.push(sample);
+                }
+            }
+            Inbound::Status(p) => {
+                if let Ok(Message::Status {
+                    header,
+                    phase: Phase::Holding,
+                    decision,
+                    ..
+                }) = wire::decode(&p)
+                    && let Sender::Agent(a) = header.sender
+                {
+                    seen.holding
+                        .insert(a as usize - 1, (header.stamp, decision));
+                }
+            }
+            Inbound::Event(p) => {
+                if let Ok(Message::Event { header, event }) = wire::decode(&p)
+                    && let Sender::Agent(a) = header.sender
+                {
+                    seen.events.push((a as usize - 1, event));
+                }
+            }
+            Inbound::Supervisor(up) => seen.supervisor_up = up,
+        }
+    }
+}
+
+enum Inbound {
+    Telemetry(Vec<u8>),
+    Status(Vec<u8>),
+    Event(Vec<u8>),
+    Supervisor(bool),
+}
+
+/// Runs the scenario distributed; faults are applied the launcher's way: wait until every live
+/// agent holds at the fault tick, apply the fault, wait until its effect is seen, resume.
 async fn distributed(scenario: Scenario) -> Vec<Sample> {
     let scenario = Arc::new(scenario);
     let hub = MemoryHub::new();
     let run = RunId::new("memory-formation").unwrap();
-    let recorder = hub.session();
-    let mut telemetry = recorder.subscribe(&keys::telemetry_all(&run)).unwrap();
-    let mut statuses = recorder.subscribe(&keys::status_all(&run)).unwrap();
-    let command = recorder
+    let session = hub.session();
+    let mut launcher = Launcher {
+        telemetry: session.subscribe(&keys::telemetry_all(&run)).unwrap(),
+        statuses: session.subscribe(&keys::status_all(&run)).unwrap(),
+        events: session.subscribe(&keys::event_all(&run)).unwrap(),
+        supervisor: session
+            .watch_liveliness(&keys::supervisor_alive(&run))
+            .unwrap(),
+        seen: Seen::default(),
+    };
+    let command = session
         .declare_publisher(&keys::command(&run), Default::default())
         .unwrap();
     let spawn_agent = |i: usize, resume: Option<Resume>| {
@@ -63,111 +168,85 @@ async fn distributed(scenario: Scenario) -> Vec<Sample> {
         (t, tokio::spawn(supervisor::run(cfg, handle)))
     };
     let mut sup = Some(spawn_supervisor(false));
-    let mut agents: Vec<Option<_>> = (0..scenario.topology.agents)
-        .map(|i| Some(spawn_agent(i, None)))
-        .collect();
-    let mut samples = Vec::new();
-    let mut last: Vec<Option<Sample>> = vec![None; agents.len()];
-    let mut holding: std::collections::BTreeMap<usize, (u64, Option<wire::Decision>)> =
-        Default::default();
-    let dt = scenario.run.dt;
+    let n = scenario.topology.agents;
+    let mut agents: Vec<Option<_>> = (0..n).map(|i| Some(spawn_agent(i, None))).collect();
     let mut dead: Vec<u32> = Vec::new();
+    let dt = scenario.run.dt;
     for fault in &scenario.faults {
         let k = (fault.at / dt).round() as u64;
-        // wait until every live agent holds at k
-        loop {
-            while let Some(s) = telemetry.try_recv() {
-                if let Ok(Message::Telemetry {
-                    header,
-                    xi,
-                    vehicle,
-                }) = wire::decode(&s.payload)
-                {
-                    let agent = match header.sender {
-                        wire::Sender::Agent(a) => a as usize - 1,
-                        _ => continue,
-                    };
-                    let sample = Sample {
-                        agent,
-                        tick: header.stamp,
-                        time: header.time,
-                        xi,
-                        vehicle,
-                    };
-                    last[agent] = Some(sample.clone());
-                    samples.push(sample);
-                }
-            }
-            if let Some(s) = statuses.try_recv() {
-                if let Ok(Message::Status {
-                    header,
-                    phase: Phase::Holding,
-                    decision,
-                    ..
-                }) = wire::decode(&s.payload)
-                    && let wire::Sender::Agent(a) = header.sender
-                {
-                    holding.insert(a as usize - 1, (header.stamp, decision));
-                }
-                continue;
-            }
-            let live = (0..agents.len()).filter(|i| !dead.contains(&(*i as u32 + 1)));
-            if live
-                .clone()
-                .all(|i| holding.get(&i).is_some_and(|h| h.0 == k))
-            {
-                break;
-            }
-            tokio::time::sleep(std::time::Duration::from_millis(1)).await;
-        }
+        let live: Vec<usize> = (0..n)
+            .filter(|i| !dead.contains(&(*i as u32 + 1)))
+            .collect();
+        launcher
+            .until("every live agent to hold", |s| {
+                live.iter()
+                    .all(|i| s.holding.get(i).is_some_and(|h| h.0 == k))
+            })
+            .await;
         match fault.kind {
-            scenario::FaultKind::Kill(a) => {
+            FaultKind::Kill(a) => {
                 if let Some((t, _)) = agents[a].take() {
                     t.kill();
                 }
                 dead.push(a as u32 + 1);
-                holding.remove(&a);
+                let others: Vec<usize> = live.iter().copied().filter(|&i| i != a).collect();
+                let lost = AgentEvent::NeighbourLost {
+                    agent: a as u32 + 1,
+                };
+                launcher
+                    .until("every survivor to see the death", |s| {
+                        others.iter().all(|i| s.events.contains(&(*i, lost)))
+                    })
+                    .await;
             }
-            scenario::FaultKind::Restart(a) => {
+            FaultKind::Restart(a) => {
                 dead.retain(|d| *d != a as u32 + 1);
-                let rec = last[a].clone().unwrap();
-                let decision = holding
+                let last = launcher.seen.last[&a].clone();
+                let decision = launcher
+                    .seen
+                    .holding
                     .values()
                     .filter_map(|h| h.1)
                     .max_by_key(|d| d.check_stamp);
                 let resume = Resume {
                     tick: k,
-                    xi: rec.xi.clone(),
-                    vehicle_state: rec.vehicle.map(|v| v.state),
+                    xi: last.xi,
+                    vehicle_state: last.vehicle.map(|v| v.state),
                     dead: dead.clone(),
                     join_stamps: Vec::new(),
                     decision,
                 };
                 agents[a] = Some(spawn_agent(a, Some(resume)));
-                while !holding.get(&a).is_some_and(|h| h.0 == k) {
-                    if let Some(s) = statuses.recv().await
-                        && let Ok(Message::Status {
-                            header,
-                            phase: Phase::Holding,
-                            decision,
-                            ..
-                        }) = wire::decode(&s.payload)
-                        && let wire::Sender::Agent(x) = header.sender
-                    {
-                        holding.insert(x as usize - 1, (header.stamp, decision));
-                    }
-                }
+                let others: Vec<usize> = live.clone();
+                let joined = AgentEvent::NeighbourJoined {
+                    agent: a as u32 + 1,
+                };
+                launcher
+                    .until(
+                        "the restarted agent to hold and the others to see it",
+                        |s| {
+                            s.holding.get(&a).is_some_and(|h| h.0 == k)
+                                && others.iter().all(|i| s.events.contains(&(*i, joined)))
+                        },
+                    )
+                    .await;
             }
-            scenario::FaultKind::KillSupervisor => {
+            FaultKind::KillSupervisor => {
                 if let Some((t, _)) = sup.take() {
                     t.kill();
                 }
+                launcher
+                    .until("the supervisor's token to vanish", |s| !s.supervisor_up)
+                    .await;
             }
-            scenario::FaultKind::RestartSupervisor => sup = Some(spawn_supervisor(true)),
+            FaultKind::RestartSupervisor => {
+                sup = Some(spawn_supervisor(true));
+                launcher
+                    .until("the supervisor's token", |s| s.supervisor_up)
+                    .await;
+            }
         }
-        // crude but sufficient in memory: let the kill/join propagate before resuming
-        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
-        let header = wire::Header::new(run.as_str(), wire::Sender::Launcher, k, k as f64 * dt);
+        let header = wire::Header::new(run.as_str(), Sender::Launcher, k, k as f64 * dt);
         command
             .put(wire::encode(&Message::Command {
                 header,
@@ -181,27 +260,10 @@ async fn distributed(scenario: Scenario) -> Vec<Sample> {
     if let Some(s) = sup {
         s.1.await.unwrap().unwrap();
     }
-    while let Some(s) = telemetry.try_recv() {
-        if let Ok(Message::Telemetry {
-            header,
-            xi,
-            vehicle,
-        }) = wire::decode(&s.payload)
-        {
-            let agent = match header.sender {
-                wire::Sender::Agent(a) => a as usize - 1,
-                _ => continue,
-            };
-            samples.push(Sample {
-                agent,
-                tick: header.stamp,
-                time: header.time,
-                xi,
-                vehicle,
-            });
-        }
+    while let Some(s) = launcher.telemetry.try_recv() {
+        launcher.apply(Inbound::Telemetry(s.payload));
     }
-    sorted(samples)
+    sorted(launcher.seen.samples)
 }
 
 fn reference(scenario: &Scenario) -> Vec<Sample> {

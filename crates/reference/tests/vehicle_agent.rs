@@ -1,6 +1,6 @@
 //! The per-agent spacecraft core (`control::formation::VehicleAgent`) on a scenario fixture.
 
-use control::formation::{VehicleAgent, integrate_xi, received_xi, seed_from_neighbours};
+use control::formation::{integrate_xi, received_xi, seed_from_neighbours};
 use control::spacecraft::{self, SpacecraftControl};
 use control::virtual_structure::{self, CoordinationVector};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};

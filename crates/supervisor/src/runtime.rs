@@ -34,7 +34,6 @@ pub async fn run(
         &keys::supervisor_status(&run),
         PublishOptions { express: true },
     )?;
-    let _token = transport.declare_token(&keys::supervisor_alive(&run))?;
     let mut alive = vec![false; n];
     let mut phase: BTreeMap<usize, Phase> = BTreeMap::new();
     let mut resumed: BTreeSet<u64> = BTreeSet::new();
@@ -59,6 +58,9 @@ pub async fn run(
         }
         tracing::info!(started, tick = recovered.tick, decision = ?recovered.decision, "recovered the run's position from the agents");
     }
+    // The token last: once others see it, a recovering supervisor has read where the run stands
+    // (the launcher resumes the agents only then).
+    let _token = transport.declare_token(&keys::supervisor_alive(&run))?;
     let mut started_run = false;
     let mut decisions = 0;
     loop {
