@@ -6,7 +6,7 @@
 //! The tolerance, and the measurements behind it, are in the header of
 //! `scenarios/consensus-ring-wall.toml`: while every timer fires within 17 ms of wall time of its
 //! nominal instant, the wall run makes the reference's updates in the reference's order and is
-//! bit-identical to it (10 of 10 launches on the shared machine); a late timer swaps two
+//! bit-identical to it (20 of 20 launches on the shared machine); a late timer swaps two
 //! neighbours' updates and moves the agreed value by up to about 0.06 (at most 0.083 seen with
 //! six busy loops on the two cores; at most 0.25 in a model with ±33 ms timer errors).
 
