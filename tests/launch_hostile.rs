@@ -411,9 +411,6 @@ fn wrong_kind_frames(
 }
 
 #[test]
-#[ignore = "known hole: wire::accept does not check a message's kind against its key, so a Join \
-            published on state/<j> passes and is applied (the numbers move by ~3e-3), and a \
-            Telemetry there is dropped without being counted"]
 fn messages_of_the_wrong_kind_for_the_key_are_rejected_too() {
     assert_rejected_and_never_applied(&attack(wrong_kind_frames));
 }

@@ -343,7 +343,7 @@ mod tests {
             json,
             serde_json::json!({
                 "tick": 800, "xi": [0.25, -1.5], "vehicle_state": null,
-                "dead": [6], "join_stamps": [[2, 300]]
+                "dead": [6], "join_stamps": [[2, 300]], "decision": null
             })
         );
         let back: ResumeFile = serde_json::from_value(json).expect("reads back");

@@ -16,7 +16,7 @@
 //!
 //! Agent ids `<i>` are written in decimal, 1-based, without leading zeros.
 
-use crate::message::Sender;
+use crate::message::{MessageKind, Sender};
 
 /// The first chunk of every key.
 pub const ROOT: &str = "flotilla";
@@ -126,6 +126,26 @@ pub enum KeyKind {
     AgentQuery(u32),
     /// `replay/<i>`: requests that agent i re-publish its states (any agent may send one).
     Replay(u32),
+}
+
+impl KeyKind {
+    /// The only kind of message published on such a key: `State` on `state/<i>`, `Status` on
+    /// `status/…` and on queryable replies (`query/agent/<i>`), and so on; `None` for liveliness
+    /// keys, which carry no messages.
+    pub fn message_kind(&self) -> Option<MessageKind> {
+        Some(match self {
+            KeyKind::State(_) => MessageKind::State,
+            KeyKind::Telemetry(_) => MessageKind::Telemetry,
+            KeyKind::Status(_) | KeyKind::SupervisorStatus | KeyKind::AgentQuery(_) => {
+                MessageKind::Status
+            }
+            KeyKind::Event(_) => MessageKind::Event,
+            KeyKind::Join(_) => MessageKind::Join,
+            KeyKind::Command => MessageKind::Command,
+            KeyKind::Replay(_) => MessageKind::Replay,
+            KeyKind::AgentAlive(_) | KeyKind::SupervisorAlive => return None,
+        })
+    }
 }
 
 /// A parsed concrete key: its run and its kind.

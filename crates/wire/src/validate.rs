@@ -16,6 +16,9 @@ pub struct Expected {
     /// The sender the key the message arrived on names (see
     /// [`Key::sender`](crate::keys::Key::sender)); `None` where the key names none.
     pub sender_from_key: Option<Sender>,
+    /// The only kind of message the key carries (see
+    /// [`KeyKind::message_kind`](crate::keys::KeyKind::message_kind)); `None`: any kind.
+    pub kind_from_key: Option<MessageKind>,
 }
 
 impl Expected {
@@ -29,9 +32,11 @@ impl Expected {
     /// # Ok::<(), wire::keys::RunIdError>(())
     /// ```
     pub fn for_key(run_id: &RunId, key_expr: &str) -> Self {
+        let key = crate::keys::parse(key_expr);
         Self {
             run_id: run_id.clone(),
-            sender_from_key: crate::keys::parse(key_expr).and_then(|key| key.sender()),
+            sender_from_key: key.as_ref().and_then(|key| key.sender()),
+            kind_from_key: key.and_then(|key| key.kind.message_kind()),
         }
     }
 }
@@ -65,6 +70,14 @@ pub enum Rejection {
         /// The sender the key names.
         key: Sender,
     },
+    /// A message of another kind than its key carries (e.g. a `Join` on a `state/<i>` key).
+    #[error("a {kind} message on a key that carries {expected} messages")]
+    WrongKind {
+        /// The message's kind.
+        kind: MessageKind,
+        /// The kind the key carries.
+        expected: MessageKind,
+    },
     /// This kind of message may not come from this sender (e.g. a command from an agent).
     #[error("{kind} messages may not come from {sender}")]
     UnexpectedSender {
@@ -97,6 +110,7 @@ impl Rejection {
             Rejection::WrongRun { .. } => "wrong_run",
             Rejection::SpoofedSender { .. } => "spoofed_sender",
             Rejection::UnexpectedSender { .. } => "unexpected_sender",
+            Rejection::WrongKind { .. } => "wrong_kind",
             Rejection::ZeroAgentId { .. } => "zero_agent_id",
             Rejection::NonFinite { .. } => "non_finite",
         }
@@ -137,7 +151,7 @@ impl InboundError {
 /// ```
 /// use wire::{keys::RunId, validate, Expected, Header, Message, Rejection, Sender};
 /// let run = RunId::new("r")?;
-/// let expected = Expected { run_id: run.clone(), sender_from_key: Some(Sender::Agent(1)) };
+/// let expected = Expected { run_id: run.clone(), sender_from_key: Some(Sender::Agent(1)), kind_from_key: None };
 /// let good = Message::State { header: Header::new("r", Sender::Agent(1), 0, 0.0), xi: vec![1.0] };
 /// assert_eq!(validate(&good, &expected), Ok(()));
 /// let nan = Message::State { header: Header::new("r", Sender::Agent(1), 0, 0.0), xi: vec![f64::NAN] };
@@ -169,6 +183,11 @@ pub fn validate(message: &Message, expected: &Expected) -> Result<(), Rejection>
         });
     }
     let kind = message.kind();
+    if let Some(expected) = expected.kind_from_key
+        && expected != kind
+    {
+        return Err(Rejection::WrongKind { kind, expected });
+    }
     if !kind.allows(header.sender) {
         return Err(Rejection::UnexpectedSender {
             kind,
@@ -220,6 +239,7 @@ mod tests {
         Expected {
             run_id: RunId::new(&message.header().run_id).expect("strategy run ids are valid"),
             sender_from_key: Some(message.header().sender),
+            kind_from_key: Some(message.kind()),
         }
     }
 
@@ -309,10 +329,35 @@ mod tests {
     }
 
     #[test]
+    fn a_message_of_another_kind_than_its_key_carries_is_rejected() {
+        let join = Message::Join {
+            header: Header::new("run-7", Sender::Agent(2), 3, 0.03),
+            start_stamp: 3,
+        };
+        let on_state_key = Expected::for_key(&run(), &keys::state(&run(), 2));
+        assert_eq!(on_state_key.kind_from_key, Some(MessageKind::State));
+        assert_eq!(
+            validate(&join, &on_state_key),
+            Err(Rejection::WrongKind {
+                kind: MessageKind::Join,
+                expected: MessageKind::State
+            })
+        );
+        assert_eq!(validate(&state(Sender::Agent(2)), &on_state_key), Ok(()));
+        let on_join_key = Expected::for_key(&run(), &keys::join(&run(), 2));
+        assert_eq!(validate(&join, &on_join_key), Ok(()));
+        assert_eq!(
+            accept(&encode(&join), &on_state_key).map_err(|e| e.label()),
+            Err("wrong_kind")
+        );
+    }
+
+    #[test]
     fn zero_agent_ids_are_rejected() {
         let expected = Expected {
             run_id: run(),
             sender_from_key: None,
+            kind_from_key: None,
         };
         assert_eq!(
             validate(&state(Sender::Agent(0)), &expected),
