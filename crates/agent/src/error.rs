@@ -10,7 +10,7 @@ pub enum AgentError {
     Transport(#[from] TransportError),
     /// The scenario has no law this agent can run.
     #[error(
-        "scenario `{0}` has neither [consensus] nor [vehicle]: agents run one of the two; [study] scenarios run with `flotilla simulate`"
+        "scenario `{0}` has neither [consensus], [vehicle] nor [study.satisficing]: agents run one of those"
     )]
     NoLaw(String),
     /// Vehicle formations run stepped only, for now.
@@ -18,6 +18,19 @@ pub enum AgentError {
         "scenario `{0}` is a vehicle formation in wall mode; formations run in stepped mode (set [run] mode = \"stepped\")"
     )]
     WallFormation(String),
+    /// The law cannot go on from the current state.
+    #[error("at tick {tick}: {reason}")]
+    Law {
+        /// The tick.
+        tick: u64,
+        /// Why, in the law's words.
+        reason: String,
+    },
+    /// A study whose example does not run as agent processes.
+    #[error(
+        "scenario `{0}` is a single-vehicle tracking study (Sec. 5.2.4 or 5.3), which runs in one process; run it with `flotilla simulate` (of the studies, only [study.satisficing] launches as agent processes)"
+    )]
+    StudyInOneProcess(String),
     /// The resume file does not describe this agent's state.
     #[error("bad resume state: {0}")]
     Resume(String),

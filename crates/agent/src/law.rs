@@ -1,6 +1,7 @@
 //! What the stepped loop needs from an agent's law, whatever the agent is: an
-//! information-only agent of chapter 3 ([`crate::consensus_agent`]) or a spacecraft of Sec. 4.2
-//! ([`crate::formation_agent`]). The loop moves messages and keeps time; the law decides.
+//! information-only agent of chapter 3 ([`crate::consensus_agent`]), a spacecraft of Sec. 4.2
+//! ([`crate::formation_agent`]) or a unicycle robot of Sec. 4.3.3
+//! ([`crate::satisficing_agent`]). The loop moves messages and keeps time; the law decides.
 
 use wire::{Measures, VehicleSample};
 
@@ -29,6 +30,20 @@ pub struct Waiting {
 pub trait Law: Send {
     /// ξᵢ now, flat (what `State` carries).
     fn xi(&self) -> Vec<f64>;
+    /// ξᵢ as telemetry records it (by default what `State` carries).
+    fn telemetry_xi(&self) -> Vec<f64> {
+        self.xi()
+    }
+    /// Whether telemetry goes out at every tick, whatever `[record] every` says (the launcher
+    /// then keeps every `every`-th for the run folder and uses all of them for a study's
+    /// figures).
+    fn telemetry_every_tick(&self) -> bool {
+        false
+    }
+    /// Why the law cannot go on (its control does not exist at the current state), if so.
+    fn failure(&self) -> Option<String> {
+        None
+    }
     /// Whether the agent runs its update at tick `k` (its own period and start offset).
     fn updates_at(&self, k: u64) -> bool;
     /// Tries the update of tick `k` under pattern `pattern` (0 for consensus agents): the first

@@ -2,8 +2,9 @@
 //! neighbours over a [`transport::Transport`].
 //!
 //! - [`mailbox`]: what arrived from in-neighbours, by sender and stamp;
-//! - [`law`]: what the stepped loop needs from a law; [`consensus_agent`] (chapter 3) and
-//!   [`formation_agent`] (Sec. 4.2 spacecraft) implement it, calling `control`'s laws with the
+//! - [`law`]: what the stepped loop needs from a law; [`consensus_agent`] (chapter 3),
+//!   [`formation_agent`] (Sec. 4.2 spacecraft) and [`satisficing_agent`] (Sec. 4.3.3 unicycle
+//!   robots) implement it, calling `control`'s laws with the
 //!   pure link decisions (no I/O); [`graph_view`]: the graph each tick, healed around the dead;
 //! - `io`: publishers, merged subscriptions, inbound checking (`wire::accept`);
 //! - `stepped` / `wall`: the two clocks of BRIEF §2 (docs/PROTOCOL.md §9);
@@ -19,6 +20,7 @@ pub mod law;
 pub mod mailbox;
 mod receive;
 mod runtime;
+pub mod satisficing_agent;
 mod stepped;
 mod wall;
 

@@ -13,6 +13,8 @@ use crate::mailbox::{Lookup, Mailbox};
 pub struct Received {
     /// `(weight, ξ_j as received)`, in sender order.
     pub values: Vec<(f64, Vec<f64>)>,
+    /// The sender (0-based) of each of `values`.
+    pub senders: Vec<usize>,
     /// Values lost to dropout.
     pub dropped: u64,
 }
@@ -55,6 +57,7 @@ impl Receiver<'_> {
                             let mut value = xi.to_vec();
                             model.add_noise(self.seed, link, k, &mut value);
                             out.values.push((weight, value));
+                            out.senders.push(j);
                         }
                         Lookup::Pending => return Err(Waiting { sender: j, stamp }),
                         Lookup::Absent => {}

@@ -11,6 +11,7 @@ use crate::error::AgentError;
 use crate::formation_agent::FormationAgent;
 use crate::io::Io;
 use crate::law::Law;
+use crate::satisficing_agent::{SATISFICING_STATE_LEN, SatisficingRobot};
 use crate::stepped::{AgentReport, Stepped};
 use crate::wall::Wall;
 
@@ -47,6 +48,24 @@ pub async fn run(
             config.run_id.clone(),
             config.id(),
             control::virtual_structure::XI_LEN,
+        )?;
+        let (report, io) = Stepped::new(config, Box::new(law), io).run().await?;
+        io.close()?;
+        return Ok(report);
+    }
+    if scenario.study.is_some() {
+        let law = SatisficingRobot::new(&scenario, config.agent)
+            .ok_or_else(|| AgentError::StudyInOneProcess(scenario.name.clone()))?;
+        if config.resume.is_some() {
+            return Err(AgentError::Resume(
+                "a [study] has no faults, so its robots are never restarted".into(),
+            ));
+        }
+        let io = Io::open(
+            transport,
+            config.run_id.clone(),
+            config.id(),
+            SATISFICING_STATE_LEN,
         )?;
         let (report, io) = Stepped::new(config, Box::new(law), io).run().await?;
         io.close()?;

@@ -173,6 +173,9 @@ impl Stepped {
         }
         let mut k = self.first_stamp;
         loop {
+            if let Some(reason) = self.law.failure() {
+                return Err(AgentError::Law { tick: k, reason });
+            }
             let t = self.time(k);
             self.await_decision_for(k).await?;
             let pattern = self.pattern_at(k);
@@ -183,12 +186,14 @@ impl Stepped {
             }
             let fault_tick = fault_ticks.contains(&k);
             if k.is_multiple_of(every)
+                || self.law.telemetry_every_tick()
                 || k == ticks
                 || fault_tick
                 || (rejoining && k == self.first_stamp)
             {
                 let (vehicle, _) = self.law.snapshot(pattern);
-                self.io.publish_telemetry(k, t, &self.law.xi(), vehicle)?;
+                self.io
+                    .publish_telemetry(k, t, &self.law.telemetry_xi(), vehicle)?;
             }
             if self.checks.is_some_and(|c| k.is_multiple_of(c.every)) {
                 self.status(k, Phase::Running)?;

@@ -35,15 +35,18 @@ pub enum LaunchError {
     /// The run id could not be formed.
     #[error("cannot form a run id: {0}")]
     RunId(#[from] wire::keys::RunIdError),
-    /// The scenario is a `[study]` (a single-process worked example of Sec. 4.3.3, 5.2.4 or
-    /// 5.3), which has no agent processes to launch.
+    /// The scenario is a tracking `[study]` (a single-vehicle worked example of Sec. 5.2.4 or
+    /// 5.3, with its baselines and sweeps), which has no agent processes to launch.
     #[error(
-        "{path} is a [study] scenario, a single-process worked example with no agent processes to launch; run it with `flotilla simulate {path}`"
+        "{path} is a single-vehicle tracking [study] (Sec. 5.2.4 or 5.3, with its baseline and sweeps), which runs in one process; run it with `flotilla simulate {path}` (of the studies, [study.satisficing] launches, one process per robot)"
     )]
     Study {
         /// The scenario file given.
         path: PathBuf,
     },
+    /// A launched satisficing spiral's telemetry does not make the study's run.
+    #[error("the robots' telemetry does not make the satisficing study's run: {0}")]
+    Rebuild(#[from] reference::studies::rebuild::RebuildError),
     /// The `--zenoh-config` file is unreadable or invalid.
     #[error("--zenoh-config {path}: {source}")]
     ZenohConfig {

@@ -34,6 +34,7 @@ pub mod recorder;
 pub mod router;
 pub mod run_id;
 mod signals;
+pub mod study;
 pub mod timeline;
 
 use std::path::{Path, PathBuf};
@@ -53,6 +54,7 @@ use crate::orchestrate::{Orchestrator, Settings};
 use crate::progress::Progress;
 use crate::recorder::{RecordState, Recorder};
 use crate::router::Network;
+use crate::study::satisficing_study;
 
 /// The default stall timeout: how long a launch waits without any progress before failing.
 pub const DEFAULT_STALL_TIMEOUT: Duration = Duration::from_secs(60);
@@ -139,7 +141,7 @@ impl LaunchReport {
 pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError> {
     let started = Instant::now();
     let mut signals = signals::Signals::install().map_err(LaunchError::Signals)?;
-    if options.scenario.study.is_some() {
+    if options.scenario.study.is_some() && satisficing_study(&options.scenario).is_none() {
         return Err(LaunchError::Study {
             path: options.scenario_path.clone(),
         });
@@ -202,15 +204,29 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     let (events, exit_problem) = outcome?;
     let state = recorder::lock(&state);
     let (counters, state_bytes_sent) = sum_counters(&state);
-    let run = RunData {
-        scenario: &scenario,
-        samples: &state.samples,
-        events: &events,
-        counters,
-        state_bytes_sent,
-        wall_seconds: started.elapsed().as_secs_f64(),
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let summary = match satisficing_study(&scenario) {
+        None => folder.write(&RunData {
+            scenario: &scenario,
+            samples: &state.samples,
+            events: &events,
+            counters,
+            state_bytes_sent,
+            wall_seconds,
+        })?,
+        Some(study) => {
+            let spiral = study::SpiralRun::rebuild(&scenario, study, &state.samples, events)?;
+            let run = RunData {
+                scenario: &scenario,
+                samples: &spiral.samples,
+                events: &spiral.events,
+                counters,
+                state_bytes_sent,
+                wall_seconds,
+            };
+            record::studies::write_study(&folder, &run, &spiral.outcome)?
+        }
     };
-    let summary = folder.write(&run)?;
     if let Some(problem) = exit_problem {
         return Err(problem);
     }

@@ -11,10 +11,11 @@
 
 use control::disturbance::{InputUncertainty, PoseNoise};
 use control::robot::RobotParams;
-use control::satisficing::{ClassK, ParameterLaw, RobustSelection};
+use control::satisficing::{ClassK, ControlWeight, ParameterLaw, RobustSelection};
 use control::trajectory::{Pose, Trajectory, WaypointPlan};
 use control::uav::{KanayamaGains, TrackingError, UavParams};
-use control::unicycle::SpiralFormation;
+use control::unicycle::{SatisficingTracker, SpiralClosedLoop, SpiralFormation};
+use nalgebra::Vector2;
 
 /// `[study]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,6 +100,48 @@ impl SatisficingStudy {
             .iter()
             .map(|e| self.beta * 0.5 * (e[0] * e[0] + e[1] * e[1]))
             .sum()
+    }
+
+    /// The closed loop of the study at t₀: the robots' off-axis points at `z_i^d(s₁) + e_i`,
+    /// `s = s₁` — what `flotilla simulate` runs, and what each robot process of a launch takes
+    /// its own robot from (`control::unicycle::SatisficingAgent::of_closed_loop`).
+    ///
+    /// ```
+    /// # let text = "name = \"s\"\n[run]\nduration = 1.0\n[study.satisficing]\n";
+    /// let s = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
+    /// let scenario::StudyKind::Satisficing(study) = &s.study.unwrap().kind else { unreachable!() };
+    /// let sim = study.closed_loop();
+    /// assert!((sim.measure() - study.initial_measure()).abs() < 1e-12);
+    /// assert_eq!(sim.s, study.law.s1);
+    /// ```
+    pub fn closed_loop(&self) -> SpiralClosedLoop {
+        let [r1, r2] = self.weight;
+        // Invariant: validation made r₁, r₂ > 0, so R = diag(r₁, r₂) is positive definite.
+        let weight = ControlWeight::diagonal(Vector2::new(r1, r2))
+            .unwrap_or_else(|e| unreachable!("validated weight rejected: {e}"));
+        let tracker = SatisficingTracker {
+            offset_m: self.offset_m,
+            beta: self.beta,
+            cost: self.cost,
+            selection: self.selection,
+            weight,
+        };
+        let errors = self.initial_errors_m.map(|e| Vector2::new(e[0], e[1]));
+        let poses = SpiralClosedLoop::poses_with_errors(
+            &self.formation,
+            self.offset_m,
+            self.law.s1,
+            errors,
+            self.initial_headings_rad,
+        );
+        SpiralClosedLoop {
+            formation: self.formation,
+            law: self.law,
+            tracker,
+            poses,
+            s: self.law.s1,
+            t_s: 0.0,
+        }
     }
 }
 

@@ -13,11 +13,14 @@
 //! | [`SpiralFormation`] | the two-robot spiral: centre `(0, s)`, separation 10 m, rotation `ω₀ s` |
 //! | [`SatisficingTracker`] | one robot's robustly satisficing control (4.31) with `V_i = ½‖z_i − z_i^d(s)‖²`, `l_i = σ(V_i)` |
 //! | [`SpiralClosedLoop`] | the two-robot example with the parameter law (4.30) |
+//! | [`SatisficingAgent`] | one robot of it with its own copy of `s`, for a distributed run: (4.29) summed over what it hears |
 
+mod satisficing_agent;
 mod spiral;
 mod spiral_loop;
 mod tracker;
 
+pub use satisficing_agent::{SatisficingAgent, summed_terms};
 pub use spiral::SpiralFormation;
 pub use spiral_loop::{SpiralClosedLoop, SpiralStep, example_constants};
 pub use tracker::{SatisficingTracker, TrackerOutput};

@@ -60,6 +60,18 @@ pub fn write_study_run_folder(
     })
 }
 
+/// [`write_study_run_folder`] into a folder already created (a launch creates it first, for
+/// the children's logs and the resolved scenario).
+pub fn write_study(
+    folder: &RunFolder,
+    run: &RunData<'_>,
+    outcome: &StudyOutcome,
+) -> Result<Summary, RecordError> {
+    folder.write_extended(run, |summary, plots| {
+        extend(summary, plots, run.scenario, outcome)
+    })
+}
+
 /// Fills the study's parts of `summary` and draws its plots into `plots`.
 fn extend(summary: &mut Summary, plots: &Path, scenario: &Scenario, outcome: &StudyOutcome) {
     let Some(study) = &scenario.study else { return };

@@ -14,9 +14,11 @@
 //! | `[study.uav]` | [`uav`] | [`TrackingOutcome`] (with sweeps) |
 //! | `[study.robot]` | [`robot`] | [`TrackingOutcome`] |
 //!
-//! [`simulate_study`] runs whichever the scenario has.
+//! [`simulate_study`] runs whichever the scenario has; [`rebuild`] gives a launched spiral run
+//! (one process per robot) the same outcome from its records.
 
 mod claims;
+pub mod rebuild;
 pub mod robot;
 pub mod satisficing;
 mod tracking;

@@ -5,11 +5,9 @@
 //! point); `desired = [x_h^d, y_h^d]`; `controls = [v, ω, u_x, u_y]`; `tracking_error =
 //! ‖z_i − z_i^d(s)‖`; `goal_error = s₂ − s`; `sync_error = 0` (one `s`, shared exactly).
 
-use control::satisficing::ControlWeight;
 use control::trajectory::Pose;
 use control::uav::VelocityCommand;
-use control::unicycle::{SatisficingTracker, SpiralClosedLoop, SpiralStep};
-use nalgebra::Vector2;
+use control::unicycle::SpiralStep;
 use scenario::{SatisficingStudy, Scenario};
 use serde::Serialize;
 use wire::VehicleSample;
@@ -149,7 +147,7 @@ pub(crate) fn run(
     scenario: &Scenario,
     recorder: &mut Recorder<'_>,
 ) -> Result<SatisficingOutcome, StudyError> {
-    let mut sim = closed_loop(study);
+    let mut sim = study.closed_loop();
     let dt = scenario.run.dt;
     let ticks = scenario.run.ticks();
     let mut records = Vec::with_capacity(ticks as usize + 1);
@@ -189,38 +187,7 @@ pub(crate) fn run(
     })
 }
 
-/// The closed loop of `study` at t₀: the robots' off-axis points at `z_i^d(s₁) + e_i`.
-pub fn closed_loop(study: &SatisficingStudy) -> SpiralClosedLoop {
-    let [r1, r2] = study.weight;
-    // Invariant: the scenario validated r₁, r₂ > 0, so R = diag(r₁, r₂) is positive definite.
-    let weight = ControlWeight::diagonal(Vector2::new(r1, r2))
-        .unwrap_or_else(|e| unreachable!("validated weight rejected: {e}"));
-    let tracker = SatisficingTracker {
-        offset_m: study.offset_m,
-        beta: study.beta,
-        cost: study.cost,
-        selection: study.selection,
-        weight,
-    };
-    let errors = study.initial_errors_m.map(|e| Vector2::new(e[0], e[1]));
-    let poses = SpiralClosedLoop::poses_with_errors(
-        &study.formation,
-        study.offset_m,
-        study.law.s1,
-        errors,
-        study.initial_headings_rad,
-    );
-    SpiralClosedLoop {
-        formation: study.formation,
-        law: study.law,
-        tracker,
-        poses,
-        s: study.law.s1,
-        t_s: 0.0,
-    }
-}
-
-fn record(step: &SpiralStep, poses: [Pose; 2]) -> SpiralRecord {
+pub(super) fn record(step: &SpiralStep, poses: [Pose; 2]) -> SpiralRecord {
     let robot = |i: usize| {
         let r = &step.robots[i];
         RobotRecord {
@@ -267,7 +234,11 @@ fn sample(
     }
 }
 
-fn metrics(study: &SatisficingStudy, records: &[SpiralRecord], dt: f64) -> SatisficingMetrics {
+pub(super) fn metrics(
+    study: &SatisficingStudy,
+    records: &[SpiralRecord],
+    dt: f64,
+) -> SatisficingMetrics {
     let f_upper = study.law.f_upper;
     let (s1, s2) = (study.law.s1, study.law.s2);
     let measures: Vec<f64> = records.iter().map(|r| r.measure).collect();
@@ -349,7 +320,7 @@ const SETTLED_FRACTION: f64 = 1e-3;
 /// at least this fraction of `F_U`.
 const NEAR_UPPER_FRACTION: f64 = 0.9;
 
-fn claims(m: &SatisficingMetrics) -> Vec<Claim> {
+pub(super) fn claims(m: &SatisficingMetrics) -> Vec<Claim> {
     let mut claims = Vec::new();
     let f_u = m.f_upper;
     if m.initial_measure <= f_u {
