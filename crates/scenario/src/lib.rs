@@ -15,6 +15,7 @@ mod model;
 mod raw;
 mod resolve;
 mod study_model;
+mod uav_trail_model;
 mod write;
 
 pub use error::ScenarioError;
@@ -30,3 +31,4 @@ pub use study_model::{
     RobotStudy, SatisficingStudy, Study, StudyKind, Sweep, UavCase, UavController, UavPlant,
     UavStudy,
 };
+pub use uav_trail_model::UavTrail;

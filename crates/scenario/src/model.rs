@@ -26,6 +26,9 @@ pub struct Scenario {
     pub timing: Timing,
     /// `[consensus]`: present for information-only scenarios (chapter 3).
     pub consensus: Option<Consensus>,
+    /// `[uavs]`: with `[consensus]`, a fixed-wing UAV on every agent flown in trail on the
+    /// agents' clock ξᵢ (Sec. 5.2 trackers; `crate::uav_trail_model`).
+    pub uavs: Option<crate::uav_trail_model::UavTrail>,
     /// `[study]`: present for the single-process worked examples (Sec. 4.3.3, 5.2.4, 5.3).
     pub study: Option<crate::study_model::Study>,
     /// `[vehicle]`, `[formation]`, `[[pattern]]`, `[sequencer]`: spacecraft in formation (Sec. 4.2).

@@ -132,6 +132,7 @@ fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
         links,
         timing,
         consensus,
+        uavs: None,
         study,
         formation,
         faults,
