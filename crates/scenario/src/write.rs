@@ -13,6 +13,7 @@ use crate::model::{FaultKind, Heal, Mode, Scenario, Scheme};
 
 mod formation;
 mod study;
+mod uavs;
 
 /// Largest N for which graphs are written as matrices rather than edge lists.
 pub(crate) const ADJACENCY_MAX_AGENTS: usize = 10;
@@ -97,6 +98,10 @@ impl Scenario {
                 let parts: Vec<String> = input.iter().map(|f| string(f.source())).collect();
                 line(o, &format!("input = [{}]", parts.join(", ")));
             }
+        }
+
+        if let Some(u) = &self.uavs {
+            uavs::write(o, u);
         }
 
         if let Some(f) = &self.formation {

@@ -6,12 +6,14 @@
 
 mod either;
 mod study;
+mod uavs;
 mod vehicle;
 
 pub(crate) use either::{RawDelay, RawEdge, RawNumOrList};
 use serde::Deserialize;
 pub(crate) use study::*;
 use toml::Spanned;
+pub(crate) use uavs::RawUavs;
 pub(crate) use vehicle::{
     RawAttitude, RawFormation, RawGains, RawGyroscopic, RawInitialXi, RawMatrix3, RawOneOrMany,
     RawPattern, RawSequencer, RawTracking, RawVehicle, RawVehicleModel,
@@ -36,6 +38,8 @@ pub(crate) struct RawScenario {
     /// Information-only agents (chapter 3). Vehicle scenarios will add their own section as
     /// the alternative; [`crate::resolve`] requires exactly one agent section.
     pub consensus: Option<S<RawConsensus>>,
+    /// With `[consensus]`: a fixed-wing UAV on every agent, flown in trail on ξᵢ (Sec. 5.2).
+    pub uavs: Option<S<RawUavs>>,
     /// A single-process worked example (Sec. 4.3.3, 5.2.4, 5.3), the other agent section.
     pub study: Option<S<RawStudy>>,
     /// Vehicles in formation (Sec. 4.2), the other agent section, with what they do:

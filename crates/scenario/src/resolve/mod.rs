@@ -17,6 +17,7 @@ mod stability;
 mod study;
 mod timing;
 mod topology;
+mod uavs;
 
 use crate::error::{ScenarioError, Source};
 use crate::model::Scenario;
@@ -102,6 +103,7 @@ fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
     let name = name(raw, src)?;
     let description = raw.description.as_ref().map(|d| d.get_ref().clone());
     let run = run::resolve(raw.run.as_ref(), src)?;
+    uavs::require_consensus(raw, src)?;
     let section = AgentSection::of(raw, src)?;
     let topology = topology::resolve(raw.topology.as_ref(), section.agents_hint(), &run, src)?;
     let n = topology.agents;
@@ -121,6 +123,11 @@ fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
         }
         AgentSection::Consensus(_) | AgentSection::Study(_) => None,
     };
+    let uavs = match (&raw.uavs, &consensus) {
+        (Some(u), Some(c)) => Some(uavs::resolve(u, raw, c, n, &run, src)?),
+        // `require_consensus` refused [uavs] without [consensus].
+        _ => None,
+    };
     let faults = faults::resolve(&raw.fault, n, &run, src)?;
     let expect = expect::resolve(raw.expect.as_ref(), &topology, src)?;
     let record = expect::record(raw.record.as_ref(), src)?;
@@ -132,7 +139,7 @@ fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
         links,
         timing,
         consensus,
-        uavs: None,
+        uavs,
         study,
         formation,
         faults,

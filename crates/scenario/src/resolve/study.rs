@@ -11,6 +11,7 @@ mod satisficing;
 mod uav;
 
 pub(super) use reference::reference;
+pub(super) use uav::params as uav_params;
 
 use std::ops::Range;
 

@@ -3,6 +3,7 @@
 use control::disturbance::PoseNoise;
 use control::satisficing::ClassK;
 use control::trajectory::TurnRadius;
+use control::uav::UavParams;
 
 use super::{line, list, num, string};
 use crate::study_model::{
@@ -67,32 +68,7 @@ fn uav(o: &mut String, u: &UavStudy) {
         o,
         &format!("settle_tolerance = {}", num(u.settle_tolerance_m)),
     );
-    let p = &u.params;
-    line(o, "\n[study.uav.limits]");
-    for (key, v) in [
-        ("v_min", p.limits.v_min),
-        ("v_max", p.limits.v_max),
-        ("omega_max", p.limits.omega_max),
-        ("eps_v", p.margins.eps_v_low),
-        ("eps_omega", p.margins.eps_omega_low),
-    ] {
-        line(o, &format!("{key} = {}", num(v)));
-    }
-    line(o, "\n[study.uav.controller]");
-    for (key, v) in [
-        ("m", p.clf.m),
-        ("k1", p.clf.k1),
-        ("gamma0", p.clf.gamma0),
-        ("gamma1", p.clf.gamma1),
-        ("gamma2", p.clf.gamma2),
-        ("eta_omega", p.gains.eta_omega),
-        ("eta_v", p.gains.eta_v),
-    ] {
-        line(o, &format!("{key} = {}", num(v)));
-    }
-    line(o, "\n[study.uav.autopilot]");
-    line(o, &format!("alpha_psi = {}", num(p.autopilot.alpha_psi)));
-    line(o, &format!("alpha_v = {}", num(p.autopilot.alpha_v)));
+    uav_params(o, "study.uav", &u.params);
     reference(o, "study.uav", &u.reference);
     initial(o, "study.uav", &u.initial);
     if u.plant == UavPlant::Autopilot {
@@ -144,6 +120,35 @@ fn uav(o: &mut String, u: &UavStudy) {
         line(o, &format!("heading = {}", num(s.heading_rad)));
         line(o, &format!("claim = {}", s.claim));
     }
+}
+
+/// The limits, controller and autopilot tables of a UAV (Table 5.1's keys), under `[{table}.…]`.
+pub(super) fn uav_params(o: &mut String, table: &str, p: &UavParams) {
+    line(o, &format!("\n[{table}.limits]"));
+    for (key, v) in [
+        ("v_min", p.limits.v_min),
+        ("v_max", p.limits.v_max),
+        ("omega_max", p.limits.omega_max),
+        ("eps_v", p.margins.eps_v_low),
+        ("eps_omega", p.margins.eps_omega_low),
+    ] {
+        line(o, &format!("{key} = {}", num(v)));
+    }
+    line(o, &format!("\n[{table}.controller]"));
+    for (key, v) in [
+        ("m", p.clf.m),
+        ("k1", p.clf.k1),
+        ("gamma0", p.clf.gamma0),
+        ("gamma1", p.clf.gamma1),
+        ("gamma2", p.clf.gamma2),
+        ("eta_omega", p.gains.eta_omega),
+        ("eta_v", p.gains.eta_v),
+    ] {
+        line(o, &format!("{key} = {}", num(v)));
+    }
+    line(o, &format!("\n[{table}.autopilot]"));
+    line(o, &format!("alpha_psi = {}", num(p.autopilot.alpha_psi)));
+    line(o, &format!("alpha_v = {}", num(p.autopilot.alpha_v)));
 }
 
 fn robot(o: &mut String, r: &RobotStudy) {
@@ -216,7 +221,8 @@ fn robot(o: &mut String, r: &RobotStudy) {
     }
 }
 
-fn reference(o: &mut String, table: &str, r: &ReferencePath) {
+/// `[{table}.reference]` in the form it was written (waypoints or pieces), with its threats.
+pub(super) fn reference(o: &mut String, table: &str, r: &ReferencePath) {
     line(o, &format!("\n[{table}.reference]"));
     match &r.spec {
         PathSpec::Waypoints(plan) => {
@@ -282,7 +288,7 @@ fn class_k(k: ClassK) -> String {
 }
 
 /// `[[a, b], [c, d], …]` on one line.
-fn rows<'a>(rows: impl Iterator<Item = &'a [f64]>) -> String {
+pub(super) fn rows<'a>(rows: impl Iterator<Item = &'a [f64]>) -> String {
     let parts: Vec<String> = rows.map(list).collect();
     format!("[{}]", parts.join(", "))
 }

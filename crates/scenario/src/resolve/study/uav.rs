@@ -33,17 +33,12 @@ pub(super) fn case_count(raw: &RawUav) -> usize {
 /// Resolves `[study.uav]`; defaults are Table 5.1.
 pub(super) fn resolve(raw: &S<RawUav>, run: &Run, src: &Source) -> Result<UavStudy, ScenarioError> {
     let u = raw.get_ref();
-    let table = UavParams::table_5_1();
-    let (limits, margins) = limits(src, u.limits.as_ref(), &table)?;
-    let clf = gains(src, u.controller.as_ref(), &table)?;
-    let autopilot = autopilot(src, u.autopilot.as_ref(), &table.autopilot)?;
-    let params = UavParams {
-        limits,
-        margins,
-        clf: clf.0,
-        gains: clf.1,
-        autopilot,
-    };
+    let params = params(
+        src,
+        u.limits.as_ref(),
+        u.controller.as_ref(),
+        u.autopilot.as_ref(),
+    )?;
     let envelope = params.envelope();
     let plant = match u.plant.as_ref().map(|p| *p.get_ref()) {
         None | Some(RawUavPlant::Autopilot) => UavPlant::Autopilot,
@@ -169,6 +164,28 @@ pub(super) fn resolve(raw: &S<RawUav>, run: &Run, src: &Source) -> Result<UavStu
         uncertainty,
         cases,
         sweeps,
+    })
+}
+
+/// Table 5.1 with the keys of the limits, controller and autopilot tables written over it
+/// (`[study.uav.*]` and `[uavs.*]`): 𝒰₁ (5.4), the margins of (5.5), the CLF constants of
+/// Theorem 5.2.2, the gains of Lemma 5.2.3 and the autopilot constants of (5.1).
+pub(crate) fn params(
+    src: &Source,
+    limits_raw: Option<&S<RawUavLimits>>,
+    controller: Option<&S<RawUavGains>>,
+    autopilot_raw: Option<&S<RawAutopilot>>,
+) -> Result<UavParams, ScenarioError> {
+    let table = UavParams::table_5_1();
+    let (limits, margins) = limits(src, limits_raw, &table)?;
+    let (clf, gains) = gains(src, controller, &table)?;
+    let autopilot = autopilot(src, autopilot_raw, &table.autopilot)?;
+    Ok(UavParams {
+        limits,
+        margins,
+        clf,
+        gains,
+        autopilot,
     })
 }
 
