@@ -6,7 +6,7 @@
 //! noise, then `control::consensus`. That is what makes a stepped distributed run give the
 //! reference's numbers.
 
-use control::consensus::{Neighbour, continuous_step, discrete_step};
+use control::consensus::{Neighbour, continuous_step, discrete_step, sync_error};
 use control::links::LinkId;
 use scenario::{Consensus, Scenario, Scheme};
 use wire::{Measures, VehicleSample};
@@ -29,6 +29,8 @@ pub struct ConsensusAgent {
     xi: Vec<f64>,
     next: Vec<f64>,
     input: Vec<f64>,
+    /// `max_j max_c |ξᵢ − ξⱼ|` over the neighbour values of the latest update (0 before).
+    sync_error: f64,
     /// Counters so far.
     pub counters: UpdateCounters,
 }
@@ -52,6 +54,7 @@ impl ConsensusAgent {
             input: vec![0.0; xi.len()],
             xi,
             law,
+            sync_error: 0.0,
             counters: UpdateCounters::default(),
         })
     }
@@ -59,6 +62,11 @@ impl ConsensusAgent {
     /// ξᵢ now.
     pub fn state(&self) -> &[f64] {
         &self.xi
+    }
+
+    /// The synchronisation error of the latest update (0 before the first).
+    pub fn sync_error(&self) -> f64 {
+        self.sync_error
     }
 
     /// The agent's step h in seconds.
@@ -110,6 +118,7 @@ impl ConsensusAgent {
     /// The law itself: (3.3)/(3.7) sampled, or (3.1), with the input u(t).
     fn apply(&mut self, t: f64, values: &[(f64, Vec<f64>)]) {
         let neighbours: Vec<Neighbour> = values.iter().map(|(w, v)| (*w, v.as_slice())).collect();
+        self.sync_error = sync_error(&self.xi, &neighbours);
         match self.law.scheme {
             Scheme::Continuous => {
                 self.law.input_at(t, &mut self.input);

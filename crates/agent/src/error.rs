@@ -15,7 +15,7 @@ pub enum AgentError {
     NoLaw(String),
     /// Vehicle formations run stepped only, for now.
     #[error(
-        "scenario `{0}` is a vehicle formation in wall mode; formations run in stepped mode (set [run] mode = \"stepped\")"
+        "scenario `{0}` has vehicles ([vehicle] or [uavs]) in wall mode; vehicles run in stepped mode (set [run] mode = \"stepped\")"
     )]
     WallFormation(String),
     /// The law cannot go on from the current state.

@@ -13,6 +13,7 @@ use crate::io::Io;
 use crate::law::Law;
 use crate::satisficing_agent::{SATISFICING_STATE_LEN, SatisficingRobot};
 use crate::stepped::{AgentReport, Stepped};
+use crate::uav_agent::UavAgent;
 use crate::wall::Wall;
 
 /// Runs one agent to the end of the run over `transport`.
@@ -67,6 +68,24 @@ pub async fn run(
             config.id(),
             SATISFICING_STATE_LEN,
         )?;
+        let (report, io) = Stepped::new(config, Box::new(law), io).run().await?;
+        io.close()?;
+        return Ok(report);
+    }
+    if scenario.uavs.is_some() {
+        if scenario.run.mode == Mode::Wall {
+            return Err(AgentError::WallFormation(scenario.name.clone()));
+        }
+        let resume = config
+            .resume
+            .as_ref()
+            .map(|r| (r.xi.as_slice(), r.vehicle_state.as_deref()));
+        let law = match UavAgent::new(&scenario, config.agent, resume) {
+            Some(Ok(law)) => law,
+            Some(Err(e)) => return Err(AgentError::Resume(e.to_string())),
+            None => return Err(AgentError::NoLaw(scenario.name.clone())),
+        };
+        let io = Io::open(transport, config.run_id.clone(), config.id(), 1)?;
         let (report, io) = Stepped::new(config, Box::new(law), io).run().await?;
         io.close()?;
         return Ok(report);

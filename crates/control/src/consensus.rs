@@ -112,6 +112,21 @@ pub fn disagreement<'a>(states: impl IntoIterator<Item = &'a [f64]>) -> f64 {
     lo.iter().zip(&hi).map(|(l, h)| h - l).fold(0.0, f64::max)
 }
 
+/// `max_j max_c |ξᵢ,c − ξⱼ,c|` over the neighbour values an update used (0 with none): the
+/// synchronisation error a consensus agent reports, the reference and the agents alike.
+///
+/// ```
+/// let e = control::consensus::sync_error(&[1.0, 2.0], &[(1.0, &[1.5, 2.0][..]), (2.0, &[0.0, 2.25][..])]);
+/// assert_eq!(e, 1.0);
+/// assert_eq!(control::consensus::sync_error(&[1.0], &[]), 0.0);
+/// ```
+pub fn sync_error(own: &[f64], neighbours: &[Neighbour]) -> f64 {
+    neighbours
+        .iter()
+        .flat_map(|(_, v)| own.iter().zip(v.iter()).map(|(a, b)| (a - b).abs()))
+        .fold(0.0, f64::max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -90,7 +90,14 @@ impl RunFolder {
         self.write_text("events.jsonl", &events)?;
         let mut samples: Vec<&Sample> = run.samples.iter().collect();
         samples.sort_by_key(|s| (s.tick, s.agent));
-        self.write_telemetry(&samples, run.scenario.formation.is_some())?;
+        let header = if run.scenario.formation.is_some() {
+            crate::formation::telemetry_header()
+        } else if run.scenario.uavs.is_some() {
+            crate::uavs::TELEMETRY_HEADER.map(String::from).to_vec()
+        } else {
+            header(samples.first().copied())
+        };
+        self.write_telemetry(&samples, header)?;
         let mut summary = summarize(run);
         summary.plots = self.write_plots(run, &summary);
         extend(&mut summary, &self.dir.join("plots"));
@@ -106,18 +113,13 @@ impl RunFolder {
         fs::write(&path, text).map_err(|source| RecordError::Io { path, source })
     }
 
-    fn write_telemetry(&self, samples: &[&Sample], spacecraft: bool) -> Result<(), RecordError> {
+    fn write_telemetry(&self, samples: &[&Sample], names: Vec<String>) -> Result<(), RecordError> {
         let path = self.dir.join("telemetry.csv");
         let csv_err = |source| RecordError::Csv {
             path: path.clone(),
             source,
         };
         let mut out = csv::Writer::from_path(&path).map_err(csv_err)?;
-        let names = if spacecraft {
-            crate::formation::telemetry_header()
-        } else {
-            header(samples.first().copied())
-        };
         out.write_record(names).map_err(csv_err)?;
         let mut row: Vec<String> = Vec::new();
         for s in samples {
@@ -184,6 +186,9 @@ impl RunFolder {
         }
         if let Some(f) = &run.scenario.formation {
             notes.extend(crate::formation::draw(&dir, run, f));
+        }
+        if let Some(trail) = &run.scenario.uavs {
+            notes.extend(crate::uavs::draw(&dir, run.scenario, trail, run.samples));
         }
         notes
     }

@@ -11,6 +11,7 @@ mod plots;
 mod series;
 pub mod studies;
 mod summary;
+pub mod uavs;
 
 pub use folder::{RecordError, RunFolder, write_run_folder};
 pub use fonts::ensure_font;

@@ -49,6 +49,9 @@ pub struct Summary {
     /// Present for vehicle formations (BRIEF §5).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub formation: Option<FormationSummary>,
+    /// Present for `[uavs]` scenarios: the UAVs flown in trail on the consensus clock.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub uavs: Option<crate::uavs::UavsSummary>,
     /// Present for `[study]` scenarios: the worked example's numbers, figures and claims.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub study: Option<crate::studies::StudySummary>,
@@ -178,6 +181,10 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
             .formation
             .as_ref()
             .map(|f| crate::formation::summary(run, f, &alive)),
+        uavs: scenario
+            .uavs
+            .as_ref()
+            .map(|trail| crate::uavs::summary(scenario, trail, run.samples)),
         study: None,
         messages: run.counters,
         bytes_per_agent_per_second: run.state_bytes_sent as f64 / n as f64 / duration,

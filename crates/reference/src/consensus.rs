@@ -10,13 +10,14 @@
 //! `control::consensus` and `control::links` functions with the same neighbours in the same
 //! (sender) order, so a stepped distributed run must reproduce these numbers exactly.
 
-use control::consensus::{Neighbour, continuous_step, discrete_step};
+use control::consensus::{Neighbour, continuous_step, discrete_step, sync_error};
 use control::links::{LinkId, Reception};
 use scenario::{Consensus, Scenario, Scheme};
 
 use crate::lifecycle::{Lifecycle, Membership};
 use crate::output::{Counters, Event, EventKind, Observer, Sample};
 use crate::timing::UpdateClock;
+use crate::uav_layer::UavLayer;
 
 /// Why the reference could not run a scenario.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -86,6 +87,11 @@ struct Simulation<'a> {
     history: Vec<Vec<f64>>,
     /// Each agent's last recorded ξ, its state on restart.
     last_recorded: Vec<Vec<f64>>,
+    /// Each agent's synchronisation error at its latest update: `max_j max_c |ξᵢ − ξⱼ|` over
+    /// the neighbour values it used (0 before its first update).
+    sync: Vec<f64>,
+    /// `[uavs]`: every agent's UAV, flown on its clock ξᵢ.
+    uavs: Option<UavLayer<'a>>,
     counters: Counters,
 }
 
@@ -122,6 +128,8 @@ impl<'a> Simulation<'a> {
             next: xi.clone(),
             history: vec![xi.clone(); longest_delay as usize + 1],
             last_recorded: law.initial.clone(),
+            sync: vec![0.0; n],
+            uavs: UavLayer::new(scenario, &xi),
             xi,
             counters: Counters::default(),
         }
@@ -148,6 +156,10 @@ impl<'a> Simulation<'a> {
                 if let Membership::Restarted(a) = change {
                     let resumed = self.last_recorded[a].clone();
                     self.xi[a * self.p..(a + 1) * self.p].copy_from_slice(&resumed);
+                    self.sync[a] = 0.0;
+                    if let Some(uavs) = &mut self.uavs {
+                        uavs.restart(a, resumed[0]);
+                    }
                     self.publish_one(k, a);
                     self.record(a, k, t, observer);
                 }
@@ -158,6 +170,9 @@ impl<'a> Simulation<'a> {
             self.law.input_at(t, &mut input);
             let has_input = self.law.input.is_some();
             self.step(k, t, &input, has_input, &mut received, observer);
+            if let Some(uavs) = &mut self.uavs {
+                uavs.advance(&self.life.alive, &self.xi, dt);
+            }
             observer.progress(k, self.ticks);
         }
         observer.event(&Event {
@@ -188,12 +203,14 @@ impl<'a> Simulation<'a> {
     fn record(&mut self, i: usize, k: u64, t: f64, observer: &mut dyn Observer) {
         let xi = self.xi[i * self.p..(i + 1) * self.p].to_vec();
         self.last_recorded[i].clone_from(&xi);
+        let sync = self.sync[i];
+        let vehicle = self.uavs.as_mut().map(|u| u.record(i, sync));
         observer.sample(&Sample {
             agent: i,
             tick: k,
             time: t,
             xi,
-            vehicle: None,
+            vehicle,
         });
     }
 
@@ -250,6 +267,7 @@ impl<'a> Simulation<'a> {
                 .map(|(w, v)| (*w, v.as_slice()))
                 .collect();
             let own = &self.xi[i * p..(i + 1) * p];
+            self.sync[i] = sync_error(own, &neighbours);
             let out = &mut self.next[i * p..(i + 1) * p];
             match self.law.scheme {
                 Scheme::Continuous => {

@@ -11,6 +11,7 @@ mod output;
 mod prediction;
 pub mod studies;
 mod timing;
+mod uav_layer;
 
 pub use consensus::{ConsensusOutcome, ReferenceError, simulate_consensus};
 pub use formation::{FormationError, FormationOutcome, PatternSpan, simulate_formation};

@@ -8,9 +8,9 @@
 //! time `ξᵢ + (N − i)·spacing` (UAV 1 leads, UAV N flies the path's start); the plant is (5.3)
 //! or the autopilot model (5.1).
 
-use control::uav::{TrackingError, UavParams};
+use control::uav::{AutopilotState, TrackingError, UavParams, VelocityPlant};
 
-use crate::study_model::{ReferencePath, UavPlant};
+use crate::study_model::{InitialPose, ReferencePath, UavPlant};
 
 /// The resolved `[uavs]` section (module doc).
 #[derive(Debug, Clone, PartialEq)]
@@ -38,5 +38,30 @@ impl UavTrail {
     pub fn slot_time(&self, agent: usize, clock: f64) -> f64 {
         let n = self.initial_errors.len();
         clock + (n.saturating_sub(1 + agent)) as f64 * self.spacing_secs
+    }
+
+    /// The plant every UAV flies: (5.3), or the autopilots (5.1) from the initial airspeed.
+    pub fn velocity_plant(&self) -> VelocityPlant {
+        match self.plant {
+            UavPlant::Kinematic => VelocityPlant::Kinematic,
+            UavPlant::Autopilot => VelocityPlant::Autopilot {
+                constants: self.params.autopilot,
+                initial_v: self.initial_speed,
+            },
+        }
+    }
+
+    /// UAV `agent`'s (0-based) state at t = 0 when its clock reads `clock`: its initial error
+    /// (5.6) with respect to its slot's reference pose, at the initial airspeed.
+    pub fn initial_state(&self, agent: usize, clock: f64) -> AutopilotState {
+        let reference = self
+            .reference
+            .trajectory
+            .sample(self.slot_time(agent, clock))
+            .pose;
+        AutopilotState {
+            pose: InitialPose::Error(self.initial_errors[agent]).pose(&reference),
+            v: self.initial_speed,
+        }
     }
 }

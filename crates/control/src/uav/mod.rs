@@ -12,6 +12,7 @@
 //! | [`UavParams::table_5_1`] | Table 5.1 |
 //! | [`ClippedKanayama`] | baseline: Kanayama's law clipped to 𝒰₁ |
 //! | [`simulate_velocity_tracking`] | a sampled closed loop for any [`VelocityTracker`] |
+//! | [`TrailUav`] | one UAV of a trail formation: (5.34)/(5.35) on the path time its consensus clock ξᵢ gives |
 //!
 //! Per vehicle: build a [`SaturationController`] once, then call
 //! [`SaturationController::track`] at every control update with the measured pose and the
@@ -26,6 +27,7 @@ mod model;
 mod saturation_controller;
 #[cfg(test)]
 mod tracking_tests;
+mod trail;
 
 pub use bounds::TheoreticalBounds;
 pub use clf::{clf_gradient, clf_rate, clf_value, p_function, w_function, w_is_positive_definite};
@@ -41,6 +43,7 @@ pub use model::{
     kinematics, reduced_autopilot_dynamics, step_autopilot, step_kinematics,
 };
 pub use saturation_controller::{SaturationController, SaturationOutput, sat};
+pub use trail::{TrailUav, UAV_STATE_LEN};
 
 /// The dissertation's name for the constraint set (5.4) on `(v^c, ω^c)`.
 pub type U1 = VelocityLimits;
