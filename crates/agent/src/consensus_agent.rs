@@ -64,6 +64,24 @@ impl ConsensusAgent {
         &self.xi
     }
 
+    /// Replaces ξᵢ (a rejoining agent seeded from its neighbours).
+    pub fn set_state(&mut self, xi: Vec<f64>) {
+        self.next.clone_from(&xi);
+        self.xi = xi;
+    }
+
+    /// The reception rule's neighbour values of tick `k` (§9.1), in sender order.
+    pub(crate) fn gather(
+        &self,
+        k: u64,
+        mailbox: &Mailbox,
+        view: &mut GraphView,
+    ) -> Result<crate::receive::Received, Waiting> {
+        let dead: Vec<bool> = (0..view.agents()).map(|j| mailbox.is_dead(j)).collect();
+        let links = view.in_links(k, &dead);
+        self.receiver().gather(k, &links, mailbox)
+    }
+
     /// The synchronisation error of the latest update (0 before the first).
     pub fn sync_error(&self) -> f64 {
         self.sync_error
@@ -157,9 +175,7 @@ impl Law for ConsensusAgent {
         mailbox: &Mailbox,
         view: &mut GraphView,
     ) -> Result<(), Waiting> {
-        let dead: Vec<bool> = (0..view.agents()).map(|j| mailbox.is_dead(j)).collect();
-        let links = view.in_links(k, &dead);
-        let got = self.receiver().gather(k, &links, mailbox)?;
+        let got = self.gather(k, mailbox, view)?;
         self.counters.received += got.values.len() as u64;
         self.counters.dropped += got.dropped;
         self.apply(k as f64 * self.dt, &got.values);

@@ -5,8 +5,10 @@
 //!
 //! Per tick k, as the reference steps it (docs/PROTOCOL.md §9.9): the UAV has sensed its slot
 //! at ξᵢ[k] (telemetry of tick k shows that reference and command); the clock updates; the
-//! UAV flies one tick with the command and senses its slot at ξᵢ[k + 1].
+//! UAV flies one tick with the command and senses its slot at ξᵢ[k + 1]. A restarted agent
+//! resumes its UAV's last recorded state and seeds its clock from its neighbours' clocks.
 
+use control::consensus::{Neighbour, weighted_mean};
 use control::uav::TrailUav;
 use scenario::{Scenario, UavTrail};
 use wire::{Measures, VehicleSample};
@@ -115,5 +117,23 @@ impl Law for UavAgent {
 
     fn counters(&self) -> UpdateCounters {
         self.clock.counters()
+    }
+
+    /// A rejoining UAV seeds its clock with the weighted mean of the neighbour clocks it hears
+    /// at tick `k` (keeping its last recorded one if it hears no one) and senses its slot there;
+    /// its UAV resumes its last recorded state (docs/PROTOCOL.md §9.9).
+    fn reseed(&mut self, k: u64, mailbox: &Mailbox, view: &mut GraphView) -> Result<(), Waiting> {
+        let got = self.clock.gather(k, mailbox, view)?;
+        let neighbours: Vec<Neighbour> =
+            got.values.iter().map(|(w, v)| (*w, v.as_slice())).collect();
+        if let Some(seed) = weighted_mean(&neighbours) {
+            self.clock.set_state(seed);
+        }
+        let time = self.clock.state()[0];
+        self.uav.sense(
+            &self.trail.reference.trajectory,
+            self.trail.slot_time(self.me, time),
+        );
+        Ok(())
     }
 }

@@ -127,6 +127,30 @@ pub fn sync_error(own: &[f64], neighbours: &[Neighbour]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The weighted mean `Σ σ_ij ξ_j / Σ σ_ij` of neighbour values, component by component: how a
+/// rejoining agent seeds its state from the neighbours it hears (docs/PROTOCOL.md §9.9). `None`
+/// when it hears no one (or the weights sum to zero).
+///
+/// ```
+/// let seed = control::consensus::weighted_mean(&[(1.0, &[2.0][..]), (3.0, &[6.0][..])]);
+/// assert_eq!(seed, Some(vec![5.0]));
+/// assert_eq!(control::consensus::weighted_mean(&[]), None);
+/// ```
+pub fn weighted_mean(neighbours: &[Neighbour]) -> Option<Vec<f64>> {
+    let (_, first) = neighbours.first()?;
+    let total: f64 = neighbours.iter().map(|(w, _)| w).sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let mut sum = vec![0.0; first.len()];
+    for (w, v) in neighbours {
+        for (s, x) in sum.iter_mut().zip(v.iter()) {
+            *s += w * x;
+        }
+    }
+    Some(sum.into_iter().map(|s| s / total).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -287,7 +287,7 @@ pub fn draw(dir: &Path, scenario: &Scenario, trail: &UavTrail, samples: &[Sample
         plot_kit::time_panels(
             &dir.join("tracking.png"),
             &format!(
-                "{}: position errors, commands (inside 𝒰₁) and clock agreement",
+                "{}: position errors, commands (inside U1) and clock agreement",
                 scenario.name
             ),
             &panels,

@@ -10,7 +10,7 @@
 //! `control::consensus` and `control::links` functions with the same neighbours in the same
 //! (sender) order, so a stepped distributed run must reproduce these numbers exactly.
 
-use control::consensus::{Neighbour, continuous_step, discrete_step, sync_error};
+use control::consensus::{Neighbour, continuous_step, discrete_step, sync_error, weighted_mean};
 use control::links::{LinkId, Reception};
 use scenario::{Consensus, Scenario, Scheme};
 
@@ -154,7 +154,13 @@ impl<'a> Simulation<'a> {
             }
             for change in self.life.apply_faults(k, t, observer) {
                 if let Membership::Restarted(a) = change {
-                    let resumed = self.last_recorded[a].clone();
+                    // A UAV's clock is seeded from its neighbours' (§9.9); an information-only
+                    // agent resumes its last recorded state.
+                    let seeded = match self.uavs {
+                        Some(_) => self.seeded_clock(a, k, t, observer),
+                        None => None,
+                    };
+                    let resumed = seeded.unwrap_or_else(|| self.last_recorded[a].clone());
                     self.xi[a * self.p..(a + 1) * self.p].copy_from_slice(&resumed);
                     self.sync[a] = 0.0;
                     if let Some(uavs) = &mut self.uavs {
@@ -214,6 +220,66 @@ impl<'a> Simulation<'a> {
         });
     }
 
+    /// The neighbour values agent `i` uses at tick `k` on `graph`, in sender order (§9.1), into
+    /// `received[..used]` with their weights; returns `(used, dropped)`.
+    fn gather(
+        &self,
+        i: usize,
+        k: u64,
+        graph: &topology::Digraph,
+        received: &mut Vec<Vec<f64>>,
+        weights: &mut Vec<f64>,
+    ) -> (usize, u64) {
+        let (seed, dt, p) = (self.scenario.run.seed, self.scenario.run.dt, self.p);
+        let depth = self.history.len() as u64;
+        weights.clear();
+        let (mut used, mut dropped) = (0, 0);
+        for edge in graph.in_neighbours(i) {
+            let j = edge.from;
+            if !self.life.alive[j] {
+                continue;
+            }
+            let link = LinkId { from: j, to: i };
+            let model = self.scenario.links.model(link);
+            match model.reception(seed, link, k, dt) {
+                Reception::Use { stamp } if stamp >= self.life.join_stamp[j] => {
+                    let slot = (stamp % depth) as usize;
+                    if received.len() <= used {
+                        received.push(vec![0.0; p]);
+                    }
+                    let value = &mut received[used];
+                    value.copy_from_slice(&self.history[slot][j * p..(j + 1) * p]);
+                    model.add_noise(seed, link, k, value);
+                    weights.push(edge.weight);
+                    used += 1;
+                }
+                Reception::Dropped { stamp } if stamp >= self.life.join_stamp[j] => dropped += 1,
+                _ => {}
+            }
+        }
+        (used, dropped)
+    }
+
+    /// A rejoining UAV agent's clock: the weighted mean of the neighbour clocks it hears at
+    /// tick `k` (docs/PROTOCOL.md §9.9), or `None` if it hears no one.
+    fn seeded_clock(
+        &mut self,
+        a: usize,
+        k: u64,
+        t: f64,
+        observer: &mut dyn Observer,
+    ) -> Option<Vec<f64>> {
+        let graph = self.life.graph_at(k, t, observer);
+        let (mut received, mut weights) = (Vec::new(), Vec::new());
+        let (used, _) = self.gather(a, k, &graph, &mut received, &mut weights);
+        let neighbours: Vec<Neighbour> = weights
+            .iter()
+            .zip(received.iter().take(used))
+            .map(|(w, v)| (*w, v.as_slice()))
+            .collect();
+        weighted_mean(&neighbours)
+    }
+
     fn step(
         &mut self,
         k: u64,
@@ -223,8 +289,7 @@ impl<'a> Simulation<'a> {
         received: &mut Vec<Vec<f64>>,
         observer: &mut dyn Observer,
     ) {
-        let (seed, dt, p) = (self.scenario.run.seed, self.scenario.run.dt, self.p);
-        let depth = self.history.len() as u64;
+        let p = self.p;
         let graph = self.life.graph_at(k, t, observer);
         self.next.copy_from_slice(&self.xi);
         let mut weights: Vec<f64> = Vec::new();
@@ -232,35 +297,9 @@ impl<'a> Simulation<'a> {
             if !self.life.alive[i] || !self.clock.updates_at(i, k) {
                 continue;
             }
-            // Gather the neighbour values this update uses, in sender order.
-            weights.clear();
-            let mut used = 0;
-            for edge in graph.in_neighbours(i) {
-                let j = edge.from;
-                if !self.life.alive[j] {
-                    continue;
-                }
-                let link = LinkId { from: j, to: i };
-                let model = self.scenario.links.model(link);
-                match model.reception(seed, link, k, dt) {
-                    Reception::Use { stamp } if stamp >= self.life.join_stamp[j] => {
-                        let slot = (stamp % depth) as usize;
-                        if received.len() <= used {
-                            received.push(vec![0.0; p]);
-                        }
-                        let value = &mut received[used];
-                        value.copy_from_slice(&self.history[slot][j * p..(j + 1) * p]);
-                        model.add_noise(seed, link, k, value);
-                        weights.push(edge.weight);
-                        used += 1;
-                        self.counters.received += 1;
-                    }
-                    Reception::Dropped { stamp } if stamp >= self.life.join_stamp[j] => {
-                        self.counters.dropped += 1;
-                    }
-                    _ => {}
-                }
-            }
+            let (used, dropped) = self.gather(i, k, &graph, received, &mut weights);
+            self.counters.received += used as u64;
+            self.counters.dropped += dropped;
             let neighbours: Vec<Neighbour> = weights
                 .iter()
                 .zip(received.iter())
