@@ -289,14 +289,32 @@ impl<'a> Orchestrator<'a> {
         match role {
             Role::Agent(id) if state.roster.is_live(id) => {
                 state.roster.set_live(id, false);
-                let mark = state.reports.len();
+                // Nobody knows when a hand ran `kill`: the loss is dated by the first sign of it
+                // the launcher saw — the exit, the vanished token, or a survivor's report of this
+                // life's loss, which may all have come before the exit was reaped.
+                let now = std::time::Instant::now();
+                let (mark, killed) = state.agent(id).map_or((state.reports.len(), now), |a| {
+                    let life = a.life();
+                    let first_report = state
+                        .reports_since(life.reports_at_start)
+                        .iter()
+                        .filter(|r| r.event == AgentEvent::NeighbourLost { agent: id })
+                        .map(|r| r.received)
+                        .min();
+                    let killed = [Some(now), life.lost_at, first_report]
+                        .into_iter()
+                        .flatten()
+                        .min()
+                        .unwrap_or(now);
+                    (life.reports_at_start, killed)
+                });
                 drop(state);
                 self.timeline
                     .fault(tick, EventKind::Kill { agent: id as usize });
                 self.pending_detections.push(PendingDetection {
                     agent: id,
                     tick,
-                    killed: std::time::Instant::now(),
+                    killed,
                     mark,
                 });
             }

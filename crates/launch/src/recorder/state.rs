@@ -47,6 +47,11 @@ pub struct Life {
     pub last_telemetry: Option<LastTelemetry>,
     /// The highest stamp seen from it (telemetry or status).
     pub latest_stamp: Option<u64>,
+    /// How many reports the recorder held when this life began: later reports of its loss
+    /// are about this life.
+    pub reports_at_start: usize,
+    /// When its liveliness token vanished, if it did.
+    pub lost_at: Option<Instant>,
 }
 
 impl Life {
@@ -225,8 +230,12 @@ impl RecordState {
 
     /// Opens a new life for agent `agent` (1-based): call just before starting its process.
     pub fn begin_life(&mut self, agent: u32) {
+        let reports_at_start = self.reports.len();
         if let Some(record) = self.agent_mut(agent) {
-            record.lives.push(Life::default());
+            record.lives.push(Life {
+                reports_at_start,
+                ..Life::default()
+            });
         }
     }
 
@@ -371,6 +380,9 @@ impl RecordState {
         match keys::parse(&change.key).map(|k| k.kind) {
             Some(KeyKind::AgentAlive(a)) => {
                 if let Some(record) = self.agent_mut(a) {
+                    if record.alive && !change.alive {
+                        record.life_mut().lost_at = Some(Instant::now());
+                    }
                     record.alive = change.alive;
                 }
             }
@@ -551,5 +563,18 @@ mod tests {
         });
         assert!(state.supervisor_alive);
         assert_eq!(state.supervisor_appearances, 2);
+
+        // A vanished token dates the loss of the current life; a new life starts after the
+        // reports so far, and without a loss.
+        assert_eq!(state.agent(3).expect("agent").life().lost_at, None);
+        state.apply_alive(&Alive {
+            key: keys::agent_alive(&run, 3),
+            alive: false,
+        });
+        let lost = state.agent(3).expect("agent").life().lost_at;
+        assert!(lost.is_some_and(|t| t >= now));
+        state.begin_life(3);
+        let life = state.agent(3).expect("agent").life();
+        assert_eq!((life.reports_at_start, life.lost_at), (1, None));
     }
 }
