@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use scenario::Mode;
+use scenario::{Mode, Scenario};
 use transport::Transport;
 
 use crate::config::AgentConfig;
@@ -31,28 +31,21 @@ pub async fn run(
             agents,
         });
     }
+    let vehicles = scenario.formation.is_some() || scenario.uavs.is_some();
+    if vehicles && scenario.run.mode == Mode::Wall {
+        return Err(AgentError::WallFormation(scenario.name.clone()));
+    }
+    let resume = config
+        .resume
+        .as_ref()
+        .map(|r| (r.xi.as_slice(), r.vehicle_state.as_deref()));
     if scenario.formation.is_some() {
-        if scenario.run.mode == Mode::Wall {
-            return Err(AgentError::WallFormation(scenario.name.clone()));
-        }
-        let resume = config
-            .resume
-            .as_ref()
-            .map(|r| (r.xi.as_slice(), r.vehicle_state.as_deref()));
-        let law = match FormationAgent::new(&scenario, config.agent, resume) {
-            Some(Ok(law)) => law,
-            Some(Err(e)) => return Err(AgentError::Resume(e.to_string())),
-            None => return Err(AgentError::NoLaw(scenario.name.clone())),
-        };
-        let io = Io::open(
-            transport,
-            config.run_id.clone(),
-            config.id(),
-            control::virtual_structure::XI_LEN,
+        let law = built(
+            &scenario,
+            FormationAgent::new(&scenario, config.agent, resume),
         )?;
-        let (report, io) = Stepped::new(config, Box::new(law), io).run().await?;
-        io.close()?;
-        return Ok(report);
+        let xi_len = control::virtual_structure::XI_LEN;
+        return run_stepped(config, transport, Box::new(law), xi_len).await;
     }
     if scenario.study.is_some() {
         let law = SatisficingRobot::new(&scenario, config.agent)
@@ -62,33 +55,11 @@ pub async fn run(
                 "a [study] has no faults, so its robots are never restarted".into(),
             ));
         }
-        let io = Io::open(
-            transport,
-            config.run_id.clone(),
-            config.id(),
-            SATISFICING_STATE_LEN,
-        )?;
-        let (report, io) = Stepped::new(config, Box::new(law), io).run().await?;
-        io.close()?;
-        return Ok(report);
+        return run_stepped(config, transport, Box::new(law), SATISFICING_STATE_LEN).await;
     }
     if scenario.uavs.is_some() {
-        if scenario.run.mode == Mode::Wall {
-            return Err(AgentError::WallFormation(scenario.name.clone()));
-        }
-        let resume = config
-            .resume
-            .as_ref()
-            .map(|r| (r.xi.as_slice(), r.vehicle_state.as_deref()));
-        let law = match UavAgent::new(&scenario, config.agent, resume) {
-            Some(Ok(law)) => law,
-            Some(Err(e)) => return Err(AgentError::Resume(e.to_string())),
-            None => return Err(AgentError::NoLaw(scenario.name.clone())),
-        };
-        let io = Io::open(transport, config.run_id.clone(), config.id(), 1)?;
-        let (report, io) = Stepped::new(config, Box::new(law), io).run().await?;
-        io.close()?;
-        return Ok(report);
+        let law = built(&scenario, UavAgent::new(&scenario, config.agent, resume))?;
+        return run_stepped(config, transport, Box::new(law), 1).await;
     }
     let resume_xi = config.resume.as_ref().map(|r| r.xi.clone());
     let core = ConsensusAgent::new(&scenario, config.agent, resume_xi)
@@ -100,14 +71,39 @@ pub async fn run(
             expected: p,
         });
     }
-    let io = Io::open(transport, config.run_id.clone(), config.id(), p)?;
-    let (report, io) = match scenario.run.mode {
-        Mode::Stepped => {
-            let law: Box<dyn Law> = Box::new(core);
-            Stepped::new(config, law, io).run().await?
+    match scenario.run.mode {
+        Mode::Stepped => run_stepped(config, transport, Box::new(core), p).await,
+        Mode::Wall => {
+            let io = Io::open(transport, config.run_id.clone(), config.id(), p)?;
+            let (report, io) = Wall::new(config, core, io).run().await?;
+            io.close()?;
+            Ok(report)
         }
-        Mode::Wall => Wall::new(config, core, io).run().await?,
-    };
+    }
+}
+
+/// A vehicle law's constructor result: `None` (no such section) and a bad resume state become
+/// the agent's errors.
+fn built<L, E: std::fmt::Display>(
+    scenario: &Scenario,
+    law: Option<Result<L, E>>,
+) -> Result<L, AgentError> {
+    match law {
+        Some(Ok(law)) => Ok(law),
+        Some(Err(e)) => Err(AgentError::Resume(e.to_string())),
+        None => Err(AgentError::NoLaw(scenario.name.clone())),
+    }
+}
+
+/// Runs `law` on the stepped clock over `transport`, its `State` of `xi_len` numbers.
+async fn run_stepped(
+    config: AgentConfig,
+    transport: Arc<dyn Transport>,
+    law: Box<dyn Law>,
+    xi_len: usize,
+) -> Result<AgentReport, AgentError> {
+    let io = Io::open(transport, config.run_id.clone(), config.id(), xi_len)?;
+    let (report, io) = Stepped::new(config, law, io).run().await?;
     io.close()?;
     Ok(report)
 }
