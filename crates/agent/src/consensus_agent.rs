@@ -77,9 +77,7 @@ impl ConsensusAgent {
         mailbox: &Mailbox,
         view: &mut GraphView,
     ) -> Result<crate::receive::Received, Waiting> {
-        let dead: Vec<bool> = (0..view.agents()).map(|j| mailbox.is_dead(j)).collect();
-        let links = view.in_links(k, &dead);
-        self.receiver().gather(k, &links, mailbox)
+        self.receiver().gather_live(k, view, mailbox)
     }
 
     /// The synchronisation error of the latest update (0 before the first).

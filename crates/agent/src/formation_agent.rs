@@ -122,9 +122,7 @@ impl Law for FormationAgent {
         mailbox: &Mailbox,
         view: &mut GraphView,
     ) -> Result<(), Waiting> {
-        let dead: Vec<bool> = (0..view.agents()).map(|j| mailbox.is_dead(j)).collect();
-        let links = view.in_links(k, &dead);
-        let got = self.receiver().gather(k, &links, mailbox)?;
+        let got = self.receiver().gather_live(k, view, mailbox)?;
         let neighbours: Vec<(f64, CoordinationVector)> = got
             .values
             .iter()
@@ -164,9 +162,7 @@ impl Law for FormationAgent {
         let Some((last_xi, last_state)) = self.resumed else {
             return Ok(());
         };
-        let dead: Vec<bool> = (0..view.agents()).map(|j| mailbox.is_dead(j)).collect();
-        let links = view.in_links(k, &dead);
-        let got = self.receiver().gather(k, &links, mailbox)?;
+        let got = self.receiver().gather_live(k, view, mailbox)?;
         let neighbours: Vec<(f64, CoordinationVector)> = got
             .values
             .iter()

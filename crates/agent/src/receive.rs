@@ -5,6 +5,7 @@
 use control::links::{LinkId, Reception};
 use scenario::Links;
 
+use crate::graph_view::GraphView;
 use crate::law::Waiting;
 use crate::mailbox::{Lookup, Mailbox};
 
@@ -33,6 +34,19 @@ pub struct Receiver<'a> {
 }
 
 impl Receiver<'_> {
+    /// The values of tick `k` from this agent's in-links on `view`'s graph of tick `k`, healed
+    /// around the agents the mailbox knows to be dead.
+    pub fn gather_live(
+        &self,
+        k: u64,
+        view: &mut GraphView,
+        mailbox: &Mailbox,
+    ) -> Result<Received, Waiting> {
+        let dead: Vec<bool> = (0..view.agents()).map(|j| mailbox.is_dead(j)).collect();
+        let links = view.in_links(k, &dead);
+        self.gather(k, &links, mailbox)
+    }
+
     /// The values of `in_links` at tick `k`, or the first one still missing.
     pub fn gather(
         &self,

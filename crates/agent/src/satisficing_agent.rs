@@ -122,9 +122,7 @@ impl Law for SatisficingRobot {
         let Ok(own) = self.output else {
             return Ok(()); // `failure` reports it; the loop stops.
         };
-        let dead: Vec<bool> = (0..view.agents()).map(|j| mailbox.is_dead(j)).collect();
-        let links = view.in_links(k, &dead);
-        let got = self.receiver().gather(k, &links, mailbox)?;
+        let got = self.receiver().gather_live(k, view, mailbox)?;
         // Shares in agent order, this robot's own among them.
         let mut shares: Vec<(usize, f64, FormationTerms)> = got
             .senders
