@@ -1,4 +1,4 @@
-//! The command line (BRIEF §4).
+//! The command line: one subcommand per job (README.md, "Commands").
 
 use std::path::PathBuf;
 
@@ -39,7 +39,8 @@ pub enum Command {
         /// The scenario file.
         scenario: PathBuf,
     },
-    /// One agent process, as `launch` starts it (usable by hand on other hosts).
+    /// One agent process, as `launch` starts it; on other hosts, the command `launch --external`
+    /// prints.
     Agent {
         /// Where the process finds the scenario and the router.
         #[command(flatten)]
@@ -47,7 +48,8 @@ pub enum Command {
         /// This agent's id, 1…N.
         #[arg(long)]
         id: u32,
-        /// Rejoin after a kill from this resume file (JSON: tick, xi, dead, join_stamps).
+        /// Rejoin after a kill from this resume file (JSON: tick, xi, vehicle_state, dead,
+        /// join_stamps, decision — as `launch` writes it).
         #[arg(long)]
         resume: Option<PathBuf>,
     },
@@ -62,6 +64,18 @@ pub enum Command {
     },
     /// A standalone Zenoh router for runs spread over several hosts.
     Router(crate::commands::router::RouterArgs),
+    /// Measure Flotilla beside a bare-Zenoh baseline on this machine: round rate, CPU, memory,
+    /// bytes, kill detection, start-up (prints a table; writes bench.json and bench.png).
+    Bench(crate::commands::bench::BenchArgs),
+    /// One peer of the bench's bare-Zenoh baseline ring (started by `flotilla bench`).
+    #[command(hide = true)]
+    BenchPeer(crate::commands::bench::BenchPeerArgs),
+    /// Certificates for secure multi-host runs (TLS with mutual authentication).
+    Certs {
+        /// What to do.
+        #[command(subcommand)]
+        command: crate::commands::certs::CertsCommand,
+    },
 }
 
 /// What every agent and supervisor process needs.
@@ -79,6 +93,14 @@ pub struct ProcessArgs {
     /// A Zenoh JSON5 configuration file (TLS, access control…).
     #[arg(long)]
     pub zenoh_config: Option<PathBuf>,
+    /// Connect over TLS with the certificates of DIR (`flotilla certs make`): ca.pem and this
+    /// process's own certificate and key (agent-<i>.pem/.key, supervisor.pem/.key).
+    #[arg(long, value_name = "DIR", conflicts_with = "zenoh_config")]
+    pub tls_dir: Option<PathBuf>,
+    /// The Zenoh link lease in seconds (default: Zenoh's 10): a partitioned process is declared
+    /// lost after it. Give the router and every process of a run the same.
+    #[arg(long, value_name = "SECS", value_parser = crate::connect::parse_lease)]
+    pub lease: Option<std::time::Duration>,
     /// Exit when stdin closes (the launcher keeps a pipe open; its death closes it).
     #[arg(long)]
     pub exit_with_parent: bool,

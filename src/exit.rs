@@ -1,4 +1,4 @@
-//! Exit codes (BRIEF §4): 0 done and every `[expect]` held; 1 an expectation failed; 2 bad
+//! Exit codes (README.md): 0 done and every `[expect]` held; 1 an expectation failed; 2 bad
 //! usage or a bad scenario; 3 an unexpected runtime failure.
 
 use std::process::ExitCode;
@@ -19,6 +19,9 @@ pub enum Failure {
     Usage(anyhow::Error),
     /// Something failed at run time: exit 3.
     Runtime(anyhow::Error),
+    /// Standard output was closed by its reader (`… | head`): the command stops quietly,
+    /// exit 0.
+    Closed,
 }
 
 impl Failure {
@@ -27,13 +30,15 @@ impl Failure {
         match self {
             Failure::Usage(_) => ExitCode::from(2),
             Failure::Runtime(_) => ExitCode::from(3),
+            Failure::Closed => ExitCode::SUCCESS,
         }
     }
 
-    /// The error, for printing.
-    pub fn error(&self) -> &anyhow::Error {
+    /// The error to print, if any: its cause chain, each cause once.
+    pub fn message(&self) -> Option<String> {
         match self {
-            Failure::Usage(e) | Failure::Runtime(e) => e,
+            Failure::Usage(e) | Failure::Runtime(e) => Some(format!("{e:#}")),
+            Failure::Closed => None,
         }
     }
 }

@@ -6,6 +6,7 @@ mod commands;
 mod connect;
 mod exit;
 mod load;
+mod out;
 
 use std::process::ExitCode;
 
@@ -22,7 +23,9 @@ fn main() -> ExitCode {
     match commands::run(cli.command) {
         Ok(outcome) => outcome.code(),
         Err(failure) => {
-            eprintln!("error: {:#}", failure.error());
+            if let Some(message) = failure.message() {
+                eprintln!("error: {message}");
+            }
             failure.code()
         }
     }

@@ -1,10 +1,15 @@
-//! `flotilla agent …`: one agent process, as `launch` starts it (usable by hand on other hosts).
+//! `flotilla agent …`: one agent process, as `launch` starts it — or, on another host, as
+//! `launch --external` prints it. In wall mode a neighbour whose token returns after a
+//! partition rejoins ([`super::rejoin`]).
 
 use std::path::Path;
 use std::sync::Arc;
 
-use agent::{AgentConfig, Resume};
+use agent::AgentConfig;
 use anyhow::Context;
+use rules::Resume;
+use transport::Transport;
+use wire::AgentId;
 use wire::keys::RunId;
 
 use crate::cli::ProcessArgs;
@@ -19,23 +24,37 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
     let run_id = RunId::new(&process.run_id)
         .context("bad --run-id")
         .or_usage()?;
-    if id == 0 || id as usize > scenario.topology.agents {
+    let n = scenario.topology.agents;
+    let Some(agent) = AgentId::new(id).filter(|a| a.index() < n) else {
         return Err(Failure::Usage(anyhow::anyhow!(
-            "--id {id} is outside 1…{}: the scenario has {} agents",
-            scenario.topology.agents,
-            scenario.topology.agents
+            "--id {id} is outside 1…{n}: the scenario has {n} agents"
         )));
-    }
+    };
     let resume = resume.map(read_resume).transpose()?;
     let config = AgentConfig {
         scenario,
-        agent: id as usize - 1,
+        agent,
         run_id,
         resume,
     };
-    connect::runtime()?.block_on(async {
-        let transport = connect::client(&process.router, process.zenoh_config.as_deref()).await?;
-        let report = agent::run(config, Arc::new(transport))
+    connect::small_runtime()?.block_on(async {
+        let client = connect::client(
+            &process.router,
+            process.zenoh_config.as_deref(),
+            process.tls_dir.as_deref(),
+            transport::tls::Identity::Agent(id),
+            process.lease,
+        )
+        .await?;
+        let transport: Arc<dyn Transport> = match config.scenario.run.mode {
+            scenario::Mode::Wall => {
+                super::rejoin::returning_neighbours_rejoin(Arc::new(client), &config.run_id, agent)
+                    .context("cannot watch the other agents' liveliness")
+                    .or_runtime()?
+            }
+            scenario::Mode::Stepped => Arc::new(client),
+        };
+        let report = agent::run(config, transport)
             .await
             .with_context(|| format!("agent {id} failed"))
             .or_runtime()?;
@@ -51,7 +70,7 @@ fn read_resume(path: &Path) -> Result<Resume, Failure> {
     serde_json::from_str(&text)
         .with_context(|| {
             format!(
-                "{} is not a resume file (JSON with tick, xi, dead, join_stamps)",
+                "{} is not a resume file (JSON with tick, xi, and optionally vehicle_state, dead, join_stamps, decision)",
                 path.display()
             )
         })

@@ -4,12 +4,16 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use launch::{LaunchOptions, ProgressMode};
+use std::sync::Arc;
+
+use launch::external::shell_word;
+use launch::{ExternalHook, ExternalPlan, LaunchOptions, ProgressMode, Security};
 
 use super::simulate::print_summary;
 use crate::connect;
 use crate::exit::{Failure, Outcome, RuntimeContext};
 use crate::load;
+use crate::out::say;
 
 /// The options of `flotilla launch`.
 #[derive(Debug, clap::Args)]
@@ -31,6 +35,46 @@ pub struct LaunchArgs {
     /// How to show progress.
     #[arg(long, value_enum, default_value_t = ProgressArg::Auto)]
     pub progress: ProgressArg,
+    /// Where the embedded router listens (repeatable), e.g. tcp/192.168.1.10:0 for agents on
+    /// other hosts (port 0: a free one). Default: a free port of 127.0.0.1.
+    #[arg(long = "listen", value_name = "ENDPOINT", conflicts_with = "router")]
+    pub listen: Vec<String>,
+    /// Agents started elsewhere, e.g. 4-6 or 4,5,6: the launcher prints the `flotilla agent`
+    /// command for each and waits for them (faults on them are refused).
+    #[arg(long, value_name = "IDS", value_parser = parse_agent_list)]
+    pub external: Option<AgentList>,
+    /// How long to wait for the external agents, in seconds.
+    #[arg(long, value_name = "SECS", default_value_t = launch::DEFAULT_EXTERNAL_TIMEOUT.as_secs())]
+    pub external_timeout: u64,
+    /// TLS with mutual authentication and per-process access control: a throwaway certificate
+    /// authority for this run (in <run>/tls), the embedded router on TLS only.
+    #[arg(long, conflicts_with_all = ["tls_dir", "zenoh_config", "router"])]
+    pub secure: bool,
+    /// TLS with the certificates of DIR (`flotilla certs make`), for a secure `--router`
+    /// started with the same folder (`flotilla router --tls-dir`), or the embedded router.
+    #[arg(long, value_name = "DIR", conflicts_with = "zenoh_config")]
+    pub tls_dir: Option<PathBuf>,
+    /// The Zenoh link lease of every process in seconds (default: Zenoh's 10): how long an
+    /// unreachable agent takes to be declared lost. Under about 3 s busy hosts risk false
+    /// losses.
+    #[arg(long, value_name = "SECS", value_parser = crate::connect::parse_lease)]
+    pub lease: Option<std::time::Duration>,
+    /// The run id (default: `<name>-<UTC timestamp>-<4 hex digits>`): the key prefix every
+    /// process of the run uses (docs/PROTOCOL.md §2).
+    #[arg(long, value_name = "ID", value_parser = parse_run_id)]
+    pub run_id: Option<wire::keys::RunId>,
+}
+
+fn parse_run_id(text: &str) -> Result<wire::keys::RunId, String> {
+    wire::keys::RunId::new(text).map_err(|e| e.to_string())
+}
+
+/// The agents of `--external`.
+#[derive(Debug, Clone)]
+pub struct AgentList(pub Vec<wire::AgentId>);
+
+fn parse_agent_list(text: &str) -> Result<AgentList, String> {
+    launch::parse_agent_ids(text).map(AgentList)
 }
 
 /// How the built-in default scenario is named in messages.
@@ -76,12 +120,6 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
         Some(path) => (path.clone(), load::scenario_file(path)?),
         None => (PathBuf::from(DEFAULT_SCENARIO_NAME), default_scenario()?),
     };
-    if scenario.formation.is_some() && scenario.run.mode == scenario::Mode::Wall {
-        return Err(Failure::Usage(anyhow::anyhow!(
-            "{}: vehicle formations launch in stepped mode only; set [run] mode = \"stepped\" (or run `flotilla simulate`)",
-            path.display()
-        )));
-    }
     let folder = args
         .out
         .clone()
@@ -93,27 +131,36 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
     options.routers.clone_from(&args.router);
     options.zenoh_config.clone_from(&args.zenoh_config);
     options.progress = args.progress.into();
+    options.listen.clone_from(&args.listen);
+    options.external = args.external.clone().map(|list| list.0).unwrap_or_default();
+    options.external_timeout = std::time::Duration::from_secs(args.external_timeout);
+    options.on_external = Some(ExternalHook(Arc::new(print_external_plan)));
+    options.lease = args.lease;
+    options.run_id = args.run_id.clone();
+    options.security = match (&args.tls_dir, args.secure) {
+        (Some(dir), _) => Security::Certificates(dir.clone()),
+        (None, true) => Security::Throwaway,
+        (None, false) => Security::Plain,
+    };
     let outcome = connect::runtime()?.block_on(launch::launch(options));
     match outcome {
         Ok(report) => {
-            print_summary(&report.summary, &report.run_folder);
-            println!("  run id: {}", report.run_id);
+            print_summary(&report.summary, &report.run_folder)?;
+            say!("  run id: {}", report.run_id)?;
             if let (Some(secs), Some(rate)) = (report.run_seconds, report.messages_per_second()) {
-                println!(
-                    "  distributed run: {secs:.2} s wall, {rate:.0} state messages per second"
-                );
+                say!("  distributed run: {secs:.2} s wall, {rate:.0} state messages per second")?;
             }
             for fault in &report.summary.faults {
                 if let Some(after) = fault.detected_after_s {
                     let agent = fault
                         .agent
                         .map_or(String::new(), |a| format!(" of agent {a}"));
-                    println!(
-                        "  {}{agent} at {} s: detected by every survivor after {:.1} ms",
+                    say!(
+                        "  {}{agent} at {:.3} s: detected by every survivor after {:.1} ms",
                         fault.kind,
                         fault.at,
                         after * 1000.0
-                    );
+                    )?;
                 }
             }
             Ok(Outcome::from_checks(report.summary.expect.passed))
@@ -121,4 +168,28 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
         Err(error) if error.is_usage() => Err(Failure::Usage(error.into())),
         Err(error) => Err(Failure::Runtime(error.into())),
     }
+}
+
+/// Prints, for each external agent, the command to run on its host.
+fn print_external_plan(plan: &ExternalPlan) {
+    let ids: Vec<String> = plan.commands.iter().map(|(id, _)| id.to_string()).collect();
+    // What is printed here is the only way the user learns the commands; a closed stdout
+    // leaves them in the launcher's log (the run id and scenario are logged too).
+    let _ = say!(
+        "waiting up to {} s for the external agents {}; on each agent's host run:",
+        plan.timeout.as_secs(),
+        ids.join(", ")
+    );
+    for (_, args) in &plan.commands {
+        let words: Vec<String> = args.iter().map(|a| shell_word(a)).collect();
+        let _ = say!("  flotilla {}", words.join(" "));
+    }
+    let _ = say!(
+        "  (each host needs the resolved scenario {}, at that path or with --scenario changed{})",
+        plan.scenario_file.display(),
+        plan.tls_dir.as_ref().map_or(String::new(), |dir| format!(
+            ", and from {}: ca.pem and its own agent-<i>.pem and agent-<i>.key",
+            dir.display()
+        ))
+    );
 }

@@ -1,10 +1,14 @@
 //! One module per subcommand.
 
 mod agent;
+pub mod bench;
+pub mod certs;
 pub mod launch;
+mod rejoin;
 pub mod router;
 mod simulate;
 mod supervisor;
+mod timing_report;
 mod topology;
 mod validate;
 
@@ -25,5 +29,8 @@ pub fn run(command: Command) -> Result<Outcome, Failure> {
         Command::Supervisor { process, recover } => supervisor::run(&process, recover),
         Command::Launch(args) => launch::run(&args),
         Command::Router(args) => router::run(&args),
+        Command::Bench(args) => bench::run(&args),
+        Command::BenchPeer(args) => bench::run_peer(&args),
+        Command::Certs { command } => certs::run(&command),
     }
 }

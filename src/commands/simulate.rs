@@ -3,75 +3,55 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use anyhow::Context;
 use record::{RunData, Summary};
-use reference::{Collect, Observer, Sample, simulate_consensus, simulate_formation};
+use reference::{Collect, Observer, Outcome as Simulated, Sample};
 use scenario::Scenario;
-use wire::{Header, Message, Sender};
+use wire::{AgentId, Counters, Header, Message, Sender};
 
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
 use crate::load;
+use crate::out::say;
 
 /// Runs the reference and writes the run folder; exit 1 if an `[expect]` check failed.
 pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     let scenario = load::scenario_file(path)?;
-    let folder = out.map_or_else(|| load::default_run_folder(&scenario), Path::to_path_buf);
+    let dir = out.map_or_else(|| load::default_run_folder(&scenario), Path::to_path_buf);
+    // The folder first, so that an occupied or unwritable one is said before the run.
+    let folder = match record::RunFolder::create(&dir) {
+        Ok(folder) => folder,
+        Err(e @ record::RecordError::NotEmpty(_)) => return Err(Failure::Usage(e.into())),
+        Err(e) => return Err(Failure::Runtime(e.into())),
+    };
     let started = Instant::now();
     let mut collect = Progress {
         inner: Collect::default(),
         started,
         last_print: started,
     };
-    if scenario.study.is_some() {
-        return run_study(&scenario, &folder, started, collect);
-    }
-    // Spacecraft in formation (Sec. 4.2), or information-only agents (chapter 3).
-    let counters = if scenario.formation.is_some() {
-        simulate_formation(&scenario, &mut collect)
-            .or_usage()?
-            .counters
-    } else {
-        simulate_consensus(&scenario, &mut collect)
-            .or_usage()?
-            .counters
+    let simulated = reference::simulate(&scenario, &mut collect).or_usage()?;
+    let counters = match &simulated {
+        Simulated::Agents(end) => Counters {
+            bytes_sent: state_bytes(&scenario, end.counters.sent),
+            ..end.counters
+        },
+        Simulated::Study(_) => Counters::default(),
     };
-    let wall_seconds = started.elapsed().as_secs_f64();
     let run = RunData {
         scenario: &scenario,
         samples: &collect.inner.samples,
         events: &collect.inner.events,
+        detections: &collect.inner.detections,
         counters,
-        state_bytes_sent: state_bytes(&scenario, counters.sent),
-        wall_seconds,
-    };
-    let summary = record::write_run_folder(&folder, &run)
-        .with_context(|| format!("cannot write the run folder {}", folder.display()))
-        .or_runtime()?;
-    print_summary(&summary, &folder);
-    Ok(Outcome::from_checks(summary.expect.passed))
-}
-
-/// A `[study]` (Sec. 4.3.3, 5.2.4, 5.3): its runner, and the run folder with the study's
-/// summary block, claims and figures.
-fn run_study(
-    scenario: &Scenario,
-    folder: &Path,
-    started: Instant,
-    mut collect: Progress,
-) -> Result<Outcome, Failure> {
-    let outcome = reference::studies::simulate_study(scenario, &mut collect).or_usage()?;
-    let run = RunData {
-        scenario,
-        samples: &collect.inner.samples,
-        events: &collect.inner.events,
-        counters: reference::Counters::default(),
-        state_bytes_sent: 0,
         wall_seconds: started.elapsed().as_secs_f64(),
+        timings: record::Timings::Reference,
+        reference: None,
     };
-    let summary = record::studies::write_study_run_folder(folder, &run, &outcome)
-        .with_context(|| format!("cannot write the run folder {}", folder.display()))
-        .or_runtime()?;
-    print_summary(&summary, folder);
+    let written = match &simulated {
+        Simulated::Agents(_) => folder.write(&run),
+        Simulated::Study(outcome) => record::studies::write_study(&folder, &run, outcome),
+    };
+    let summary = written.or_runtime()?;
+    print_summary(&summary, &dir)?;
     Ok(Outcome::from_checks(summary.expect.passed))
 }
 
@@ -80,14 +60,10 @@ fn run_study(
 /// (`<name>-<timestamp>-<hex>`), agent ids 1…N and stamps 0…K−1 (postcard varints: their
 /// length grows with the value), the mean taken over agents and stamps.
 fn state_bytes(scenario: &Scenario, sent: u64) -> u64 {
-    let p = match (&scenario.consensus, &scenario.formation) {
-        (Some(c), _) => c.components(),
-        (None, Some(_)) => control::virtual_structure::XI_LEN,
-        (None, None) => 0,
-    };
+    let p = rules::state_len(scenario).unwrap_or(0);
     let run_id = launch::run_id::run_id_from_parts(&scenario.name, "20260101T000000Z", 0)
         .map_or_else(|_| scenario.name.clone(), |r| r.as_str().to_string());
-    let header = Header::new(run_id, Sender::Agent(1), 0, 0.0);
+    let header = Header::new(run_id, Sender::Agent(AgentId::from_index(0).get()), 0, 0.0);
     let base = wire::encode(&Message::State {
         header,
         xi: vec![0.5; p],
@@ -119,6 +95,9 @@ impl Observer for Progress {
     fn event(&mut self, event: &reference::Event) {
         self.inner.event(event);
     }
+    fn detection(&mut self, detection: &reference::Detection) {
+        self.inner.detection(detection);
+    }
     fn progress(&mut self, tick: u64, total: u64) {
         if self.last_print.elapsed() >= PROGRESS_EVERY {
             self.last_print = Instant::now();
@@ -133,8 +112,8 @@ impl Observer for Progress {
 }
 
 /// The short report on the terminal.
-pub fn print_summary(summary: &Summary, folder: &Path) {
-    println!(
+pub fn print_summary(summary: &Summary, folder: &Path) -> Result<(), Failure> {
+    say!(
         "{}: {} agents ({} alive), {} ticks, {} s simulated, {:.2} s wall",
         summary.scenario,
         summary.agents,
@@ -142,79 +121,87 @@ pub fn print_summary(summary: &Summary, folder: &Path) {
         summary.ticks,
         summary.final_time,
         summary.wall_seconds
-    );
+    )?;
     if let Some(c) = &summary.consensus {
         let first_live = c.alive.iter().position(|a| *a).unwrap_or(0);
         if let Some(xi) = c.r#final.get(first_live) {
-            println!(
+            say!(
                 "  final ξ of agent {}: {}",
-                first_live + 1,
+                AgentId::from_index(first_live),
                 format_vector(xi)
-            );
+            )?;
         }
-        println!("  max disagreement at the end: {:.3e}", c.max_disagreement);
+        say!("  max disagreement at the end: {:.3e}", c.max_disagreement)?;
         match (&c.predicted, &c.prediction_basis, c.prediction_error) {
             (Some(p), Some(basis), Some(err)) => {
-                println!(
+                say!(
                     "  predicted: {} ({basis}); largest error {err:.3e}",
                     format_vector(p)
-                );
+                )?;
             }
-            _ => println!("  predicted: none (no single value follows from theory here)"),
+            _ => say!("  predicted: none (no single value follows from theory here)")?,
         }
         let rate = |r: Option<f64>| r.map_or("—".to_string(), |r| format!("{r:.5}"));
-        println!(
+        say!(
             "  decay rate [1/s]: predicted {}, sampled law {}, measured {}",
             rate(c.predicted_rate),
             rate(c.predicted_sampled_rate),
             rate(c.measured_rate)
-        );
+        )?;
         if let Some(t) = c.time_to_tolerance {
-            println!("  within {:.1e} from t = {t:.2} s", c.tolerance);
+            say!("  within {:.1e} from t = {t:.2} s", c.tolerance)?;
+        }
+        if let Some(d) = &c.delay {
+            print_delay(d, c)?;
         }
     }
     if let (Some(f), None) = (&summary.formation, &summary.study) {
-        println!(
+        say!(
             "  patterns completed: {} of {}; max coordination error {:.3e}; tracking error max {:.3}, final {:.3e}",
             f.patterns_completed,
             f.patterns_total,
             f.max_coordination_error,
             f.max_tracking_error,
             f.final_tracking_error
-        );
+        )?;
         if let Some(d) = &f.details {
             for p in &d.patterns {
                 let done = p.completed_at.map_or("not completed".to_string(), |t| {
                     format!("completed at {t:.1} s")
                 });
-                println!(
+                say!(
                     "  pattern {}: from {:.1} s, {done}",
-                    p.pattern, p.started_at
-                );
+                    p.pattern,
+                    p.started_at
+                )?;
             }
-            println!(
+            say!(
                 "  position error max {:.3} m, final {:.3e} m; attitude error max {:.4}, final {:.3e}",
                 d.max_position_error_m,
                 d.final_position_error_m,
                 d.max_attitude_error,
                 d.final_attitude_error
-            );
+            )?;
         }
     }
     // A study prints its numbers and its claims (which are also its checks).
     for line in record::studies::report_lines(summary) {
-        println!("{line}");
+        say!("{line}")?;
+    }
+    for line in record::claim_lines(summary) {
+        say!("{line}")?;
     }
     if summary.study.is_none() {
-        println!(
+        say!(
             "  messages: sent {}, received {}, dropped {}, rejected {}; {:.1} B per agent per simulated second",
             summary.messages.sent,
             summary.messages.received,
             summary.messages.dropped,
             summary.messages.rejected,
             summary.bytes_per_agent_per_second
-        );
+        )?;
     }
+    super::timing_report::print(summary)?;
     for check in summary
         .expect
         .checks
@@ -225,12 +212,68 @@ pub fn print_summary(summary: &Summary, folder: &Path) {
             .value
             .map_or("unmeasured".to_string(), |v| format!("{v:.3e}"));
         let verdict = if check.passed { "ok" } else { "FAILED" };
-        println!(
+        say!(
             "  expect {} (limit {:.3e}): {value} {verdict}",
-            check.name, check.limit
-        );
+            check.name,
+            check.limit
+        )?;
     }
-    println!("  run folder: {}", folder.display());
+    say!("  run folder: {}", folder.display())?;
+    Ok(())
+}
+
+/// The delayed law's prediction beside the measurement.
+fn print_delay(d: &record::DelaySummary, c: &record::ConsensusSummary) -> Result<(), Failure> {
+    let vector = |x: &Option<Vec<f64>>| x.as_deref().map_or("—".to_string(), format_vector);
+    let rate = |r: Option<f64>| r.map_or("—".to_string(), |r| format!("{r:.6}"));
+    say!(
+        "  link delay {} ticks ({} s), {} law, hγ = {}: predicted {} (without delay νᵀξ(0) = {})",
+        d.delay_ticks,
+        d.delay_secs,
+        d.law,
+        d.gain_per_tick,
+        if d.predicted_converges {
+            "consensus"
+        } else {
+            "no consensus"
+        },
+        vector(&d.undelayed)
+    )?;
+    let measured_final = c
+        .alive
+        .iter()
+        .position(|a| *a)
+        .and_then(|i| c.r#final.get(i));
+    say!(
+        "    equilibrium: predicted {}, measured {} (error {})",
+        vector(&d.predicted),
+        measured_final.map_or("—".to_string(), |x| format_vector(x)),
+        c.prediction_error
+            .map_or("—".to_string(), |e| format!("{e:.3e}"))
+    )?;
+    let relative = match (d.predicted_rate, c.measured_rate) {
+        (Some(p), Some(m)) if p != 0.0 => format!(" ({:+.3} %)", 100.0 * (m - p) / p),
+        _ => String::new(),
+    };
+    say!(
+        "    rate [1/s]: predicted {} (factor {} per tick; {} without delay), measured {}{relative}",
+        rate(d.predicted_rate),
+        d.predicted_factor_per_tick
+            .map_or("—".to_string(), |f| format!("{f:.9}")),
+        rate(d.undelayed_rate),
+        rate(c.measured_rate)
+    )?;
+    if let (Some(tau), Some(kappa)) = (d.continuous_margin_secs, d.sampled_gain_margin) {
+        let largest = d
+            .largest_delay_ticks
+            .map_or("none".to_string(), |t| format!("{t} ticks"));
+        say!(
+            "    self-delay margins: continuous τ* = {tau:.6} s; sampled, converges iff hγ < κ*({}) = {kappa:.6} (here {}); largest delay at this hγ: {largest}",
+            d.delay_ticks,
+            d.gain_per_tick
+        )?;
+    }
+    Ok(())
 }
 
 fn format_vector(x: &[f64]) -> String {

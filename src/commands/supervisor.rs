@@ -23,8 +23,15 @@ pub fn run(process: &ProcessArgs, recover: bool) -> Result<Outcome, Failure> {
         run_id,
         recover,
     };
-    connect::runtime()?.block_on(async {
-        let transport = connect::client(&process.router, process.zenoh_config.as_deref()).await?;
+    connect::small_runtime()?.block_on(async {
+        let transport = connect::client(
+            &process.router,
+            process.zenoh_config.as_deref(),
+            process.tls_dir.as_deref(),
+            transport::tls::Identity::Supervisor,
+            process.lease,
+        )
+        .await?;
         let report = supervisor::run(config, Arc::new(transport))
             .await
             .context("the supervisor failed")

@@ -2,7 +2,7 @@
 //! inbound stream, inbound checking, and the counters of what went out and what was refused.
 //!
 //! Every inbound frame passes `wire::accept` (decode, version, run id, sender = key, finite
-//! numbers); a refused frame is counted and logged, never applied (BRIEF §2).
+//! numbers); a refused frame is counted and logged, never applied (docs/PROTOCOL.md §6).
 
 use std::collections::BTreeSet;
 use std::sync::{Arc, Mutex};
@@ -13,26 +13,30 @@ use tokio::task::JoinHandle;
 use transport::{LivelinessToken, PublishOptions, Publisher, Queryable, Transport, TransportError};
 use wire::keys::{self, KeyKind, RunId};
 use wire::{
-    AgentEvent, Command, Counters, Expected, Header, Measures, Message, Phase, Sender,
-    VehicleSample,
+    AgentEvent, AgentId, AgentTiming, Command, Counters, Expected, Header, Measures, Message,
+    Phase, Sender, VehicleSample,
 };
+
+use crate::clock::RunClock;
 
 /// What the loop learns from the outside world.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Signal {
-    /// A neighbour's state (sender 0-based).
+    /// A neighbour's state.
     State {
-        /// Sender, 0-based.
-        sender: usize,
+        /// Sender.
+        sender: AgentId,
         /// Its tick.
         stamp: u64,
         /// Its ξ.
         xi: Vec<f64>,
+        /// When it was sent, microseconds after the run's origin on the sender's clock.
+        sent_us: u64,
     },
     /// An agent (re)joined from `start_stamp`.
     Join {
-        /// Sender, 0-based.
-        sender: usize,
+        /// Sender.
+        sender: AgentId,
         /// First stamp of its new life.
         start_stamp: u64,
     },
@@ -43,8 +47,8 @@ pub enum Signal {
         /// First stamp wanted.
         from_stamp: u64,
     },
-    /// Agent (0-based) lost its liveliness token.
-    AgentDied(usize),
+    /// An agent lost its liveliness token.
+    AgentDied(AgentId),
     /// The supervisor's token appeared (`true`) or vanished (`false`).
     Supervisor(bool),
 }
@@ -59,7 +63,7 @@ enum Raw {
 pub struct Io {
     transport: Arc<dyn Transport>,
     run: RunId,
-    me: u32,
+    me: AgentId,
     raw_tx: UnboundedSender<Raw>,
     raw_rx: UnboundedReceiver<Raw>,
     state: Publisher,
@@ -67,8 +71,8 @@ pub struct Io {
     status: Publisher,
     event: Publisher,
     join: Publisher,
-    replay_publishers: Vec<(usize, Publisher)>,
-    subscribed_states: BTreeSet<usize>,
+    replay_publishers: Vec<(AgentId, Publisher)>,
+    subscribed_states: BTreeSet<AgentId>,
     forwarders: Vec<JoinHandle<()>>,
     token: Option<LivelinessToken>,
     _queryable: Queryable,
@@ -81,6 +85,8 @@ pub struct Io {
     pub decision: Option<wire::Decision>,
     /// Length every received ξ must have.
     xi_len: usize,
+    /// The run's origin on this process's clock, for the `sent_us` of every header.
+    pub(crate) clock: RunClock,
 }
 
 impl Io {
@@ -91,7 +97,7 @@ impl Io {
     pub fn open(
         transport: Arc<dyn Transport>,
         run: RunId,
-        me: u32,
+        me: AgentId,
         xi_len: usize,
     ) -> Result<Self, TransportError> {
         let express = PublishOptions { express: true };
@@ -125,6 +131,7 @@ impl Io {
             telemetry_sent: 0,
             decision: None,
             xi_len,
+            clock: RunClock::new(),
             transport,
             run,
             me,
@@ -185,21 +192,21 @@ impl Io {
         Ok(())
     }
 
-    /// Subscribes to `sender`'s states (0-based) unless already subscribed; returns whether a
-    /// new subscription was made.
-    pub fn listen_to(&mut self, sender: usize) -> Result<bool, TransportError> {
+    /// Subscribes to `sender`'s states unless already subscribed; returns whether a new
+    /// subscription was made.
+    pub fn listen_to(&mut self, sender: AgentId) -> Result<bool, TransportError> {
         if !self.subscribed_states.insert(sender) {
             return Ok(false);
         }
-        let key = keys::state(&self.run, sender as u32 + 1);
+        let key = keys::state(&self.run, sender);
         self.forward_subscription(&key)?;
         Ok(true)
     }
 
-    /// Asks `target` (0-based) to replay its states from `from_stamp` (PROTOCOL §9.5).
+    /// Asks `target` to replay its states from `from_stamp` (docs/PROTOCOL.md §9.5).
     pub fn request_replay(
         &mut self,
-        target: usize,
+        target: AgentId,
         from_stamp: u64,
         stamp: u64,
         time: f64,
@@ -211,7 +218,7 @@ impl Io {
         {
             Some(index) => index,
             None => {
-                let key = keys::replay(&self.run, target as u32 + 1);
+                let key = keys::replay(&self.run, target);
                 let publisher = self
                     .transport
                     .declare_publisher(&key, PublishOptions { express: true })?;
@@ -238,7 +245,8 @@ impl Io {
     }
 
     fn header(&self, stamp: u64, time: f64) -> Header {
-        Header::new(self.run.as_str(), Sender::Agent(self.me), stamp, time)
+        Header::new(self.run.as_str(), Sender::Agent(self.me.get()), stamp, time)
+            .sent_at(self.clock.sent_us())
     }
 
     /// Publishes ξ at `stamp` on `state/<me>` and counts it.
@@ -290,6 +298,7 @@ impl Io {
         phase: Phase,
         pattern: Option<u32>,
         measures: Measures,
+        timing: Option<AgentTiming>,
     ) -> Result<(), TransportError> {
         let message = Message::Status {
             header: self.header(stamp, time),
@@ -299,6 +308,7 @@ impl Io {
             counters: self.counters,
             telemetry_sent: self.telemetry_sent,
             decision: self.decision,
+            timing,
         };
         let frame = wire::encode(&message);
         if let Ok(mut snapshot) = self.snapshot.lock() {
@@ -360,7 +370,7 @@ impl Io {
             Raw::Alive { key, alive } => {
                 return match keys::parse(&key).map(|k| k.kind) {
                     Some(KeyKind::AgentAlive(a)) if !alive && a != self.me => {
-                        Some(Signal::AgentDied(a as usize - 1))
+                        Some(Signal::AgentDied(a))
                     }
                     Some(KeyKind::SupervisorAlive) => Some(Signal::Supervisor(alive)),
                     _ => None,
@@ -376,10 +386,7 @@ impl Io {
                 return None;
             }
         };
-        let sender = match message.header().sender {
-            Sender::Agent(id) => Some(id as usize - 1),
-            _ => None,
-        };
+        let sender = message.header().sender.agent();
         match message {
             Message::State { header, xi } => {
                 if xi.len() != self.xi_len {
@@ -391,12 +398,13 @@ impl Io {
                     sender: sender?,
                     stamp: header.stamp,
                     xi,
+                    sent_us: header.sent_us,
                 })
             }
             Message::Join {
                 start_stamp,
                 header,
-            } if header.sender != Sender::Agent(self.me) => Some(Signal::Join {
+            } if header.sender.agent() != Some(self.me) => Some(Signal::Join {
                 sender: sender?,
                 start_stamp,
             }),

@@ -1,31 +1,27 @@
-//! The vehicle process runtime (`flotilla agent`): one agent of the run, talking to its
-//! neighbours over a [`transport::Transport`].
+//! The agent process runtime (`flotilla agent`): one agent of the run, its law
+//! (`control::law::Law`, built by `rules::build_law`) on the stepped or the wall clock, talking
+//! to its neighbours over a [`transport::Transport`].
 //!
-//! - [`mailbox`]: what arrived from in-neighbours, by sender and stamp;
-//! - [`law`]: what the stepped loop needs from a law; [`consensus_agent`] (chapter 3),
-//!   [`formation_agent`] (Sec. 4.2 spacecraft), [`satisficing_agent`] (Sec. 4.3.3 unicycle
-//!   robots) and [`uav_agent`] (Sec. 5.2 UAVs on a consensus clock) implement it, calling `control`'s laws with the
-//!   pure link decisions (no I/O); [`graph_view`]: the graph each tick, healed around the dead;
+//! - [`mailbox`]: what arrived from in-neighbours, by sender and stamp (the `rules::Inbox` of
+//!   the reception rule);
 //! - `io`: publishers, merged subscriptions, inbound checking (`wire::accept`);
-//! - `stepped` / `wall`: the two clocks of BRIEF §2 (docs/PROTOCOL.md §9);
+//! - `ticks`: the tick loop on either clock, stepped or wall (docs/PROTOCOL.md §9, §9.6): it
+//!   moves messages and keeps time, asks `rules` for every rule, and lets the law decide;
+//! - `timing` / `clock`: what the agent measures of its own timing (§9.10), on its monotonic
+//!   clock;
 //! - [`run`]: wiring it together.
 
+mod clock;
 mod config;
-pub mod consensus_agent;
 mod error;
-pub mod formation_agent;
-pub mod graph_view;
 mod io;
-pub mod law;
 pub mod mailbox;
-mod receive;
 mod runtime;
-pub mod satisficing_agent;
-mod stepped;
-pub mod uav_agent;
-mod wall;
+mod ticks;
+mod timing;
 
-pub use config::{AgentConfig, Resume};
+pub use clock::origin_now;
+pub use config::AgentConfig;
 pub use error::AgentError;
 pub use runtime::run;
-pub use stepped::AgentReport;
+pub use ticks::AgentReport;

@@ -1,141 +1,179 @@
 //! The inbound mailbox: the coordination-vector instances received from in-neighbours.
 //!
-//! Stepped mode asks for one exact stamp per neighbour per update (the stamp the link's delay
-//! names); wall mode asks for the newest value whose holding time has passed. The mailbox
-//! stores what arrived, per sender and stamp, and answers both. Liveness and rejoin stamps are
+//! The reception rule (`rules::Receiver`) asks for one publication per neighbour per update.
+//! Stepped mode waits for it ([`Mailbox`] answers `Pending` until it arrives); wall mode never
+//! waits and takes the latest publication at or before it that has arrived ([`Latest`]). The
+//! mailbox stores what arrived, per sender and stamp, with the sender's `sent_us`. Liveness and rejoin stamps are
 //! tracked here too, because "is this value coming?" depends on them: a dead sender's missing
 //! stamps never come, and a rejoined sender's stamps before its rejoin tick do not exist.
 
 use std::collections::BTreeMap;
 
-/// What the mailbox can say about one (sender, stamp).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Lookup<'a> {
-    /// The value arrived.
-    Ready(&'a [f64]),
-    /// Not yet arrived; it will come unless the sender dies.
-    Pending,
-    /// It will never come: the sender is dead, or the stamp precedes the sender's rejoin.
-    Absent,
+use rules::Lookup;
+use wire::AgentId;
+
+/// One arrived publication.
+#[derive(Debug, Clone, PartialEq)]
+struct Arrived {
+    xi: Vec<f64>,
+    /// When the sender sent it, microseconds after the run's origin.
+    sent_us: u64,
 }
 
 #[derive(Debug, Default, Clone)]
-struct Inbox {
-    by_stamp: BTreeMap<u64, Vec<f64>>,
-    /// Wall mode: (release time in wall seconds, stamp) of arrived, not-dropped values.
-    arrivals: Vec<(f64, u64)>,
+struct SenderInbox {
+    by_stamp: BTreeMap<u64, Arrived>,
     dead: bool,
     join_stamp: u64,
 }
 
-/// Received neighbour values of one agent, indexed by sender (0-based).
+/// Received neighbour values of one agent, by sender.
 #[derive(Debug, Clone)]
 pub struct Mailbox {
-    inboxes: Vec<Inbox>,
+    inboxes: Vec<SenderInbox>,
 }
 
 impl Mailbox {
     /// An empty mailbox for a run of `agents` agents, everyone alive and starting at stamp 0.
     pub fn new(agents: usize) -> Self {
         Self {
-            inboxes: vec![Inbox::default(); agents],
+            inboxes: vec![SenderInbox::default(); agents],
         }
     }
 
     /// Stores `xi` from `sender` at `stamp` (a duplicate replaces the earlier copy: the same
     /// value arrives through a subscription and a history query).
-    pub fn insert(&mut self, sender: usize, stamp: u64, xi: Vec<f64>) {
-        if let Some(inbox) = self.inboxes.get_mut(sender) {
-            inbox.by_stamp.insert(stamp, xi);
-        }
-    }
-
-    /// Stores a wall-mode arrival that becomes visible at `release_wall_secs`.
-    pub fn insert_held(&mut self, sender: usize, stamp: u64, xi: Vec<f64>, release_wall_secs: f64) {
-        if let Some(inbox) = self.inboxes.get_mut(sender) {
-            inbox.by_stamp.insert(stamp, xi);
-            inbox.arrivals.push((release_wall_secs, stamp));
+    pub fn insert(&mut self, sender: AgentId, stamp: u64, xi: Vec<f64>, sent_us: u64) {
+        if let Some(inbox) = self.inboxes.get_mut(sender.index())
+            && stamp >= inbox.join_stamp
+        {
+            inbox.by_stamp.insert(stamp, Arrived { xi, sent_us });
         }
     }
 
     /// The stepped-mode question: the value of `sender` at `stamp`.
-    pub fn lookup(&self, sender: usize, stamp: u64) -> Lookup<'_> {
-        let Some(inbox) = self.inboxes.get(sender) else {
+    pub fn lookup(&self, sender: AgentId, stamp: u64) -> Lookup<'_> {
+        let Some(inbox) = self.inboxes.get(sender.index()) else {
             return Lookup::Absent;
         };
         if stamp < inbox.join_stamp {
             return Lookup::Absent;
         }
         match inbox.by_stamp.get(&stamp) {
-            Some(xi) => Lookup::Ready(xi),
+            Some(arrived) => Lookup::Ready(&arrived.xi),
             None if inbox.dead => Lookup::Absent,
             None => Lookup::Pending,
         }
     }
 
-    /// The wall-mode question: `sender`'s newest value (highest stamp) released by `now`, with
-    /// its stamp.
-    pub fn latest_released(&self, sender: usize, now_wall_secs: f64) -> Option<(u64, &[f64])> {
-        let inbox = self.inboxes.get(sender)?;
-        if inbox.dead {
-            return None;
-        }
-        let stamp = inbox
-            .arrivals
-            .iter()
-            .filter(|(release, s)| *release <= now_wall_secs && *s >= inbox.join_stamp)
-            .map(|(_, s)| *s)
-            .max()?;
-        inbox.by_stamp.get(&stamp).map(|xi| (stamp, xi.as_slice()))
+    /// `sender`'s latest arrived publication at or before `stamp` in its current life.
+    fn latest_up_to(&self, sender: AgentId, stamp: u64) -> Option<&Arrived> {
+        let inbox = self.inboxes.get(sender.index())?;
+        let (_, arrived) = inbox.by_stamp.range(inbox.join_stamp..=stamp).next_back()?;
+        Some(arrived)
+    }
+
+    /// When `sender` sent its latest publication at or before `stamp` that has arrived — the
+    /// one an update used — in microseconds after the run's origin.
+    pub fn sent_us(&self, sender: AgentId, stamp: u64) -> Option<u64> {
+        self.latest_up_to(sender, stamp).map(|a| a.sent_us)
+    }
+
+    /// `sender`'s newest arrived value, whatever its stamp.
+    pub fn newest(&self, sender: AgentId) -> Option<&[f64]> {
+        let inbox = self.inboxes.get(sender.index())?;
+        inbox.by_stamp.values().next_back().map(|a| a.xi.as_slice())
     }
 
     /// Marks `sender` dead: its missing stamps will never come.
-    pub fn mark_dead(&mut self, sender: usize) {
-        if let Some(inbox) = self.inboxes.get_mut(sender) {
+    pub fn mark_dead(&mut self, sender: AgentId) {
+        if let Some(inbox) = self.inboxes.get_mut(sender.index()) {
             inbox.dead = true;
         }
     }
 
     /// Marks `sender` alive again from `join_stamp` on; what it sent before is forgotten.
-    pub fn rejoin(&mut self, sender: usize, join_stamp: u64) {
-        if let Some(inbox) = self.inboxes.get_mut(sender) {
+    pub fn rejoin(&mut self, sender: AgentId, join_stamp: u64) {
+        if let Some(inbox) = self.inboxes.get_mut(sender.index()) {
             inbox.dead = false;
             inbox.join_stamp = join_stamp;
             inbox.by_stamp.retain(|s, _| *s >= join_stamp);
-            inbox.arrivals.retain(|(_, s)| *s >= join_stamp);
         }
     }
 
     /// Whether `sender` is known dead.
-    pub fn is_dead(&self, sender: usize) -> bool {
-        self.inboxes.get(sender).is_some_and(|i| i.dead)
+    pub fn is_dead(&self, sender: AgentId) -> bool {
+        self.inboxes.get(sender.index()).is_some_and(|i| i.dead)
+    }
+
+    /// Who is known dead, per agent.
+    pub fn dead(&self) -> Vec<bool> {
+        self.inboxes.iter().map(|i| i.dead).collect()
     }
 
     /// The first stamp of `sender`'s current life.
-    pub fn join_stamp(&self, sender: usize) -> u64 {
-        self.inboxes.get(sender).map_or(0, |i| i.join_stamp)
+    pub fn join_stamp(&self, sender: AgentId) -> u64 {
+        self.inboxes.get(sender.index()).map_or(0, |i| i.join_stamp)
     }
 
     /// The newest stamp received from `sender`.
-    pub fn newest_stamp(&self, sender: usize) -> Option<u64> {
+    pub fn newest_stamp(&self, sender: AgentId) -> Option<u64> {
         self.inboxes
-            .get(sender)?
+            .get(sender.index())?
             .by_stamp
             .keys()
             .next_back()
             .copied()
     }
 
-    /// Forgets every value older than `oldest_needed` (stepped mode) — stamps that no future
-    /// update can ask for. In wall mode it keeps each sender's newest released value.
+    /// Forgets what no future update can ask for when it wants stamps from `oldest_needed` on:
+    /// every value older than the latest one at or before `oldest_needed` (a sender publishes
+    /// only when its state changes, so that one may still be in force).
     pub fn prune_before(&mut self, oldest_needed: u64) {
         for inbox in &mut self.inboxes {
-            let keep_from = match inbox.by_stamp.keys().next_back() {
-                Some(&newest) => oldest_needed.min(newest),
+            let keep_from = match inbox.by_stamp.range(..=oldest_needed).next_back() {
+                Some((&latest, _)) => latest,
                 None => continue,
             };
             inbox.by_stamp = inbox.by_stamp.split_off(&keep_from);
-            inbox.arrivals.retain(|(_, s)| *s >= keep_from);
+        }
+    }
+}
+
+impl rules::Inbox for Mailbox {
+    fn is_dead(&self, sender: AgentId) -> bool {
+        Mailbox::is_dead(self, sender)
+    }
+
+    fn join_stamp(&self, sender: AgentId) -> u64 {
+        Mailbox::join_stamp(self, sender)
+    }
+
+    fn lookup(&self, sender: AgentId, stamp: u64) -> Lookup<'_> {
+        Mailbox::lookup(self, sender, stamp)
+    }
+}
+
+/// The wall-mode view of a mailbox (docs/PROTOCOL.md §9.6): it never waits; the publication
+/// asked for, or the latest one before it that has arrived, or nothing.
+pub struct Latest<'a>(pub &'a Mailbox);
+
+impl rules::Inbox for Latest<'_> {
+    fn is_dead(&self, sender: AgentId) -> bool {
+        self.0.is_dead(sender)
+    }
+
+    fn join_stamp(&self, sender: AgentId) -> u64 {
+        self.0.join_stamp(sender)
+    }
+
+    fn lookup(&self, sender: AgentId, stamp: u64) -> Lookup<'_> {
+        if self.0.is_dead(sender) {
+            return Lookup::Absent;
+        }
+        match self.0.latest_up_to(sender, stamp) {
+            Some(arrived) => Lookup::Ready(&arrived.xi),
+            None => Lookup::Absent,
         }
     }
 }
@@ -144,46 +182,67 @@ impl Mailbox {
 mod tests {
     use super::*;
 
+    fn id(index: usize) -> AgentId {
+        AgentId::from_index(index)
+    }
+
     #[test]
     fn a_dead_senders_missing_stamps_are_absent_but_arrived_ones_stay() {
         let mut m = Mailbox::new(3);
-        m.insert(1, 4, vec![1.0]);
-        assert_eq!(m.lookup(1, 5), Lookup::Pending);
-        m.mark_dead(1);
-        assert_eq!(m.lookup(1, 4), Lookup::Ready(&[1.0]));
-        assert_eq!(m.lookup(1, 5), Lookup::Absent);
+        m.insert(id(1), 4, vec![1.0], 0);
+        assert_eq!(m.lookup(id(1), 5), Lookup::Pending);
+        m.mark_dead(id(1));
+        assert_eq!(m.lookup(id(1), 4), Lookup::Ready(&[1.0]));
+        assert_eq!(m.lookup(id(1), 5), Lookup::Absent);
     }
 
     #[test]
     fn a_rejoined_sender_has_no_stamps_before_its_rejoin() {
         let mut m = Mailbox::new(2);
-        m.insert(0, 3, vec![1.0]);
-        m.mark_dead(0);
-        m.rejoin(0, 10);
-        assert_eq!(m.lookup(0, 3), Lookup::Absent);
-        assert_eq!(m.lookup(0, 10), Lookup::Pending);
-        m.insert(0, 10, vec![2.0]);
-        assert_eq!(m.lookup(0, 10), Lookup::Ready(&[2.0]));
+        m.insert(id(0), 3, vec![1.0], 0);
+        m.mark_dead(id(0));
+        m.rejoin(id(0), 10);
+        assert_eq!(m.lookup(id(0), 3), Lookup::Absent);
+        assert_eq!(m.lookup(id(0), 10), Lookup::Pending);
+        m.insert(id(0), 10, vec![2.0], 0);
+        assert_eq!(m.lookup(id(0), 10), Lookup::Ready(&[2.0]));
     }
 
     #[test]
-    fn wall_mode_sees_the_newest_released_value() {
+    fn wall_mode_takes_the_latest_arrived_at_or_before_the_stamp_and_never_waits() {
+        use rules::Inbox;
         let mut m = Mailbox::new(2);
-        m.insert_held(0, 1, vec![1.0], 0.5);
-        m.insert_held(0, 2, vec![2.0], 2.0);
-        assert_eq!(m.latest_released(0, 0.1), None);
-        assert_eq!(m.latest_released(0, 1.0), Some((1, &[1.0][..])));
-        assert_eq!(m.latest_released(0, 3.0), Some((2, &[2.0][..])));
+        m.insert(id(0), 3, vec![3.0], 30);
+        m.insert(id(0), 6, vec![6.0], 60);
+        let latest = Latest(&m);
+        assert_eq!(latest.lookup(id(0), 2), Lookup::Absent);
+        assert_eq!(latest.lookup(id(0), 5), Lookup::Ready(&[3.0]));
+        assert_eq!(latest.lookup(id(0), 9), Lookup::Ready(&[6.0]));
+        assert_eq!(m.sent_us(id(0), 5), Some(30));
+        m.rejoin(id(0), 5);
+        assert_eq!(
+            Latest(&m).lookup(id(0), 5),
+            Lookup::Absent,
+            "before its new life"
+        );
     }
 
     #[test]
     fn pruning_keeps_what_future_updates_may_ask_for() {
         let mut m = Mailbox::new(1);
         for s in 0..10 {
-            m.insert(0, s, vec![s as f64]);
+            m.insert(id(0), s, vec![s as f64], 0);
         }
         m.prune_before(7);
-        assert_eq!(m.lookup(0, 6), Lookup::Pending);
-        assert_eq!(m.lookup(0, 7), Lookup::Ready(&[7.0]));
+        assert_eq!(m.lookup(id(0), 6), Lookup::Pending);
+        assert_eq!(m.lookup(id(0), 7), Lookup::Ready(&[7.0]));
+        // Publications at 0, 3, 6: wanting stamps from 5 on keeps 3, still in force at 5.
+        let mut sparse = Mailbox::new(1);
+        for s in [0, 3, 6] {
+            sparse.insert(id(0), s, vec![s as f64], 0);
+        }
+        sparse.prune_before(5);
+        assert_eq!(sparse.lookup(id(0), 0), Lookup::Pending);
+        assert_eq!(sparse.lookup(id(0), 3), Lookup::Ready(&[3.0]));
     }
 }

@@ -8,6 +8,8 @@
 //! | module | dissertation |
 //! |---|---|
 //! | [`consensus`] | (3.1) discrete, (3.3) continuous, (3.7) dynamic consensus |
+//! | [`law`] | the per-agent law interface every agent kind implements and every clock drives |
+//! | [`double_integrator`] | double-integrator consensus, the final chapter's extension (Ren 2008) |
 //! | [`links`] | receiver-side link impairments: dropout, delay, noise (Sec. 3.1's imperfect links) |
 //! | [`integrate`] | RK4 and Euler steps used by the plants |
 //! | [`attitude`] | Sec. 4.2.1 quaternion conventions on nalgebra's `UnitQuaternion` |
@@ -25,8 +27,10 @@
 pub mod attitude;
 pub mod consensus;
 pub mod disturbance;
+pub mod double_integrator;
 pub mod formation;
 pub mod integrate;
+pub mod law;
 pub mod links;
 pub mod robot;
 pub mod satisficing;

@@ -6,11 +6,12 @@
 //! agents call the same functions, so a stepped distributed run drops, delays and perturbs
 //! exactly the messages the reference does.
 //!
-//! Stepped-mode rule (see `docs/PROTOCOL.md`): at tick k the receiver of link j → i uses the
-//! message with stamp s = k − d, where d = [`LinkModel::delay_ticks`] at tick k. The link is
-//! absent for that update if s < 0 or if message s is dropped ([`LinkModel::is_dropped`]); a
-//! dropped message is the dissertation's switching-topology view of dropout (G_ij[k] = 0).
-//! Noise ([`LinkModel::add_noise`]) is drawn per (link, receiving tick, component).
+//! The stepped-mode reception rule that combines them is `rules::Receiver` (docs/PROTOCOL.md
+//! §9.1): at tick k the receiver of link j → i wants j's state at stamp s = k − d, d =
+//! [`LinkModel::delay_ticks`] at tick k, and uses the message j published last at or before s;
+//! the link is absent for that update if that message is lost ([`LinkModel::is_dropped`]), the
+//! dissertation's switching-topology view of dropout (G_ij[k] = 0). Noise
+//! ([`LinkModel::add_noise`]) is drawn per (link, receiving tick, component).
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -54,23 +55,6 @@ pub struct LinkModel {
     pub jitter_secs: f64,
     /// Standard deviation of zero-mean Gaussian noise added to each received component.
     pub noise_std: f64,
-}
-
-/// What the receiver of a link may use at one tick under the stepped-mode rule.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Reception {
-    /// Use the message stamped `stamp`.
-    Use {
-        /// The stamp k − d.
-        stamp: u64,
-    },
-    /// The delay reaches back before the first message: the link is absent.
-    BeforeStart,
-    /// Message `stamp` was lost: the link is absent for this update.
-    Dropped {
-        /// The stamp that was lost.
-        stamp: u64,
-    },
 }
 
 /// Separate random streams for the separate decisions.
@@ -156,28 +140,6 @@ impl LinkModel {
         ((base + self.jitter_secs) / dt).round().max(0.0) as u64
     }
 
-    /// The stepped-mode rule: which message the receiver of `link` uses at `tick`.
-    ///
-    /// ```
-    /// use control::links::{Delay, LinkId, LinkModel, Reception};
-    /// let slow = LinkModel { delay: Delay::Fixed { secs: 0.2 }, ..LinkModel::PERFECT };
-    /// let link = LinkId { from: 2, to: 0 };
-    /// assert_eq!(slow.reception(1, link, 1, 0.1), Reception::BeforeStart);
-    /// assert_eq!(slow.reception(1, link, 5, 0.1), Reception::Use { stamp: 3 });
-    /// ```
-    pub fn reception(&self, seed: u64, link: LinkId, tick: u64, dt: f64) -> Reception {
-        let d = self.delay_ticks(seed, link, tick, dt);
-        if d > tick {
-            return Reception::BeforeStart;
-        }
-        let stamp = tick - d;
-        if self.is_dropped(seed, link, stamp) {
-            Reception::Dropped { stamp }
-        } else {
-            Reception::Use { stamp }
-        }
-    }
-
     /// Adds the link's Gaussian noise to received `values` at receiving tick `tick` (imperfect
     /// sensors). One draw per component, a pure function of (seed, link, tick, component).
     ///
@@ -258,17 +220,15 @@ mod tests {
     }
 
     #[test]
-    fn dropped_messages_are_reported_with_their_stamp() {
+    fn certain_dropout_loses_every_message_and_a_fixed_delay_is_whole_ticks() {
         let m = LinkModel {
             dropout: 1.0,
             delay: Delay::Fixed { secs: 0.3 },
             ..LinkModel::PERFECT
         };
-        assert_eq!(
-            m.reception(0, LINK, 10, 0.1),
-            Reception::Dropped { stamp: 7 }
-        );
-        assert_eq!(m.reception(0, LINK, 2, 0.1), Reception::BeforeStart);
+        assert!((0..100).all(|s| m.is_dropped(0, LINK, s)));
+        assert!((0..100).all(|k| m.delay_ticks(0, LINK, k, 0.1) == 3));
+        assert!(!(0..100).any(|s| LinkModel::PERFECT.is_dropped(0, LINK, s)));
     }
 
     #[test]

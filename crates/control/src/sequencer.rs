@@ -6,7 +6,7 @@
 //! The machine is built for a distributed runtime in which the supervisor is its own process:
 //!
 //! - It is evaluated only at **check ticks** (every `C` ticks: `k mod C = 0`), from the
-//!   [`AgentMeasures`] every live agent reported for that tick (the performance measures
+//!   [`Measures`](wire::Measures) every live agent reported for that tick (the performance measures
 //!   `z_Fi` of Fig. 4.3: goal-seeking and synchronisation errors of ξ_i, and the tracking
 //!   error of the vehicle).
 //! - A decision taken at check tick k takes effect at tick **k + L** (a lookahead L ≥ 1), so
@@ -19,6 +19,8 @@
 //!   [`Sequencer::resume`] for a new process that learned the position from the agents).
 //!
 //! Pattern indices are 0-based here; users see them 1-based.
+
+use wire::Measures;
 
 /// Completion thresholds of the predicate (each compared with `≤`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,21 +97,18 @@ impl SequencerConfig {
     }
 }
 
-/// What one live agent reports at a check tick (the `z_Fi` and `z_i` of Fig. 4.3).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AgentMeasures {
-    /// Goal-seeking error `‖ξ_i − ξ^d‖` for the pattern in force at that tick.
-    pub goal: f64,
-    /// Synchronisation error with the neighbours (see [`Thresholds::sync`]).
-    pub sync: f64,
-    /// Tracking error `‖X_i − X_i^d‖`.
-    pub tracking: f64,
-}
-
-impl AgentMeasures {
-    /// Whether every measure is within its threshold (a NaN measure never is).
-    pub fn within(&self, t: &Thresholds) -> bool {
-        self.goal <= t.goal && self.sync <= t.sync && self.tracking <= t.tracking
+impl Thresholds {
+    /// Whether every measure an agent reported at a check tick (the `z_Fi` and `z_i` of
+    /// Fig. 4.3) is within its threshold; a NaN measure never is.
+    ///
+    /// ```
+    /// use control::sequencer::Thresholds;
+    /// let t = Thresholds { goal: 1.0, sync: 1.0, tracking: 1.0 };
+    /// let m = wire::Measures { goal_error: 0.5, sync_error: 0.5, tracking_error: 2.0 };
+    /// assert!(!t.admit(&m));
+    /// ```
+    pub fn admit(&self, m: &Measures) -> bool {
+        m.goal_error <= self.goal && m.sync_error <= self.sync && m.tracking_error <= self.tracking
     }
 }
 
@@ -168,7 +167,7 @@ pub struct SequencerState {
 ///     thresholds: Thresholds { goal: 0.1, sync: 0.1, tracking: 0.1 },
 /// };
 /// let mut g = Sequencer::new(config).unwrap();
-/// let good = [Some(AgentMeasures::default()); 3];
+/// let good = [Some(wire::Measures::default()); 3];
 /// assert_eq!(g.check(10, &good), Verdict::Continue { current: 0, within_since: Some(10) });
 /// assert_eq!(g.check(20, &good), Verdict::Continue { current: 0, within_since: Some(10) });
 /// let done = g.check(30, &good); // held for 20 ticks
@@ -301,7 +300,7 @@ impl Sequencer {
     /// (`None` for a dead agent, which does not count). Only check ticks are evaluated, only
     /// while alive, only when no transition is pending and patterns remain; with no live agent
     /// the predicate fails. Call it with non-decreasing ticks.
-    pub fn check(&mut self, tick: u64, measures: &[Option<AgentMeasures>]) -> Verdict {
+    pub fn check(&mut self, tick: u64, measures: &[Option<Measures>]) -> Verdict {
         self.advance(tick);
         if !self.alive || !self.is_check_tick(tick) || self.pending.is_some() || self.is_finished()
         {
@@ -309,7 +308,7 @@ impl Sequencer {
         }
         let mut live = measures.iter().flatten().peekable();
         let any_live = live.peek().is_some();
-        let within = any_live && live.all(|m| m.within(&self.config.thresholds));
+        let within = any_live && live.all(|m| self.config.thresholds.admit(m));
         if !within {
             self.within_since = None;
             return Verdict::Continue {
@@ -370,15 +369,15 @@ mod tests {
         }
     }
 
-    const IN: AgentMeasures = AgentMeasures {
-        goal: 0.5,
-        sync: 0.5,
-        tracking: 0.5,
+    const IN: Measures = Measures {
+        goal_error: 0.5,
+        sync_error: 0.5,
+        tracking_error: 0.5,
     };
-    const OUT: AgentMeasures = AgentMeasures {
-        goal: 0.5,
-        sync: 0.5,
-        tracking: 5.0,
+    const OUT: Measures = Measures {
+        goal_error: 0.5,
+        sync_error: 0.5,
+        tracking_error: 5.0,
     };
 
     #[test]
@@ -565,7 +564,7 @@ mod tests {
                     Step::Kill => { g.kill(); alive = false; good_check.push(false); faults.push(k); }
                     Step::Restart => { g.restart(k); alive = true; good_check.push(false); faults.push(k); }
                     Step::Measures(m) => {
-                        let measures: Vec<Option<AgentMeasures>> =
+                        let measures: Vec<Option<Measures>> =
                             m.iter().map(|a| a.map(|ok| if ok { IN } else { OUT })).collect();
                         let all_in = m.iter().flatten().all(|ok| *ok) && m.iter().any(Option::is_some);
                         good_check.push(alive && g.is_check_tick(k) && all_in);

@@ -26,12 +26,17 @@ use tokio::process::{ChildStdin, Command};
 use tokio::sync::{mpsc, oneshot};
 
 use crate::error::LaunchError;
+use wire::AgentId;
+
+/// Zenoh's internal runtimes for a child process: one worker that every other runtime hands
+/// over to (Zenoh reads `ZENOH_RUNTIME`, RON, once; the default starts five runtimes).
+pub const SMALL_ZENOH_RUNTIME: &str = "(app:(worker_threads:1),rx:(handover:app),tx:(handover:app),acc:(handover:app),net:(handover:app))";
 
 /// What a child process is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Role {
-    /// Agent `i` (1-based).
-    Agent(u32),
+    /// An agent.
+    Agent(AgentId),
     /// The supervisor.
     Supervisor,
 }
@@ -180,7 +185,8 @@ impl Children {
     }
 
     /// Starts `program args…` as `role`; its output goes to `<logs>/<name>.log`. Returns its
-    /// PID.
+    /// PID. Unless the launcher's own environment sets `ZENOH_RUNTIME`, the child's Zenoh runs
+    /// on one worker thread ([`SMALL_ZENOH_RUNTIME`]).
     pub fn spawn(&mut self, role: Role, args: &[String]) -> Result<u32, LaunchError> {
         let life = self.entries.iter().filter(|e| e.role == role).count() as u32 + 1;
         let name = Self::life_name(role, life);
@@ -199,6 +205,9 @@ impl Children {
             .stdout(stdout)
             .stderr(stderr)
             .kill_on_drop(true);
+        if std::env::var_os("ZENOH_RUNTIME").is_none() {
+            command.env("ZENOH_RUNTIME", SMALL_ZENOH_RUNTIME);
+        }
         #[cfg(unix)]
         command.process_group(0);
         let mut child = command.spawn().map_err(|source| LaunchError::Spawn {
@@ -266,7 +275,10 @@ impl Children {
         };
         let path = self.log_dir.join("pids.json");
         let temporary = self.log_dir.join("pids.json.tmp");
-        let text = serde_json::to_string_pretty(&file).unwrap_or_default();
+        let text = serde_json::to_string_pretty(&file).map_err(|e| LaunchError::Serialise {
+            what: "pids.json",
+            reason: e.to_string(),
+        })?;
         std::fs::write(&temporary, text + "\n")
             .and_then(|()| std::fs::rename(&temporary, &path))
             .map_err(|source| LaunchError::Io {
@@ -415,14 +427,14 @@ mod tests {
         let mut children = Children::new(Path::new("/bin/sh"), &dir).expect("children");
         children
             .spawn(
-                Role::Agent(1),
+                Role::Agent(AgentId::from_index(0)),
                 &["-c".into(), "echo hello; echo oops >&2; exit 3".into()],
             )
             .expect("spawn");
         let exit = tokio::time::timeout(GUARD, children.next_exit())
             .await
             .expect("exit");
-        assert_eq!(exit.role, Role::Agent(1));
+        assert_eq!(exit.role, Role::Agent(AgentId::from_index(0)));
         assert!(!exit.expected);
         assert_eq!(exit.status_text(), "exit code 3");
         let log = std::fs::read_to_string(dir.join("agent-1.log")).expect("log");
@@ -432,7 +444,7 @@ mod tests {
                 .expect("json");
         assert_eq!(pids["children"][0]["name"], "agent-1");
         assert_eq!(pids["launcher"], std::process::id());
-        assert!(!children.is_running(Role::Agent(1)));
+        assert!(!children.is_running(Role::Agent(AgentId::from_index(0))));
     }
 
     #[tokio::test(flavor = "multi_thread")]
@@ -467,10 +479,16 @@ mod tests {
         let mut children = Children::new(Path::new("/bin/sh"), &dir).expect("children");
         // `cat` ends at end-of-file on stdin: what `--exit-with-parent` does.
         let reader = children
-            .spawn(Role::Agent(1), &["-c".into(), "cat >/dev/null".into()])
+            .spawn(
+                Role::Agent(AgentId::from_index(0)),
+                &["-c".into(), "cat >/dev/null".into()],
+            )
             .expect("spawn");
         let sleeper = children
-            .spawn(Role::Agent(2), &["-c".into(), "exec sleep 60".into()])
+            .spawn(
+                Role::Agent(AgentId::from_index(1)),
+                &["-c".into(), "exec sleep 60".into()],
+            )
             .expect("spawn");
         assert!(alive(reader) && alive(sleeper));
         children.kill_all(GUARD).await;
@@ -478,7 +496,10 @@ mod tests {
         assert!(children.running().is_empty());
 
         let orphan = children
-            .spawn(Role::Agent(3), &["-c".into(), "exec sleep 60".into()])
+            .spawn(
+                Role::Agent(AgentId::from_index(2)),
+                &["-c".into(), "exec sleep 60".into()],
+            )
             .expect("spawn");
         drop(children);
         let deadline = std::time::Instant::now() + GUARD;

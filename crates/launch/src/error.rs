@@ -9,10 +9,10 @@ use transport::TransportError;
 #[derive(Debug, thiserror::Error)]
 pub enum LaunchError {
     /// The run folder could not be created or written.
-    #[error("run folder: {0}")]
+    #[error("run folder")]
     Folder(#[from] record::RecordError),
     /// A file of the run folder could not be written or read.
-    #[error("cannot {action} {path}: {source}")]
+    #[error("cannot {action} {path}")]
     Io {
         /// What was being done ("write", "create the folder" …).
         action: &'static str,
@@ -24,7 +24,7 @@ pub enum LaunchError {
     },
     /// The resolved scenario the launcher wrote does not read back: a bug in the scenario
     /// writer, since every child parses that file.
-    #[error("the resolved scenario {path} does not read back ({source}); please report this bug")]
+    #[error("the resolved scenario {path} does not read back; please report this bug")]
     ResolvedScenario {
         /// The file written.
         path: PathBuf,
@@ -33,7 +33,7 @@ pub enum LaunchError {
         source: scenario::ScenarioError,
     },
     /// The run id could not be formed.
-    #[error("cannot form a run id: {0}")]
+    #[error("cannot form a run id")]
     RunId(#[from] wire::keys::RunIdError),
     /// The scenario is a tracking `[study]` (a single-vehicle worked example of Sec. 5.2.4 or
     /// 5.3, with its baselines and sweeps), which has no agent processes to launch.
@@ -44,11 +44,23 @@ pub enum LaunchError {
         /// The scenario file given.
         path: PathBuf,
     },
+    /// A satisficing spiral with overhead-vision noise: one camera sees both robots, so it runs
+    /// in one process.
+    #[error(
+        "{path} is a satisficing spiral with [study.satisficing.noise] (one overhead camera sees both robots), which runs in one process; run it with `flotilla simulate {path}`"
+    )]
+    NoisySpiral {
+        /// The scenario file given.
+        path: PathBuf,
+    },
     /// A launched satisficing spiral's telemetry does not make the study's run.
-    #[error("the robots' telemetry does not make the satisficing study's run: {0}")]
+    #[error("the robots' telemetry does not make the satisficing study's run")]
     Rebuild(#[from] reference::studies::rebuild::RebuildError),
+    /// The reference a wall-mode run is compared with could not run.
+    #[error("the reference run to compare the wall-mode run with failed")]
+    Reference(#[source] reference::ReferenceError),
     /// The `--zenoh-config` file is unreadable or invalid.
-    #[error("--zenoh-config {path}: {source}")]
+    #[error("--zenoh-config {path}")]
     ZenohConfig {
         /// The file given.
         path: PathBuf,
@@ -57,7 +69,7 @@ pub enum LaunchError {
         source: TransportError,
     },
     /// A `--router` endpoint is not valid.
-    #[error("--router {endpoints:?}: {source}")]
+    #[error("--router {endpoints:?}")]
     RouterEndpoints {
         /// The endpoints given.
         endpoints: Vec<String>,
@@ -77,13 +89,13 @@ pub enum LaunchError {
         source: TransportError,
     },
     /// The embedded router could not be started.
-    #[error("cannot start the embedded Zenoh router: {0}")]
+    #[error("cannot start the embedded Zenoh router")]
     Router(#[source] TransportError),
     /// The launcher's own session failed (subscribing, publishing a command …).
-    #[error("the launcher's Zenoh session failed: {0}")]
+    #[error("the launcher's Zenoh session failed")]
     Transport(#[from] TransportError),
     /// A child process could not be started.
-    #[error("cannot start {name} ({program}): {source}; check that the flotilla executable exists")]
+    #[error("cannot start {name} ({program}); check that the flotilla executable exists")]
     Spawn {
         /// The child's name ("agent-3", "supervisor").
         name: String,
@@ -146,11 +158,53 @@ pub enum LaunchError {
         "cannot restart agent {agent}: no telemetry of it was recorded before it was killed; kill it later in the run"
     )]
     NothingToResume {
-        /// The agent, 1-based.
-        agent: u32,
+        /// The agent.
+        agent: wire::AgentId,
     },
+    /// A file of the run folder could not be serialised.
+    #[error("cannot serialise {what}: {reason}")]
+    Serialise {
+        /// What ("a resume file", "pids.json").
+        what: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// `--external` names agents the scenario does not have.
+    #[error("--external: {detail}")]
+    ExternalIds {
+        /// What is wrong.
+        detail: String,
+    },
+    /// A `[[fault]]` kills or restarts an external agent, which the launcher cannot do.
+    #[error(
+        "the fault at {at} s is on agent {agent}, which is external (--external): the launcher cannot kill or restart a process on another host; remove the fault or run that agent here"
+    )]
+    ExternalFault {
+        /// The agent.
+        agent: wire::AgentId,
+        /// The fault's time.
+        at: f64,
+    },
+    /// The external agents did not all show up in time.
+    #[error(
+        "external agents {missing} did not connect within {secs} s (no liveliness token); start each with the command printed above, on a host that reaches the router at {endpoints}"
+    )]
+    ExternalMissing {
+        /// Who is missing, e.g. "4, 6".
+        missing: String,
+        /// The timeout.
+        secs: u64,
+        /// The router's endpoints.
+        endpoints: String,
+    },
+    /// The security options do not fit together.
+    #[error("{0}")]
+    SecurityOptions(String),
+    /// The run's certificates could not be made, or the given ones are incomplete.
+    #[error("certificates")]
+    Certificates(#[source] transport::tls::TlsError),
     /// The signal handlers could not be installed.
-    #[error("cannot install the SIGINT/SIGTERM handlers: {0}")]
+    #[error("cannot install the SIGINT/SIGTERM handlers")]
     Signals(#[source] std::io::Error),
     /// The launcher received SIGINT or SIGTERM; every child was stopped.
     #[error(
@@ -172,8 +226,13 @@ impl LaunchError {
         matches!(
             self,
             LaunchError::Study { .. }
+                | LaunchError::NoisySpiral { .. }
                 | LaunchError::ZenohConfig { .. }
                 | LaunchError::RouterEndpoints { .. }
+                | LaunchError::ExternalIds { .. }
+                | LaunchError::ExternalFault { .. }
+                | LaunchError::SecurityOptions(_)
+                | LaunchError::Certificates(transport::tls::TlsError::Missing { .. })
                 | LaunchError::Folder(record::RecordError::NotEmpty(_))
         )
     }

@@ -15,49 +15,23 @@
 //! So a fault takes effect at exactly tick k for everyone, as in the reference simulator.
 //!
 //! **Wall mode.** Faults happen at wall time at/time_scale after the `Start` command, with the
-//! same actions and waits, and nobody holds.
+//! same actions and waits, and nobody holds. A kill waits for the victim's telemetry of its
+//! fault tick first, and a restarted agent is told the run's origin on this host's clock, so
+//! that it rejoins at the tick the run stands at with the state it had at the kill
+//! (docs/PROTOCOL.md §9.6).
 
 use std::path::PathBuf;
 use std::time::Duration;
 
-use reference::{EventKind, TimedFault, fault_ticks};
+use reference::EventKind;
+use rules::{Resume, Schedule};
 use scenario::FaultKind;
-use serde::{Deserialize, Serialize};
 use tokio::time::Instant;
-use wire::{AgentEvent, Command};
+use wire::{AgentEvent, AgentId, Command};
 
 use crate::children::Role;
 use crate::error::LaunchError;
 use crate::orchestrate::{Orchestrator, PendingDetection};
-
-/// The `--resume FILE` of a restarted agent (JSON; the agent's `Resume` type reads it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ResumeFile {
-    /// The tick at which the agent rejoins (its restart fault's tick).
-    pub tick: u64,
-    /// Its ξ as last recorded before the kill.
-    pub xi: Vec<f64>,
-    /// Its vehicle's physical state as last recorded, for vehicle agents.
-    pub vehicle_state: Option<Vec<f64>>,
-    /// Agents (1-based) dead at the rejoin tick.
-    pub dead: Vec<u32>,
-    /// Live agents (1-based) that rejoined earlier, with their rejoin ticks.
-    pub join_stamps: Vec<(u32, u64)>,
-    /// Formation runs: the latest supervisor decision the live agents hold.
-    pub decision: Option<wire::Decision>,
-}
-
-/// Groups the schedule by tick, keeping the scenario's order within a tick.
-pub fn faults_by_tick(faults: &[TimedFault]) -> Vec<(u64, Vec<FaultKind>)> {
-    let mut groups: Vec<(u64, Vec<FaultKind>)> = Vec::new();
-    for fault in faults {
-        match groups.last_mut() {
-            Some((tick, kinds)) if *tick == fault.tick => kinds.push(fault.kind),
-            _ => groups.push((fault.tick, vec![fault.kind])),
-        }
-    }
-    groups
-}
 
 /// Whether the agents hold while a fault is applied.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,7 +45,7 @@ enum Hold {
 impl Orchestrator<'_> {
     /// Stepped mode: hold, apply, resume, for every fault tick.
     pub(crate) async fn run_stepped_faults(&mut self) -> Result<(), LaunchError> {
-        for (tick, kinds) in faults_by_tick(&fault_ticks(self.scenario)) {
+        for (tick, kinds) in Schedule::of(self.scenario).fault_groups() {
             self.wait_for(&format!("every live agent to hold at tick {tick}"), |s| {
                 let missing: Vec<String> = s
                     .roster
@@ -103,8 +77,8 @@ impl Orchestrator<'_> {
 
     /// Wall mode: each fault at its wall time after `Start`.
     pub(crate) async fn run_wall_faults(&mut self) -> Result<(), LaunchError> {
-        let faults = fault_ticks(self.scenario);
-        if faults.is_empty() {
+        let schedule = Schedule::of(self.scenario);
+        if schedule.faults().is_empty() {
             return Ok(());
         }
         let started = self
@@ -114,7 +88,8 @@ impl Orchestrator<'_> {
             .await?;
         let started = Instant::from_std(started);
         let time_scale = self.scenario.run.time_scale;
-        for (fault, at) in faults.iter().zip(self.scenario.faults.iter().map(|f| f.at)) {
+        for fault in schedule.faults() {
+            let at = fault.at_secs;
             let due = started + Duration::from_secs_f64(at / time_scale);
             self.sleep_until(due, &format!("the fault at {at} s"))
                 .await?;
@@ -130,8 +105,8 @@ impl Orchestrator<'_> {
         hold: Hold,
     ) -> Result<(), LaunchError> {
         match kind {
-            FaultKind::Kill(a) => self.kill_agent(tick, a as u32 + 1).await,
-            FaultKind::Restart(a) => self.restart_agent(tick, a as u32 + 1, hold).await,
+            FaultKind::Kill(a) => self.kill_agent(tick, a, hold).await,
+            FaultKind::Restart(a) => self.restart_agent(tick, a, hold).await,
             FaultKind::KillSupervisor => {
                 self.children.kill(Role::Supervisor);
                 self.recorder.lock().roster.supervisor = false;
@@ -161,8 +136,31 @@ impl Orchestrator<'_> {
         }
     }
 
-    /// SIGKILL agent `id`, then wait for its detection by every survivor.
-    async fn kill_agent(&mut self, tick: u64, id: u32) -> Result<(), LaunchError> {
+    /// SIGKILL agent `id`, then wait for its detection by every survivor. On the wall clock the
+    /// kill waits for the victim's telemetry of the fault tick (the telemetry rule records it),
+    /// so that its restart resumes from its state at the kill.
+    async fn kill_agent(&mut self, tick: u64, id: AgentId, hold: Hold) -> Result<(), LaunchError> {
+        if hold == Hold::Wall {
+            self.wait_for(&format!("agent {id}'s telemetry of tick {tick}"), |s| {
+                let Some(agent) = s.agent(id) else {
+                    return Ok(());
+                };
+                let recorded = agent
+                    .life()
+                    .last_telemetry
+                    .as_ref()
+                    .is_some_and(|t| t.stamp >= tick);
+                if recorded || !agent.alive {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "its latest telemetry is of tick {:?}",
+                        agent.life().last_telemetry.as_ref().map(|t| t.stamp)
+                    ))
+                }
+            })
+            .await?;
+        }
         let mark = {
             let mut state = self.recorder.lock();
             if !state.roster.is_live(id) {
@@ -178,8 +176,7 @@ impl Orchestrator<'_> {
             mark,
         };
         self.children.kill(Role::Agent(id));
-        self.timeline
-            .fault(tick, EventKind::Kill { agent: id as usize });
+        self.timeline.fault(tick, EventKind::Kill { agent: id });
         let last_report = self
             .wait_for(
                 &format!("every survivor to detect the loss of agent {id}"),
@@ -196,7 +193,12 @@ impl Orchestrator<'_> {
     }
 
     /// Start agent `id` again from its last recorded telemetry; wait for it to rejoin.
-    async fn restart_agent(&mut self, tick: u64, id: u32, hold: Hold) -> Result<(), LaunchError> {
+    async fn restart_agent(
+        &mut self,
+        tick: u64,
+        id: AgentId,
+        hold: Hold,
+    ) -> Result<(), LaunchError> {
         if self.recorder.lock().roster.is_live(id) {
             return Ok(());
         }
@@ -205,12 +207,11 @@ impl Orchestrator<'_> {
             let mut state = self.recorder.lock();
             state.begin_life(id);
             state.roster.set_live(id, true);
-            state.roster.join_tick[id as usize - 1] = tick;
+            state.roster.set_join_tick(id, tick);
             state.reports.len()
         };
         self.spawn_agent(id, Some(&file))?;
-        self.timeline
-            .fault(tick, EventKind::Restart { agent: id as usize });
+        self.timeline.fault(tick, EventKind::Restart { agent: id });
         self.wait_for(&format!("agent {id} to rejoin at tick {tick}"), |s| {
             let mut missing = Vec::new();
             let back = match hold {
@@ -230,10 +231,11 @@ impl Orchestrator<'_> {
                 .filter(|&&j| j != id)
                 .filter(|&&j| {
                     !s.reports_since(mark).iter().any(|r| {
-                        r.reporter == j && r.event == AgentEvent::NeighbourJoined { agent: id }
+                        r.reporter == j
+                            && r.event == AgentEvent::NeighbourJoined { agent: id.get() }
                     })
                 })
-                .map(u32::to_string)
+                .map(|a| a.to_string())
                 .collect();
             if !silent.is_empty() {
                 missing.push(format!(
@@ -251,8 +253,9 @@ impl Orchestrator<'_> {
     }
 
     /// Writes `<logs>/agent-<id>-resume-<tick>.json` from the agent's last recorded telemetry.
-    fn write_resume_file(&self, tick: u64, id: u32) -> Result<PathBuf, LaunchError> {
-        let (last, roster, decision) = {
+    fn write_resume_file(&self, tick: u64, id: AgentId) -> Result<PathBuf, LaunchError> {
+        let wall = self.scenario.run.mode == scenario::Mode::Wall;
+        let (last, roster, decision, run_origin) = {
             let state = self.recorder.lock();
             let last = state
                 .agent(id)
@@ -264,10 +267,11 @@ impl Orchestrator<'_> {
                 .filter(|&j| j != id)
                 .filter_map(|j| state.agent(j)?.lives.last()?.status?.decision)
                 .max_by_key(|d| d.check_stamp);
-            (last, state.roster.clone(), decision)
+            let run_origin = state.run_origin.filter(|_| wall);
+            (last, state.roster.clone(), decision, run_origin)
         };
         let resume = match last {
-            Some(last) => ResumeFile {
+            Some(last) => Resume {
                 tick,
                 xi: last.xi,
                 vehicle_state: last.vehicle_state,
@@ -276,11 +280,12 @@ impl Orchestrator<'_> {
                     .live_ids()
                     .into_iter()
                     .filter_map(|j| {
-                        let join = roster.join_tick[j as usize - 1];
+                        let join = roster.join_tick(j);
                         (join > 0).then_some((j, join))
                     })
                     .collect(),
                 decision,
+                run_origin,
             },
             None => return Err(LaunchError::NothingToResume { agent: id }),
         };
@@ -288,65 +293,15 @@ impl Orchestrator<'_> {
             .children
             .log_dir()
             .join(format!("agent-{id}-resume-{tick}.json"));
-        let text = serde_json::to_string_pretty(&resume).unwrap_or_default();
+        let text = serde_json::to_string_pretty(&resume).map_err(|e| LaunchError::Serialise {
+            what: "a resume file",
+            reason: e.to_string(),
+        })?;
         std::fs::write(&path, text + "\n").map_err(|source| LaunchError::Io {
             action: "write",
             path: path.clone(),
             source,
         })?;
         Ok(path)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn faults_of_one_tick_form_one_group_in_order() {
-        let faults = [
-            TimedFault {
-                tick: 5,
-                kind: FaultKind::Kill(2),
-            },
-            TimedFault {
-                tick: 5,
-                kind: FaultKind::KillSupervisor,
-            },
-            TimedFault {
-                tick: 9,
-                kind: FaultKind::Restart(2),
-            },
-        ];
-        assert_eq!(
-            faults_by_tick(&faults),
-            vec![
-                (5, vec![FaultKind::Kill(2), FaultKind::KillSupervisor]),
-                (9, vec![FaultKind::Restart(2)]),
-            ]
-        );
-        assert!(faults_by_tick(&[]).is_empty());
-    }
-
-    #[test]
-    fn the_resume_file_is_the_json_the_agent_reads() {
-        let resume = ResumeFile {
-            tick: 800,
-            xi: vec![0.25, -1.5],
-            vehicle_state: None,
-            dead: vec![6],
-            join_stamps: vec![(2, 300)],
-            decision: None,
-        };
-        let json: serde_json::Value = serde_json::to_value(&resume).expect("serialises");
-        assert_eq!(
-            json,
-            serde_json::json!({
-                "tick": 800, "xi": [0.25, -1.5], "vehicle_state": null,
-                "dead": [6], "join_stamps": [[2, 300]], "decision": null
-            })
-        );
-        let back: ResumeFile = serde_json::from_value(json).expect("reads back");
-        assert_eq!(back, resume);
     }
 }

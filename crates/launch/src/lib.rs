@@ -1,6 +1,6 @@
-//! Orchestration of a distributed run (`flotilla launch`, BRIEF §2 and §4): an embedded Zenoh
-//! router, the supervisor and one process per agent, the fault schedule, the recorder, the
-//! progress display and the run folder.
+//! Orchestration of a distributed run (`flotilla launch`): an embedded Zenoh router, the
+//! supervisor and one process per agent, the fault schedule, the recorder, the progress
+//! display and the run folder.
 //!
 //! | concept | module |
 //! |---|---|
@@ -21,12 +21,13 @@
 //! killed and reaped before [`launch`] returns, and children started with
 //! `--exit-with-parent` exit by themselves if the launcher is SIGKILLed.
 //!
-//! Besides the files of BRIEF §5 the run folder holds `logs/`: one log per process life
+//! Besides the files of docs/RUN-FOLDER.md the run folder holds `logs/`: one log per process life
 //! (`agent-3.log`, `agent-3-life-2.log`, `supervisor.log` …), `pids.json` (the launcher's and
 //! every child's PID) and the resume file of each restart (`agent-3-resume-<tick>.json`).
 
 pub mod children;
 mod error;
+pub mod external;
 pub mod faults;
 mod orchestrate;
 pub mod progress;
@@ -40,11 +41,12 @@ pub mod timeline;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use record::{RunData, RunFolder, Summary};
-use reference::Counters;
-use scenario::Scenario;
+use record::{RunData, RunFolder, Summary, Timings};
+use scenario::{Agents, Mode, SatisficingStudy, Scenario, StudyKind};
+use wire::Counters;
 
 pub use error::LaunchError;
+pub use external::{DEFAULT_EXTERNAL_TIMEOUT, ExternalHook, ExternalPlan, parse_agent_ids};
 pub use orchestrate::EXIT_GRACE;
 pub use progress::ProgressMode;
 pub use run_id::new_run_id;
@@ -54,7 +56,6 @@ use crate::orchestrate::{Orchestrator, Settings};
 use crate::progress::Progress;
 use crate::recorder::{RecordState, Recorder};
 use crate::router::Network;
-use crate::study::satisficing_study;
 
 /// The default stall timeout: how long a launch waits without any progress before failing.
 pub const DEFAULT_STALL_TIMEOUT: Duration = Duration::from_secs(60);
@@ -79,6 +80,39 @@ pub struct LaunchOptions {
     pub progress: ProgressMode,
     /// How long to wait without any progress before failing.
     pub stall_timeout: Duration,
+    /// Listen endpoints of the embedded router (empty: a free loopback port); not with
+    /// `routers`.
+    pub listen: Vec<String>,
+    /// Agents started by someone else, on other hosts (`--external`): the launcher starts the
+    /// others, tells how to start these ([`LaunchOptions::on_external`]) and waits for their
+    /// liveliness tokens. Faults on them are refused.
+    pub external: Vec<wire::AgentId>,
+    /// How long to wait for the external agents' tokens.
+    pub external_timeout: Duration,
+    /// Called once, before the wait for the external agents, with the commands to run.
+    pub on_external: Option<ExternalHook>,
+    /// TLS and access control (`--secure`, `--tls-dir`).
+    pub security: Security,
+    /// The Zenoh link lease of every session of the run (`--lease`; `None`: Zenoh's 10 s): how
+    /// long an unreachable process takes to be declared lost (docs/PROTOCOL.md §9.11).
+    pub lease: Option<Duration>,
+    /// The run id (`--run-id`; `None`: `<name>-<timestamp>-<suffix>`, [`new_run_id`]). External
+    /// agents started by hand are given it.
+    pub run_id: Option<wire::keys::RunId>,
+}
+
+/// How the run's processes authenticate (docs/SECURITY.md).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub enum Security {
+    /// Plain TCP, no authentication.
+    #[default]
+    Plain,
+    /// `--secure`: a throwaway certificate authority for this run, one certificate per process
+    /// in `<run>/tls/`, the embedded router on TLS only with access control.
+    Throwaway,
+    /// `--tls-dir DIR`: the certificates of DIR (`flotilla certs make`); the embedded router
+    /// serves with them, or the launcher connects to `--router` as `launcher`.
+    Certificates(PathBuf),
 }
 
 impl LaunchOptions {
@@ -108,6 +142,13 @@ impl LaunchOptions {
             executable: executable.into(),
             progress: ProgressMode::Auto,
             stall_timeout: DEFAULT_STALL_TIMEOUT,
+            listen: Vec::new(),
+            external: Vec::new(),
+            external_timeout: DEFAULT_EXTERNAL_TIMEOUT,
+            on_external: None,
+            security: Security::Plain,
+            lease: None,
+            run_id: None,
         }
     }
 }
@@ -141,12 +182,30 @@ impl LaunchReport {
 pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError> {
     let started = Instant::now();
     let mut signals = signals::Signals::install().map_err(LaunchError::Signals)?;
-    if options.scenario.study.is_some() && satisficing_study(&options.scenario).is_none() {
-        return Err(LaunchError::Study {
-            path: options.scenario_path.clone(),
-        });
-    }
-    Network::check(&options.routers, options.zenoh_config.as_deref())?;
+    // What the run folder is made of: the telemetry as it is, or a launched study's rebuild.
+    let spiral: Option<SatisficingStudy> = match &options.scenario.agents {
+        Agents::Consensus { .. } | Agents::Formation(_) => None,
+        Agents::Study(study) => match &study.kind {
+            StudyKind::Satisficing(s) if s.noise.is_some() => {
+                return Err(LaunchError::NoisySpiral {
+                    path: options.scenario_path.clone(),
+                });
+            }
+            StudyKind::Satisficing(s) => Some(s.clone()),
+            StudyKind::Uav(_) | StudyKind::Robot(_) => {
+                return Err(LaunchError::Study {
+                    path: options.scenario_path.clone(),
+                });
+            }
+        },
+    };
+    Network::check(
+        &options.routers,
+        &options.listen,
+        options.zenoh_config.as_deref(),
+        &options.security,
+    )?;
+    external::check(&options.scenario, &options.external)?;
     let folder = RunFolder::create(&options.run_folder)?;
     let scenario_file =
         std::path::absolute(folder.path().join("scenario.toml")).map_err(|source| {
@@ -157,14 +216,26 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
             }
         })?;
     let scenario = write_resolved_scenario(&options.scenario, &scenario_file)?;
-    let run_id = new_run_id(&scenario.name)?;
+    let run_id = match &options.run_id {
+        Some(id) => id.clone(),
+        None => new_run_id(&scenario.name)?,
+    };
     tracing::info!(
         "launching {} ({}) as run {run_id} into {}",
         scenario.name,
         options.scenario_path.display(),
         folder.path().display()
     );
-    let network = Network::open(&options.routers, options.zenoh_config.as_deref()).await?;
+    let network = Network::open(
+        &options.routers,
+        &options.listen,
+        options.zenoh_config.as_deref(),
+        &options.security,
+        folder.path(),
+        scenario.topology.agents,
+        options.lease,
+    )
+    .await?;
     let mut children = Children::new(&options.executable, &folder.path().join("logs"))?;
     let recorder = Recorder::start(network.transport(), &run_id, scenario.topology.agents)?;
     let state = recorder.shared();
@@ -179,6 +250,10 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         run_id: run_id.clone(),
         zenoh_config: options.zenoh_config.clone(),
         stall: options.stall_timeout,
+        external: options.external.clone(),
+        external_timeout: options.external_timeout,
+        on_external: options.on_external.clone(),
+        lease: options.lease,
     };
     let orchestrator = Orchestrator::new(&scenario, settings, &network, &mut children, recorder);
     let flow = async move {
@@ -189,7 +264,9 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         let reaped = orchestrator.reap().await;
         let decisions = orchestrator.recorder.lock().decisions.clone();
         orchestrator.timeline.patterns(&decisions);
-        Ok::<_, LaunchError>((orchestrator.timeline.events(), reaped.err()))
+        let events = orchestrator.timeline.events();
+        let detections = orchestrator.timeline.detections().to_vec();
+        Ok::<_, LaunchError>((events, detections, reaped.err()))
     };
     let outcome = tokio::select! {
         outcome = flow => outcome,
@@ -201,18 +278,39 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     progress.finish().await;
     children.kill_all(EXIT_GRACE).await;
     network.close();
-    let (events, exit_problem) = outcome?;
+    let (events, detections, exit_problem) = outcome?;
     let state = recorder::lock(&state);
-    let (counters, state_bytes_sent) = sum_counters(&state);
+    let counters = sum_counters(&state);
     let wall_seconds = started.elapsed().as_secs_f64();
-    let summary = match satisficing_study(&scenario) {
+    let run_seconds = match (state.started, state.finish_seen) {
+        (Some(start), Some(finish)) => Some(finish.saturating_duration_since(start).as_secs_f64()),
+        _ => None,
+    };
+    let lives = agent_timings(&state);
+    // A wall run is compared with the reference, which runs its periods, offsets and delays in
+    // ticks (docs/PROTOCOL.md §9.6).
+    let reference = match scenario.run.mode {
+        Mode::Wall => {
+            let mut collect = reference::Collect::default();
+            reference::simulate(&scenario, &mut collect).map_err(LaunchError::Reference)?;
+            Some(collect.samples)
+        }
+        Mode::Stepped => None,
+    };
+    let timings = Timings::Launched {
+        lives: &lives,
+        run_seconds: run_seconds.unwrap_or(wall_seconds),
+    };
+    let summary = match &spiral {
         None => folder.write(&RunData {
             scenario: &scenario,
             samples: &state.samples,
             events: &events,
+            detections: &detections,
             counters,
-            state_bytes_sent,
             wall_seconds,
+            timings,
+            reference: reference.as_deref(),
         })?,
         Some(study) => {
             let spiral = study::SpiralRun::rebuild(&scenario, study, &state.samples, events)?;
@@ -220,9 +318,11 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
                 scenario: &scenario,
                 samples: &spiral.samples,
                 events: &spiral.events,
+                detections: &detections,
                 counters,
-                state_bytes_sent,
                 wall_seconds,
+                timings,
+                reference: reference.as_deref(),
             };
             record::studies::write_study(&folder, &run, &spiral.outcome)?
         }
@@ -230,10 +330,6 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     if let Some(problem) = exit_problem {
         return Err(problem);
     }
-    let run_seconds = match (state.started, state.finish_seen) {
-        (Some(start), Some(finish)) => Some(finish.saturating_duration_since(start).as_secs_f64()),
-        _ => None,
-    };
     Ok(LaunchReport {
         summary,
         run_folder: folder.path().to_path_buf(),
@@ -266,19 +362,23 @@ fn write_resolved_scenario(scenario: &Scenario, path: &Path) -> Result<Scenario,
     Ok(read_back)
 }
 
-/// The run's counters: for each agent life, its last status's counters, summed; and the
-/// `State` bytes sent.
-fn sum_counters(state: &RecordState) -> (Counters, u64) {
-    let mut counters = Counters::default();
-    let mut bytes = 0;
-    for life in state.agents.iter().flat_map(|a| a.lives.iter()) {
-        if let Some(status) = life.status {
-            counters.sent += status.counters.sent;
-            counters.received += status.counters.received;
-            counters.dropped += status.counters.dropped;
-            counters.rejected += status.counters.rejected;
-            bytes += status.counters.bytes_sent;
-        }
-    }
-    (counters, bytes)
+/// Each agent's lives' last timing reports, by agent index.
+fn agent_timings(state: &RecordState) -> Vec<Vec<wire::AgentTiming>> {
+    state
+        .agents
+        .iter()
+        .map(|a| a.lives.iter().filter_map(|l| l.timing.clone()).collect())
+        .collect()
+}
+
+/// The run's counters: for each agent life, its last status's counters, summed.
+fn sum_counters(state: &RecordState) -> Counters {
+    state
+        .agents
+        .iter()
+        .flat_map(|a| a.lives.iter())
+        .filter_map(|life| life.status)
+        .fold(Counters::default(), |sum, status| {
+            sum.plus(&status.counters)
+        })
 }

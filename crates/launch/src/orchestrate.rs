@@ -18,10 +18,11 @@ use scenario::{Mode, Scenario};
 use tokio::time::Instant;
 use transport::{PublishOptions, Publisher, Transport};
 use wire::keys::{self, RunId};
-use wire::{AgentEvent, Command, Header, Message, Sender};
+use wire::{AgentEvent, AgentId, Command, Header, Message, Sender};
 
 use crate::children::{ChildExit, Children, Role};
 use crate::error::LaunchError;
+use crate::external::{ExternalHook, ExternalPlan};
 use crate::recorder::{RecordState, Recorder};
 use crate::router::Network;
 use crate::timeline::Timeline;
@@ -44,6 +45,14 @@ pub struct Settings {
     pub zenoh_config: Option<PathBuf>,
     /// How long to wait without progress before failing.
     pub stall: Duration,
+    /// Agents started elsewhere (`--external`).
+    pub external: Vec<AgentId>,
+    /// How long to wait for the external agents' tokens.
+    pub external_timeout: Duration,
+    /// Told how to start the external agents.
+    pub on_external: Option<ExternalHook>,
+    /// The link lease every child is given.
+    pub lease: Option<Duration>,
 }
 
 /// What the flow needs, borrowed from [`crate::launch`].
@@ -60,13 +69,21 @@ pub struct Orchestrator<'a> {
     /// Kills seen outside the fault schedule whose detection is still awaited.
     pending_detections: Vec<PendingDetection>,
     command: Publisher,
+    external: Vec<AgentId>,
+    external_timeout: Duration,
+    on_external: Option<ExternalHook>,
+    /// Per external agent (by index): how many token losses have been handled.
+    losses_handled: Vec<u64>,
+    /// Per external agent (by index): lost and not back.
+    lost: Vec<bool>,
+    lease: Option<Duration>,
 }
 
 /// A kill whose detection by every survivor is awaited.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PendingDetection {
-    /// The killed agent, 1-based.
-    pub agent: u32,
+    /// The killed agent.
+    pub agent: AgentId,
     /// The tick of its `kill` event.
     pub tick: u64,
     /// When it was killed.
@@ -83,7 +100,11 @@ impl PendingDetection {
         let mut missing = Vec::new();
         for survivor in s.roster.live_ids() {
             let report = s.reports_since(self.mark).iter().find(|r| {
-                r.reporter == survivor && r.event == AgentEvent::NeighbourLost { agent: self.agent }
+                r.reporter == survivor
+                    && r.event
+                        == AgentEvent::NeighbourLost {
+                            agent: self.agent.get(),
+                        }
             });
             match report {
                 Some(r) => last = last.max(r.received),
@@ -127,6 +148,12 @@ impl<'a> Orchestrator<'a> {
             stall: settings.stall,
             pending_detections: Vec::new(),
             command,
+            losses_handled: vec![0; scenario.topology.agents],
+            lost: vec![false; scenario.topology.agents],
+            external: settings.external,
+            external_timeout: settings.external_timeout,
+            on_external: settings.on_external,
+            lease: settings.lease,
         })
     }
 
@@ -144,18 +171,30 @@ impl<'a> Orchestrator<'a> {
         if let Some(config) = &self.zenoh_config {
             args.extend(["--zenoh-config".to_owned(), config.display().to_string()]);
         }
-        args.push("--exit-with-parent".to_owned());
+        if let Some(tls) = self.network.tls_dir() {
+            args.extend(["--tls-dir".to_owned(), tls.path().display().to_string()]);
+        }
+        if let Some(lease) = self.lease {
+            args.extend(["--lease".to_owned(), lease.as_secs_f64().to_string()]);
+        }
         args
     }
 
-    /// Starts agent `id` (1-based), resuming from `resume` if given.
-    pub(crate) fn spawn_agent(
-        &mut self,
-        id: u32,
-        resume: Option<&Path>,
-    ) -> Result<(), LaunchError> {
+    /// The arguments of agent `id`'s `flotilla` command (without the watchdog flag).
+    fn agent_args(&self, id: AgentId) -> Vec<String> {
         let mut args = vec!["agent".to_owned(), "--id".to_owned(), id.to_string()];
         args.extend(self.common_args());
+        args
+    }
+
+    /// Starts agent `id`, resuming from `resume` if given.
+    pub(crate) fn spawn_agent(
+        &mut self,
+        id: AgentId,
+        resume: Option<&Path>,
+    ) -> Result<(), LaunchError> {
+        let mut args = self.agent_args(id);
+        args.push("--exit-with-parent".to_owned());
         if let Some(file) = resume {
             args.extend(["--resume".to_owned(), file.display().to_string()]);
         }
@@ -166,6 +205,7 @@ impl<'a> Orchestrator<'a> {
     pub(crate) fn spawn_supervisor(&mut self, recover: bool) -> Result<(), LaunchError> {
         let mut args = vec!["supervisor".to_owned()];
         args.extend(self.common_args());
+        args.push("--exit-with-parent".to_owned());
         if recover {
             args.push("--recover".to_owned());
         }
@@ -174,13 +214,138 @@ impl<'a> Orchestrator<'a> {
         Ok(())
     }
 
-    /// Starts the supervisor, then agents 1…N.
+    /// Starts the supervisor, then agents 1…N but the external ones; then says how to start
+    /// those and waits for their tokens.
     pub async fn start_processes(&mut self) -> Result<(), LaunchError> {
         self.spawn_supervisor(false)?;
-        for id in 1..=self.scenario.topology.agents as u32 {
-            self.spawn_agent(id, None)?;
+        for id in AgentId::all(self.scenario.topology.agents) {
+            if !self.external.contains(&id) {
+                self.spawn_agent(id, None)?;
+            }
         }
-        Ok(())
+        if self.external.is_empty() {
+            return Ok(());
+        }
+        let plan = ExternalPlan {
+            commands: self
+                .external
+                .iter()
+                .map(|&id| (id, self.agent_args(id)))
+                .collect(),
+            scenario_file: self.scenario_file.clone(),
+            tls_dir: self.network.tls_dir().map(|t| t.path().to_path_buf()),
+            timeout: self.external_timeout,
+        };
+        tracing::info!(
+            "waiting for the external agents {:?}",
+            plan.commands
+                .iter()
+                .map(|(id, _)| id.get())
+                .collect::<Vec<_>>()
+        );
+        if let Some(hook) = &self.on_external {
+            (hook.0)(&plan);
+        }
+        self.wait_for_external().await
+    }
+
+    /// Waits until every external agent's token exists, at most the external timeout (not
+    /// the stall timer: nothing moves until they come).
+    async fn wait_for_external(&mut self) -> Result<(), LaunchError> {
+        let deadline = Instant::now() + self.external_timeout;
+        loop {
+            self.recorder.mark_seen();
+            let missing: Vec<String> = {
+                let state = self.recorder.lock();
+                self.external
+                    .iter()
+                    .filter(|&&id| !state.agent(id).is_some_and(|a| a.alive))
+                    .map(|id| id.to_string())
+                    .collect()
+            };
+            if missing.is_empty() {
+                tracing::info!("every external agent is connected");
+                return Ok(());
+            }
+            tokio::select! {
+                () = self.recorder.changed() => {}
+                exit = self.children.next_exit() => {
+                    self.on_exit(&exit, "waiting for the external agents")?;
+                }
+                () = tokio::time::sleep_until(deadline) => {
+                    return Err(LaunchError::ExternalMissing {
+                        missing: missing.join(", "),
+                        secs: self.external_timeout.as_secs(),
+                        endpoints: self.network.endpoints().join(", "),
+                    });
+                }
+            }
+        }
+    }
+
+    /// External agents whose token vanished outside the fault schedule are lost (a partition,
+    /// or their host or process died: the launcher cannot tell); in wall mode, one whose token
+    /// comes back rejoins (docs/PROTOCOL.md §9.11). Both are events of the run.
+    fn watch_external(&mut self) {
+        if self.external.is_empty() {
+            return;
+        }
+        let mut events = Vec::new();
+        {
+            let mut state = self.recorder.lock();
+            let started = state.started;
+            for &id in &self.external {
+                let i = id.index();
+                let Some(record) = state.agent(id) else {
+                    continue;
+                };
+                let (alive, losses, returned_at) =
+                    (record.alive, record.losses, record.returned_at);
+                let lost_at = record.life().lost_at;
+                let latest = record.life().latest_stamp.unwrap_or(0);
+                if losses > self.losses_handled[i] {
+                    self.losses_handled[i] = losses;
+                    if state.roster.is_live(id) {
+                        state.roster.set_live(id, false);
+                        state.mark_interrupted(id);
+                        self.lost[i] = true;
+                        let tick = self.tick_of(lost_at, started, latest);
+                        tracing::warn!(
+                            "external agent {id}'s token vanished outside the fault schedule: it is lost (partitioned, or its process died)"
+                        );
+                        events.push((tick, EventKind::Lost { agent: id }));
+                    }
+                }
+                if alive && self.lost[i] && self.scenario.run.mode == Mode::Wall {
+                    self.lost[i] = false;
+                    state.roster.set_live(id, true);
+                    let tick = self.tick_of(returned_at, started, latest);
+                    tracing::info!("external agent {id}'s token is back: it rejoins the run");
+                    events.push((tick, EventKind::Rejoin { agent: id }));
+                }
+            }
+        }
+        for (tick, kind) in events {
+            self.timeline.fault(tick, kind);
+        }
+    }
+
+    /// The tick an instant of the run stands for: in wall mode from the wall time since
+    /// `Start`, in stepped mode the agent's latest stamp.
+    fn tick_of(
+        &self,
+        at: Option<std::time::Instant>,
+        started: Option<std::time::Instant>,
+        latest: u64,
+    ) -> u64 {
+        match (self.scenario.run.mode, at, started) {
+            (Mode::Wall, Some(at), Some(started)) => {
+                let secs = at.saturating_duration_since(started).as_secs_f64()
+                    * self.scenario.run.time_scale;
+                ((secs / self.scenario.run.dt).round() as u64).min(self.scenario.run.ticks())
+            }
+            _ => latest,
+        }
     }
 
     /// Publishes `command` as the launcher, stamped `tick`.
@@ -209,6 +374,7 @@ impl<'a> Orchestrator<'a> {
         loop {
             self.recorder.mark_seen();
             self.settle_detections();
+            self.watch_external();
             let detail = {
                 let state = self.recorder.lock();
                 match condition(&state) {
@@ -252,11 +418,14 @@ impl<'a> Orchestrator<'a> {
         }
     }
 
-    /// An exit the launcher asked for, or a clean exit after `Finish`, is fine; a kill by
-    /// someone else takes the child off the roster; any other exit fails the run.
+    /// An exit the launcher asked for, or a clean exit, is fine; a kill by someone else takes
+    /// the child off the roster; any other exit fails the run.
+    ///
+    /// A child exits 0 only once its part of the run is done (the supervisor after sending
+    /// `Finish`, an agent after receiving it), and its exit can be reaped before the `Finish`
+    /// it sent reaches the recorder: the exit code, not the order of arrival, says it is fine.
     fn on_exit(&mut self, exit: &ChildExit, during: &str) -> Result<(), LaunchError> {
-        let finishing = self.recorder.lock().finish_seen.is_some();
-        if exit.expected || (finishing && exit.success()) {
+        if exit.expected || exit.success() {
             return Ok(());
         }
         if exit.signal().is_some() && exit.life == self.children.current_life(exit.role) {
@@ -298,7 +467,7 @@ impl<'a> Orchestrator<'a> {
                     let first_report = state
                         .reports_since(life.reports_at_start)
                         .iter()
-                        .filter(|r| r.event == AgentEvent::NeighbourLost { agent: id })
+                        .filter(|r| r.event == AgentEvent::NeighbourLost { agent: id.get() })
                         .map(|r| r.received)
                         .min();
                     let killed = [Some(now), life.lost_at, first_report]
@@ -309,8 +478,7 @@ impl<'a> Orchestrator<'a> {
                     (life.reports_at_start, killed)
                 });
                 drop(state);
-                self.timeline
-                    .fault(tick, EventKind::Kill { agent: id as usize });
+                self.timeline.fault(tick, EventKind::Kill { agent: id });
                 self.pending_detections.push(PendingDetection {
                     agent: id,
                     tick,
@@ -352,7 +520,7 @@ impl<'a> Orchestrator<'a> {
     pub(crate) fn record_detection(
         &mut self,
         tick: u64,
-        agent: u32,
+        agent: AgentId,
         killed: std::time::Instant,
         last_report: std::time::Instant,
     ) {
@@ -360,13 +528,7 @@ impl<'a> Orchestrator<'a> {
         tracing::info!(
             "the loss of agent {agent} was detected by every survivor after {after_s:.4} s"
         );
-        self.timeline.fault(
-            tick,
-            EventKind::Detection {
-                agent: agent as usize,
-                after_s,
-            },
-        );
+        self.timeline.detection(tick, agent, after_s);
     }
 
     /// Runs the fault schedule in the scenario's mode.
@@ -440,7 +602,9 @@ fn end_of_run(s: &RecordState) -> Result<(), String> {
         let Some(record) = s.agent(id) else { continue };
         let life = record.life();
         match life.status {
-            _ if life.finished() && life.telemetry_complete() => {}
+            _ if life.finished()
+                && (life.telemetry_complete()
+                    || (life.interrupted && life.final_telemetry_arrived())) => {}
             Some(status) if life.finished() => missing.push(format!(
                 "agent {id}: telemetry {}/{}",
                 life.telemetry_received, status.telemetry_sent
@@ -453,7 +617,7 @@ fn end_of_run(s: &RecordState) -> Result<(), String> {
         }
     }
     for (i, record) in s.agents.iter().enumerate() {
-        let id = i as u32 + 1;
+        let id = AgentId::from_index(i);
         let current_ended = !s.roster.is_live(id);
         let ended = if current_ended {
             &record.lives[..]
@@ -478,6 +642,10 @@ fn end_of_run(s: &RecordState) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn id(n: u32) -> wire::AgentId {
+        wire::AgentId::new(n).expect("agent ids start at 1")
+    }
     use wire::{Counters, Measures, Phase};
 
     fn run() -> RunId {
@@ -485,14 +653,16 @@ mod tests {
     }
 
     fn status(state: &mut RecordState, agent: u32, phase: Phase, stamp: u64, telemetry: u64) {
+        let agent = id(agent);
         let frame = wire::encode(&Message::Status {
-            header: Header::new("orch", Sender::Agent(agent), stamp, 0.0),
+            header: Header::new("orch", Sender::Agent(agent.get()), stamp, 0.0),
             phase,
             pattern: None,
             measures: Measures::default(),
             counters: Counters::default(),
             telemetry_sent: telemetry,
             decision: None,
+            timing: None,
         });
         state.apply_sample(
             &keys::status(&run(), agent),
@@ -502,8 +672,9 @@ mod tests {
     }
 
     fn telemetry(state: &mut RecordState, agent: u32, stamp: u64) {
+        let agent = id(agent);
         let frame = wire::encode(&Message::Telemetry {
-            header: Header::new("orch", Sender::Agent(agent), stamp, 0.0),
+            header: Header::new("orch", Sender::Agent(agent.get()), stamp, 0.0),
             xi: vec![0.0],
             vehicle: None,
         });
@@ -515,8 +686,9 @@ mod tests {
     }
 
     fn event(state: &mut RecordState, reporter: u32, event: AgentEvent) {
+        let reporter = id(reporter);
         let frame = wire::encode(&Message::Event {
-            header: Header::new("orch", Sender::Agent(reporter), 0, 0.0),
+            header: Header::new("orch", Sender::Agent(reporter.get()), 0, 0.0),
             event,
         });
         state.apply_sample(
@@ -538,7 +710,7 @@ mod tests {
         assert!(missing.contains("agent 2: Running at tick 7"), "{missing}");
         telemetry(&mut state, 1, 10);
         // Agent 2 killed: off the roster, and its life announced nothing it has not sent.
-        state.roster.set_live(2, false);
+        state.roster.set_live(id(2), false);
         assert_eq!(end_of_run(&state), Ok(()));
     }
 
@@ -546,7 +718,7 @@ mod tests {
     fn a_killed_life_must_deliver_what_its_hold_announced() {
         let mut state = RecordState::new(run(), 1);
         status(&mut state, 1, Phase::Holding, 5, 1);
-        state.roster.set_live(1, false);
+        state.roster.set_live(id(1), false);
         let missing = end_of_run(&state).expect_err("telemetry missing");
         assert!(
             missing.contains("a killed life of agent 1: telemetry 0/1"),
@@ -555,8 +727,8 @@ mod tests {
         telemetry(&mut state, 1, 5);
         assert_eq!(end_of_run(&state), Ok(()));
         // Restarted: the old life is checked as ended, the new one as live.
-        state.begin_life(1);
-        state.roster.set_live(1, true);
+        state.begin_life(id(1));
+        state.roster.set_live(id(1), true);
         assert!(end_of_run(&state).is_err());
         status(&mut state, 1, Phase::Finished, 9, 0);
         assert_eq!(end_of_run(&state), Ok(()));
@@ -567,12 +739,12 @@ mod tests {
         let mut state = RecordState::new(run(), 3);
         event(&mut state, 1, AgentEvent::NeighbourLost { agent: 3 });
         let pending = PendingDetection {
-            agent: 3,
+            agent: id(3),
             tick: 4,
             killed: std::time::Instant::now(),
             mark: state.reports.len(),
         };
-        state.roster.set_live(3, false);
+        state.roster.set_live(id(3), false);
         // The report before the mark (an earlier life's loss) does not count.
         let missing = pending.settled(&state).expect_err("nobody reported yet");
         assert!(missing.contains("agents 1, 2"), "{missing}");

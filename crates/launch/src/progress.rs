@@ -179,6 +179,10 @@ fn format_rate(rate: Option<f64>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn id(n: u32) -> wire::AgentId {
+        wire::AgentId::new(n).expect("agent ids start at 1")
+    }
     use std::time::Instant;
     use transport::Alive;
     use wire::keys::{self, RunId};
@@ -194,11 +198,11 @@ mod tests {
                 xi: vec![0.0],
                 vehicle: None,
             });
-            state.apply_sample(&keys::telemetry(&run, agent), &frame, Instant::now());
+            state.apply_sample(&keys::telemetry(&run, id(agent)), &frame, Instant::now());
         }
         for agent in [1, 2] {
             state.apply_alive(&Alive {
-                key: keys::agent_alive(&run, agent),
+                key: keys::agent_alive(&run, id(agent)),
                 alive: true,
             });
         }

@@ -8,9 +8,14 @@
 
 use std::path::Path;
 
+use transport::tls::{Identity, TlsDir, TlsError, make_certificates, secure_client_config};
 use transport::zenoh_transport::DEFAULT_CONNECT_TIMEOUT;
-use transport::{Router, Transport, ZenohTransport, client_config, config_from_file, open_router};
+use transport::{
+    Router, RouterOptions, Transport, ZenohTransport, client_config, config_from_file,
+    open_router_with_options,
+};
 
+use crate::Security;
 use crate::error::LaunchError;
 
 /// The router the run uses and the launcher's session on it.
@@ -18,43 +23,101 @@ pub struct Network {
     router: Option<Router>,
     endpoints: Vec<String>,
     transport: ZenohTransport,
+    tls: Option<TlsDir>,
 }
 
 impl Network {
-    /// Opens the run's network. Without `routers`, starts a router inside this process on a
-    /// free port of 127.0.0.1; with them, connects to those routers as a client (configured by
-    /// `zenoh_config` if given, whose `connect/endpoints` the routers replace).
+    /// Opens the run's network. Without `routers`, starts a router inside this process,
+    /// listening on `listen` (empty: a free port of 127.0.0.1); with them, connects to those
+    /// routers as a client (configured by `zenoh_config` if given, whose `connect/endpoints`
+    /// the routers replace). With `security`, over TLS only: [`Security::Throwaway`] makes the
+    /// run's certificates in `<run_folder>/tls` for agents 1…`agents` first.
     ///
     /// `zenoh_config` is also read when the router is embedded, so that a bad file is reported
     /// before any child is started.
     pub async fn open(
         routers: &[String],
+        listen: &[String],
         zenoh_config: Option<&Path>,
+        security: &Security,
+        run_folder: &Path,
+        agents: usize,
+        lease: Option<std::time::Duration>,
     ) -> Result<Self, LaunchError> {
-        if let Some(path) = zenoh_config {
-            config_from_file(path, routers).map_err(|source| LaunchError::ZenohConfig {
-                path: path.to_path_buf(),
-                source,
-            })?;
-        }
+        Self::check(routers, listen, zenoh_config, security)?;
+        let agents = u32::try_from(agents).unwrap_or(u32::MAX);
+        let tls = match security {
+            Security::Plain => None,
+            Security::Throwaway => {
+                let dir = std::path::absolute(run_folder.join("tls")).map_err(|source| {
+                    LaunchError::Io {
+                        action: "resolve the path of",
+                        path: run_folder.join("tls"),
+                        source,
+                    }
+                })?;
+                let mut hosts: Vec<String> = transport::tls::DEFAULT_ROUTER_HOSTS
+                    .iter()
+                    .map(|h| (*h).to_owned())
+                    .collect();
+                hosts.extend(listen.iter().filter_map(|e| endpoint_host(e)));
+                Some(make_certificates(&dir, agents, &hosts).map_err(LaunchError::Certificates)?)
+            }
+            Security::Certificates(dir) => Some(TlsDir::new(
+                std::path::absolute(dir).unwrap_or_else(|_| dir.clone()),
+            )),
+        };
         if routers.is_empty() {
-            let (router, endpoint) = open_router(&[]).await.map_err(LaunchError::Router)?;
+            let options = RouterOptions {
+                tls: tls.clone().map(|tls| (tls, agents)),
+                lease,
+            };
+            let opened = match open_router_with_options(listen, &options).await {
+                Ok(opened) => opened,
+                Err(TlsError::Config(e)) if tls.is_none() => return Err(LaunchError::Router(e)),
+                Err(e) => return Err(LaunchError::Certificates(e)),
+            };
+            let (router, _) = opened;
             let transport = router.transport();
-            tracing::info!("embedded Zenoh router listening on {endpoint}");
+            let endpoints = router.endpoints().to_vec();
+            tracing::info!(
+                "embedded Zenoh router listening on {}",
+                endpoints.join(", ")
+            );
             return Ok(Self {
                 router: Some(router),
-                endpoints: vec![endpoint],
+                endpoints,
                 transport,
+                tls,
             });
         }
-        let config = match zenoh_config {
-            Some(path) => config_from_file(path, routers),
-            None => client_config(routers, Some(DEFAULT_CONNECT_TIMEOUT)),
+        let config = match (&tls, zenoh_config) {
+            (Some(tls), _) => secure_client_config(
+                routers,
+                tls,
+                Identity::Launcher,
+                Some(DEFAULT_CONNECT_TIMEOUT),
+            )
+            .map_err(LaunchError::Certificates)?,
+            (None, Some(path)) => {
+                config_from_file(path, routers).map_err(|source| LaunchError::RouterEndpoints {
+                    endpoints: routers.to_vec(),
+                    source,
+                })?
+            }
+            (None, None) => {
+                client_config(routers, Some(DEFAULT_CONNECT_TIMEOUT)).map_err(|source| {
+                    LaunchError::RouterEndpoints {
+                        endpoints: routers.to_vec(),
+                        source,
+                    }
+                })?
+            }
+        };
+        let mut config = config;
+        if let Some(lease) = lease {
+            transport::set_lease(&mut config, lease).map_err(LaunchError::Transport)?;
         }
-        .map_err(|source| LaunchError::RouterEndpoints {
-            endpoints: routers.to_vec(),
-            source,
-        })?;
         let transport =
             ZenohTransport::open(config)
                 .await
@@ -66,12 +129,19 @@ impl Network {
             router: None,
             endpoints: routers.to_vec(),
             transport,
+            tls,
         })
     }
 
-    /// Checks the `--router` endpoints and the `--zenoh-config` file without opening anything,
-    /// so that bad input is reported before the run folder is created.
-    pub fn check(routers: &[String], zenoh_config: Option<&Path>) -> Result<(), LaunchError> {
+    /// Checks the `--router` and `--listen` endpoints, the `--zenoh-config` file and the
+    /// security options without opening anything, so that bad input is reported before the run
+    /// folder is created.
+    pub fn check(
+        routers: &[String],
+        listen: &[String],
+        zenoh_config: Option<&Path>,
+        security: &Security,
+    ) -> Result<(), LaunchError> {
         if let Some(path) = zenoh_config {
             config_from_file(path, routers).map_err(|source| LaunchError::ZenohConfig {
                 path: path.to_path_buf(),
@@ -83,13 +153,66 @@ impl Network {
                 endpoints: routers.to_vec(),
                 source,
             })?;
+            if !listen.is_empty() {
+                return Err(LaunchError::SecurityOptions(
+                    "--listen sets where the embedded router listens; with --router the run uses a router elsewhere".to_owned(),
+                ));
+            }
+        }
+        let secure = *security != Security::Plain;
+        if secure && zenoh_config.is_some() {
+            return Err(LaunchError::SecurityOptions(
+                "--zenoh-config and --secure/--tls-dir both configure the Zenoh sessions; use one of them".to_owned(),
+            ));
+        }
+        if *security == Security::Throwaway && !routers.is_empty() {
+            return Err(LaunchError::SecurityOptions(
+                "--secure makes a certificate authority for this run only, which a router started elsewhere does not trust; with --router use --tls-dir DIR and the certificates that router was started with".to_owned(),
+            ));
+        }
+        let wanted_scheme = if secure { "tls/" } else { "tcp/" };
+        for endpoint in routers.iter().chain(listen) {
+            if secure != endpoint.starts_with("tls/") {
+                return Err(LaunchError::SecurityOptions(format!(
+                    "endpoint {endpoint}: this run needs {wanted_scheme}HOST:PORT endpoints{}",
+                    if secure {
+                        " (TLS only)"
+                    } else {
+                        "; tls/ endpoints need --secure or --tls-dir"
+                    }
+                )));
+            }
+        }
+        if let Security::Certificates(dir) = security {
+            let me = if routers.is_empty() {
+                Identity::Router
+            } else {
+                Identity::Launcher
+            };
+            TlsDir::new(dir)
+                .check(me)
+                .map_err(LaunchError::Certificates)?;
         }
         Ok(())
+    }
+
+    /// The certificate folder every child gets with `--tls-dir`, in a secure run.
+    pub fn tls_dir(&self) -> Option<&TlsDir> {
+        self.tls.as_ref()
     }
 
     /// The endpoints every child connects to.
     pub fn endpoints(&self) -> &[String] {
         &self.endpoints
+    }
+
+    /// Checks that `identity`'s certificate files are in the run's certificate folder (secure
+    /// runs; always true otherwise).
+    pub fn check_identity(&self, identity: Identity) -> Result<(), TlsError> {
+        match &self.tls {
+            Some(tls) => tls.check(identity),
+            None => Ok(()),
+        }
     }
 
     /// Whether the router runs inside this process.
@@ -114,6 +237,15 @@ impl Network {
     }
 }
 
+/// The host of a `tcp/HOST:PORT` or `tls/HOST:PORT` endpoint (brackets of IPv6 removed).
+fn endpoint_host(endpoint: &str) -> Option<String> {
+    let rest = endpoint.split_once('/')?.1;
+    let address = rest.split(['?', '#']).next()?;
+    let (host, _port) = address.rsplit_once(':')?;
+    let host = host.trim_start_matches('[').trim_end_matches(']');
+    (!host.is_empty() && host != "0.0.0.0" && host != "::").then(|| host.to_owned())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,7 +254,9 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn embedded_router_serves_clients_and_its_own_session() {
-        let network = Network::open(&[], None).await.expect("router");
+        let network = Network::open(&[], &[], None, &Security::Plain, Path::new("."), 1, None)
+            .await
+            .expect("router");
         assert!(network.is_embedded());
         let endpoint = network.endpoints()[0].clone();
         assert!(endpoint.starts_with("tcp/127.0.0.1:"), "{endpoint}");
@@ -153,7 +287,17 @@ mod tests {
     #[tokio::test(flavor = "multi_thread")]
     async fn a_missing_zenoh_config_file_is_reported_before_anything_starts() {
         let missing = Path::new("/nonexistent/flotilla-zenoh.json5");
-        match Network::open(&[], Some(missing)).await {
+        match Network::open(
+            &[],
+            &[],
+            Some(missing),
+            &Security::Plain,
+            Path::new("."),
+            1,
+            None,
+        )
+        .await
+        {
             Err(LaunchError::ZenohConfig { path, .. }) => assert_eq!(path, missing),
             Err(other) => panic!("wrong error: {other}"),
             Ok(_) => panic!("a missing config file was accepted"),
@@ -162,7 +306,17 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn a_malformed_router_endpoint_is_a_usage_error() {
-        match Network::open(&["not an endpoint".to_owned()], None).await {
+        match Network::open(
+            &["not an endpoint".to_owned()],
+            &[],
+            None,
+            &Security::Plain,
+            Path::new("."),
+            1,
+            None,
+        )
+        .await
+        {
             Err(e @ LaunchError::RouterEndpoints { .. }) => assert!(e.is_usage()),
             Err(other) => panic!("wrong error: {other}"),
             Ok(_) => panic!("a malformed endpoint was accepted"),

@@ -1,27 +1,21 @@
 //! A launched satisficing spiral (Sec. 4.3.3, one process per robot) given the run folder of
 //! `flotilla simulate`: the study's outcome rebuilt from the robots' telemetry of every tick
-//! (`reference::studies::rebuild`), the telemetry kept every `[record] every` ticks as the
-//! reference keeps it, and the pattern's start and completion among the events.
+//! (`reference::studies::rebuild`), the rows of the telemetry rule kept
+//! (`rules::Schedule::records_at`) as the reference keeps them, and the pattern's start and
+//! completion among the events.
 
 use reference::studies::StudyOutcome;
 use reference::studies::rebuild::{completion_tick, rebuild};
 use reference::{Event, EventKind, Sample};
-use scenario::{SatisficingStudy, Scenario, StudyKind};
+use rules::Schedule;
+use scenario::{SatisficingStudy, Scenario};
 
 use crate::error::LaunchError;
-
-/// The `[study.satisficing]` of `scenario`, if it has one: the one study that launches.
-pub fn satisficing_study(scenario: &Scenario) -> Option<&SatisficingStudy> {
-    match &scenario.study.as_ref()?.kind {
-        StudyKind::Satisficing(s) => Some(s),
-        _ => None,
-    }
-}
 
 /// What the run folder of a launched spiral holds.
 #[derive(Debug, Clone)]
 pub struct SpiralRun {
-    /// The telemetry kept: every `every`-th tick and the last, as `flotilla simulate` keeps it.
+    /// The telemetry kept: the rows of the telemetry rule, as `flotilla simulate` keeps them.
     pub samples: Vec<Sample>,
     /// The timeline's events with the pattern's start and completion.
     pub events: Vec<Event>,
@@ -39,16 +33,14 @@ impl SpiralRun {
         mut events: Vec<Event>,
     ) -> Result<Self, LaunchError> {
         let outcome = rebuild(study, scenario, samples)?;
-        let dt = scenario.run.dt;
-        let ticks = scenario.run.ticks();
-        let every = scenario.record.every.max(1);
+        let schedule = Schedule::of(scenario);
         let kept = samples
             .iter()
-            .filter(|s| s.tick.is_multiple_of(every) || s.tick == ticks)
+            .filter(|s| schedule.records_at(s.tick, 0))
             .cloned()
             .collect();
         let at = |tick: u64, kind| Event {
-            time: tick as f64 * dt,
+            time: schedule.time(tick),
             tick,
             kind,
         };

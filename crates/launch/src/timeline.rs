@@ -6,8 +6,9 @@
 //! As in the reference, a switch is an event at the first tick k < K of a segment whose graph
 //! differs from the previous one; at one tick, fault events come before the switch.
 
-use reference::{Event, EventKind};
+use reference::{Detection, Event, EventKind};
 use scenario::Scenario;
+use wire::AgentId;
 
 /// Builds the event list of a run.
 #[derive(Debug, Clone)]
@@ -17,6 +18,7 @@ pub struct Timeline {
     agents: usize,
     switches: Vec<Event>,
     faults: Vec<Event>,
+    detections: Vec<Detection>,
     /// Formation runs: pattern starts and completions, from the supervisor's decisions.
     patterns: Vec<(u64, u8, Event)>,
     formation: bool,
@@ -51,8 +53,9 @@ impl Timeline {
             agents: scenario.topology.agents,
             switches,
             faults: Vec::new(),
+            detections: Vec::new(),
             patterns: Vec::new(),
-            formation: scenario.formation.is_some(),
+            formation: matches!(scenario.agents, scenario::Agents::Formation(_)),
         }
     }
 
@@ -117,6 +120,22 @@ impl Timeline {
         });
     }
 
+    /// Records that every survivor noticed the kill of `agent` at `tick`, `after_s` wall seconds
+    /// after it: a `detection` event, and the delay as a measurement.
+    pub fn detection(&mut self, tick: u64, agent: AgentId, after_s: f64) {
+        self.fault(tick, EventKind::Detection { agent });
+        self.detections.push(Detection {
+            agent,
+            tick,
+            after_s,
+        });
+    }
+
+    /// The detection delays recorded so far.
+    pub fn detections(&self) -> &[Detection] {
+        &self.detections
+    }
+
     /// The fault events recorded so far.
     pub fn faults(&self) -> &[Event] {
         &self.faults
@@ -160,26 +179,23 @@ impl Timeline {
 #[cfg(test)]
 mod tests {
     use super::*;
+
     use reference::Collect;
 
     fn load(text: &str) -> Scenario {
         Scenario::from_toml_str(text, "timeline-test.toml").expect("valid scenario")
     }
 
-    /// The timeline's events equal the reference's, except the detection delays.
+    /// The timeline's events equal the reference's.
     fn assert_same_as_reference(scenario: &Scenario, mut timeline: Timeline) {
         let mut reference = Collect::default();
-        reference::simulate_consensus(scenario, &mut reference).expect("reference runs");
-        for fault in reference::fault_ticks(scenario) {
+        reference::simulate_agents(scenario, &mut reference).expect("reference runs");
+        for fault in rules::Schedule::of(scenario).faults() {
             let kinds: Vec<EventKind> = match fault.kind {
-                scenario::FaultKind::Kill(a) => vec![
-                    EventKind::Kill { agent: a + 1 },
-                    EventKind::Detection {
-                        agent: a + 1,
-                        after_s: 0.0,
-                    },
-                ],
-                scenario::FaultKind::Restart(a) => vec![EventKind::Restart { agent: a + 1 }],
+                scenario::FaultKind::Kill(agent) => {
+                    vec![EventKind::Kill { agent }, EventKind::Detection { agent }]
+                }
+                scenario::FaultKind::Restart(agent) => vec![EventKind::Restart { agent }],
                 scenario::FaultKind::KillSupervisor => vec![EventKind::KillSupervisor],
                 scenario::FaultKind::RestartSupervisor => vec![EventKind::RestartSupervisor],
             };

@@ -1,4 +1,4 @@
-//! The run folder of BRIEF §5: `scenario.toml`, `summary.json`, `events.jsonl`,
+//! The run folder (docs/RUN-FOLDER.md): `scenario.toml`, `summary.json`, `events.jsonl`,
 //! `telemetry.csv`, `plots/*.png`.
 //!
 //! Everything is written at the end of a run, from the whole record, sorted by (tick, agent):
@@ -9,6 +9,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use reference::Sample;
+use scenario::Agents;
 
 use crate::fonts;
 use crate::plots;
@@ -22,7 +23,7 @@ pub enum RecordError {
     #[error("{0} already exists and is not empty; choose another --out folder or remove it")]
     NotEmpty(PathBuf),
     /// A file could not be written.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -30,7 +31,7 @@ pub enum RecordError {
         source: std::io::Error,
     },
     /// The telemetry CSV could not be written.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}")]
     Csv {
         /// The file.
         path: PathBuf,
@@ -38,7 +39,7 @@ pub enum RecordError {
         source: csv::Error,
     },
     /// The summary could not be serialised.
-    #[error("cannot serialise the summary: {0}")]
+    #[error("cannot serialise the summary")]
     Json(#[from] serde_json::Error),
 }
 
@@ -90,12 +91,14 @@ impl RunFolder {
         self.write_text("events.jsonl", &events)?;
         let mut samples: Vec<&Sample> = run.samples.iter().collect();
         samples.sort_by_key(|s| (s.tick, s.agent));
-        let header = if run.scenario.formation.is_some() {
-            crate::formation::telemetry_header()
-        } else if run.scenario.uavs.is_some() {
-            crate::uavs::TELEMETRY_HEADER.map(String::from).to_vec()
-        } else {
-            header(samples.first().copied())
+        let header = match &run.scenario.agents {
+            Agents::Formation(_) => crate::formation::telemetry_header(),
+            Agents::Consensus { uavs: Some(_), .. } => {
+                crate::uavs::TELEMETRY_HEADER.map(String::from).to_vec()
+            }
+            Agents::Consensus { uavs: None, .. } | Agents::Study(_) => {
+                header(samples.first().copied())
+            }
         };
         self.write_telemetry(&samples, header)?;
         let mut summary = summarize(run);
@@ -127,7 +130,7 @@ impl RunFolder {
             row.extend([
                 format_number(s.time),
                 s.tick.to_string(),
-                (s.agent + 1).to_string(),
+                s.agent.to_string(),
             ]);
             row.extend(s.xi.iter().map(|v| format_number(*v)));
             if let Some(v) = &s.vehicle {
@@ -163,7 +166,7 @@ impl RunFolder {
             let live: Vec<Sample> = run
                 .samples
                 .iter()
-                .filter(|s| c.alive.get(s.agent).copied().unwrap_or(false))
+                .filter(|s| c.alive.get(s.agent.index()).copied().unwrap_or(false))
                 .cloned()
                 .collect();
             let series = Disagreement::of_run(&live, run.scenario.run.mode, run.scenario.run.dt);
@@ -184,11 +187,32 @@ impl RunFolder {
                 ),
             );
         }
-        if let Some(f) = &run.scenario.formation {
-            notes.extend(crate::formation::draw(&dir, run, f));
+        if !summary.timing.agents.is_empty() {
+            let title = format!(
+                "{}: timing ({} clock, {:.0} ticks/s)",
+                run.scenario.name, summary.timing.clock, summary.timing.ticks_per_second
+            );
+            attempt(
+                "timing.png",
+                crate::timing_plot::timing(&dir.join("timing.png"), &summary.timing, &title),
+            );
         }
-        if let Some(trail) = &run.scenario.uavs {
-            notes.extend(crate::uavs::draw(&dir, run.scenario, trail, run.samples));
+        match &run.scenario.agents {
+            Agents::Formation(f) => notes.extend(crate::formation::draw(&dir, run, f)),
+            Agents::Consensus {
+                uavs: Some(trail), ..
+            } => notes.extend(crate::uavs::draw(&dir, run.scenario, trail, run.samples)),
+            Agents::Consensus {
+                law: scenario::ConsensusLaw::VirtualStructure(v),
+                uavs: None,
+            } => notes.push(crate::instantiations::draw(
+                &dir,
+                &run.scenario.name,
+                v,
+                run.samples,
+            )),
+            // The consensus plots are drawn above, a study's by `crate::studies`.
+            Agents::Consensus { uavs: None, .. } | Agents::Study(_) => {}
         }
         notes
     }

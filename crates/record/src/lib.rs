@@ -1,22 +1,30 @@
-//! The run folder (BRIEF §5): `scenario.toml`, `summary.json`, `events.jsonl`,
+//! The run folder (docs/RUN-FOLDER.md): `scenario.toml`, `summary.json`, `events.jsonl`,
 //! `telemetry.csv` and `plots/*.png`, written for the reference simulator and for distributed
 //! runs alike from the same data model ([`reference::Sample`], [`reference::Event`]).
 //!
 //! This crate does file I/O and drawing; it knows nothing of tokio or Zenoh.
 
+mod bench_plot;
+mod deviation;
 mod folder;
 mod fonts;
 pub mod formation;
+mod instantiations;
 mod plots;
 mod series;
 pub mod studies;
 mod summary;
+mod timing;
+mod timing_plot;
 pub mod uavs;
 
+pub use bench_plot::{BenchPoint, bench as bench_plot};
+pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
 pub use folder::{RecordError, RunFolder, write_run_folder};
 pub use fonts::ensure_font;
 pub use series::Disagreement;
 pub use summary::{
-    Check, ConsensusSummary, DEFAULT_TOLERANCE, ExpectSummary, FaultSummary, FormationSummary,
-    RunData, Summary, summarize,
+    Check, ConsensusSummary, DEFAULT_TOLERANCE, DelaySummary, ExpectSummary, FaultSummary,
+    FormationSummary, RunData, Summary, claim_lines, summarize,
 };
+pub use timing::{AgentTimingSummary, LinkTimingSummary, SlowestTick, TimingSummary, Timings};

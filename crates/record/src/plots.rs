@@ -5,6 +5,7 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use wire::AgentId;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -29,8 +30,11 @@ pub fn information_states(path: &Path, samples: &[Sample], title: &str) -> PlotR
         return Ok(());
     }
     let mut lines: BTreeMap<usize, Vec<(f64, &[f64])>> = BTreeMap::new();
-    for s in samples.iter().filter(|s| s.agent < MAX_AGENT_LINES) {
-        lines.entry(s.agent).or_default().push((s.time, &s.xi));
+    for s in samples.iter().filter(|s| s.agent.index() < MAX_AGENT_LINES) {
+        lines
+            .entry(s.agent.index())
+            .or_default()
+            .push((s.time, &s.xi));
     }
     for line in lines.values_mut() {
         line.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -80,7 +84,7 @@ fn component_panel(
                 color.stroke_width(2),
             ))
             .map_err(err)?
-            .label(format!("agent {}", agent + 1))
+            .label(format!("agent {}", AgentId::from_index(*agent)))
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
             });

@@ -38,7 +38,10 @@ impl Disagreement {
     pub fn on_time_grid(samples: &[Sample], step: f64) -> Self {
         let mut by_agent: BTreeMap<usize, Vec<(f64, &[f64])>> = BTreeMap::new();
         for s in samples {
-            by_agent.entry(s.agent).or_default().push((s.time, &s.xi));
+            by_agent
+                .entry(s.agent.index())
+                .or_default()
+                .push((s.time, &s.xi));
         }
         for series in by_agent.values_mut() {
             series.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -129,7 +132,7 @@ mod tests {
 
     fn sample(agent: usize, tick: u64, xi: f64) -> Sample {
         Sample {
-            agent,
+            agent: wire::AgentId::from_index(agent),
             tick,
             time: tick as f64 * 0.1,
             xi: vec![xi],
@@ -154,7 +157,7 @@ mod tests {
     #[test]
     fn the_time_grid_holds_each_agents_newest_value() {
         let at = |agent, time: f64, xi: f64| Sample {
-            agent,
+            agent: wire::AgentId::from_index(agent),
             tick: 0,
             time,
             xi: vec![xi],

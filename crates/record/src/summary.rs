@@ -1,10 +1,14 @@
-//! `summary.json`: what a run did, in numbers, with its `[expect]` checks (BRIEF §5).
+//! `summary.json`: what a run did, in numbers, with its `[expect]` checks (docs/RUN-FOLDER.md).
 
-use reference::{Counters, Event, EventKind, Sample};
-use scenario::{Mode, Scenario};
+use reference::claims::Claim;
+use reference::{Detection, Event, EventKind, Sample};
+use scenario::{Agents, Mode, Scenario};
 use serde::Serialize;
+use wire::{AgentId, Counters};
 
+use crate::deviation::ReferenceDeviation;
 use crate::series::Disagreement;
+use crate::timing::{TimingSummary, Timings};
 
 /// The tolerance `time_to_tolerance` uses when `[expect] consensus_within` is absent.
 pub const DEFAULT_TOLERANCE: f64 = 1e-3;
@@ -18,12 +22,16 @@ pub struct RunData<'a> {
     pub samples: &'a [Sample],
     /// Every event, in time order.
     pub events: &'a [Event],
-    /// Message counters.
+    /// How long each kill took to be detected.
+    pub detections: &'a [Detection],
+    /// Message counters; `bytes_sent` is the encoded bytes of every `State` published.
     pub counters: Counters,
-    /// Encoded bytes of `State` messages sent by all agents.
-    pub state_bytes_sent: u64,
     /// Wall-clock seconds the run took.
     pub wall_seconds: f64,
+    /// What the run's clocks reported.
+    pub timings: Timings<'a>,
+    /// Launched wall-mode runs: the reference's samples of the same scenario, to compare with.
+    pub reference: Option<&'a [Sample]>,
 }
 
 /// The content of `summary.json`.
@@ -46,7 +54,7 @@ pub struct Summary {
     /// Present for information-only scenarios.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub consensus: Option<ConsensusSummary>,
-    /// Present for vehicle formations (BRIEF §5).
+    /// Present for vehicle formations.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub formation: Option<FormationSummary>,
     /// Present for `[uavs]` scenarios: the UAVs flown in trail on the consensus clock.
@@ -62,13 +70,22 @@ pub struct Summary {
     pub bytes_per_agent_per_second: f64,
     /// Each fault with its detection time.
     pub faults: Vec<FaultSummary>,
+    /// The dissertation's claims about the passage the scenario reproduces, checked on this run
+    /// (`[claims]`, or a study's own): statement, verdict, the numbers behind it, and the
+    /// verdict the scenario expects.
+    pub claims: Vec<Claim>,
+    /// How well the run kept time.
+    pub timing: TimingSummary,
+    /// Launched wall-mode runs: how far the trajectories lie from the reference's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<ReferenceDeviation>,
     /// The `[expect]` checks.
     pub expect: ExpectSummary,
     /// The plots written, or why one was not.
     pub plots: Vec<String>,
 }
 
-/// The formation block of the summary (BRIEF §5).
+/// The formation block of the summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FormationSummary {
     /// Formation patterns (maneuvers) in the run.
@@ -112,6 +129,68 @@ pub struct ConsensusSummary {
     pub predicted_sampled_rate: Option<f64>,
     /// The rate measured from the disagreement's decay, 1/s.
     pub measured_rate: Option<f64>,
+    /// With one fixed delay of d ≥ 1 ticks on every link: what the delayed law predicts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delay: Option<DelaySummary>,
+}
+
+/// The consensus block's `delay`: the prediction of `reference::predicted_delay` beside what
+/// the run measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DelaySummary {
+    /// "neighbours-delayed" (own value now) or "self-delayed" (own value d ticks old).
+    pub law: &'static str,
+    /// d, ticks.
+    pub delay_ticks: u64,
+    /// d·dt, seconds.
+    pub delay_secs: f64,
+    /// hγ.
+    pub gain_per_tick: f64,
+    /// Whether the delayed law reaches consensus, as predicted.
+    pub predicted_converges: bool,
+    /// The delayed law's consensus value (also `predicted` above when it converges).
+    pub predicted: Option<Vec<f64>>,
+    /// The value without delay, νᵀξ(0) (Lemma 3.3.2).
+    pub undelayed: Option<Vec<f64>>,
+    /// The delayed law's disagreement factor per tick.
+    pub predicted_factor_per_tick: Option<f64>,
+    /// Its rate, 1/s (also `predicted_sampled_rate` above).
+    pub predicted_rate: Option<f64>,
+    /// The rate of the same sampled law without delay, 1/s.
+    pub undelayed_rate: Option<f64>,
+    /// The self-delayed law: τ* (s) of the continuous law ξ̇ = −γLξ(t − τ).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub continuous_margin_secs: Option<f64>,
+    /// The self-delayed law: κ*(d), it converges iff hγ < κ*(d).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sampled_gain_margin: Option<f64>,
+    /// The self-delayed law: the largest delay (ticks) that still converges at this hγ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub largest_delay_ticks: Option<usize>,
+}
+
+impl DelaySummary {
+    fn of(p: reference::DelayPrediction, dt: f64) -> Self {
+        let m = p.margins;
+        Self {
+            law: match p.law {
+                topology::DelayedLaw::NeighboursDelayed => "neighbours-delayed",
+                topology::DelayedLaw::SelfDelayed => "self-delayed",
+            },
+            delay_ticks: p.delay_ticks,
+            delay_secs: p.delay_ticks as f64 * dt,
+            gain_per_tick: p.gain_per_tick,
+            predicted_converges: p.converges,
+            predicted: p.predicted,
+            undelayed: p.undelayed,
+            predicted_factor_per_tick: p.factor_per_tick,
+            predicted_rate: p.rate_per_sec,
+            undelayed_rate: p.undelayed_rate_per_sec,
+            continuous_margin_secs: m.map(|m| m.continuous_secs),
+            sampled_gain_margin: m.map(|m| m.sampled_gain),
+            largest_delay_ticks: m.and_then(|m| m.largest_delay_ticks),
+        }
+    }
 }
 
 /// One fault of the run.
@@ -119,9 +198,9 @@ pub struct ConsensusSummary {
 pub struct FaultSummary {
     /// "kill", "restart", "kill-supervisor", "restart-supervisor".
     pub kind: &'static str,
-    /// The agent, 1-based, where one is concerned.
+    /// The agent, where one is concerned.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub agent: Option<usize>,
+    pub agent: Option<AgentId>,
     /// Simulated time, seconds.
     pub at: f64,
     /// Tick.
@@ -158,11 +237,18 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
     let scenario = run.scenario;
     let n = scenario.topology.agents;
     let alive = alive_at_end(n, run.events);
-    let faults = fault_summaries(run.events);
-    let consensus = scenario
-        .consensus
-        .as_ref()
-        .map(|_| consensus_summary(run, &alive));
+    let faults = fault_summaries(run.events, run.detections);
+    let (consensus, formation, uavs) = match &scenario.agents {
+        Agents::Consensus { uavs, .. } => (
+            Some(consensus_summary(run, &alive)),
+            None,
+            uavs.as_ref()
+                .map(|trail| crate::uavs::summary(scenario, trail, run.samples)),
+        ),
+        Agents::Formation(f) => (None, Some(crate::formation::summary(run, f, &alive)), None),
+        // A study's block comes from its own outcome (`crate::studies`).
+        Agents::Study(_) => (None, None, None),
+    };
     let final_time = run.samples.iter().map(|s| s.time).fold(0.0, f64::max);
     let duration = scenario.run.duration;
     let summary_without_checks = Summary {
@@ -177,18 +263,17 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
         ticks: scenario.run.ticks(),
         wall_seconds: run.wall_seconds,
         consensus,
-        formation: scenario
-            .formation
-            .as_ref()
-            .map(|f| crate::formation::summary(run, f, &alive)),
-        uavs: scenario
-            .uavs
-            .as_ref()
-            .map(|trail| crate::uavs::summary(scenario, trail, run.samples)),
+        formation,
+        uavs,
         study: None,
         messages: run.counters,
-        bytes_per_agent_per_second: run.state_bytes_sent as f64 / n as f64 / duration,
+        bytes_per_agent_per_second: run.counters.bytes_sent as f64 / n as f64 / duration,
         faults,
+        claims: claims(run),
+        timing: TimingSummary::of(scenario, run.wall_seconds, run.timings),
+        reference: run
+            .reference
+            .map(|r| crate::deviation::reference_deviation(scenario, run.samples, r)),
         expect: ExpectSummary {
             passed: true,
             checks: Vec::new(),
@@ -200,6 +285,7 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
         scenario,
         summary_without_checks.formation.as_ref(),
     ));
+    checks.extend(claim_checks(&summary_without_checks.claims));
     Summary {
         expect: ExpectSummary {
             passed: checks.iter().all(|c| c.passed),
@@ -209,19 +295,100 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
     }
 }
 
+/// A number for the terminal: six significant figures, in scientific form when small or large.
+fn number(x: f64) -> String {
+    let magnitude = x.abs();
+    if x == 0.0 || (1e-3..1e6).contains(&magnitude) {
+        format!("{}", (x * 1e6).round() / 1e6)
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+/// The claims of `[claims]` on this run; a claim that could not be evaluated is reported as
+/// not held, with the reason.
+fn claims(run: &RunData<'_>) -> Vec<Claim> {
+    match reference::claims::evaluate(run.scenario, run.samples, run.events) {
+        Ok(claims) => claims,
+        Err(e) => run
+            .scenario
+            .claims
+            .iter()
+            .map(|c| {
+                Claim::new(
+                    c.id.key(),
+                    format!("{}: could not be evaluated: {e}", c.id.passage()),
+                    false,
+                    None,
+                    None,
+                )
+                .expecting(Some(c.held))
+            })
+            .collect(),
+    }
+}
+
+/// One `claim:<id>` check per claim with an expected verdict: it passes when the run gives
+/// that verdict (value 1 held, 0 not held; limit the expected one).
+pub(crate) fn claim_checks(claims: &[Claim]) -> Vec<Check> {
+    claims
+        .iter()
+        .filter_map(|c| {
+            c.expected.map(|expected| Check {
+                name: format!("claim:{}", c.id),
+                limit: f64::from(u8::from(expected)),
+                value: Some(f64::from(u8::from(c.holds))),
+                passed: c.as_expected(),
+            })
+        })
+        .collect()
+}
+
+/// The lines the terminal summary prints for the run's claims: verdict (and whether it is the
+/// one the scenario expects), statement, value and limit, and the numbers behind it.
+pub fn claim_lines(summary: &Summary) -> Vec<String> {
+    let mut lines = Vec::new();
+    for c in &summary.claims {
+        let verdict = if c.holds { "held" } else { "NOT HELD" };
+        let expectation = match c.expected {
+            Some(e) if e == c.holds => " (as the scenario states)",
+            Some(_) => " (UNEXPECTED: the scenario states the opposite)",
+            None => " (reported)",
+        };
+        let value = match (c.value, c.limit) {
+            (Some(v), Some(l)) => format!(" [{}; limit {}]", number(v), number(l)),
+            (Some(v), None) => format!(" [{}]", number(v)),
+            _ => String::new(),
+        };
+        lines.push(format!(
+            "  claim {}: {verdict}{expectation}: {}{value}",
+            c.id, c.statement
+        ));
+        for n in &c.numbers {
+            lines.push(format!("      {} = {}", n.name, number(n.value)));
+        }
+    }
+    lines
+}
+
 fn alive_at_end(n: usize, events: &[Event]) -> Vec<bool> {
     let mut alive = vec![true; n];
     for e in events {
         match e.kind {
-            EventKind::Kill { agent } if agent >= 1 && agent <= n => alive[agent - 1] = false,
-            EventKind::Restart { agent } if agent >= 1 && agent <= n => alive[agent - 1] = true,
+            EventKind::Kill { agent } | EventKind::Lost { agent } if agent.index() < n => {
+                alive[agent.index()] = false;
+            }
+            EventKind::Restart { agent } | EventKind::Rejoin { agent } if agent.index() < n => {
+                alive[agent.index()] = true;
+            }
             _ => {}
         }
     }
     alive
 }
 
-fn fault_summaries(events: &[Event]) -> Vec<FaultSummary> {
+/// The faults of the run's events, each kill with the delay of its detection.
+fn fault_summaries(events: &[Event], detections: &[Detection]) -> Vec<FaultSummary> {
     let mut faults: Vec<FaultSummary> = Vec::new();
     for e in events {
         let (kind, agent) = match e.kind {
@@ -229,24 +396,28 @@ fn fault_summaries(events: &[Event]) -> Vec<FaultSummary> {
             EventKind::Restart { agent } => ("restart", Some(agent)),
             EventKind::KillSupervisor => ("kill-supervisor", None),
             EventKind::RestartSupervisor => ("restart-supervisor", None),
-            EventKind::Detection { agent, after_s } => {
-                let kill = faults
-                    .iter_mut()
-                    .rev()
-                    .find(|f| f.kind == "kill" && f.agent == Some(agent));
-                if let Some(f) = kill.filter(|f| f.detected_after_s.is_none()) {
-                    f.detected_after_s = Some(after_s);
-                }
-                continue;
-            }
-            _ => continue,
+            EventKind::Lost { agent } => ("lost", Some(agent)),
+            EventKind::Rejoin { agent } => ("rejoin", Some(agent)),
+            EventKind::Start { .. }
+            | EventKind::Switch { .. }
+            | EventKind::Detection { .. }
+            | EventKind::PatternStart { .. }
+            | EventKind::PatternComplete { .. }
+            | EventKind::End => continue,
+        };
+        let detected_after_s = match (kind, agent) {
+            ("kill", Some(agent)) => detections
+                .iter()
+                .find(|d| d.agent == agent && d.tick == e.tick)
+                .map(|d| d.after_s),
+            _ => None,
         };
         faults.push(FaultSummary {
             kind,
             agent,
             at: e.time,
             tick: e.tick,
-            detected_after_s: None,
+            detected_after_s,
         });
     }
     faults
@@ -257,8 +428,9 @@ fn consensus_summary(run: &RunData<'_>, alive: &[bool]) -> ConsensusSummary {
     let n = scenario.topology.agents;
     let mut last: Vec<Option<&Sample>> = vec![None; n];
     for s in run.samples {
-        if s.agent < n && last[s.agent].is_none_or(|l| l.tick <= s.tick) {
-            last[s.agent] = Some(s);
+        let i = s.agent.index();
+        if i < n && last[i].is_none_or(|l| l.tick <= s.tick) {
+            last[i] = Some(s);
         }
     }
     let r#final: Vec<Vec<f64>> = last
@@ -281,7 +453,7 @@ fn consensus_summary(run: &RunData<'_>, alive: &[bool]) -> ConsensusSummary {
     let live_samples: Vec<Sample> = run
         .samples
         .iter()
-        .filter(|s| alive.get(s.agent).copied().unwrap_or(false))
+        .filter(|s| alive.get(s.agent.index()).copied().unwrap_or(false))
         .cloned()
         .collect();
     let series = Disagreement::of_run(&live_samples, scenario.run.mode, scenario.run.dt);
@@ -300,6 +472,7 @@ fn consensus_summary(run: &RunData<'_>, alive: &[bool]) -> ConsensusSummary {
         predicted_rate: reference::predicted_rate(scenario),
         predicted_sampled_rate: reference::predicted_sampled_rate(scenario),
         measured_rate: series.measured_rate(),
+        delay: reference::predicted_delay(scenario).map(|p| DelaySummary::of(p, scenario.run.dt)),
         r#final,
     }
 }
@@ -350,6 +523,14 @@ fn expect_checks(scenario: &Scenario, summary: &Summary) -> Vec<Check> {
         .filter(|f| f.kind == "kill")
         .map(|f| f.detected_after_s.unwrap_or(f64::INFINITY))
         .fold(0.0, f64::max);
+    // The reference itself (`simulate`) has nothing to be compared with.
+    let launched = summary.timing.clock != "reference";
+    push(
+        "reference_within",
+        e.reference_within.filter(|_| launched),
+        summary.reference.as_ref().map(|r| r.largest),
+        |v, l| v <= l,
+    );
     push(
         "detection_within",
         e.detection_within_secs,

@@ -6,6 +6,7 @@
 //! Computed from the samples alone, so a launch and the reference are summarised the same way.
 
 use std::path::Path;
+use wire::AgentId;
 
 use reference::Sample;
 use scenario::{Scenario, UavTrail};
@@ -55,8 +56,8 @@ pub struct UavsSummary {
 /// One UAV over the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct UavSummary {
-    /// 1-based.
-    pub agent: usize,
+    /// The agent.
+    pub agent: AgentId,
     /// Largest `‖p_r − p‖` (m).
     pub max_position_error_m: f64,
     /// Largest `‖p_r − p‖` over the second half of the run (m).
@@ -98,7 +99,7 @@ fn point(s: &Sample) -> Option<Point> {
 fn per_agent(samples: &[Sample], n: usize) -> Vec<Vec<Point>> {
     let mut out: Vec<Vec<(u64, Point)>> = (0..n).map(|_| Vec::new()).collect();
     for s in samples {
-        if let (Some(list), Some(p)) = (out.get_mut(s.agent), point(s)) {
+        if let (Some(list), Some(p)) = (out.get_mut(s.agent.index()), point(s)) {
             list.push((s.tick, p));
         }
     }
@@ -121,7 +122,7 @@ pub fn summary(scenario: &Scenario, trail: &UavTrail, samples: &[Sample]) -> Uav
         .iter()
         .enumerate()
         .map(|(i, points)| UavSummary {
-            agent: i + 1,
+            agent: AgentId::from_index(i),
             max_position_error_m: max(&mut points.iter().map(|p| p.error)),
             max_position_error_second_half_m: max(&mut points
                 .iter()
@@ -201,7 +202,7 @@ pub fn draw(dir: &Path, scenario: &Scenario, trail: &UavTrail, samples: &[Sample
     for (i, points) in agents.iter().enumerate() {
         let color = plot_kit::color(i);
         lines.push(Line::solid(
-            format!("UAV {}", i + 1),
+            format!("UAV {}", AgentId::from_index(i)),
             color,
             points.iter().map(|p| (p.state[0], p.state[1])).collect(),
         ));
@@ -244,7 +245,7 @@ pub fn draw(dir: &Path, scenario: &Scenario, trail: &UavTrail, samples: &[Sample
             .enumerate()
             .map(|(i, points)| {
                 Line::solid(
-                    format!("UAV {}", i + 1),
+                    format!("UAV {}", AgentId::from_index(i)),
                     plot_kit::color(i),
                     points.iter().map(|p| (p.t, f(p))).collect(),
                 )

@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use reference::{Event, Observer, Sample, simulate_consensus};
+use reference::{Event, Observer, Sample, simulate_agents};
 use scenario::Scenario;
 
 /// Counts what the run produces without storing it.
@@ -45,7 +45,7 @@ fn main() {
         let scenario = ring(agents, ticks);
         let mut count = Count::default();
         let started = Instant::now();
-        let end = match simulate_consensus(&scenario, &mut count) {
+        let end = match simulate_agents(&scenario, &mut count) {
             Ok(end) => end,
             Err(e) => panic!("{e}"),
         };

@@ -2,17 +2,18 @@
 //!
 //! The reference simulator emits these directly; the launcher converts the agents' wire
 //! telemetry into the same types; the recorder (`record` crate) writes them into the run folder.
+//! Message counters are [`wire::Counters`], the same type the agents report.
 //! One data model for both is what lets a distributed run be compared with the reference
 //! number for number.
 
 use serde::{Deserialize, Serialize};
-use wire::VehicleSample;
+use wire::{AgentId, VehicleSample};
 
 /// One agent's record at one control update (a row of `telemetry.csv`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
-    /// The agent, 0-based (written 1-based).
-    pub agent: usize,
+    /// The agent.
+    pub agent: AgentId,
     /// The tick of the update.
     pub tick: u64,
     /// Simulated time in seconds.
@@ -35,7 +36,7 @@ pub struct Event {
     pub kind: EventKind,
 }
 
-/// What happened. Agent numbers are 1-based, as users see them.
+/// What happened. Agents are written 1-based, as users see them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum EventKind {
@@ -51,20 +52,19 @@ pub enum EventKind {
     },
     /// Agent `agent` was killed.
     Kill {
-        /// 1-based.
-        agent: usize,
+        /// The agent.
+        agent: AgentId,
     },
-    /// The death of `agent` was detected `after_s` wall seconds after the kill.
+    /// Every survivor noticed the death of `agent` (how long it took, in wall seconds, is a
+    /// measurement of the run, [`Detection`], not part of the timeline).
     Detection {
-        /// 1-based.
-        agent: usize,
-        /// Wall seconds from the kill to its detection (0 in the reference).
-        after_s: f64,
+        /// The agent.
+        agent: AgentId,
     },
     /// Agent `agent` was restarted.
     Restart {
-        /// 1-based.
-        agent: usize,
+        /// The agent.
+        agent: AgentId,
     },
     /// The supervisor was killed.
     KillSupervisor,
@@ -82,21 +82,29 @@ pub enum EventKind {
     },
     /// The run ended.
     End,
+    /// Agent `agent`'s liveliness token vanished outside the fault schedule: it is cut off
+    /// from the run (a partition, or its host died; `flotilla launch` with external agents).
+    Lost {
+        /// The agent.
+        agent: AgentId,
+    },
+    /// Agent `agent`'s token came back after it was lost, and it rejoined the run (wall mode).
+    Rejoin {
+        /// The agent.
+        agent: AgentId,
+    },
 }
 
-/// Message counters of a run, under the definitions of `docs/PROTOCOL.md`: `sent` counts
-/// `State` publications, `received` the neighbour values used in updates, `dropped` the values
-/// lost to dropout when an update wanted them, `rejected` invalid inbound messages.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Counters {
-    /// `State` messages published.
-    pub sent: u64,
-    /// Neighbour values used in updates.
-    pub received: u64,
-    /// Neighbour values lost to dropout.
-    pub dropped: u64,
-    /// Inbound messages rejected (always 0 in the reference).
-    pub rejected: u64,
+/// How long the survivors took to notice a kill: from the kill to the last survivor's report,
+/// in wall seconds (0 in the reference, where everyone knows at once).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Detection {
+    /// The killed agent.
+    pub agent: AgentId,
+    /// The tick of the kill.
+    pub tick: u64,
+    /// Wall seconds from the kill to its detection by every survivor.
+    pub after_s: f64,
 }
 
 /// Receives what a run produces, as it is produced.
@@ -105,6 +113,8 @@ pub trait Observer {
     fn sample(&mut self, sample: &Sample);
     /// An event.
     fn event(&mut self, event: &Event);
+    /// A kill's detection delay.
+    fn detection(&mut self, _detection: &Detection) {}
     /// Called once per tick with the tick just completed, for progress display.
     fn progress(&mut self, _tick: u64, _total_ticks: u64) {}
 }
@@ -116,6 +126,8 @@ pub struct Collect {
     pub samples: Vec<Sample>,
     /// Every event, in emission order.
     pub events: Vec<Event>,
+    /// Every detection delay, in emission order.
+    pub detections: Vec<Detection>,
 }
 
 impl Observer for Collect {
@@ -124,5 +136,8 @@ impl Observer for Collect {
     }
     fn event(&mut self, event: &Event) {
         self.events.push(event.clone());
+    }
+    fn detection(&mut self, detection: &Detection) {
+        self.detections.push(*detection);
     }
 }

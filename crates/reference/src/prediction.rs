@@ -3,10 +3,13 @@
 //! rate. Both runs — reference and distributed — are compared against the same prediction.
 
 use control::links::LinkId;
-use scenario::{Consensus, FaultKind, Scenario, Scheme};
-use topology::{ContinuousSpectrum, DiscreteSpectrum, SwitchingVerdict};
-
-use crate::timing::UpdateClock;
+use rules::Schedule;
+use scenario::{Agents, Consensus, ConsensusLaw, DoubleIntegrator, FaultKind, Scenario, Scheme};
+use topology::{
+    ContinuousSpectrum, DelayAnalysis, DelayedLaw, DiscreteSpectrum, DoubleIntegratorAnalysis,
+    SelfDelayMargins, SwitchingVerdict,
+};
+use wire::AgentId;
 
 /// A predicted final value and the result it rests on.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,25 +33,38 @@ pub struct Prediction {
 ///   discrete one (Lemma 3.3.5), plus the common input's sum Σ h u(t_k) (Thm 3.3.3 for the
 ///   sampled law: νᵀ(I + hγC) = νᵀ, so νᵀξ grows by exactly h u(t_k) per update).
 pub fn predicted_final(scenario: &Scenario) -> Option<Prediction> {
-    let law = scenario.consensus.as_ref()?;
-    let clock = UpdateClock::new(scenario);
+    let law = scenario.agents.consensus()?;
+    let schedule = Schedule::of(scenario);
     let verdict = SwitchingVerdict::of(&scenario.topology.graphs).ok()?;
-    if let Some(leader) = verdict.leader {
+    if let Some(leader) = verdict.leader.map(AgentId::from_index) {
         let killed = scenario
             .faults
             .iter()
             .any(|f| f.kind == FaultKind::Kill(leader));
         if !killed {
-            let mut value = law.initial[leader].clone();
-            add_input(scenario, law, &clock, leader, &mut value);
+            let mut value = law.initial[leader.index()].clone();
+            add_input(law, &schedule, leader, &mut value);
             return Some(Prediction {
                 equilibrium: value,
                 basis: format!(
-                    "leader: agent {} listens to nobody and roots the union (Sec. 3.4.3)",
-                    leader + 1
+                    "leader: agent {leader} listens to nobody and roots the union (Sec. 3.4.3)"
                 ),
             });
         }
+    }
+    if let Some(delayed) = predicted_delay(scenario) {
+        if !delayed.converges {
+            return None;
+        }
+        let basis = format!(
+            "Σ_j c_j ξ_j(0), c from the left eigenvector for 1 of the {}-state sampled law with a uniform delay of {} ticks, {}",
+            scenario.topology.agents * (delayed.delay_ticks as usize + 1),
+            delayed.delay_ticks,
+            delayed.law_label()
+        );
+        return delayed
+            .predicted
+            .map(|equilibrium| Prediction { equilibrium, basis });
     }
     if scenario.topology.is_switching()
         || !scenario.faults.is_empty()
@@ -77,7 +93,7 @@ pub fn predicted_final(scenario: &Scenario) -> Option<Prediction> {
     };
     let mut value = topology::predicted_equilibrium(&nu, &law.initial).ok()?;
     let basis = if law.input.is_some() {
-        add_input(scenario, law, &clock, 0, &mut value);
+        add_input(law, &schedule, AgentId::from_index(0), &mut value);
         format!("{basis} plus Σ h·u(t_k) (Thm 3.3.3, sampled)")
     } else {
         basis.to_string()
@@ -92,10 +108,13 @@ pub fn predicted_final(scenario: &Scenario) -> Option<Prediction> {
 /// tree: γ·min|Re λ| of C for the continuous law, −ln(SLEM of D)/h for the discrete one.
 /// `None` for switching sets.
 pub fn predicted_rate(scenario: &Scenario) -> Option<f64> {
-    let law = scenario.consensus.as_ref()?;
     if scenario.topology.is_switching() {
         return None;
     }
+    if let Some((d, analysis)) = double_integrator(scenario) {
+        return analysis.continuous_rate(d.gamma).ok()?;
+    }
+    let law = scenario.agents.consensus()?;
     let graph = &scenario.topology.graphs[0];
     match law.scheme {
         Scheme::Continuous => ContinuousSpectrum::of(graph).ok()?.rate(law.gamma),
@@ -116,13 +135,20 @@ pub fn predicted_rate(scenario: &Scenario) -> Option<f64> {
 }
 
 /// The rate of the law as the agents actually run it: for the continuous law, the forward-Euler
-/// factor max|1 + hγλ| per step h turned into 1/s (see `control::consensus`); for the discrete
-/// law the same as [`predicted_rate`].
+/// factor max|1 + hγλ| per step h turned into 1/s (see `control::consensus`), or with a uniform
+/// link delay the rate of the delayed law ([`predicted_delay`]); for the discrete law the same
+/// as [`predicted_rate`].
 pub fn predicted_sampled_rate(scenario: &Scenario) -> Option<f64> {
-    let law = scenario.consensus.as_ref()?;
     if scenario.topology.is_switching() {
         return None;
     }
+    if let Some(delayed) = predicted_delay(scenario) {
+        return delayed.rate_per_sec;
+    }
+    if let Some((d, analysis)) = double_integrator(scenario) {
+        return analysis.sampled_rate(d.gamma).ok()?;
+    }
+    let law = scenario.agents.consensus()?;
     match law.scheme {
         Scheme::Continuous => {
             let h = scenario
@@ -140,6 +166,24 @@ pub fn predicted_sampled_rate(scenario: &Scenario) -> Option<f64> {
     }
 }
 
+/// For double-integrator agents on a fixed graph, one step h for all: the law and the analysis
+/// of its spectrum (`topology::DoubleIntegratorAnalysis`).
+fn double_integrator(scenario: &Scenario) -> Option<(&DoubleIntegrator, DoubleIntegratorAnalysis)> {
+    let Agents::Consensus {
+        law: ConsensusLaw::DoubleIntegrator(d),
+        ..
+    } = &scenario.agents
+    else {
+        return None;
+    };
+    let h = *scenario.timing.periods_secs.first()?;
+    if scenario.timing.periods_secs.iter().any(|&p| p != h) {
+        return None;
+    }
+    let analysis = DoubleIntegratorAnalysis::new(&scenario.topology.graphs[0], h).ok()?;
+    Some((d, analysis))
+}
+
 fn all_links_perfect(scenario: &Scenario) -> bool {
     let union = scenario.topology.union();
     union.edges().iter().all(|e| {
@@ -153,24 +197,158 @@ fn all_links_perfect(scenario: &Scenario) -> bool {
     })
 }
 
-/// Adds agent `i`'s integral of the common input over its own updates, Σ h u(t_k), k < K.
-fn add_input(
-    scenario: &Scenario,
-    law: &Consensus,
-    clock: &UpdateClock,
-    i: usize,
-    value: &mut [f64],
-) {
+/// Adds `agent`'s integral of the common input over its own updates, Σ h u(t_k), k < K.
+fn add_input(law: &Consensus, schedule: &Schedule, agent: AgentId, value: &mut [f64]) {
     if law.input.is_none() || law.scheme == Scheme::Discrete {
         return;
     }
-    let dt = scenario.run.dt;
-    let h = clock.step_secs(i);
+    let h = schedule.step_secs(agent);
     let mut u = vec![0.0; value.len()];
-    for k in (0..scenario.run.ticks()).filter(|&k| clock.updates_at(i, k)) {
-        law.input_at(k as f64 * dt, &mut u);
+    for k in (0..schedule.ticks()).filter(|&k| schedule.updates_at(agent, k)) {
+        law.input_at(schedule.time(k), &mut u);
         for (v, du) in value.iter_mut().zip(&u) {
             *v += h * du;
         }
     }
+}
+
+/// What theory says of a run whose links all carry one fixed delay of d ≥ 1 ticks (the delay
+/// Chapter 6 names as open work): the sampled law on the augmented N·(d+1)-state system
+/// (`topology::DelayAnalysis`), and for the self-delayed law its delay margins.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DelayPrediction {
+    /// The law the agents run: own value now (`[consensus] self_delay = false`) or d ticks old.
+    pub law: DelayedLaw,
+    /// d, ticks.
+    pub delay_ticks: u64,
+    /// The step h = dt, seconds.
+    pub step_secs: f64,
+    /// hγ.
+    pub gain_per_tick: f64,
+    /// Whether the delayed law reaches consensus (spanning tree, every other eigenvalue of the
+    /// augmented matrix inside the unit circle).
+    pub converges: bool,
+    /// The consensus value of the delayed law, Σ_j c_j ξ_j(0).
+    pub predicted: Option<Vec<f64>>,
+    /// The value without delay, νᵀξ(0) (Lemma 3.3.2): what the delay moves it from.
+    pub undelayed: Option<Vec<f64>>,
+    /// The disagreement factor per tick (second-largest eigenvalue modulus).
+    pub factor_per_tick: Option<f64>,
+    /// −ln(factor)/h, 1/s.
+    pub rate_per_sec: Option<f64>,
+    /// The same law without delay, 1/s.
+    pub undelayed_rate_per_sec: Option<f64>,
+    /// The self-delayed law's margins (absent for the neighbour-delayed law, which has none
+    /// while h·γ·Σ_j σ_ij ≤ 1: every update is then a convex combination of past values).
+    pub margins: Option<DelayMargins>,
+}
+
+impl DelayPrediction {
+    /// "own value now" or "own value d ticks old (self-delayed)".
+    pub fn law_label(&self) -> &'static str {
+        match self.law {
+            DelayedLaw::NeighboursDelayed => "own value now, neighbours' d ticks old",
+            DelayedLaw::SelfDelayed => {
+                "own value as old as the neighbours' (self-delayed, Olfati-Saber and Murray 2004)"
+            }
+        }
+    }
+}
+
+/// The delay margins of the self-delayed law on the scenario's graph.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DelayMargins {
+    /// τ* (s): the continuous law ξ̇ = −γLξ(t − τ) converges iff τ < τ*; π/(2γλ_max(L)) on an
+    /// undirected graph.
+    pub continuous_secs: f64,
+    /// κ*(d): the sampled law with this delay converges iff hγ < κ*(d).
+    pub sampled_gain: f64,
+    /// The largest delay (ticks) at which the sampled law at this hγ converges.
+    pub largest_delay_ticks: Option<usize>,
+}
+
+/// The prediction for a consensus run with a uniform fixed delay of d ≥ 1 ticks on a fixed
+/// graph, the continuous scheme without input, links otherwise perfect, every agent updating
+/// at every tick from tick 0 and no faults; `None` otherwise (then [`predicted_final`] falls
+/// back on the undelayed results).
+///
+/// ```
+/// let text = "name = \"d\"\n[run]\ndt = 0.1\nduration = 1.0\n[topology]\nkind = \"line\"\nagents = 2\n\
+///             [links]\ndelay = 0.3\n[consensus]\ninitial = [1.0, 5.0]\n";
+/// let s = scenario::Scenario::from_toml_str(text, "d.toml").unwrap();
+/// let p = reference::predicted_delay(&s).unwrap();
+/// assert_eq!(p.delay_ticks, 3);
+/// assert_eq!(p.predicted, Some(vec![1.0])); // agent 2 follows agent 1, delay or not
+/// assert!((p.factor_per_tick.unwrap() - 0.9).abs() < 1e-9); // ξ_2 ← 0.9ξ_2 + 0.1ξ_1[k−3]
+/// ```
+pub fn predicted_delay(scenario: &Scenario) -> Option<DelayPrediction> {
+    let law = scenario.agents.consensus()?;
+    let d = scenario.uniform_delay_ticks()?;
+    let dt = scenario.run.dt;
+    let every_tick = scenario
+        .timing
+        .periods_secs
+        .iter()
+        .all(|&p| (p / dt - 1.0).abs() < 1e-9)
+        && scenario.timing.start_offsets_secs.iter().all(|&o| o == 0.0);
+    let otherwise_perfect = {
+        let union = scenario.topology.union();
+        union.edges().iter().all(|e| {
+            let m = scenario.links.model(LinkId {
+                from: e.from,
+                to: e.to,
+            });
+            m.dropout == 0.0 && m.noise_std == 0.0
+        })
+    };
+    if d == 0
+        || law.scheme != Scheme::Continuous
+        || law.input.is_some()
+        || scenario.topology.is_switching()
+        || !scenario.faults.is_empty()
+        || !every_tick
+        || !otherwise_perfect
+    {
+        return None;
+    }
+    let graph = &scenario.topology.graphs[0];
+    let delayed_law = if law.self_delay {
+        DelayedLaw::SelfDelayed
+    } else {
+        DelayedLaw::NeighboursDelayed
+    };
+    let h = dt;
+    let analysis = DelayAnalysis::new(graph, delayed_law, law.gamma, h, d as usize).ok()?;
+    let undelayed = topology::continuous_nu(graph)
+        .and_then(|nu| topology::predicted_equilibrium(&nu, &law.initial).ok());
+    let undelayed_rate_per_sec = ContinuousSpectrum::of(graph)
+        .ok()
+        .and_then(|spectrum| spectrum.euler_factor(law.gamma, h))
+        .map(|factor| topology::rate_of_factor(factor, h));
+    let margins = match delayed_law {
+        DelayedLaw::NeighboursDelayed => None,
+        DelayedLaw::SelfDelayed => {
+            SelfDelayMargins::new(graph)
+                .ok()
+                .flatten()
+                .map(|m| DelayMargins {
+                    continuous_secs: m.continuous_secs(law.gamma),
+                    sampled_gain: m.sampled_gain(d as usize),
+                    largest_delay_ticks: m.largest_delay_ticks(law.gamma, h).ok().flatten(),
+                })
+        }
+    };
+    Some(DelayPrediction {
+        law: delayed_law,
+        delay_ticks: d,
+        step_secs: h,
+        gain_per_tick: h * law.gamma,
+        converges: analysis.converges(),
+        predicted: analysis.predicted(&law.initial).ok().flatten(),
+        undelayed,
+        factor_per_tick: analysis.factor_per_tick,
+        rate_per_sec: analysis.rate_per_sec(),
+        undelayed_rate_per_sec,
+        margins,
+    })
 }

@@ -1,6 +1,13 @@
 //! Scenario errors that point at a place in the file: `file:line:column: message`.
+//!
+//! A value that breaks a rule is an [`Invalid`]: what is wrong with it, without its key. The
+//! [`Source`] names the key from the value's place in the document and adds what the key
+//! means ([`crate::meaning`]), so every such message reads `key = value problem: expected …`.
 
+use std::fmt;
 use std::ops::Range;
+
+use toml::de::{DeTable, DeValue};
 
 /// Why a scenario file was rejected, and where.
 ///
@@ -57,10 +64,257 @@ impl<'a> Source<'a> {
     }
 
     /// The error for a TOML syntax or schema error reported by the `toml` crate, with its
-    /// message reworded for people who write scenario files.
+    /// message reworded for people who write scenario files; a value refused by its type
+    /// ([`crate::value`]) is completed like [`Source::invalid`].
     pub(crate) fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
         let span = e.span().unwrap_or(0..0);
-        self.error(span, reword(e.message()))
+        match Invalid::decode(e.message()) {
+            Some(invalid) => self.invalid(span, &invalid),
+            None => self.error(span, reword(e.message())),
+        }
+    }
+
+    /// The error for the value at `span`: `key = value problem: expected …`, the key found
+    /// from where the value is in the document.
+    pub(crate) fn invalid(&self, span: Range<usize>, invalid: &Invalid) -> ScenarioError {
+        let place = Place::of(self.text, &span);
+        let mut m = invalid.name.clone().unwrap_or_else(|| place.label());
+        if let Some(shown) = &invalid.shown {
+            m.push_str(" = ");
+            m.push_str(shown);
+        }
+        if !invalid.problem.is_empty() {
+            m.push(' ');
+            m.push_str(&invalid.problem);
+        }
+        let meaning = crate::meaning::of(&place.keys());
+        match (&invalid.expected, meaning) {
+            (Expected::Nothing, _) => {}
+            (Expected::Meaning(_), Some(meaning)) => m.push_str(&format!(": expected {meaning}")),
+            (Expected::Meaning(fallback), None) if !fallback.is_empty() => {
+                m.push_str(&format!(": expected {fallback}"));
+            }
+            (Expected::Meaning(_), None) => {}
+            (Expected::Count(n), Some(meaning)) => {
+                m.push_str(&format!(": expected {n}, {meaning}"))
+            }
+            (Expected::Count(n), None) => m.push_str(&format!(": expected {n}")),
+        }
+        self.error(span, m)
+    }
+}
+
+/// A value that breaks a rule: what is wrong with it, to be completed with its key by
+/// [`Source::invalid`]. Travels through serde (whose errors are text) as its `Display`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Invalid {
+    /// A name that replaces the key (`edge weight` for the third entry of an edge).
+    name: Option<String>,
+    /// The value as it reads in the message, after `key = `; none for a problem of shape.
+    shown: Option<String>,
+    /// What is wrong: `must be > 0`, `has 2 entries`.
+    problem: String,
+    /// What follows `: expected`.
+    expected: Expected,
+}
+
+/// What an [`Invalid`]'s message says was expected.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Expected {
+    /// Nothing: the problem says it all.
+    Nothing,
+    /// What the key means, or else this text (if not empty).
+    Meaning(String),
+    /// This many entries, then what the key means.
+    Count(usize),
+}
+
+/// Starts an [`Invalid`] in its `Display` form, and separates its parts.
+const MARK: char = '\u{1e}';
+const SEPARATOR: char = '\u{1f}';
+
+impl Invalid {
+    /// `key = {shown} {problem}`.
+    pub(crate) fn value(shown: impl fmt::Display, problem: impl Into<String>) -> Self {
+        Self {
+            name: None,
+            shown: Some(shown.to_string()),
+            problem: problem.into(),
+            expected: Expected::Nothing,
+        }
+    }
+
+    /// `key {problem}`: the value has the wrong shape.
+    pub(crate) fn shape(problem: impl Into<String>) -> Self {
+        Self {
+            shown: None,
+            ..Self::value("", problem)
+        }
+    }
+
+    /// Followed by `: expected` what the key means, or else `fallback`.
+    pub(crate) fn expecting(self, fallback: &str) -> Self {
+        Self {
+            expected: Expected::Meaning(fallback.to_string()),
+            ..self
+        }
+    }
+
+    /// Followed by `: expected {n}` and what the key means.
+    pub(crate) fn counting(self, n: usize) -> Self {
+        Self {
+            expected: Expected::Count(n),
+            ..self
+        }
+    }
+
+    /// Named `name` instead of by its key.
+    pub(crate) fn named(self, name: &'static str) -> Self {
+        Self {
+            name: Some(name.to_string()),
+            ..self
+        }
+    }
+
+    /// The [`Invalid`] whose `Display` is `message`, if it is one.
+    fn decode(message: &str) -> Option<Invalid> {
+        let rest = message.strip_prefix(MARK)?;
+        let parts: Vec<&str> = rest.split(SEPARATOR).collect();
+        let [name, shown, problem, expected] = parts.as_slice() else {
+            return None;
+        };
+        let name = (!name.is_empty()).then(|| name.to_string());
+        let expected = match expected.split_at_checked(1)? {
+            ("N", _) => Expected::Nothing,
+            ("M", text) => Expected::Meaning(text.to_string()),
+            ("C", n) => Expected::Count(n.parse().ok()?),
+            _ => return None,
+        };
+        Some(Invalid {
+            name,
+            shown: shown.strip_prefix('=').map(str::to_string),
+            problem: problem.to_string(),
+            expected,
+        })
+    }
+}
+
+impl fmt::Display for Invalid {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let shown = self
+            .shown
+            .as_ref()
+            .map_or(String::new(), |s| format!("={s}"));
+        let expected = match &self.expected {
+            Expected::Nothing => "N".to_string(),
+            Expected::Meaning(text) => format!("M{text}"),
+            Expected::Count(n) => format!("C{n}"),
+        };
+        let name = self.name.as_deref().unwrap_or_default();
+        let problem = &self.problem;
+        write!(
+            f,
+            "{MARK}{name}{SEPARATOR}{shown}{SEPARATOR}{problem}{SEPARATOR}{expected}"
+        )
+    }
+}
+
+/// Where a value is in the document: the keys and list positions (0-based) leading to it,
+/// and whether the value is itself a list.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Place {
+    steps: Vec<Step>,
+    is_list: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Step {
+    Key(String),
+    Index(usize),
+}
+
+impl Place {
+    /// The place of the value whose span is `span` (empty when the text does not parse or no
+    /// value has that span).
+    fn of(text: &str, span: &Range<usize>) -> Place {
+        let mut found = Place::default();
+        match DeTable::parse(text) {
+            Ok(root) if find_in_table(root.get_ref(), span, &mut found) => found,
+            _ => Place::default(),
+        }
+    }
+
+    /// The key as messages name it: the nearest key, with its 1-based list positions when
+    /// the value sits in a list of lists (`adjacency[2][1]`, `initial_errors[2]`); an entry of
+    /// a flat list is named by its key alone (the column points at it).
+    fn label(&self) -> String {
+        let Some(at) = self.steps.iter().rposition(|s| matches!(s, Step::Key(_))) else {
+            return "the value".to_string();
+        };
+        let Step::Key(key) = &self.steps[at] else {
+            return "the value".to_string();
+        };
+        let positions: Vec<usize> = self.steps[at + 1..]
+            .iter()
+            .filter_map(|s| match s {
+                Step::Index(i) => Some(*i),
+                Step::Key(_) => None,
+            })
+            .collect();
+        if positions.len() >= 2 || (positions.len() == 1 && self.is_list) {
+            let mut label = key.clone();
+            for i in positions {
+                label.push_str(&format!("[{}]", i + 1));
+            }
+            label
+        } else {
+            key.clone()
+        }
+    }
+
+    /// The keys alone, dotted: `links.override.noise`.
+    fn keys(&self) -> String {
+        let keys: Vec<&str> = self
+            .steps
+            .iter()
+            .filter_map(|s| match s {
+                Step::Key(k) => Some(k.as_str()),
+                Step::Index(_) => None,
+            })
+            .collect();
+        keys.join(".")
+    }
+}
+
+/// Depth-first search for the value with exactly `span`, recording the steps to it.
+fn find_in_table(table: &DeTable, span: &Range<usize>, place: &mut Place) -> bool {
+    for (key, value) in table.iter() {
+        place.steps.push(Step::Key(key.get_ref().to_string()));
+        if found(value, span, place) {
+            return true;
+        }
+        place.steps.pop();
+    }
+    false
+}
+
+/// Whether `value` is the value at `span` or holds it.
+fn found(value: &toml::Spanned<DeValue>, span: &Range<usize>, place: &mut Place) -> bool {
+    if value.span() == *span {
+        place.is_list = matches!(value.get_ref(), DeValue::Array(_));
+        return true;
+    }
+    match value.get_ref() {
+        DeValue::Table(t) => find_in_table(t, span, place),
+        DeValue::Array(items) => items.iter().enumerate().any(|(i, item)| {
+            place.steps.push(Step::Index(i));
+            let here = found(item, span, place);
+            if !here {
+                place.steps.pop();
+            }
+            here
+        }),
+        _ => false,
     }
 }
 
@@ -131,6 +385,48 @@ mod tests {
         assert_eq!(
             e.to_string(),
             "dir/x.toml:2:11: dropout = 1.5 is outside [0, 1]: expected a probability"
+        );
+    }
+
+    #[test]
+    fn an_invalid_value_survives_serde_and_is_named_by_its_place() {
+        let invalid = Invalid::value(-2, "must be > 0").expecting("a number > 0");
+        assert_eq!(Invalid::decode(&invalid.to_string()), Some(invalid.clone()));
+        let shape = Invalid::shape("has 2 entries").counting(3).named("edge");
+        assert_eq!(Invalid::decode(&shape.to_string()), Some(shape));
+        assert_eq!(Invalid::decode("missing field `name`"), None);
+
+        let text = "[run]\ndt = -2\n[topology]\nadjacency = [[0, 1], [-1, 0]]\n\
+                    switching = { dwell = [1, 2] }\n[uavs]\ninitial_errors = [[1, 2, 3], [4, 5]]\n";
+        let src = Source::new("f.toml", text);
+        let at = |needle: &str| {
+            let start = text.find(needle).unwrap();
+            start..start + needle.len()
+        };
+        // A key with a meaning gets it, else the fallback.
+        assert_eq!(
+            src.invalid(at("-2"), &invalid).message,
+            "dt = -2 must be > 0: expected the seconds of simulated time per tick"
+        );
+        // An entry of a matrix is named by its row and column, one of a flat list by its key.
+        let matrix_entry = Invalid::value(-1, "is negative").expecting("");
+        assert_eq!(
+            src.invalid(at("-1"), &matrix_entry).message,
+            "adjacency[2][1] = -1 is negative: expected a weight σ_ij (0 = no link)"
+        );
+        let start = text.find("2] }").unwrap();
+        let dwell = Invalid::value(2, "must be < 1").expecting("");
+        assert_eq!(
+            src.invalid(start..start + 1, &dwell).message,
+            "dwell = 2 must be < 1: expected a dwell time in seconds"
+        );
+
+        // A row of a list of rows is named with its position.
+        let row = Invalid::shape("has 2 entries").counting(3);
+        assert!(
+            src.invalid(at("[4, 5]"), &row)
+                .message
+                .starts_with("initial_errors[2] has 2 entries: expected 3, the error coordinates")
         );
     }
 

@@ -6,7 +6,6 @@
 //! 0-based. Produced only by [`crate::Scenario::from_toml_str`] from `[vehicle]`, `[formation]`,
 //! `[[pattern]]`, `[sequencer]` and the formation keys of `[expect]`.
 
-use control::formation::{VehicleAgent, VehicleSetup};
 use control::sequencer::SequencerConfig;
 use control::spacecraft::{self, PlaceHolder, SpacecraftParams, SpacecraftState, TrackingGains};
 use control::virtual_structure::{CoordinationVector, FormationPattern, VirtualStructureGains};
@@ -77,7 +76,7 @@ impl Formation {
     /// ```
     /// let text = include_str!("../tests/fixtures/valid/formation-minimal.toml");
     /// let s = scenario::Scenario::from_toml_str(text, "formation-minimal.toml").unwrap();
-    /// let f = s.formation.as_ref().unwrap();
+    /// let f = s.agents.formation().unwrap();
     /// let x = f.initial_state(1);
     /// assert_eq!(x.velocity, nalgebra::Vector3::zeros());
     /// assert!((x.position - (f.places[1].position + f.position_errors[1])).norm() < 1e-12);
@@ -87,28 +86,6 @@ impl Formation {
         SpacecraftState::at_rest(
             desired.position + self.position_errors[i],
             desired.attitude * self.attitude_errors[i],
-        )
-    }
-
-    /// What stays fixed for spacecraft `i` over a run, with plant step `dt` and a control
-    /// period of `period_ticks` ticks.
-    pub fn vehicle_setup(&self, i: usize, dt: f64, period_ticks: u64) -> VehicleSetup {
-        VehicleSetup {
-            params: self.vehicles[i],
-            tracking: self.tracking[i],
-            place: self.places[i],
-            gains: self.gains,
-            dt,
-            period_ticks,
-        }
-    }
-
-    /// Spacecraft agent `i` at t = 0: ξ_i(0) and [`Formation::initial_state`].
-    pub fn vehicle_agent(&self, i: usize, dt: f64, period_ticks: u64) -> VehicleAgent {
-        VehicleAgent::new(
-            self.vehicle_setup(i, dt, period_ticks),
-            self.initial[i],
-            self.initial_state(i),
         )
     }
 

@@ -8,27 +8,35 @@
 //!
 //! Pure: this crate parses text and never opens files; the binary reads them.
 
+mod claims;
+mod double_integrator_model;
 mod error;
 mod formation_model;
 mod formula;
+mod meaning;
 mod model;
 mod raw;
 mod resolve;
 mod study_model;
 mod uav_trail_model;
+mod value;
+mod virtual_structure_model;
 mod write;
 
+pub use claims::{ClaimCheck, ClaimId, ClaimSubject, FormationCase};
+pub use double_integrator_model::DoubleIntegrator;
 pub use error::ScenarioError;
 pub use formation_model::{Formation, FormationExpect, VehicleModel};
 pub use formula::{Formula, FormulaError};
 pub use model::{
-    Consensus, Expect, Fault, FaultKind, Heal, Links, Mode, Record, Run, Scenario, Scheme, Timing,
-    Topology,
+    Agents, Consensus, ConsensusLaw, Expect, Fault, FaultKind, Heal, Links, Mode, Record, Run,
+    Scenario, Scheme, Timing, Topology,
 };
-pub use resolve::DEFAULT_DT;
+pub use resolve::{DEFAULT_DT, MAX_TELEMETRY_ROWS, MAX_TICKS};
 pub use study_model::{
     InitialPose, KanayamaTuning, PathSpec, ReferencePath, RobotCase, RobotLaw, RobotPlant,
     RobotStudy, SatisficingStudy, Study, StudyKind, Sweep, UavCase, UavController, UavPlant,
     UavStudy,
 };
 pub use uav_trail_model::UavTrail;
+pub use virtual_structure_model::VirtualStructure;

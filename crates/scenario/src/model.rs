@@ -6,6 +6,7 @@
 
 use control::links::{LinkId, LinkModel};
 use topology::{Digraph, Schedule, Switching};
+use wire::AgentId;
 
 use crate::formula::Formula;
 
@@ -22,49 +23,109 @@ pub struct Scenario {
     pub topology: Topology,
     /// `[links]`: impairments per directed link.
     pub links: Links,
-    /// `[timing]`: per-agent control periods and start offsets (wall mode).
+    /// `[timing]`: per-agent control periods and start offsets.
     pub timing: Timing,
-    /// `[consensus]`: present for information-only scenarios (chapter 3).
-    pub consensus: Option<Consensus>,
-    /// `[uavs]`: with `[consensus]`, a fixed-wing UAV on every agent flown in trail on the
-    /// agents' clock ξᵢ (Sec. 5.2 trackers; `crate::uav_trail_model`).
-    pub uavs: Option<crate::uav_trail_model::UavTrail>,
-    /// `[study]`: present for the single-process worked examples (Sec. 4.3.3, 5.2.4, 5.3).
-    pub study: Option<crate::study_model::Study>,
-    /// `[vehicle]`, `[formation]`, `[[pattern]]`, `[sequencer]`: spacecraft in formation (Sec. 4.2).
-    pub formation: Option<crate::formation_model::Formation>,
+    /// What the agents run.
+    pub agents: Agents,
     /// `[[fault]]`: the fault schedule, sorted by time.
     pub faults: Vec<Fault>,
     /// `[expect]`: self-checks.
     pub expect: Expect,
     /// `[record]`: what the run folder keeps.
     pub record: Record,
+    /// `[claims]`: the text's claims the run checks, each with the verdict the file states.
+    pub claims: Vec<crate::claims::ClaimCheck>,
 }
 
-impl Scenario {
-    /// The ticks at which faults happen (k = round(at/dt)), where every stepped agent holds.
-    pub fn fault_ticks(&self) -> std::collections::BTreeSet<u64> {
-        self.faults
-            .iter()
-            .map(|f| (f.at / self.run.dt).round() as u64)
-            .collect()
-    }
+/// What the agents of a scenario run: exactly one kind, so that every consumer holds one
+/// exhaustive `match` and the compiler names each place a new kind must be handled.
+#[derive(Debug, Clone, PartialEq)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "the consensus variant holds its UAV layer inline (`uavs: Option<UavTrail>`), the shape the other crates match on; a scenario holds one Agents"
+)]
+pub enum Agents {
+    /// Information-only agents running a consensus law (chapter 3, or a law that extends it);
+    /// with `[uavs]`, each also flies a fixed-wing UAV in trail on its state ξᵢ as the
+    /// formation's clock (Sec. 5.2).
+    Consensus {
+        /// The consensus law.
+        law: ConsensusLaw,
+        /// `[uavs]`: the UAV layer, if any (`crate::uav_trail_model`).
+        uavs: Option<crate::uav_trail_model::UavTrail>,
+    },
+    /// `[vehicle]`, `[formation]`, `[[pattern]]`, `[sequencer]`: spacecraft in formation
+    /// (Sec. 4.2).
+    Formation(Box<crate::formation_model::Formation>),
+    /// `[study]`: one of the dissertation's worked examples (Sec. 4.3.3, 5.2.4, 5.3).
+    Study(Box<crate::study_model::Study>),
+}
 
-    /// Whether the supervisor is alive at `tick` under the fault schedule: faults at a tick take
-    /// effect at that tick, before the supervisor's check of that tick (docs/PROTOCOL.md §9).
-    pub fn supervisor_alive_at(&self, tick: u64) -> bool {
-        let mut alive = true;
-        for f in &self.faults {
-            if (f.at / self.run.dt).round() as u64 > tick {
-                continue;
-            }
-            match f.kind {
-                FaultKind::KillSupervisor => alive = false,
-                FaultKind::RestartSupervisor => alive = true,
-                FaultKind::Kill(_) | FaultKind::Restart(_) => {}
+/// The law information-only agents run: each is its own scenario section, and a new law is a
+/// new variant (docs/EXTENDING.md).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConsensusLaw {
+    /// `[consensus]`: the single-integrator laws (3.1), (3.3) and (3.7) of chapter 3.
+    SingleIntegrator(Consensus),
+    /// `[double_integrator]`: double-integrator consensus (`crate::double_integrator_model`).
+    DoubleIntegrator(crate::double_integrator_model::DoubleIntegrator),
+    /// `[virtual_structure]`: instantiations of the coordination vector on their own, Sec. 4.2.3's
+    /// illustrative example (`crate::virtual_structure_model`).
+    VirtualStructure(crate::virtual_structure_model::VirtualStructure),
+}
+
+impl ConsensusLaw {
+    /// How many numbers each agent publishes.
+    pub fn state_len(&self) -> usize {
+        match self {
+            ConsensusLaw::SingleIntegrator(c) => c.components(),
+            ConsensusLaw::DoubleIntegrator(d) => 2 * d.components(),
+            ConsensusLaw::VirtualStructure(_) => {
+                control::virtual_structure::INSTANTIATION_STATE_LEN
             }
         }
-        alive
+    }
+}
+
+impl Agents {
+    /// The chapter-3 consensus law, for `[consensus]` scenarios.
+    pub fn consensus(&self) -> Option<&Consensus> {
+        match self {
+            Agents::Consensus {
+                law: ConsensusLaw::SingleIntegrator(c),
+                ..
+            } => Some(c),
+            Agents::Consensus {
+                law: ConsensusLaw::DoubleIntegrator(_) | ConsensusLaw::VirtualStructure(_),
+                ..
+            }
+            | Agents::Formation(_)
+            | Agents::Study(_) => None,
+        }
+    }
+
+    /// The UAV layer, for `[consensus]` scenarios with `[uavs]`.
+    pub fn uavs(&self) -> Option<&crate::uav_trail_model::UavTrail> {
+        match self {
+            Agents::Consensus { uavs, .. } => uavs.as_ref(),
+            Agents::Formation(_) | Agents::Study(_) => None,
+        }
+    }
+
+    /// The spacecraft formation, for `[vehicle]` scenarios.
+    pub fn formation(&self) -> Option<&crate::formation_model::Formation> {
+        match self {
+            Agents::Formation(f) => Some(f),
+            Agents::Consensus { .. } | Agents::Study(_) => None,
+        }
+    }
+
+    /// The worked example, for `[study]` scenarios.
+    pub fn study(&self) -> Option<&crate::study_model::Study> {
+        match self {
+            Agents::Study(s) => Some(s),
+            Agents::Consensus { .. } | Agents::Formation(_) => None,
+        }
     }
 }
 
@@ -90,7 +151,22 @@ impl Run {
     }
 }
 
-/// The clock of a run (BRIEF §2).
+impl Scenario {
+    /// The uniform link delay in whole ticks (`[links] delay = d·dt` on every link, no jitter),
+    /// rounded as the reception rule rounds it; `None` when delays are random or differ.
+    ///
+    /// ```
+    /// let text = "name = \"s\"\n[run]\ndt = 0.01\nduration = 1.0\n[links]\ndelay = 0.03\n[consensus]\ninitial = [0.0, 1.0]\n";
+    /// let s = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
+    /// assert_eq!(s.uniform_delay_ticks(), Some(3));
+    /// ```
+    pub fn uniform_delay_ticks(&self) -> Option<u64> {
+        let secs = self.links.uniform_fixed_delay_secs()?;
+        Some((secs / self.run.dt).round().max(0.0) as u64)
+    }
+}
+
+/// The clock of a run (docs/PROTOCOL.md §9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
     /// Logical ticks; exactly reproducible.
@@ -152,8 +228,8 @@ impl Topology {
     }
 }
 
-/// The healing rule applied when agents die (BRIEF §2: "a ring heals by joining its two
-/// neighbours").
+/// The healing rule applied when agents die (docs/PROTOCOL.md §9.4): by default a ring heals
+/// by joining the two neighbours of the dead agent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Heal {
     /// [`Digraph::bypassing`]: link each dead agent's live senders to its live receivers.
@@ -178,6 +254,26 @@ impl Links {
             .iter()
             .find(|(l, _)| *l == link)
             .map_or(&self.default, |(_, m)| m)
+    }
+
+    /// The delay in seconds when every link has the same fixed delay and no jitter (dropout
+    /// and noise may differ); `None` when a delay is random or differs between links.
+    ///
+    /// ```
+    /// let text = "name = \"s\"\n[run]\nduration = 1.0\n[links]\ndelay = 0.03\n[consensus]\ninitial = [0.0, 1.0]\n";
+    /// let s = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
+    /// assert_eq!(s.links.uniform_fixed_delay_secs(), Some(0.03));
+    /// ```
+    pub fn uniform_fixed_delay_secs(&self) -> Option<f64> {
+        let fixed = |m: &LinkModel| match m.delay {
+            control::links::Delay::Fixed { secs } if m.jitter_secs == 0.0 => Some(secs),
+            _ => None,
+        };
+        let secs = fixed(&self.default)?;
+        self.overrides
+            .iter()
+            .all(|(_, m)| fixed(m) == Some(secs))
+            .then_some(secs)
     }
 }
 
@@ -208,6 +304,11 @@ pub struct Consensus {
     pub initial: Vec<Vec<f64>>,
     /// The common input u(t) of (3.7), one formula per component, or none.
     pub input: Option<Vec<Formula>>,
+    /// With a uniform link delay of d ticks: whether the agent also uses its own value d ticks
+    /// old, ξ_i[k+1] = ξ_i[k] + hγ Σ_j σ_ij (ξ_j[k−d] − ξ_i[k−d]) (Olfati-Saber and Murray,
+    /// IEEE TAC 2004), instead of its current one (`false`, the default). Validated to come
+    /// with the continuous scheme, the stepped clock and one fixed delay on every link.
+    pub self_delay: bool,
 }
 
 impl Consensus {
@@ -250,10 +351,10 @@ pub struct Fault {
 /// What a fault does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FaultKind {
-    /// SIGKILL agent (0-based).
-    Kill(usize),
-    /// Start agent (0-based) again.
-    Restart(usize),
+    /// SIGKILL the agent.
+    Kill(AgentId),
+    /// Start the agent again.
+    Restart(AgentId),
     /// SIGKILL the supervisor.
     KillSupervisor,
     /// Start the supervisor again.
@@ -273,12 +374,16 @@ pub struct Expect {
     pub agents_alive: Option<usize>,
     /// Every kill must be detected within this many seconds.
     pub detection_within_secs: Option<f64>,
+    /// Launched wall-mode runs: every vehicle's trajectory (its position; ξ for
+    /// information-only agents) within this distance of the reference's at every recorded
+    /// tick.
+    pub reference_within: Option<f64>,
 }
 
 /// `[record]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Record {
-    /// Keep one telemetry row per agent every this many control updates (≥ 1). The last
-    /// update is always kept.
+    /// Keep one telemetry row per agent every this many ticks (≥ 1); which other ticks get a
+    /// row is the telemetry rule of docs/PROTOCOL.md §9.1.
     pub every: u64,
 }

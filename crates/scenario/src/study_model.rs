@@ -10,7 +10,7 @@
 //! Each case (or robot) of a study is one agent of the scenario, 0-based here, 1-based in files.
 
 use control::disturbance::{InputUncertainty, PoseNoise};
-use control::robot::RobotParams;
+use control::robot::{RobotParams, WheelLoop};
 use control::satisficing::{ClassK, ControlWeight, ParameterLaw, RobustSelection};
 use control::trajectory::{Pose, Trajectory, WaypointPlan};
 use control::uav::{KanayamaGains, TrackingError, UavParams};
@@ -23,6 +23,9 @@ pub struct Study {
     /// Whether the claims the study checks (the dissertation's statements about its figures)
     /// count as `[expect]` checks, so that a failed claim makes `flotilla simulate` exit 1.
     pub expect_claims: bool,
+    /// With `expect_claims`: the ids of the study's claims the file states the run does not
+    /// bear out (each then checks that it is not held); every other claim is expected to hold.
+    pub not_held: Vec<String>,
     /// Which example, with its constants.
     pub kind: StudyKind,
 }
@@ -47,6 +50,19 @@ impl Study {
             StudyKind::Uav(_) => "uav-tracking",
             StudyKind::Robot(_) => "robot-tracking",
         }
+    }
+
+    /// The verdict the file states for the study's claim `id`: none without `expect_claims`.
+    ///
+    /// ```
+    /// # let text = "name = \"r\"\n[run]\nduration = 1.0\n[study]\nnot_held = [\"a\"]\n[study.satisficing]\n";
+    /// let s = scenario::Scenario::from_toml_str(text, "r.toml").unwrap();
+    /// let study = s.agents.study().unwrap();
+    /// assert_eq!((study.expected("a"), study.expected("b")), (Some(false), Some(true)));
+    /// ```
+    pub fn expected(&self, id: &str) -> Option<bool> {
+        self.expect_claims
+            .then(|| !self.not_held.iter().any(|n| n == id))
     }
 
     /// Number of simulated vehicles: the two robots of the spiral, or one per case.
@@ -84,6 +100,8 @@ pub struct SatisficingStudy {
     pub initial_errors_m: [[f64; 2]; 2],
     /// Headings `φ_i(t₀)` of robots 1 and 2 (rad).
     pub initial_headings_rad: [f64; 2],
+    /// Overhead-vision noise on the poses both trackers and (4.30) see (none: perfect sensing).
+    pub noise: Option<PoseNoise>,
 }
 
 impl SatisficingStudy {
@@ -92,7 +110,7 @@ impl SatisficingStudy {
     /// ```
     /// # let text = "name = \"s\"\n[run]\nduration = 1.0\n[study.satisficing]\n";
     /// let s = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
-    /// let scenario::StudyKind::Satisficing(study) = &s.study.unwrap().kind else { unreachable!() };
+    /// let scenario::StudyKind::Satisficing(study) = &s.agents.study().unwrap().kind else { unreachable!() };
     /// assert!((study.initial_measure() - 0.1).abs() < 1e-12); // the default errors give Fig. 4.11's F(t₀)
     /// ```
     pub fn initial_measure(&self) -> f64 {
@@ -109,7 +127,7 @@ impl SatisficingStudy {
     /// ```
     /// # let text = "name = \"s\"\n[run]\nduration = 1.0\n[study.satisficing]\n";
     /// let s = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
-    /// let scenario::StudyKind::Satisficing(study) = &s.study.unwrap().kind else { unreachable!() };
+    /// let scenario::StudyKind::Satisficing(study) = &s.agents.study().unwrap().kind else { unreachable!() };
     /// let sim = study.closed_loop();
     /// assert!((sim.measure() - study.initial_measure()).abs() < 1e-12);
     /// assert_eq!(sim.s, study.law.s1);
@@ -332,6 +350,9 @@ pub struct RobotStudy {
     pub initial_turn_rate: f64,
     /// Vision noise, for the cases with `noise = true`.
     pub noise: Option<PoseNoise>,
+    /// The PID wheel-velocity loop of Fig. 5.11, for the cases with `plant = "wheels"`
+    /// (none when no case has it).
+    pub wheels: Option<WheelLoop>,
     /// The cases, one robot each.
     pub cases: Vec<RobotCase>,
 }
@@ -361,8 +382,11 @@ pub enum RobotLaw {
 /// What the velocity law drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RobotPlant {
-    /// The kinematic robot (5.43), velocities commanded directly (the hardware runs).
+    /// The kinematic robot (5.43), velocities commanded directly.
     Kinematic,
+    /// The kinematic robot (5.43) driven through the testbed's PID wheel-velocity loop of
+    /// Fig. 5.11 (`control::robot::WheelLoop`): the text's hardware runs, emulated.
+    Wheels,
     /// The dynamic robot (5.43)/(5.44) under nonsmooth backstepping (5.61)/(5.62).
     Backstepping,
 }

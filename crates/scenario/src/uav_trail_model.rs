@@ -1,7 +1,7 @@
 //! `[uavs]`: a fixed-wing UAV of Sec. 5.2 on every information-only agent, the agents' ξᵢ
 //! being the formation clock, flown in trail along one reference path.
 //!
-//! The three layers of BRIEF §2 for UAVs: the information layer is the consensus of
+//! The three layers of `[uavs]` (docs/SCENARIOS.md): the information layer is the consensus of
 //! `[consensus]` — with `p = 1` and a common input (3.7), normally `u = 1`, ξᵢ is agent i's copy
 //! of the formation's time along the path, agreed with its neighbours; the tracking layer is the
 //! saturation controller (5.34)/(5.35) following agent i's slot of the path, the reference at

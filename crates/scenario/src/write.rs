@@ -1,22 +1,35 @@
-//! The resolved scenario written back as TOML, every default filled in, in the file's schema.
+//! The resolved scenario written back as TOML, every default filled in, in the file's schema:
+//! the [`Scenario`] is turned into the file's own structs ([`crate::raw`]), which serialize.
 //!
 //! Parsing the output again gives an equal [`Scenario`]. A single graph is written as an
 //! adjacency matrix (row = receiver) up to [`ADJACENCY_MAX_AGENTS`] agents and as an edge list
-//! above; the graphs of a switching set are always edge lists.
-
-use std::fmt::Write as _;
+//! above; the graphs of a switching set are always edge lists. A list of rows of numbers (a
+//! matrix, an edge list) is written one row per line.
 
 use control::links::{Delay, LinkModel};
 use topology::{Digraph, Switching};
 
-use crate::model::{FaultKind, Heal, Mode, Scenario, Scheme};
+use crate::model::{
+    Agents, ConsensusLaw, Expect, Fault, FaultKind, Heal, Mode, Record, Run, Scenario, Scheme,
+    Timing,
+};
+use crate::raw::{
+    Count, EdgeWeight, Finite, Matrix, NoMore, NonNegative, NumberOr, OneOrList, Positive,
+    Probability, RawClaims, RawConsensus, RawDelayRange, RawEdge, RawExpect, RawFault,
+    RawFaultKind, RawGraph, RawHeal, RawLinks, RawMode, RawOverride, RawRecord, RawRun,
+    RawScenario, RawScheme, RawSwitchMode, RawSwitching, RawTiming, RawTopology, S,
+};
 
+mod double_integrator;
 mod formation;
 mod study;
-mod uavs;
+mod virtual_structure;
 
 /// Largest N for which graphs are written as matrices rather than edge lists.
 pub(crate) const ADJACENCY_MAX_AGENTS: usize = 10;
+
+/// The first line of every resolved file.
+const HEADER: &str = "# Resolved scenario: every default filled in (docs/SCENARIOS.md).\n";
 
 impl Scenario {
     /// The scenario as TOML with every default filled in (what `flotilla validate` prints and
@@ -31,252 +44,336 @@ impl Scenario {
     /// assert_eq!(Scenario::from_toml_str(&resolved, "resolved.toml").unwrap(), s);
     /// ```
     pub fn to_resolved_toml(&self) -> String {
-        let mut out = String::new();
-        let o = &mut out;
-        line(
-            o,
-            "# Resolved scenario: every default filled in (docs/SCENARIOS.md).",
-        );
-        line(o, &format!("name = {}", string(&self.name)));
-        if let Some(d) = &self.description {
-            line(o, &format!("description = {}", string(d)));
-        }
-
-        line(o, "\n[run]");
-        let mode = match self.run.mode {
-            Mode::Stepped => "stepped",
-            Mode::Wall => "wall",
-        };
-        line(o, &format!("mode = \"{mode}\""));
-        line(o, &format!("dt = {}", num(self.run.dt)));
-        line(o, &format!("duration = {}", num(self.run.duration)));
-        line(o, &format!("seed = {}", self.run.seed));
-        line(o, &format!("time_scale = {}", num(self.run.time_scale)));
-
-        // A study runs in one process: it has no graph, links or per-agent timing.
-        if self.study.is_none() {
-            self.write_topology(o);
-            self.write_links(o);
-
-            line(o, "\n[timing]");
-            line(
-                o,
-                &format!("periods = {}", per_agent(&self.timing.periods_secs)),
-            );
-            line(
-                o,
-                &format!(
-                    "start_offsets = {}",
-                    per_agent(&self.timing.start_offsets_secs)
-                ),
-            );
-        }
-
-        if let Some(c) = &self.consensus {
-            line(o, "\n[consensus]");
-            match c.scheme {
-                Scheme::Continuous => {
-                    line(o, "scheme = \"continuous\"");
-                    line(o, &format!("gamma = {}", num(c.gamma)));
-                }
-                Scheme::Discrete => {
-                    line(o, "scheme = \"discrete\"");
-                    line(o, &format!("self_weight = {}", num(c.self_weight)));
-                }
-            }
-            if c.components() == 1 {
-                let xs: Vec<f64> = c.initial.iter().map(|r| r[0]).collect();
-                line(o, &format!("initial = {}", list(&xs)));
-            } else {
-                line(o, "initial = [");
-                for row in &c.initial {
-                    line(o, &format!("  {},", list(row)));
-                }
-                line(o, "]");
-            }
-            if let Some(input) = &c.input {
-                let parts: Vec<String> = input.iter().map(|f| string(f.source())).collect();
-                line(o, &format!("input = [{}]", parts.join(", ")));
-            }
-        }
-
-        if let Some(u) = &self.uavs {
-            uavs::write(o, u);
-        }
-
-        if let Some(f) = &self.formation {
-            formation::write(o, f, self.run.dt);
-        }
-
-        if let Some(study) = &self.study {
-            study::write(o, study);
-        }
-
-        let e = &self.expect;
-        // A study has no [expect] (its claims are its checks).
-        if self.study.is_none() {
-            line(o, "\n[expect]");
-            let no_formation_checks = self.formation.as_ref().is_none_or(|f| f.expect.is_empty());
-            if *e == crate::model::Expect::default() && no_formation_checks {
-                line(o, "# no self-checks");
-            }
-        }
-        let checks = [
-            ("consensus_within", e.consensus_within),
-            ("equilibrium_within", e.equilibrium_within),
-            ("disagreement_above", e.disagreement_above),
-            ("detection_within", e.detection_within_secs),
-        ];
-        for (key, v) in checks {
-            if let Some(v) = v {
-                line(o, &format!("{key} = {}", num(v)));
-            }
-        }
-        if let Some(k) = e.agents_alive {
-            line(o, &format!("agents_alive = {k}"));
-        }
-        if let Some(f) = &self.formation {
-            formation::write_expect(o, &f.expect);
-        }
-
-        line(o, "\n[record]");
-        line(o, &format!("every = {}", self.record.every));
-
-        for f in &self.faults {
-            line(o, "\n[[fault]]");
-            match f.kind {
-                FaultKind::Kill(i) => line(o, &format!("kind = \"kill\"\nagent = {}", i + 1)),
-                FaultKind::Restart(i) => line(o, &format!("kind = \"restart\"\nagent = {}", i + 1)),
-                FaultKind::KillSupervisor => line(o, "kind = \"kill-supervisor\""),
-                FaultKind::RestartSupervisor => line(o, "kind = \"restart-supervisor\""),
-            }
-            line(o, &format!("at = {}", num(f.at)));
-        }
-        out
+        let raw = self.to_raw();
+        let body = toml::to_string(&raw).unwrap_or_else(|e| {
+            // Invariant: the raw tree holds only finite numbers, integers, strings, booleans,
+            // lists and tables (absent keys are `None`, left out), all of which TOML holds.
+            unreachable!("a resolved scenario does not serialize: {e}")
+        });
+        format!("{HEADER}{}", one_row_per_line(&body))
     }
 
-    fn write_topology(&self, o: &mut String) {
+    /// The scenario in the file's structs, every key given.
+    fn to_raw(&self) -> RawScenario {
+        let study = self.agents.study();
+        // A study runs in one process: it has no graph, links, per-agent timing or [expect].
+        let network = study.is_none();
+        let (consensus, double_integrator, virtual_structure) = match &self.agents {
+            Agents::Consensus {
+                law: ConsensusLaw::SingleIntegrator(c),
+                ..
+            } => (Some(c), None, None),
+            Agents::Consensus {
+                law: ConsensusLaw::DoubleIntegrator(d),
+                ..
+            } => (None, Some(d), None),
+            Agents::Consensus {
+                law: ConsensusLaw::VirtualStructure(v),
+                ..
+            } => (None, None, Some(v)),
+            Agents::Formation(_) | Agents::Study(_) => (None, None, None),
+        };
+        let formation = self.agents.formation();
+        let mut raw = RawScenario {
+            name: given(self.name.clone()),
+            description: self.description.clone().map(spanned),
+            run: given(run(&self.run)),
+            topology: network.then(|| spanned(self.topology_raw())),
+            links: network.then(|| spanned(links(&self.links))),
+            timing: network.then(|| spanned(timing(&self.timing))),
+            consensus: consensus.map(|c| spanned(consensus_raw(c))),
+            double_integrator: double_integrator.map(|d| spanned(double_integrator::write(d))),
+            virtual_structure: virtual_structure.map(|v| spanned(virtual_structure::write(v))),
+            uavs: self.agents.uavs().map(|u| spanned(study::uavs(u))),
+            study: study.map(|s| spanned(study::write(s))),
+            fault: self.faults.iter().map(|f| spanned(fault(f))).collect(),
+            expect: network.then(|| expect(&self.expect)).flatten(),
+            record: given(record(&self.record)),
+            claims: claims(&self.claims),
+            ..Default::default()
+        };
+        if let Some(f) = formation {
+            formation::write(&mut raw, f, self.run.dt);
+        }
+        raw
+    }
+
+    fn topology_raw(&self) -> RawTopology {
         let t = &self.topology;
-        line(o, "\n[topology]");
-        line(o, &format!("agents = {}", t.agents));
-        let heal = match t.heal {
-            Heal::Bypass => "bypass",
-            Heal::None => "none",
+        let mut raw = RawTopology {
+            agents: given(Count::resolved(t.agents)),
+            heal: given(match t.heal {
+                Heal::Bypass => RawHeal::Bypass,
+                Heal::None => RawHeal::None,
+            }),
+            ..Default::default()
         };
-        line(o, &format!("heal = \"{heal}\""));
-        if t.graphs.len() == 1 && t.switching == Switching::Fixed {
-            line(o, &graph_keys(&t.graphs[0]));
-            return;
-        }
-        line(o, "graphs = [");
-        for g in &t.graphs {
-            line(o, &format!("  {{ {} }},", edge_list(g)));
-        }
-        line(o, "]");
-        let sw = match &t.switching {
-            Switching::Fixed => None,
-            Switching::Random { dwell } => {
-                Some(format!("{{ mode = \"random\", dwell = {} }}", list(dwell)))
+        match (&t.switching, t.graphs.as_slice()) {
+            (Switching::Fixed, [g]) if g.agents() <= ADJACENCY_MAX_AGENTS => {
+                raw.adjacency = Some(adjacency(g));
             }
-            Switching::Cycle { dwell } => {
-                Some(format!("{{ mode = \"cycle\", dwell = {} }}", list(dwell)))
+            (Switching::Fixed, [g]) => raw.edges = Some(edges(g)),
+            (switching, graphs) => {
+                let set = graphs.iter().map(|g| {
+                    spanned(RawGraph {
+                        edges: Some(edges(g)),
+                        ..Default::default()
+                    })
+                });
+                raw.graphs = Some(spanned(set.collect()));
+                raw.switching = switching_raw(switching).map(spanned);
             }
-            Switching::Schedule { at, sequence } => {
-                let seq: Vec<String> = sequence.iter().map(|k| (k + 1).to_string()).collect();
-                Some(format!(
-                    "{{ mode = \"schedule\", at = {}, sequence = [{}] }}",
-                    list(at),
-                    seq.join(", ")
-                ))
-            }
-        };
-        if let Some(sw) = sw {
-            line(o, &format!("switching = {sw}"));
         }
-    }
-
-    fn write_links(&self, o: &mut String) {
-        line(o, "\n[links]");
-        link_keys(o, &self.links.default);
-        for (link, model) in &self.links.overrides {
-            line(o, "\n[[links.override]]");
-            line(
-                o,
-                &format!("from = {}\nto = {}", link.from + 1, link.to + 1),
-            );
-            link_keys(o, model);
-        }
+        raw
     }
 }
 
-/// The keys of one graph written directly in `[topology]`: an adjacency matrix (row =
-/// receiver) for small N, an edge list above.
-fn graph_keys(g: &Digraph) -> String {
-    let n = g.agents();
-    if n > ADJACENCY_MAX_AGENTS {
-        return edge_list(g);
-    }
-    let rows: Vec<String> = (0..n)
-        .map(|to| {
-            let row: Vec<f64> = (0..n)
-                .map(|from| g.weight(from, to).unwrap_or(0.0))
-                .collect();
-            format!("  {},", list(&row))
-        })
-        .collect();
-    format!("adjacency = [\n{}\n]", rows.join("\n"))
+/// A value as the file's structs hold it (read values carry their span; written ones none).
+pub(crate) fn spanned<T>(value: T) -> S<T> {
+    S::new(0..0, value)
 }
 
-/// `edges = [[from, to, weight], …]`, 1-based, on one line (as inline tables require).
-fn edge_list(g: &Digraph) -> String {
-    let edges: Vec<String> = g
-        .edges()
-        .iter()
-        .map(|e| format!("[{}, {}, {}]", e.from + 1, e.to + 1, num(e.weight)))
-        .collect();
-    format!("edges = [{}]", edges.join(", "))
+/// A key that is given.
+pub(crate) fn given<T>(value: T) -> Option<S<T>> {
+    Some(spanned(value))
 }
 
-fn link_keys(o: &mut String, m: &LinkModel) {
-    line(o, &format!("dropout = {}", num(m.dropout)));
-    match m.delay {
-        Delay::Fixed { secs } => line(o, &format!("delay = {}", num(secs))),
-        Delay::Uniform { min_secs, max_secs } => line(
-            o,
-            &format!(
-                "delay = {{ min = {}, max = {} }}",
-                num(min_secs),
-                num(max_secs)
-            ),
-        ),
-    }
-    line(o, &format!("jitter = {}", num(m.jitter_secs)));
-    line(o, &format!("noise = {}", num(m.noise_std)));
+/// A list of values, each as the file's structs hold it.
+pub(crate) fn list<T>(values: impl IntoIterator<Item = T>) -> S<Vec<S<T>>> {
+    spanned(values.into_iter().map(spanned).collect())
 }
 
-/// One number for all agents when they agree, else the list.
-fn per_agent(values: &[f64]) -> String {
+/// Finite numbers as a list.
+pub(crate) fn finite_list(xs: &[f64]) -> S<Vec<S<Finite>>> {
+    list(xs.iter().map(|&x| Finite::resolved(x)))
+}
+
+/// One number for all when every entry agrees, else the list.
+pub(crate) fn one_or_list<T>(values: &[f64], wrap: impl Fn(f64) -> T) -> OneOrList<T> {
     match values.first() {
-        Some(&first) if values.iter().all(|&v| v == first) => num(first),
-        _ => list(values),
+        Some(&first) if values.iter().all(|&v| v == first) => OneOrList::One(wrap(first)),
+        _ => OneOrList::List(values.iter().map(|&v| spanned(wrap(v))).collect()),
     }
 }
 
-fn line(o: &mut String, s: &str) {
-    let _ = writeln!(o, "{s}");
+fn run(r: &Run) -> RawRun {
+    RawRun {
+        mode: given(match r.mode {
+            Mode::Stepped => RawMode::Stepped,
+            Mode::Wall => RawMode::Wall,
+        }),
+        dt: given(Positive::resolved(r.dt)),
+        duration: given(Positive::resolved(r.duration)),
+        seed: given(r.seed),
+        time_scale: given(Positive::resolved(r.time_scale)),
+    }
 }
 
-/// A finite f64 in TOML: Rust's shortest round-trip form (`0.1`, `40.0`, `1e-9`).
-fn num(x: f64) -> String {
-    format!("{x:?}")
+/// The adjacency matrix, row = receiver.
+fn adjacency(g: &Digraph) -> Matrix {
+    let n = g.agents();
+    let row = |to: usize| {
+        let weights = (0..n).map(|from| g.weight(from, to).unwrap_or(0.0));
+        list(weights.map(NonNegative::resolved))
+    };
+    list((0..n).map(row).map(S::into_inner))
 }
 
-fn list(xs: &[f64]) -> String {
-    let parts: Vec<String> = xs.iter().map(|&x| num(x)).collect();
-    format!("[{}]", parts.join(", "))
+/// `edges = [[from, to, weight], …]`, 1-based.
+fn edges(g: &Digraph) -> S<Vec<S<RawEdge>>> {
+    list(g.edges().iter().map(|e| {
+        RawEdge(
+            spanned(e.from as i64 + 1),
+            spanned(e.to as i64 + 1),
+            spanned(EdgeWeight::resolved(e.weight)),
+            NoMore,
+        )
+    }))
 }
 
-/// A TOML basic string with escapes.
-fn string(s: &str) -> String {
-    toml::Value::String(s.to_string()).to_string()
+fn switching_raw(s: &Switching) -> Option<RawSwitching> {
+    let (mode, dwell, at, sequence) = match s {
+        Switching::Fixed => return None,
+        Switching::Random { dwell } => (RawSwitchMode::Random, Some(dwell), None, None),
+        Switching::Cycle { dwell } => (RawSwitchMode::Cycle, Some(dwell), None, None),
+        Switching::Schedule { at, sequence } => {
+            (RawSwitchMode::Schedule, None, Some(at), Some(sequence))
+        }
+    };
+    Some(RawSwitching {
+        mode: spanned(mode),
+        dwell: dwell.map(|d| list(d.iter().map(|&x| Positive::resolved(x)))),
+        at: at.map(|a| finite_list(a)),
+        sequence: sequence.map(|q| list(q.iter().map(|&k| k as i64 + 1))),
+    })
+}
+
+fn links(l: &crate::model::Links) -> RawLinks {
+    let keys = |m: &LinkModel| {
+        let delay = match m.delay {
+            Delay::Fixed { secs } => NumberOr::Number(NonNegative::resolved(secs)),
+            Delay::Uniform { min_secs, max_secs } => NumberOr::Other(RawDelayRange {
+                min: spanned(NonNegative::resolved(min_secs)),
+                max: spanned(NonNegative::resolved(max_secs)),
+            }),
+        };
+        (
+            given(Probability::resolved(m.dropout)),
+            given(delay),
+            given(NonNegative::resolved(m.jitter_secs)),
+            given(NonNegative::resolved(m.noise_std)),
+        )
+    };
+    let (dropout, delay, jitter, noise) = keys(&l.default);
+    let overrides = l.overrides.iter().map(|(link, m)| {
+        let (dropout, delay, jitter, noise) = keys(m);
+        spanned(RawOverride {
+            from: spanned(link.from as i64 + 1),
+            to: spanned(link.to as i64 + 1),
+            dropout,
+            delay,
+            jitter,
+            noise,
+        })
+    });
+    RawLinks {
+        dropout,
+        delay,
+        jitter,
+        noise,
+        overrides: overrides.collect(),
+    }
+}
+
+fn timing(t: &Timing) -> RawTiming {
+    RawTiming {
+        periods: given(one_or_list(&t.periods_secs, Positive::resolved)),
+        start_offsets: given(one_or_list(&t.start_offsets_secs, Finite::resolved)),
+    }
+}
+
+fn consensus_raw(c: &crate::model::Consensus) -> RawConsensus {
+    let continuous = c.scheme == Scheme::Continuous;
+    let entry = |row: &Vec<f64>| match row.as_slice() {
+        [x] => OneOrList::One(Finite::resolved(*x)),
+        _ => OneOrList::List(finite_list(row).into_inner()),
+    };
+    RawConsensus {
+        scheme: given(if continuous {
+            RawScheme::Continuous
+        } else {
+            RawScheme::Discrete
+        }),
+        gamma: continuous.then(|| spanned(Positive::resolved(c.gamma))),
+        self_weight: (!continuous).then(|| spanned(Positive::resolved(c.self_weight))),
+        initial: Some(list(c.initial.iter().map(entry))),
+        input: c
+            .input
+            .as_ref()
+            .map(|input| list(input.iter().map(|f| f.source().to_string()))),
+        self_delay: c.self_delay.then(|| spanned(true)),
+    }
+}
+
+/// `[claims]`, or none when the scenario lists none.
+fn claims(checks: &[crate::claims::ClaimCheck]) -> Option<S<RawClaims>> {
+    let keys = |held: bool| {
+        let keys: Vec<String> = checks
+            .iter()
+            .filter(|c| c.held == held)
+            .map(|c| c.id.key().to_string())
+            .collect();
+        (!keys.is_empty()).then(|| list(keys))
+    };
+    (!checks.is_empty()).then(|| {
+        spanned(RawClaims {
+            held: keys(true),
+            not_held: keys(false),
+        })
+    })
+}
+
+fn fault(f: &Fault) -> RawFault {
+    let (kind, agent) = match f.kind {
+        FaultKind::Kill(a) => (RawFaultKind::Kill, Some(a)),
+        FaultKind::Restart(a) => (RawFaultKind::Restart, Some(a)),
+        FaultKind::KillSupervisor => (RawFaultKind::KillSupervisor, None),
+        FaultKind::RestartSupervisor => (RawFaultKind::RestartSupervisor, None),
+    };
+    RawFault {
+        kind: spanned(kind),
+        agent: agent.map(|a| spanned(i64::from(a.get()))),
+        at: spanned(Finite::resolved(f.at)),
+    }
+}
+
+/// `[expect]`, or none when it checks nothing (the formation keys are added by
+/// [`formation::write`]).
+fn expect(e: &Expect) -> Option<S<RawExpect>> {
+    let tolerance = |x: Option<f64>| x.map(|x| spanned(NonNegative::resolved(x)));
+    let raw = RawExpect {
+        consensus_within: tolerance(e.consensus_within),
+        equilibrium_within: tolerance(e.equilibrium_within),
+        disagreement_above: tolerance(e.disagreement_above),
+        agents_alive: e.agents_alive.map(|k| spanned(k as i64)),
+        detection_within: e
+            .detection_within_secs
+            .map(|x| spanned(Positive::resolved(x))),
+        reference_within: tolerance(e.reference_within),
+        ..Default::default()
+    };
+    (*e != Expect::default()).then(|| spanned(raw))
+}
+
+fn record(r: &Record) -> RawRecord {
+    RawRecord {
+        every: given(Count::resolved(
+            usize::try_from(r.every).unwrap_or(usize::MAX),
+        )),
+    }
+}
+
+/// `key = [[…], […]]` of numbers written one row per line, for matrices and edge lists.
+fn one_row_per_line(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for line in text.lines() {
+        let rows = line.split_once(" = [[").and_then(|(key, rest)| {
+            let inner = rest.strip_suffix("]]")?;
+            let numeric = inner
+                .chars()
+                .all(|c| c.is_ascii_digit() || " .,-+e[]".contains(c));
+            (numeric && !key.contains(['"', '{', '['])).then_some((key, inner))
+        });
+        match rows {
+            Some((key, inner)) => {
+                out.push_str(key);
+                out.push_str(" = [\n");
+                for row in inner.split("], [") {
+                    out.push_str(&format!("  [{row}],\n"));
+                }
+                out.push_str("]\n");
+            }
+            None => {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::one_row_per_line;
+
+    #[test]
+    fn lists_of_numeric_rows_get_one_row_per_line_and_nothing_else_changes() {
+        let text = "adjacency = [[0.0, 1.5], [2.0, 0.0]]\nname = \"a = [[1]]\"\nx = [1.0, 2.0]\n";
+        assert_eq!(
+            one_row_per_line(text),
+            "adjacency = [\n  [0.0, 1.5],\n  [2.0, 0.0],\n]\nname = \"a = [[1]]\"\nx = [1.0, 2.0]\n"
+        );
+        let parsed: toml::Table = toml::from_str(&one_row_per_line(text)).unwrap();
+        assert_eq!(parsed, toml::from_str::<toml::Table>(text).unwrap());
+    }
 }

@@ -1,11 +1,17 @@
 //! The supervisor's bookkeeping of check ticks, without I/O: which agents reported which
 //! measures for which check tick, and when the next check may be decided (docs/PROTOCOL.md §9.7).
+//!
+//! Stepped, a check waits for every live agent's measures (and, at a fault tick, for the
+//! launcher's resume). On the wall clock nobody waits for anybody: a check is decided once every
+//! live agent has reported it or moved past it (a restarted agent, or a status lost), with the
+//! measures that came; a check nobody reported is passed over.
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use control::sequencer::{AgentMeasures, Sequencer, SequencerConfig, SequencerState, Transition};
-use scenario::Scenario;
-use wire::Decision;
+use control::sequencer::{Sequencer, SequencerConfig, SequencerState, Transition};
+use rules::Schedule;
+use scenario::Mode;
+use wire::{AgentId, Decision, Measures};
 
 /// The checks a supervisor has to answer, and what it has heard for them.
 #[derive(Debug, Clone)]
@@ -14,7 +20,10 @@ pub struct CheckBook {
     every: u64,
     last_tick: u64,
     next_check: u64,
-    measures: BTreeMap<u64, BTreeMap<usize, AgentMeasures>>,
+    measures: BTreeMap<u64, BTreeMap<AgentId, Measures>>,
+    /// The latest stamp each agent reported, in any phase.
+    latest: BTreeMap<AgentId, u64>,
+    mode: Mode,
 }
 
 impl CheckBook {
@@ -22,39 +31,58 @@ impl CheckBook {
     pub fn new(
         config: SequencerConfig,
         ticks: u64,
+        mode: Mode,
     ) -> Result<Self, control::sequencer::SequencerError> {
-        Ok(Self::from(Sequencer::new(config)?, config, ticks, 0))
+        Ok(Self::from(Sequencer::new(config)?, config, ticks, 0, mode))
     }
 
     /// A supervisor restarted at tick `restart_tick`, rebuilt from the latest decision the agents
-    /// hold (`None` if the first supervisor decided nothing).
+    /// hold (`None` if the first supervisor decided nothing). Its first check is the first check
+    /// tick from the restart on that the decision does not already answer.
     pub fn recover(
         config: SequencerConfig,
         ticks: u64,
         decision: Option<Decision>,
         restart_tick: u64,
+        mode: Mode,
     ) -> Result<Self, control::sequencer::SequencerError> {
         let mut sequencer = match decision {
             Some(d) => Sequencer::recover(config, state_of(&d))?,
             None => Sequencer::new(config)?,
         };
         sequencer.restart(restart_tick);
-        let first = restart_tick.div_ceil(config.check_every_ticks) * config.check_every_ticks;
-        Ok(Self::from(sequencer, config, ticks, first))
+        let every = config.check_every_ticks;
+        let first = (restart_tick.div_ceil(every) * every)
+            .max(decision.map_or(0, |d| d.check_stamp + every));
+        Ok(Self::from(sequencer, config, ticks, first, mode))
     }
 
-    fn from(sequencer: Sequencer, config: SequencerConfig, ticks: u64, next_check: u64) -> Self {
+    fn from(
+        sequencer: Sequencer,
+        config: SequencerConfig,
+        ticks: u64,
+        next_check: u64,
+        mode: Mode,
+    ) -> Self {
         Self {
             sequencer,
             every: config.check_every_ticks,
             last_tick: ticks,
             next_check,
             measures: BTreeMap::new(),
+            latest: BTreeMap::new(),
+            mode,
         }
     }
 
+    /// Notes that `agent` reported a status of tick `stamp`, in any phase.
+    pub fn seen(&mut self, agent: AgentId, stamp: u64) {
+        let latest = self.latest.entry(agent).or_insert(stamp);
+        *latest = (*latest).max(stamp);
+    }
+
     /// Notes agent `agent`'s measures at `stamp` (ignored unless it is a check still to decide).
-    pub fn record(&mut self, agent: usize, stamp: u64, measures: AgentMeasures) {
+    pub fn record(&mut self, agent: AgentId, stamp: u64, measures: Measures) {
         if stamp >= self.next_check && stamp.is_multiple_of(self.every) && stamp <= self.last_tick {
             self.measures
                 .entry(stamp)
@@ -63,39 +91,58 @@ impl CheckBook {
         }
     }
 
-    /// The next check tick this supervisor may decide now, if any: every live agent reported
-    /// for it, the supervisor is alive for it under the fault schedule, and — at a fault tick —
-    /// the launcher has resumed it (so membership is settled).
+    /// The next check tick this supervisor may decide now, if any (module doc): stepped, every
+    /// live agent reported for it, the supervisor is alive for it under the fault schedule,
+    /// and — at a fault tick — the launcher has resumed it (so membership is settled); on the
+    /// wall clock, every live agent reported it or moved past it, checks nobody reported
+    /// passed over.
     pub fn ready(
-        &self,
-        scenario: &Scenario,
+        &mut self,
+        schedule: &Schedule,
         alive: &[bool],
         resumed: &BTreeSet<u64>,
     ) -> Option<u64> {
-        let c = self.next_check;
-        if c > self.last_tick || !scenario.supervisor_alive_at(c) {
-            return None;
+        loop {
+            let c = self.next_check;
+            if c > self.last_tick {
+                return None;
+            }
+            let heard = self.measures.get(&c);
+            let reported = |a: &AgentId| heard.is_some_and(|m| m.contains_key(a));
+            let mut live = AgentId::all(alive.len()).filter(|a| alive[a.index()]);
+            match self.mode {
+                Mode::Stepped => {
+                    if !schedule.supervisor_alive_at(c)
+                        || (schedule.is_fault_tick(c) && !resumed.contains(&c))
+                    {
+                        return None;
+                    }
+                    return live.all(|a| reported(&a)).then_some(c);
+                }
+                Mode::Wall => {
+                    let settled =
+                        live.all(|a| reported(&a) || self.latest.get(&a).is_some_and(|&s| s > c));
+                    if !settled {
+                        return None;
+                    }
+                    if heard.is_some_and(|m| !m.is_empty()) {
+                        return Some(c);
+                    }
+                    self.measures.remove(&c);
+                    self.next_check = c + self.every;
+                }
+            }
         }
-        if scenario.fault_ticks().contains(&c) && !resumed.contains(&c) {
-            return None;
-        }
-        let heard = self.measures.get(&c);
-        let complete = alive
-            .iter()
-            .enumerate()
-            .filter(|(_, a)| **a)
-            .all(|(i, _)| heard.is_some_and(|m| m.contains_key(&i)));
-        complete.then_some(c)
     }
 
     /// Decides check tick `c` (from [`CheckBook::ready`]) for `alive` agents: the sequencer's
     /// check, and the decision to publish.
     pub fn decide(&mut self, c: u64, alive: &[bool]) -> Decision {
         let heard = self.measures.remove(&c).unwrap_or_default();
-        let measures: Vec<Option<AgentMeasures>> = (0..alive.len())
-            .map(|i| {
-                if alive[i] {
-                    heard.get(&i).copied()
+        let measures: Vec<Option<Measures>> = AgentId::all(alive.len())
+            .map(|a| {
+                if alive[a.index()] {
+                    heard.get(&a).copied()
                 } else {
                     None
                 }
@@ -153,18 +200,22 @@ mod tests {
         }
     }
 
-    fn scenario() -> Scenario {
+    fn schedule() -> Schedule {
         let text = "name = \"b\"\n[run]\nduration = 1.0\n[consensus]\ninitial = [0.0, 1.0]\n";
-        Scenario::from_toml_str(text, "b.toml").unwrap()
+        Schedule::of(&scenario::Scenario::from_toml_str(text, "b.toml").unwrap())
+    }
+
+    fn id(index: usize) -> AgentId {
+        AgentId::from_index(index)
     }
 
     #[test]
     fn a_check_waits_for_every_live_agent_and_decides_in_order() {
-        let s = scenario();
-        let mut book = CheckBook::new(config(), 100).unwrap();
-        let good = AgentMeasures::default();
+        let s = schedule();
+        let mut book = CheckBook::new(config(), 100, Mode::Stepped).unwrap();
+        let good = Measures::default();
         let alive = [true, true];
-        book.record(0, 0, good);
+        book.record(id(0), 0, good);
         assert_eq!(
             book.ready(&s, &alive, &BTreeSet::new()),
             None,
@@ -175,14 +226,14 @@ mod tests {
             Some(0),
             "a dead agent is not waited for"
         );
-        book.record(1, 0, good);
+        book.record(id(1), 0, good);
         assert_eq!(book.ready(&s, &alive, &BTreeSet::new()), Some(0));
         let d = book.decide(0, &alive);
         assert_eq!((d.check_stamp, d.current, d.completed), (0, 0, 0));
-        book.record(0, 5, good); // not a check tick: ignored
+        book.record(id(0), 5, good); // not a check tick: ignored
         for tick in [10, 20] {
-            book.record(0, tick, good);
-            book.record(1, tick, good);
+            book.record(id(0), tick, good);
+            book.record(id(1), tick, good);
             book.decide(tick, &alive);
         }
         assert_eq!(
@@ -201,8 +252,37 @@ mod tests {
             pending: None,
             completed: 1,
         };
-        let book = CheckBook::recover(config(), 100, Some(d), 53).unwrap();
+        let book = CheckBook::recover(config(), 100, Some(d), 53, Mode::Stepped).unwrap();
         assert_eq!(book.next_check, 60);
         assert_eq!(book.completed(), 1);
+        let at_the_decided_check =
+            CheckBook::recover(config(), 100, Some(d), 40, Mode::Wall).unwrap();
+        assert_eq!(
+            at_the_decided_check.next_check, 50,
+            "check 40 is decided already: deciding it again would count its hold twice"
+        );
+    }
+
+    #[test]
+    fn on_the_wall_clock_a_check_is_decided_once_every_live_agent_reported_or_moved_past_it() {
+        let s = schedule();
+        let mut book = CheckBook::new(config(), 100, Mode::Wall).unwrap();
+        let none = BTreeSet::new();
+        let alive = [true, true];
+        book.seen(id(0), 0);
+        book.record(id(0), 0, Measures::default());
+        assert_eq!(
+            book.ready(&s, &alive, &none),
+            None,
+            "agent 2 may still report"
+        );
+        book.seen(id(1), 3); // agent 2 restarted at tick 3: it will never report check 0
+        assert_eq!(book.ready(&s, &alive, &none), Some(0));
+        book.decide(0, &alive);
+        // Check 10: nobody reported it, both moved past it: passed over.
+        book.seen(id(0), 12);
+        book.seen(id(1), 12);
+        assert_eq!(book.ready(&s, &alive, &none), None);
+        assert_eq!(book.next_check, 20);
     }
 }

@@ -34,7 +34,7 @@ pub struct SupervisorReport {
 #[derive(Debug, thiserror::Error)]
 pub enum SupervisorError {
     /// The transport failed.
-    #[error("transport failure: {0}")]
+    #[error("transport failure")]
     Transport(#[from] TransportError),
     /// Nothing happened for too long.
     #[error(
@@ -45,6 +45,6 @@ pub enum SupervisorError {
     #[error("the session closed before the run finished")]
     Closed,
     /// The scenario's sequencer cannot run (validation should have caught it).
-    #[error("the scenario's [sequencer] cannot run: {0}")]
+    #[error("the scenario's [sequencer] cannot run")]
     Sequencer(#[from] control::sequencer::SequencerError),
 }

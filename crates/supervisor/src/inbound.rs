@@ -7,15 +7,15 @@ use tokio::sync::mpsc::{UnboundedReceiver, unbounded_channel};
 use tokio::task::JoinHandle;
 use transport::{Transport, TransportError};
 use wire::keys::{self, KeyKind, RunId};
-use wire::{Command, Expected, Measures, Message, Phase, Sender};
+use wire::{AgentId, Command, Expected, Measures, Message, Phase, Sender};
 
 /// One thing the supervisor heard.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Inbound {
     /// An agent's status at `stamp`.
     Status {
-        /// 0-based.
-        agent: usize,
+        /// The agent.
+        agent: AgentId,
         /// The tick of the status.
         stamp: u64,
         /// Its phase.
@@ -25,13 +25,17 @@ pub enum Inbound {
     },
     /// An agent's token appeared or vanished.
     Alive {
-        /// 0-based.
-        agent: usize,
+        /// The agent.
+        agent: AgentId,
         /// Whether it is up.
         alive: bool,
     },
     /// The launcher resumed the hold at fault tick `stamp`.
     Resumed(u64),
+    /// The launcher finished the run itself: the supervisor had not, 10 s after every agent it
+    /// knew of finished (e.g. agents cut off by a partition came back in stepped mode, where
+    /// they never report again; docs/PROTOCOL.md §9.11).
+    FinishedByLauncher,
 }
 
 /// The merged inbound stream; the forwarding tasks end with it.
@@ -60,11 +64,12 @@ pub fn listen(transport: &Arc<dyn Transport>, run: &RunId) -> Result<Inbox, Tran
             while let Some(sample) = subscription.recv().await {
                 let expected = Expected::for_key(&run, &sample.key);
                 let inbound = match wire::accept(&sample.payload, &expected) {
-                    Ok(Message::Status { header, phase, measures, .. }) => match header.sender {
-                        Sender::Agent(id) => Some(Inbound::Status { agent: id as usize - 1, stamp: header.stamp, phase, measures }),
-                        _ => None,
-                    },
+                    Ok(Message::Status { header, phase, measures, .. }) => header
+                        .sender
+                        .agent()
+                        .map(|agent| Inbound::Status { agent, stamp: header.stamp, phase, measures }),
                     Ok(Message::Command { command: Command::Resume { stamp }, .. }) => Some(Inbound::Resumed(stamp)),
+                    Ok(Message::Command { command: Command::Finish, header }) if header.sender == Sender::Launcher => Some(Inbound::FinishedByLauncher),
                     Ok(_) => None,
                     Err(e) => {
                         tracing::warn!(key = %sample.key, reason = e.label(), "rejected an inbound message: {e}");
@@ -82,10 +87,10 @@ pub fn listen(transport: &Arc<dyn Transport>, run: &RunId) -> Result<Inbox, Tran
     let mut watch = transport.watch_liveliness(&keys::agent_alive_all(run))?;
     tasks.push(tokio::spawn(async move {
         while let Some(change) = watch.recv().await {
-            if let Some(KeyKind::AgentAlive(id)) = keys::parse(&change.key).map(|k| k.kind)
+            if let Some(KeyKind::AgentAlive(agent)) = keys::parse(&change.key).map(|k| k.kind)
                 && tx
                     .send(Inbound::Alive {
-                        agent: id as usize - 1,
+                        agent,
                         alive: change.alive,
                     })
                     .is_err()

@@ -1,5 +1,5 @@
 //! The supervisor process (`flotilla supervisor`): the start semaphore, the discrete-event
-//! pattern sequencer G of Fig. 4.3, and the end of the run (BRIEF §2; docs/PROTOCOL.md §9.3,
+//! pattern sequencer G of Fig. 4.3, and the end of the run (docs/PROTOCOL.md §9.3,
 //! §9.7).
 //!
 //! It waits until all N agents' liveliness tokens exist and announces the common start. For

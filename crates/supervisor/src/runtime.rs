@@ -4,10 +4,13 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 use std::time::Duration;
 
-use control::sequencer::AgentMeasures;
+use rules::Schedule;
 use transport::{PublishOptions, Publisher, Transport};
 use wire::keys::{self, RunId};
-use wire::{Command, Counters, Decision, Expected, Header, Measures, Message, Phase, Sender};
+use wire::{
+    AgentId, Command, Counters, Decision, Expected, Header, Measures, Message, Phase, RunOrigin,
+    Sender,
+};
 
 use crate::book::CheckBook;
 use crate::config::{SupervisorConfig, SupervisorError, SupervisorReport};
@@ -26,7 +29,8 @@ pub async fn run(
     let scenario = Arc::clone(&config.scenario);
     let run = config.run_id.clone();
     let n = scenario.topology.agents;
-    let ticks = scenario.run.ticks();
+    let schedule = Schedule::of(&scenario);
+    let ticks = schedule.ticks();
     let mut inbox = inbound::listen(&transport, &run)?;
     let command =
         transport.declare_publisher(&keys::command(&run), PublishOptions { express: true })?;
@@ -35,11 +39,13 @@ pub async fn run(
         PublishOptions { express: true },
     )?;
     let mut alive = vec![false; n];
-    let mut phase: BTreeMap<usize, Phase> = BTreeMap::new();
+    let mut phase: BTreeMap<AgentId, Phase> = BTreeMap::new();
     let mut resumed: BTreeSet<u64> = BTreeSet::new();
     let mut started = false;
-    let mut book = match &scenario.formation {
-        Some(f) if !config.recover => Some(CheckBook::new(f.sequencer, ticks)?),
+    let formation = scenario.agents.formation();
+    let mode = scenario.run.mode;
+    let mut book = match formation {
+        Some(f) if !config.recover => Some(CheckBook::new(f.sequencer, ticks, mode)?),
         _ => None,
     };
     if config.recover {
@@ -48,12 +54,13 @@ pub async fn run(
             phase.insert(*agent, *p);
         }
         started = recovered.phases.iter().any(|(_, p)| *p != Phase::Ready);
-        if let Some(f) = &scenario.formation {
+        if let Some(f) = formation {
             book = Some(CheckBook::recover(
                 f.sequencer,
                 ticks,
                 recovered.decision,
                 recovered.tick,
+                mode,
             )?);
         }
         tracing::info!(started, tick = recovered.tick, decision = ?recovered.decision, "recovered the run's position from the agents");
@@ -65,21 +72,29 @@ pub async fn run(
     let mut decisions = 0;
     loop {
         if !started && alive.iter().all(|a| *a) {
-            send(&command, &run, 0, 0.0, Command::Start { start_stamp: 0 })?;
+            let origin = RunOrigin {
+                clock: transport::clock::clock_id(),
+                monotonic_ns: transport::clock::monotonic_ns(),
+            };
+            let start = Command::Start {
+                start_stamp: 0,
+                origin,
+            };
+            send(&command, &run, 0, 0.0, start)?;
             tracing::info!("all {n} agents alive: start");
             started = true;
             started_run = true;
         }
         if let Some(book) = book.as_mut().filter(|_| started && alive.contains(&true)) {
-            while let Some(c) = book.ready(&scenario, &alive, &resumed) {
+            while let Some(c) = book.ready(&schedule, &alive, &resumed) {
                 let decision = book.decide(c, &alive);
-                let time = c as f64 * scenario.run.dt;
+                let time = schedule.time(c);
                 send(&command, &run, c, time, Command::Decision(decision))?;
                 publish_status(&status, &run, c, time, decision)?;
                 decisions += 1;
             }
         }
-        let live: Vec<usize> = (0..n).filter(|&i| alive[i]).collect();
+        let live: Vec<AgentId> = AgentId::all(n).filter(|a| alive[a.index()]).collect();
         let all_finished = started
             && !live.is_empty()
             && live.iter().all(|i| phase.get(i) == Some(&Phase::Finished));
@@ -99,8 +114,8 @@ pub async fn run(
         match tokio::time::timeout(IDLE_LIMIT, inbox.receiver.recv()).await {
             Err(_) => return Err(SupervisorError::Idle(IDLE_LIMIT.as_secs())),
             Ok(None) => return Err(SupervisorError::Closed),
-            Ok(Some(Inbound::Alive { agent, alive: up })) if agent < n => {
-                alive[agent] = up;
+            Ok(Some(Inbound::Alive { agent, alive: up })) if agent.index() < n => {
+                alive[agent.index()] = up;
                 if !up {
                     phase.remove(&agent);
                 }
@@ -110,23 +125,32 @@ pub async fn run(
                 stamp,
                 phase: p,
                 measures,
-            })) if agent < n => {
+            })) if agent.index() < n => {
                 phase.insert(agent, p);
+                if let Some(book) = book.as_mut() {
+                    book.seen(agent, stamp);
+                }
                 // Only statuses of a running agent carry the measures of their tick.
                 if let Some(book) = book
                     .as_mut()
                     .filter(|_| matches!(p, Phase::Running | Phase::Holding))
                 {
-                    let m = AgentMeasures {
-                        goal: measures.goal_error,
-                        sync: measures.sync_error,
-                        tracking: measures.tracking_error,
-                    };
-                    book.record(agent, stamp, m);
+                    book.record(agent, stamp, measures);
                 }
             }
             Ok(Some(Inbound::Resumed(stamp))) => {
                 resumed.insert(stamp);
+            }
+            Ok(Some(Inbound::FinishedByLauncher)) => {
+                let live = alive.iter().filter(|a| **a).count();
+                tracing::warn!(alive = live, "the launcher finished the run: done");
+                transport.close()?;
+                return Ok(SupervisorReport {
+                    started_run,
+                    agents_alive: live,
+                    decisions,
+                    patterns_completed: book.as_ref().map_or(0, CheckBook::completed),
+                });
             }
             Ok(Some(_)) => {}
         }
@@ -161,6 +185,7 @@ fn publish_status(
         counters: Counters::default(),
         telemetry_sent: 0,
         decision: Some(decision),
+        timing: None,
     };
     publisher.put(wire::encode(&message))?;
     Ok(())
@@ -168,7 +193,7 @@ fn publish_status(
 
 /// What the agents' queryables say about where the run stands.
 struct Recovered {
-    phases: Vec<(usize, Phase)>,
+    phases: Vec<(AgentId, Phase)>,
     /// The latest decision any agent holds.
     decision: Option<Decision>,
     /// The tick the agents stand at (they hold there while the supervisor is restarted).
@@ -202,7 +227,9 @@ async fn recover(
             ..
         }) = wire::accept(&reply.payload, &expected)
         {
-            recovered.phases.push((id as usize - 1, phase));
+            if let Some(agent) = AgentId::new(id) {
+                recovered.phases.push((agent, phase));
+            }
             recovered.tick = recovered.tick.max(stamp);
             if let Some(d) = decision
                 && recovered

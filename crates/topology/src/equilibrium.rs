@@ -6,12 +6,18 @@
 //! setting ν = 0 elsewhere satisfies νᵀC = 0 on every column. Off the roots ν is therefore
 //! *exactly* zero, as the text argues (a node's initial value enters the equilibrium iff it has a
 //! directed path to every other node).
+//!
+//! Graphs of at most [`DENSE_LIMIT`] agents solve that block densely (nalgebra LU); larger ones
+//! solve it through the sparse LU of the block grounded at one root ([`GroundedLu`]), in time
+//! about linear in the block for rings, lines and trees, and never build an n×n matrix.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::AnalysisError;
 use crate::graph::Digraph;
-use crate::matrices::{continuous_matrix, discrete_matrix};
+use crate::matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
+use crate::rate::DENSE_LIMIT;
+use crate::sparse::{Generator, GroundedLu};
 
 /// ν of the continuous scheme (3.3)/(3.4): νᵀC = 0, ν ≥ 0, Σν = 1, so that
 /// e^{Ct} → 1νᵀ and every ξ_i(t) → νᵀξ(0) (Lemma 3.3.2). Zero exactly off the roots; positive
@@ -29,6 +35,10 @@ pub fn continuous_nu(graph: &Digraph) -> Option<DVector<f64>> {
     let roots = graph.roots();
     if roots.is_empty() {
         return None;
+    }
+    if graph.agents() > DENSE_LIMIT {
+        let nu = sparse_left_null_vector(&Generator::continuous(graph), &roots).ok()?;
+        return Some(DVector::from_vec(nu));
     }
     left_null_vector_on(&continuous_matrix(graph, 1.0), &roots)
 }
@@ -51,12 +61,21 @@ pub fn discrete_nu(
     graph: &Digraph,
     self_weights: &[f64],
 ) -> Result<Option<DVector<f64>>, AnalysisError> {
+    let n = graph.agents();
+    if n > DENSE_LIMIT {
+        let totals = discrete_row_totals(graph, self_weights)?;
+        let roots = graph.roots();
+        if roots.is_empty() {
+            return Ok(None);
+        }
+        let nu = sparse_left_null_vector(&Generator::discrete(graph, &totals), &roots)?;
+        return Ok(Some(DVector::from_vec(nu)));
+    }
     let d = discrete_matrix(graph, self_weights)?;
     let roots = graph.roots();
     if roots.is_empty() {
         return Ok(None);
     }
-    let n = graph.agents();
     Ok(left_null_vector_on(&(d - DMatrix::identity(n, n)), &roots))
 }
 
@@ -133,11 +152,49 @@ fn left_null_vector_on(generator: &DMatrix<f64>, roots: &[usize]) -> Option<DVec
     Some(nu)
 }
 
+/// The nonnegative left null vector, summing to 1, of a sparse `generator` whose restriction to
+/// `roots` is irreducible and closed (the root component), zero outside `roots`.
+///
+/// With ν_r = 1 at the first root r, the columns j ≠ r of νᵀG = 0 on the roots read
+/// Bᵀν' = (G_rj)_j for B = −G on the other roots: a nonsingular M-matrix (the block grounded at
+/// a node that reaches the whole block), so ν' ≥ 0. Column r then holds as well, since G's rows
+/// sum to zero. Rounding-level negatives are clamped and the vector normalised.
+pub(crate) fn sparse_left_null_vector(
+    generator: &Generator,
+    roots: &[usize],
+) -> Result<Vec<f64>, AnalysisError> {
+    let n = generator.size();
+    let mut nu = vec![0.0; n];
+    let Some((&r, others)) = roots.split_first() else {
+        return Ok(nu);
+    };
+    nu[r] = 1.0;
+    if !others.is_empty() {
+        let lu = GroundedLu::new(generator, others)?;
+        let mut rhs = vec![0.0; n];
+        for (j, value) in generator.row(r) {
+            if lu.contains(j) {
+                rhs[j] = value;
+            }
+        }
+        lu.solve_transposed(&rhs, &mut nu);
+        nu[r] = 1.0;
+    }
+    let total: f64 = roots.iter().map(|&i| nu[i].max(0.0)).sum();
+    if !(total.is_finite() && total > 0.0) {
+        return Err(AnalysisError::SingularGroundedMatrix { n: roots.len() });
+    }
+    for &i in roots {
+        nu[i] = nu[i].max(0.0) / total;
+    }
+    Ok(nu)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::examples;
-    use crate::matrices::discrete_row_totals;
+    use crate::graph::Edge;
 
     #[test]
     fn the_six_vehicle_equilibrium_is_1_3_over_7_and_2_over_7() {
@@ -188,6 +245,60 @@ mod tests {
         );
         let d = discrete_matrix(&g, &weights).unwrap();
         assert!((nu_d.transpose() * &d - nu_d.transpose()).abs().max() < 1e-14);
+    }
+
+    #[test]
+    fn the_sparse_nu_matches_the_dense_one() {
+        let g = examples::six_vehicles();
+        let weights = [1.0, 2.0, 2.0, 1.0, 1.0, 3.0];
+        let roots = g.roots();
+        let sparse = sparse_left_null_vector(&Generator::continuous(&g), &roots).unwrap();
+        let dense = continuous_nu(&g).unwrap();
+        assert!((DVector::from_vec(sparse) - &dense).abs().max() < 1e-15);
+        let totals = discrete_row_totals(&g, &weights).unwrap();
+        let sparse = sparse_left_null_vector(&Generator::discrete(&g, &totals), &roots).unwrap();
+        let dense = discrete_nu(&g, &weights).unwrap().unwrap();
+        assert!((DVector::from_vec(sparse.clone()) - &dense).abs().max() < 1e-15);
+        assert!(sparse[2..].iter().all(|&x| x == 0.0));
+    }
+
+    #[test]
+    fn large_graphs_take_the_sparse_path_and_stay_exact() {
+        // A directed ring of 3 000 feeding a line of 2 000: ν uniform on the ring, zero on the
+        // line, and discrete ν ∝ continuous ν · row totals (Lemma 3.3.5).
+        let ring = 3000;
+        let n = ring + 2000;
+        let mut edges: Vec<Edge> = (0..ring)
+            .map(|i| Edge {
+                from: i,
+                to: (i + 1) % ring,
+                weight: 1.0 + (i % 7) as f64,
+            })
+            .collect();
+        edges.extend((ring..n).map(|i| Edge {
+            from: i - 1,
+            to: i,
+            weight: 2.0,
+        }));
+        let g = Digraph::new(n, edges).unwrap();
+        let nu = continuous_nu(&g).unwrap();
+        // ν_i times the weight of the link into i is the same around a directed ring (column i
+        // of νᵀC = 0 reads ν_{i+1}σ_{i+1,i} = ν_i σ_{i,i−1}).
+        let balance: Vec<f64> = (0..ring)
+            .map(|i| nu[i] * g.weight((i + ring - 1) % ring, i).unwrap())
+            .collect();
+        let (lo, hi) = balance
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(lo, hi), &b| (lo.min(b), hi.max(b)));
+        assert!(hi - lo < 1e-12 * hi, "balance from {lo} to {hi}");
+        assert!((nu.sum() - 1.0).abs() < 1e-12);
+        assert!(nu.iter().skip(ring).all(|&x| x == 0.0));
+        let weights = vec![0.5; n];
+        let nu_d = discrete_nu(&g, &weights).unwrap().unwrap();
+        let s = discrete_row_totals(&g, &weights).unwrap();
+        let scaled: Vec<f64> = (0..n).map(|i| nu[i] * s[i]).collect();
+        let total: f64 = scaled.iter().sum();
+        assert!((0..n).all(|i| (nu_d[i] - scaled[i] / total).abs() < 1e-15));
     }
 
     #[test]

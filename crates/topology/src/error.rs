@@ -84,4 +84,44 @@ pub enum AnalysisError {
         /// Matrix size.
         n: usize,
     },
+    /// A pivot of the sparse LU of a grounded matrix (−C or I − D without a root's row and
+    /// column) that is not positive. Such a matrix is a nonsingular M-matrix, so this signals
+    /// weights of wildly different magnitudes (or a bug).
+    #[error(
+        "the sparse factorisation of the {n}×{n} grounded consensus matrix met a zero pivot; \
+         check the graph for weights of wildly different magnitudes"
+    )]
+    SingularGroundedMatrix {
+        /// Matrix size.
+        n: usize,
+    },
+    /// An analysis that needs every eigenvalue of the Laplacian asked of a graph too large for
+    /// a dense decomposition.
+    #[error(
+        "{what} needs every eigenvalue of the graph's Laplacian (a dense O(n³) decomposition); \
+         {agents} agents is above the limit of {limit}"
+    )]
+    WholeSpectrumTooLarge {
+        /// The analysis asked for.
+        what: &'static str,
+        /// Agents in the graph.
+        agents: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// A velocity gain γ of the double-integrator law that is negative or not finite.
+    #[error(
+        "the velocity gain γ of the double-integrator law is {gamma}; it must be finite and ≥ 0"
+    )]
+    BadVelocityGain {
+        /// The gain given.
+        gamma: f64,
+    },
+    /// A delay analysis asked for with the discrete scheme (3.1); the delayed laws are the
+    /// sampled form of the continuous scheme (3.3).
+    #[error(
+        "the delay analysis is of the sampled continuous law (3.3) at step h with gain γ; the \
+         scheme is discrete (3.1)"
+    )]
+    DelayNeedsContinuousScheme,
 }

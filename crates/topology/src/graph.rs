@@ -6,6 +6,7 @@
 //! kept sorted by sender so that every consumer visits neighbours in the same order — the
 //! reference simulator and the distributed agents must add floating-point terms identically.
 
+use std::collections::HashSet;
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
@@ -321,6 +322,7 @@ impl Digraph {
     pub fn union(graphs: &[Digraph]) -> Result<Self, GraphError> {
         let agents = graphs.first().map_or(0, |g| g.agents);
         let mut edges: Vec<Edge> = Vec::new();
+        let mut present: HashSet<(usize, usize)> = HashSet::new();
         for g in graphs {
             if g.agents != agents {
                 return Err(GraphError::AgentCountMismatch {
@@ -329,7 +331,7 @@ impl Digraph {
                 });
             }
             for e in &g.edges {
-                if !edges.iter().any(|f| f.from == e.from && f.to == e.to) {
+                if present.insert((e.from, e.to)) {
                     edges.push(*e);
                 }
             }
@@ -359,6 +361,7 @@ impl Digraph {
             .filter(|e| !is_dead(e.from) && !is_dead(e.to))
             .copied()
             .collect();
+        let mut present: HashSet<(usize, usize)> = edges.iter().map(|e| (e.from, e.to)).collect();
         for j in (0..self.agents).filter(|&j| is_dead(j)) {
             // Live senders that reach j through dead agents only.
             let mut senders = Vec::new();
@@ -379,8 +382,7 @@ impl Digraph {
             }
             for out in self.edges.iter().filter(|e| e.from == j && !is_dead(e.to)) {
                 for &p in &senders {
-                    let present = edges.iter().any(|f| f.from == p && f.to == out.to);
-                    if p != out.to && !present {
+                    if p != out.to && present.insert((p, out.to)) {
                         edges.push(Edge {
                             from: p,
                             to: out.to,

@@ -16,30 +16,40 @@
 //! Pure: no I/O. Dense matrices live only here; simulators use neighbour lists. Node indices
 //! are 0-based in this API; every message and report shown to a user is 1-based.
 
+mod delay;
+mod double_integrator;
 mod equilibrium;
 mod error;
 pub mod examples;
 mod graph;
+mod krylov;
+mod laplacian;
 mod matrices;
 mod rate;
 mod report;
 mod report_text;
 mod schedule;
 mod spanning;
+mod sparse;
 mod switching_analysis;
 #[cfg(test)]
 mod theorem_tests;
 
+pub use delay::{DelayAnalysis, DelayedLaw, SelfDelayMargins};
+pub use double_integrator::DoubleIntegratorAnalysis;
 pub use equilibrium::{continuous_nu, discrete_nu, predicted_equilibrium};
 pub use error::AnalysisError;
 pub use graph::{Digraph, Edge, GraphError};
+pub use laplacian::WHOLE_SPECTRUM_LIMIT;
 pub use matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
 pub use rate::{
-    ContinuousSpectrum, DiscreteSpectrum, ZERO_RELATIVE_TOLERANCE, complex_eigenvalues,
-    rate_of_factor, steps_to_tolerance, time_to_tolerance,
+    Certainty, ContinuousSpectrum, DENSE_LIMIT, DiscreteSpectrum, Estimate, SpectrumMethod,
+    ZERO_RELATIVE_TOLERANCE, complex_eigenvalues, rate_of_factor, steps_to_tolerance,
+    time_to_tolerance,
 };
 pub use report::{
-    AnalysisOptions, GraphReport, LinkReport, SampledReport, Scheme, SwitchingReport,
+    AnalysisOptions, DelayReport, DelayedLawReport, DoubleIntegratorOptions,
+    DoubleIntegratorReport, GraphReport, LinkReport, SampledReport, Scheme, SwitchingReport,
     TopologyReport, VerdictReport, WindowReport,
 };
 pub use schedule::{Schedule, Segment, Switching};

@@ -2,14 +2,27 @@
 //!
 //! All rates here are *asymptotic*: the disagreement eventually decays like e^{−rate·t} (or
 //! SLEM^k), but transients of a non-normal matrix and Jordan blocks of a repeated slowest
-//! eigenvalue (a polynomial factor t^m) can delay it, so the times predicted from them are
+//! eigenvalue (a polynomial factor t^m) can delay them, so the times predicted from them are
 //! estimates, not bounds.
+//!
+//! **Two methods.** Graphs of at most [`DENSE_LIMIT`] agents get every eigenvalue from a dense
+//! real Schur form (O(n³)). Larger graphs get the eigenvalues nearest zero of C (or of D − I)
+//! from shift-invert Arnoldi on the disagreement subspace, each step one pass through the
+//! sparse LU of the matrix grounded at a root (near-linear in the graph for rings, lines, trees
+//! and other graphs with small separators). Only those eigenvalues set the rate, and a
+//! Gershgorin argument tells whether the ones found include the extreme one: then the result
+//! is [`Certainty::Exact`] (to the Arnoldi tolerance); otherwise it is a rigorous bound, a
+//! lower bound on a rate or an upper bound on a factor, and says so.
 
 use nalgebra::{Complex, DMatrix, Schur};
+use serde::Serialize;
 
+use crate::equilibrium::sparse_left_null_vector;
 use crate::error::AnalysisError;
 use crate::graph::Digraph;
-use crate::matrices::{continuous_matrix, discrete_matrix};
+use crate::krylov::{Bounds, NearZero, near_zero_spectrum};
+use crate::matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
+use crate::sparse::Generator;
 
 /// An eigenvalue of C counts as zero when |λ| ≤ `ZERO_RELATIVE_TOLERANCE` · ‖C‖_∞ (the largest
 /// absolute row sum, i.e. twice the largest in-weight). The zero eigenvalue of a Laplacian is
@@ -18,8 +31,17 @@ use crate::matrices::{continuous_matrix, discrete_matrix};
 /// tolerance (relative to ‖D‖_∞ = 1) tells D's eigenvalue 1 apart.
 pub const ZERO_RELATIVE_TOLERANCE: f64 = 1e-9;
 
+/// Graphs of at most this many agents are analysed densely (every eigenvalue, O(n³)); larger
+/// ones by sparse shift-invert Arnoldi (the eigenvalues nearest zero).
+pub const DENSE_LIMIT: usize = 256;
+
 /// Iteration limit for nalgebra's Schur decomposition.
 const SCHUR_MAX_ITERATIONS: usize = 10_000;
+
+/// The sparse continuous spectrum keeps extending its Arnoldi basis until the eigenvalues found
+/// certify the rate with this margin: R² ≥ margin · 2g · min(−Re λ). A margin of 4 also
+/// certifies the forward-Euler factor of every step with hγ·g ≤ 3/4.
+const RATE_CERTIFICATE_MARGIN: f64 = 4.0;
 
 /// The eigenvalues of a square matrix through nalgebra's real Schur form.
 pub fn complex_eigenvalues(matrix: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, AnalysisError> {
@@ -31,6 +53,62 @@ pub fn complex_eigenvalues(matrix: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, A
     Ok(schur.complex_eigenvalues().iter().copied().collect())
 }
 
+/// How a spectrum was computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpectrumMethod {
+    /// Every eigenvalue, from a dense real Schur form.
+    Dense,
+    /// The eigenvalues nearest zero of C (or D − I), from sparse shift-invert Arnoldi.
+    Sparse,
+}
+
+/// Whether a predicted number is exact or a rigorous one-sided bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Certainty {
+    /// Computed from the eigenvalue that sets it (dense Schur, or converged Arnoldi Ritz values
+    /// certified by the Gershgorin argument to contain the extreme one).
+    Exact,
+    /// The true value is at least this (a rate).
+    LowerBound,
+    /// The true value is at most this (a factor per step).
+    UpperBound,
+}
+
+/// A predicted number and whether it is exact or a bound.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    /// The value, or the bound.
+    pub value: f64,
+    /// Exact, or which side the bound is on.
+    pub certainty: Certainty,
+}
+
+impl Estimate {
+    fn lower(bounds: Bounds) -> Self {
+        Self {
+            value: bounds.lower,
+            certainty: if bounds.is_exact() {
+                Certainty::Exact
+            } else {
+                Certainty::LowerBound
+            },
+        }
+    }
+
+    fn upper(bounds: Bounds) -> Self {
+        Self {
+            value: bounds.upper,
+            certainty: if bounds.is_exact() {
+                Certainty::Exact
+            } else {
+                Certainty::UpperBound
+            },
+        }
+    }
+}
+
 /// The spectrum of C (3.4) for γ = 1, with the zero eigenvalues told apart from the rest
 /// (Lemma 3.3.1: at least one zero, the others in the open left half plane; exactly one zero
 /// iff the graph has a spanning tree).
@@ -38,10 +116,15 @@ pub fn complex_eigenvalues(matrix: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, A
 pub struct ContinuousSpectrum {
     eigenvalues: Vec<Complex<f64>>,
     zero_count: usize,
+    method: SpectrumMethod,
+    /// The non-zero eigenvalues with their certificate; `None` where none were computed (no
+    /// spanning tree on the sparse path).
+    near_zero: Option<NearZero>,
 }
 
 impl ContinuousSpectrum {
-    /// Computes the eigenvalues of C of `graph` (γ = 1).
+    /// The spectrum of C of `graph` (γ = 1): [`dense`](Self::dense) for at most
+    /// [`DENSE_LIMIT`] agents, [`sparse`](Self::sparse) above.
     ///
     /// ```
     /// use topology::{ContinuousSpectrum, Digraph};
@@ -51,42 +134,130 @@ impl ContinuousSpectrum {
     /// assert!((spectrum.rate(1.0).unwrap() - 3.5).abs() < 1e-12);
     /// ```
     pub fn of(graph: &Digraph) -> Result<Self, AnalysisError> {
+        match graph.agents() <= DENSE_LIMIT {
+            true => Self::dense(graph),
+            false => Self::sparse(graph),
+        }
+    }
+
+    /// Every eigenvalue of C, from a dense real Schur form: O(n³) time, O(n²) memory.
+    ///
+    /// ```
+    /// use topology::{ContinuousSpectrum, Digraph};
+    /// let spectrum = ContinuousSpectrum::dense(&Digraph::ring(4, 1.0).unwrap()).unwrap();
+    /// assert_eq!(spectrum.eigenvalues().len(), 4);
+    /// assert!(spectrum.is_complete());
+    /// ```
+    pub fn dense(graph: &Digraph) -> Result<Self, AnalysisError> {
         let c = continuous_matrix(graph, 1.0);
         let eigenvalues = complex_eigenvalues(&c)?;
         let threshold =
             ZERO_RELATIVE_TOLERANCE * c.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
-        let zero_count = eigenvalues.iter().filter(|l| l.norm() <= threshold).count();
+        let is_zero = |l: &Complex<f64>| l.norm() <= threshold;
+        let zero_count = eigenvalues.iter().filter(|l| is_zero(l)).count();
         // Order: zeros first, then by decreasing real part (slowest first).
         let mut eigenvalues = eigenvalues;
         eigenvalues.sort_by(|a, b| {
-            let (za, zb) = (a.norm() <= threshold, b.norm() <= threshold);
-            zb.cmp(&za)
+            is_zero(b)
+                .cmp(&is_zero(a))
                 .then(b.re.total_cmp(&a.re))
                 .then(a.im.total_cmp(&b.im))
         });
+        let gershgorin = Generator::continuous(graph).largest_diagonal();
+        let near_zero = NearZero::complete(eigenvalues[zero_count..].to_vec(), gershgorin);
         Ok(Self {
             eigenvalues,
             zero_count,
+            method: SpectrumMethod::Dense,
+            near_zero: Some(near_zero),
         })
     }
 
-    /// All eigenvalues of C: the zero ones first, then by decreasing real part.
+    /// The zero eigenvalues of C (one per source component, Lemma 3.3.1) and, with a spanning
+    /// tree, its non-zero eigenvalues nearest zero, from shift-invert Arnoldi on the
+    /// disagreement subspace ker νᵀ with the sparse LU of −C grounded at a root. The basis grows
+    /// until the eigenvalues found certify the rate (see [`Certainty`]). Time about linear in
+    /// the graph for rings, lines and trees; memory O(n·k) for k ≤ 400 Krylov vectors.
+    ///
+    /// ```
+    /// use topology::{Certainty, ContinuousSpectrum, Digraph};
+    /// // The directed ring of n: C = −L, L's eigenvalues 1 − e^{2πik/n}.
+    /// let n = 1000;
+    /// let spectrum = ContinuousSpectrum::sparse(&Digraph::ring(n, 1.0).unwrap()).unwrap();
+    /// let rate = spectrum.rate_estimate(1.0).unwrap();
+    /// let closed_form = 1.0 - (2.0 * std::f64::consts::PI / n as f64).cos();
+    /// assert_eq!(rate.certainty, Certainty::Exact);
+    /// assert!((rate.value - closed_form).abs() < 1e-8 * closed_form);
+    /// assert!(!spectrum.is_complete());
+    /// ```
+    pub fn sparse(graph: &Digraph) -> Result<Self, AnalysisError> {
+        let sources = graph.source_components();
+        let zero = Complex::new(0.0, 0.0);
+        let [roots] = sources.as_slice() else {
+            return Ok(Self {
+                eigenvalues: vec![zero; sources.len()],
+                zero_count: sources.len(),
+                method: SpectrumMethod::Sparse,
+                near_zero: None,
+            });
+        };
+        let generator = Generator::continuous(graph);
+        let nu = sparse_left_null_vector(&generator, roots)?;
+        let near = near_zero_spectrum(&generator, roots[0], &nu, |z| {
+            z.rate_bounds().is_some_and(|b| {
+                z.radius() * z.radius() / (2.0 * generator.largest_diagonal())
+                    >= RATE_CERTIFICATE_MARGIN * b.upper
+            })
+        })?;
+        let mut eigenvalues = vec![zero];
+        let mut nonzero = near.eigenvalues().to_vec();
+        nonzero.sort_by(|a, b| b.re.total_cmp(&a.re).then(a.im.total_cmp(&b.im)));
+        eigenvalues.extend(nonzero);
+        Ok(Self {
+            eigenvalues,
+            zero_count: 1,
+            method: SpectrumMethod::Sparse,
+            near_zero: Some(near),
+        })
+    }
+
+    /// The eigenvalues of C computed: the zero ones first, then by decreasing real part. All of
+    /// them on the dense path; on the sparse path the zeros and the non-zero ones of modulus
+    /// below [`complete_below`](Self::complete_below).
     pub fn eigenvalues(&self) -> &[Complex<f64>] {
         &self.eigenvalues
     }
 
-    /// How many eigenvalues are zero (within [`ZERO_RELATIVE_TOLERANCE`]).
+    /// How the spectrum was computed.
+    pub fn method(&self) -> SpectrumMethod {
+        self.method
+    }
+
+    /// Whether [`eigenvalues`](Self::eigenvalues) lists every eigenvalue of C.
+    pub fn is_complete(&self) -> bool {
+        self.complete_below() == f64::INFINITY
+    }
+
+    /// Every non-zero eigenvalue of C with modulus below this is listed (∞: every eigenvalue
+    /// is; 0 when no non-zero one was computed).
+    pub fn complete_below(&self) -> f64 {
+        self.near_zero.as_ref().map_or(0.0, NearZero::radius)
+    }
+
+    /// How many eigenvalues are zero (within [`ZERO_RELATIVE_TOLERANCE`] on the dense path;
+    /// the number of source components on the sparse path, by Lemma 3.3.1).
     pub fn zero_count(&self) -> usize {
         self.zero_count
     }
 
-    /// The non-zero eigenvalues, slowest (largest real part) first.
+    /// The non-zero eigenvalues computed, slowest (largest real part) first.
     pub fn nonzero(&self) -> &[Complex<f64>] {
         &self.eigenvalues[self.zero_count..]
     }
 
-    /// The non-zero eigenvalue of C with the smallest |Re λ|, which sets the asymptotic rate;
-    /// `None` unless the zero eigenvalue is simple and there is another eigenvalue.
+    /// The non-zero eigenvalue of C with the smallest |Re λ| among those computed, which sets
+    /// the asymptotic rate when [`rate_estimate`](Self::rate_estimate) is exact; `None` unless
+    /// the zero eigenvalue is simple and there is another eigenvalue.
     pub fn slowest(&self) -> Option<Complex<f64>> {
         match self.zero_count {
             1 => self.nonzero().first().copied(),
@@ -95,15 +266,65 @@ impl ContinuousSpectrum {
     }
 
     /// The asymptotic rate of the continuous law with C replaced by γC (Sec. 3.3.1):
-    /// γ · min |Re λ| over the non-zero eigenvalues λ of C, in 1/s. `None` without a spanning
-    /// tree (or for a single agent). Asymptotic: transients and Jordan blocks can delay it.
-    pub fn rate(&self, gamma: f64) -> Option<f64> {
-        self.slowest().map(|l| gamma * l.re.abs())
+    /// γ · min |Re λ| over the non-zero eigenvalues λ of C, in 1/s, exact or (sparse path,
+    /// uncertified) a lower bound. `None` without a spanning tree (or for a single agent).
+    ///
+    /// ```
+    /// use topology::{Certainty, ContinuousSpectrum, Digraph};
+    /// let spectrum = ContinuousSpectrum::of(&Digraph::bidirectional_ring(3, 1.0).unwrap()).unwrap();
+    /// let rate = spectrum.rate_estimate(2.0).unwrap();
+    /// assert_eq!(rate.certainty, Certainty::Exact);
+    /// assert!((rate.value - 6.0).abs() < 1e-12); // γ·3, L's eigenvalues 0, 3, 3
+    /// ```
+    pub fn rate_estimate(&self, gamma: f64) -> Option<Estimate> {
+        if self.zero_count != 1 {
+            return None;
+        }
+        let bounds = self.near_zero.as_ref()?.rate_bounds()?;
+        let estimate = Estimate::lower(bounds);
+        Some(Estimate {
+            value: gamma * estimate.value,
+            ..estimate
+        })
     }
 
-    /// The exact per-tick contraction factor of the forward-Euler sampled law the agents run,
-    /// `ξ[k+1] = (I + hγC) ξ[k]`: max |1 + hγλ| over the non-zero λ of C. Below 1 for a small
-    /// enough step h (seconds); `None` without a spanning tree (or for a single agent).
+    /// [`rate_estimate`](Self::rate_estimate)'s value: the asymptotic rate γ·min|Re λ| in 1/s,
+    /// exact, or a lower bound where the sparse path could not certify it. `None` without a
+    /// spanning tree (or for a single agent). Asymptotic: transients and Jordan blocks can delay
+    /// it.
+    ///
+    /// ```
+    /// use topology::{ContinuousSpectrum, Digraph};
+    /// // 1 → 2: C = [[0, 0], [1, −1]], eigenvalues 0 and −1.
+    /// let spectrum = ContinuousSpectrum::of(&Digraph::line(2, 1.0).unwrap()).unwrap();
+    /// assert!((spectrum.rate(3.0).unwrap() - 3.0).abs() < 1e-12);
+    /// assert_eq!(ContinuousSpectrum::of(&Digraph::new(2, []).unwrap()).unwrap().rate(1.0), None);
+    /// ```
+    pub fn rate(&self, gamma: f64) -> Option<f64> {
+        self.rate_estimate(gamma).map(|e| e.value)
+    }
+
+    /// The per-tick contraction factor of the forward-Euler sampled law the agents run,
+    /// `ξ[k+1] = (I + hγC) ξ[k]`: max |1 + hγλ| over the non-zero λ of C, exact or (sparse path,
+    /// uncertified) an upper bound. `None` without a spanning tree (or for a single agent).
+    ///
+    /// ```
+    /// use topology::{Certainty, ContinuousSpectrum, Digraph};
+    /// let g = Digraph::from_adjacency(&[vec![0.0, 1.5], vec![2.0, 0.0]]).unwrap();
+    /// let factor = ContinuousSpectrum::of(&g).unwrap().euler_factor_estimate(1.0, 0.01).unwrap();
+    /// assert_eq!(factor.certainty, Certainty::Exact);
+    /// assert!((factor.value - (1.0 - 0.035)).abs() < 1e-12);
+    /// ```
+    pub fn euler_factor_estimate(&self, gamma: f64, h: f64) -> Option<Estimate> {
+        if self.zero_count != 1 {
+            return None;
+        }
+        let bounds = self.near_zero.as_ref()?.factor_bounds(h * gamma)?;
+        Some(Estimate::upper(bounds))
+    }
+
+    /// [`euler_factor_estimate`](Self::euler_factor_estimate)'s value: max |1 + hγλ|, exact or
+    /// an upper bound. Below 1 for a small enough step h (seconds).
     ///
     /// ```
     /// use topology::{ContinuousSpectrum, Digraph};
@@ -112,16 +333,7 @@ impl ContinuousSpectrum {
     /// assert!((factor - (1.0 - 0.035)).abs() < 1e-12);
     /// ```
     pub fn euler_factor(&self, gamma: f64, h: f64) -> Option<f64> {
-        if self.zero_count != 1 || self.nonzero().is_empty() {
-            return None;
-        }
-        let one = Complex::new(1.0, 0.0);
-        Some(
-            self.nonzero()
-                .iter()
-                .map(|l| (one + l * (h * gamma)).norm())
-                .fold(0.0, f64::max),
-        )
+        self.euler_factor_estimate(gamma, h).map(|e| e.value)
     }
 }
 
@@ -141,10 +353,17 @@ pub fn rate_of_factor(factor: f64, h: f64) -> f64 {
 pub struct DiscreteSpectrum {
     eigenvalues: Vec<Complex<f64>>,
     one_count: usize,
+    method: SpectrumMethod,
+    /// The SLEM with its certainty, with a spanning tree and more than one agent.
+    slem: Option<Estimate>,
+    /// Every eigenvalue μ ≠ 1 of D with |μ − 1| below this is listed.
+    complete_below: f64,
 }
 
 impl DiscreteSpectrum {
-    /// Computes the eigenvalues of D of `graph` with self weights α_ii = `self_weights[i]`.
+    /// The spectrum of D of `graph` with self weights α_ii = `self_weights[i]`:
+    /// [`dense`](Self::dense) for at most [`DENSE_LIMIT`] agents, [`sparse`](Self::sparse)
+    /// above.
     ///
     /// ```
     /// use topology::{DiscreteSpectrum, Digraph};
@@ -153,6 +372,20 @@ impl DiscreteSpectrum {
     /// assert!((d.slem().unwrap() - 0.5).abs() < 1e-15);
     /// ```
     pub fn of(graph: &Digraph, self_weights: &[f64]) -> Result<Self, AnalysisError> {
+        match graph.agents() <= DENSE_LIMIT {
+            true => Self::dense(graph, self_weights),
+            false => Self::sparse(graph, self_weights),
+        }
+    }
+
+    /// Every eigenvalue of D, from a dense real Schur form (O(n³)).
+    ///
+    /// ```
+    /// use topology::{DiscreteSpectrum, Digraph};
+    /// let d = DiscreteSpectrum::dense(&Digraph::ring(3, 1.0).unwrap(), &[1.0; 3]).unwrap();
+    /// assert_eq!((d.eigenvalues().len(), d.one_count()), (3, 1));
+    /// ```
+    pub fn dense(graph: &Digraph, self_weights: &[f64]) -> Result<Self, AnalysisError> {
         let d = discrete_matrix(graph, self_weights)?;
         let mut eigenvalues = complex_eigenvalues(&d)?;
         let one = Complex::new(1.0, 0.0);
@@ -165,25 +398,93 @@ impl DiscreteSpectrum {
                 .then(b.norm().total_cmp(&a.norm()))
                 .then(b.re.total_cmp(&a.re))
         });
+        let slem = match one_count {
+            1 => eigenvalues.get(1).map(|l| Estimate {
+                value: l.norm(),
+                certainty: Certainty::Exact,
+            }),
+            _ => None,
+        };
         Ok(Self {
             eigenvalues,
             one_count,
+            method: SpectrumMethod::Dense,
+            slem,
+            complete_below: f64::INFINITY,
         })
     }
 
-    /// All eigenvalues of D: the eigenvalues 1 first, then by decreasing modulus.
+    /// The eigenvalue 1 of D (one per source component) and, with a spanning tree, the
+    /// eigenvalues of D nearest 1, from shift-invert Arnoldi on D − I (as for
+    /// [`ContinuousSpectrum::sparse`]); the basis grows until they certify the SLEM.
+    ///
+    /// ```
+    /// use topology::{Certainty, DiscreteSpectrum, Digraph};
+    /// // Directed ring, α_ii = 1, unit links: D = (I + P)/2, eigenvalues (1 + e^{2πik/n})/2.
+    /// let n = 1000;
+    /// let d = DiscreteSpectrum::sparse(&Digraph::ring(n, 1.0).unwrap(), &vec![1.0; n]).unwrap();
+    /// let slem = d.slem_estimate().unwrap();
+    /// let closed_form = (2.0 * std::f64::consts::PI / n as f64 / 2.0).cos();
+    /// assert_eq!(slem.certainty, Certainty::Exact);
+    /// assert!((slem.value - closed_form).abs() < 1e-12);
+    /// ```
+    pub fn sparse(graph: &Digraph, self_weights: &[f64]) -> Result<Self, AnalysisError> {
+        let totals = discrete_row_totals(graph, self_weights)?;
+        let sources = graph.source_components();
+        let one = Complex::new(1.0, 0.0);
+        let [roots] = sources.as_slice() else {
+            return Ok(Self {
+                eigenvalues: vec![one; sources.len()],
+                one_count: sources.len(),
+                method: SpectrumMethod::Sparse,
+                slem: None,
+                complete_below: 0.0,
+            });
+        };
+        let generator = Generator::discrete(graph, &totals);
+        let nu = sparse_left_null_vector(&generator, roots)?;
+        let near = near_zero_spectrum(&generator, roots[0], &nu, |z| {
+            z.factor_bounds(1.0).is_some_and(|b| b.is_exact())
+        })?;
+        let mut eigenvalues = vec![one];
+        let mut others: Vec<Complex<f64>> = near.eigenvalues().iter().map(|l| one + l).collect();
+        others.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.re.total_cmp(&a.re)));
+        eigenvalues.extend(others);
+        Ok(Self {
+            eigenvalues,
+            one_count: 1,
+            method: SpectrumMethod::Sparse,
+            slem: near.factor_bounds(1.0).map(Estimate::upper),
+            complete_below: near.radius(),
+        })
+    }
+
+    /// The eigenvalues of D computed: the eigenvalues 1 first, then by decreasing modulus. All
+    /// of them on the dense path; on the sparse path those μ with |μ − 1| below
+    /// [`complete_below`](Self::complete_below).
     pub fn eigenvalues(&self) -> &[Complex<f64>] {
         &self.eigenvalues
     }
 
-    /// How many eigenvalues equal 1 (within [`ZERO_RELATIVE_TOLERANCE`]); 1 iff the graph has
-    /// a spanning tree (Corollary 3.3.4).
+    /// How the spectrum was computed.
+    pub fn method(&self) -> SpectrumMethod {
+        self.method
+    }
+
+    /// Every eigenvalue μ ≠ 1 of D with |μ − 1| below this is listed (∞: every one is).
+    pub fn complete_below(&self) -> f64 {
+        self.complete_below
+    }
+
+    /// How many eigenvalues equal 1 (within [`ZERO_RELATIVE_TOLERANCE`] on the dense path; the
+    /// number of source components on the sparse path); 1 iff the graph has a spanning tree
+    /// (Corollary 3.3.4).
     pub fn one_count(&self) -> usize {
         self.one_count
     }
 
-    /// The eigenvalue of D, other than the simple eigenvalue 1, of largest modulus; `None`
-    /// without a spanning tree (or for a single agent).
+    /// The eigenvalue of D, other than the simple eigenvalue 1, of largest modulus among those
+    /// computed; `None` without a spanning tree (or for a single agent).
     pub fn slowest(&self) -> Option<Complex<f64>> {
         match self.one_count {
             1 => self.eigenvalues.get(1).copied(),
@@ -191,11 +492,30 @@ impl DiscreteSpectrum {
         }
     }
 
-    /// The second-largest eigenvalue modulus: the disagreement of (3.2) eventually shrinks by
-    /// this factor per step (asymptotically; transients and Jordan blocks can delay it). Below
-    /// 1 with a spanning tree, since D has a positive diagonal (Corollary 3.3.4).
+    /// The second-largest eigenvalue modulus, exact or (sparse path, uncertified) an upper
+    /// bound; `None` without a spanning tree (or for a single agent).
+    ///
+    /// ```
+    /// use topology::{Certainty, DiscreteSpectrum, Digraph};
+    /// let d = DiscreteSpectrum::of(&Digraph::line(2, 1.0).unwrap(), &[1.0, 1.0]).unwrap();
+    /// assert_eq!(d.slem_estimate().unwrap().certainty, Certainty::Exact);
+    /// ```
+    pub fn slem_estimate(&self) -> Option<Estimate> {
+        self.slem
+    }
+
+    /// [`slem_estimate`](Self::slem_estimate)'s value: the disagreement of (3.2) eventually
+    /// shrinks by this factor per step (asymptotically; transients and Jordan blocks can delay
+    /// it). Below 1 with a spanning tree, since D has a positive diagonal (Corollary 3.3.4).
+    ///
+    /// ```
+    /// use topology::{DiscreteSpectrum, Digraph};
+    /// // Two agents hearing each other, α_ii = 1: D = [[½, ½], [½, ½]], eigenvalues 1 and 0.
+    /// let d = DiscreteSpectrum::of(&Digraph::bidirectional_ring(2, 1.0).unwrap(), &[1.0; 2]);
+    /// assert!(d.unwrap().slem().unwrap() < 1e-15);
+    /// ```
     pub fn slem(&self) -> Option<f64> {
-        self.slowest().map(|l| l.norm())
+        self.slem.map(|e| e.value)
     }
 }
 

@@ -4,11 +4,14 @@
 use nalgebra::Complex;
 use serde::Serialize;
 
+use crate::delay::{DelayAnalysis, DelayedLaw, SelfDelayMargins};
+use crate::double_integrator::DoubleIntegratorAnalysis;
 use crate::equilibrium::{check_initial, continuous_nu, discrete_nu, predicted_equilibrium};
 use crate::error::AnalysisError;
 use crate::graph::Digraph;
 use crate::rate::{
-    ContinuousSpectrum, DiscreteSpectrum, rate_of_factor, steps_to_tolerance, time_to_tolerance,
+    Certainty, ContinuousSpectrum, DiscreteSpectrum, SpectrumMethod, rate_of_factor,
+    steps_to_tolerance, time_to_tolerance,
 };
 use crate::schedule::Schedule;
 use crate::switching_analysis::{SwitchingVerdict, WindowCheck};
@@ -41,6 +44,44 @@ pub struct AnalysisOptions<'a> {
     pub initial: Option<&'a [Vec<f64>]>,
     /// A disagreement tolerance, for the predicted time to reach it.
     pub tolerance: Option<f64>,
+    /// Also analyse the double-integrator law on this graph at step `dt`
+    /// ([`DoubleIntegratorAnalysis`]); dense, refused above `WHOLE_SPECTRUM_LIMIT` agents.
+    pub double_integrator: Option<DoubleIntegratorOptions>,
+    /// Also analyse the sampled continuous law (3.3) with a uniform link delay of this many
+    /// ticks ([`DelayAnalysis`], [`SelfDelayMargins`]); continuous scheme only, dense.
+    pub delay_ticks: Option<usize>,
+}
+
+/// What the double-integrator section of a report is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DoubleIntegratorOptions {
+    /// A velocity gain γ to rate (continuous and sampled); the threshold γ* and the sampled
+    /// range need none.
+    pub gamma: Option<f64>,
+}
+
+impl<'a> AnalysisOptions<'a> {
+    /// The options for `scheme` at a tick of `dt` seconds, with nothing else asked for.
+    ///
+    /// ```
+    /// use topology::{AnalysisOptions, Scheme};
+    /// let initial = [vec![0.0], vec![1.0]];
+    /// let options = AnalysisOptions {
+    ///     initial: Some(&initial),
+    ///     ..AnalysisOptions::new(Scheme::Continuous { gamma: 1.0 }, 0.01)
+    /// };
+    /// assert_eq!((options.dt, options.tolerance), (0.01, None));
+    /// ```
+    pub fn new(scheme: Scheme, dt: f64) -> Self {
+        Self {
+            scheme,
+            dt,
+            initial: None,
+            tolerance: None,
+            double_integrator: None,
+            delay_ticks: None,
+        }
+    }
 }
 
 /// One directed link, 1-based.
@@ -60,12 +101,152 @@ pub struct SampledReport {
     /// h, seconds.
     pub step_secs: f64,
     /// max |1 + hγλ| over the non-zero eigenvalues λ of C: the asymptotic disagreement factor
-    /// per tick.
+    /// per tick (or an upper bound on it, see `factor_certainty`).
     pub factor_per_tick: f64,
+    /// `exact`, or `upper_bound` where the sparse analysis could not certify the factor.
+    pub factor_certainty: Certainty,
     /// −ln(factor)/h, 1/s.
     pub rate_per_sec: f64,
     /// ln(d₀/tol)/rate, whole ticks, seconds; with an initial state and a tolerance.
     pub time_to_tolerance_secs: Option<f64>,
+}
+
+/// The double-integrator law ξ̇_i = ζ_i, ζ̇_i = −Σ_j σ_ij[(ξ_i − ξ_j) + γ(ζ_i − ζ_j)] on the
+/// graph (see [`DoubleIntegratorAnalysis`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DoubleIntegratorReport {
+    /// γ*: the continuous law reaches consensus iff γ > γ* (`None` without a spanning tree).
+    pub continuous_threshold: Option<f64>,
+    /// The eigenvalue ℓ of L = −C that sets γ*, [re, im].
+    pub threshold_eigenvalue: Option<[f64; 2]>,
+    /// The step h of the sampled law, seconds.
+    pub step_secs: f64,
+    /// [γ_low, γ_high]: the sampled law reaches consensus iff γ_low < γ < γ_high; `None` if
+    /// no γ does.
+    pub sampled_range: Option<[f64; 2]>,
+    /// The velocity gain rated below, if one was given.
+    pub gamma: Option<f64>,
+    /// Whether the continuous law reaches consensus at `gamma`.
+    pub continuous_converges: Option<bool>,
+    /// min over the roots s of s² + γℓs + ℓ of −Re s, 1/s (negative: diverges).
+    pub continuous_rate: Option<f64>,
+    /// Whether the sampled law reaches consensus at `gamma`.
+    pub sampled_converges: Option<bool>,
+    /// The largest |1 + hs|: the disagreement factor per tick of the sampled law.
+    pub sampled_factor_per_tick: Option<f64>,
+    /// −ln(factor)/h, 1/s.
+    pub sampled_rate_per_sec: Option<f64>,
+}
+
+impl DoubleIntegratorReport {
+    fn new(
+        graph: &Digraph,
+        h: f64,
+        options: &DoubleIntegratorOptions,
+    ) -> Result<Self, AnalysisError> {
+        let analysis = DoubleIntegratorAnalysis::new(graph, h)?;
+        let mut report = Self {
+            continuous_threshold: analysis.continuous_threshold,
+            threshold_eigenvalue: analysis.threshold_eigenvalue.map(pair),
+            step_secs: h,
+            sampled_range: analysis.sampled_range.map(|(lo, hi)| [lo, hi]),
+            gamma: options.gamma,
+            continuous_converges: None,
+            continuous_rate: None,
+            sampled_converges: None,
+            sampled_factor_per_tick: None,
+            sampled_rate_per_sec: None,
+        };
+        if let Some(gamma) = options.gamma {
+            report.continuous_rate = analysis.continuous_rate(gamma)?;
+            report.continuous_converges = Some(analysis.continuous_converges(gamma));
+            report.sampled_factor_per_tick = analysis.sampled_factor(gamma)?;
+            report.sampled_rate_per_sec = analysis.sampled_rate(gamma)?;
+            report.sampled_converges = Some(analysis.sampled_converges(gamma));
+        }
+        Ok(report)
+    }
+}
+
+/// One delayed law: whether and how fast it converges, and to what.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DelayedLawReport {
+    /// A spanning tree and every eigenvalue of the augmented matrix but 1 inside the unit circle.
+    pub converges: bool,
+    /// The second-largest eigenvalue modulus of the augmented matrix, per tick.
+    pub factor_per_tick: Option<f64>,
+    /// −ln(factor)/h, 1/s.
+    pub rate_per_sec: Option<f64>,
+    /// c with the consensus value Σ_j c_j ξ_j(0) (1-based agents in order).
+    pub consensus_weights: Option<Vec<f64>>,
+    /// Σ_j c_j ξ_j(0), with an initial state.
+    pub predicted: Option<Vec<f64>>,
+}
+
+impl DelayedLawReport {
+    fn new(analysis: &DelayAnalysis, initial: Option<&[Vec<f64>]>) -> Result<Self, AnalysisError> {
+        Ok(Self {
+            converges: analysis.converges(),
+            factor_per_tick: analysis.factor_per_tick,
+            rate_per_sec: analysis.rate_per_sec(),
+            consensus_weights: analysis.consensus_weights.clone(),
+            predicted: initial
+                .map(|x| analysis.predicted(x))
+                .transpose()?
+                .flatten(),
+        })
+    }
+}
+
+/// The sampled continuous law with a uniform link delay of d ticks (see [`DelayAnalysis`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DelayReport {
+    /// d, ticks.
+    pub delay_ticks: usize,
+    /// d·h, seconds.
+    pub delay_secs: f64,
+    /// hγ, the gain per tick.
+    pub gain_per_tick: f64,
+    /// Own value now, neighbours' values d ticks old.
+    pub neighbours_delayed: DelayedLawReport,
+    /// The whole difference d ticks old (Olfati-Saber and Murray 2004).
+    pub self_delayed: DelayedLawReport,
+    /// κ*(d): the self-delayed law converges iff hγ < κ*(d).
+    pub self_delayed_gain_margin: Option<f64>,
+    /// The largest delay, ticks, at which the self-delayed law still converges at this hγ.
+    pub self_delayed_largest_delay_ticks: Option<usize>,
+    /// τ*, seconds: the continuous self-delayed law ξ̇ = −γLξ(t − τ) converges iff τ < τ*.
+    pub self_delayed_continuous_margin_secs: Option<f64>,
+}
+
+impl DelayReport {
+    fn new(
+        graph: &Digraph,
+        gamma: f64,
+        h: f64,
+        delay_ticks: usize,
+        initial: Option<&[Vec<f64>]>,
+    ) -> Result<Self, AnalysisError> {
+        let law = |law| DelayAnalysis::new(graph, law, gamma, h, delay_ticks);
+        let margins = SelfDelayMargins::new(graph)?;
+        Ok(Self {
+            delay_ticks,
+            delay_secs: delay_ticks as f64 * h,
+            gain_per_tick: h * gamma,
+            neighbours_delayed: DelayedLawReport::new(
+                &law(DelayedLaw::NeighboursDelayed)?,
+                initial,
+            )?,
+            self_delayed: DelayedLawReport::new(&law(DelayedLaw::SelfDelayed)?, initial)?,
+            self_delayed_gain_margin: margins.as_ref().map(|m| m.sampled_gain(delay_ticks)),
+            self_delayed_largest_delay_ticks: margins
+                .as_ref()
+                .map(|m| m.largest_delay_ticks(gamma, h))
+                .transpose()?
+                .flatten(),
+            self_delayed_continuous_margin_secs: margins.as_ref().map(|m| m.continuous_secs(gamma)),
+        })
+    }
 }
 
 /// The analysis of one fixed graph (Sec. 3.3).
@@ -86,16 +267,26 @@ pub struct GraphReport {
     pub nu: Option<Vec<f64>>,
     /// νᵀξ(0), with an initial state and a spanning tree.
     pub predicted: Option<Vec<f64>>,
-    /// Asymptotic rate, 1/s: γ·min|Re λ| (continuous) or −ln(SLEM)/T (discrete).
+    /// Asymptotic rate, 1/s: γ·min|Re λ| (continuous) or −ln(SLEM)/T (discrete), or a lower
+    /// bound on it (see `convergence_rate_certainty`).
     pub convergence_rate: Option<f64>,
+    /// `exact`, or `lower_bound` where the sparse analysis could not certify the rate.
+    pub convergence_rate_certainty: Option<Certainty>,
     /// The eigenvalue setting that rate, [re, im]: of γC (continuous) or of D (discrete).
     pub slowest_eigenvalue: Option<[f64; 2]>,
-    /// Second-largest eigenvalue modulus of D (discrete scheme only).
+    /// Second-largest eigenvalue modulus of D (discrete scheme only), or an upper bound on it
+    /// when the rate is a lower bound.
     pub slem: Option<f64>,
     /// The sampled law's exact factor (continuous scheme only).
     pub sampled: Option<SampledReport>,
-    /// All eigenvalues [re, im] of γC (continuous) or D (discrete), the zero/one ones first.
+    /// `dense` (every eigenvalue, for at most `DENSE_LIMIT` agents) or `sparse` (the
+    /// eigenvalues nearest zero of γC, or nearest 1 of D, by shift-invert Arnoldi).
+    pub spectrum_method: SpectrumMethod,
+    /// The eigenvalues [re, im] computed of γC (continuous) or D (discrete), the zero/one ones
+    /// first: all of them when `eigenvalues_complete`.
     pub eigenvalues: Vec<[f64; 2]>,
+    /// Whether `eigenvalues` lists the whole spectrum.
+    pub eigenvalues_complete: bool,
     /// max_{i,j} |ξ_i(0) − ξ_j(0)| over components, with an initial state.
     pub initial_disagreement: Option<f64>,
     /// The tolerance asked for.
@@ -103,6 +294,12 @@ pub struct GraphReport {
     /// Predicted time to that tolerance at the asymptotic rate (an estimate: transients and
     /// Jordan blocks can delay it); discrete: whole steps of T.
     pub time_to_tolerance_secs: Option<f64>,
+    /// The double-integrator law on this graph, when asked for (absent from JSON otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub double_integrator: Option<Box<DoubleIntegratorReport>>,
+    /// The delayed laws, when asked for (absent from JSON otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delay: Option<Box<DelayReport>>,
 }
 
 impl GraphReport {
@@ -112,10 +309,9 @@ impl GraphReport {
     /// use topology::{AnalysisOptions, GraphReport, Scheme, examples};
     /// let initial = examples::six_vehicles_initial();
     /// let options = AnalysisOptions {
-    ///     scheme: Scheme::Continuous { gamma: 1.0 },
-    ///     dt: 0.01,
     ///     initial: Some(&initial),
     ///     tolerance: Some(1e-3),
+    ///     ..AnalysisOptions::new(Scheme::Continuous { gamma: 1.0 }, 0.01)
     /// };
     /// let report = GraphReport::new(&examples::six_vehicles(), &options).unwrap();
     /// assert_eq!(report.roots, vec![1, 2]);
@@ -150,31 +346,58 @@ impl GraphReport {
             nu: None,
             predicted: None,
             convergence_rate: None,
+            convergence_rate_certainty: None,
             slowest_eigenvalue: None,
             slem: None,
             sampled: None,
+            spectrum_method: SpectrumMethod::Dense,
             eigenvalues: Vec::new(),
+            eigenvalues_complete: false,
             initial_disagreement,
             tolerance: options.tolerance,
             time_to_tolerance_secs: None,
+            double_integrator: options
+                .double_integrator
+                .map(|d| DoubleIntegratorReport::new(graph, dt, &d).map(Box::new))
+                .transpose()?,
+            delay: None,
         };
+        if let Some(ticks) = options.delay_ticks {
+            let Scheme::Continuous { gamma } = options.scheme else {
+                return Err(AnalysisError::DelayNeedsContinuousScheme);
+            };
+            if !(gamma.is_finite() && gamma > 0.0) {
+                return Err(AnalysisError::BadGain { gamma });
+            }
+            report.delay = Some(Box::new(DelayReport::new(
+                graph,
+                gamma,
+                dt,
+                ticks,
+                options.initial,
+            )?));
+        }
         let nu = match options.scheme {
             Scheme::Continuous { gamma } => {
                 if !(gamma.is_finite() && gamma > 0.0) {
                     return Err(AnalysisError::BadGain { gamma });
                 }
                 let spectrum = ContinuousSpectrum::of(graph)?;
+                report.spectrum_method = spectrum.method();
+                report.eigenvalues_complete = spectrum.is_complete();
                 report.eigenvalues = spectrum
                     .eigenvalues()
                     .iter()
                     .map(|l| pair(l * gamma))
                     .collect();
                 report.slowest_eigenvalue = spectrum.slowest().map(|l| pair(l * gamma));
-                if let Some(rate) = spectrum.rate(gamma) {
-                    report.convergence_rate = Some(rate);
-                    report.time_to_tolerance_secs = to_tolerance(rate)?;
+                if let Some(rate) = spectrum.rate_estimate(gamma) {
+                    report.convergence_rate = Some(rate.value);
+                    report.convergence_rate_certainty = Some(rate.certainty);
+                    report.time_to_tolerance_secs = to_tolerance(rate.value)?;
                 }
-                if let Some(factor) = spectrum.euler_factor(gamma, dt) {
+                if let Some(estimate) = spectrum.euler_factor_estimate(gamma, dt) {
+                    let factor = estimate.value;
                     let rate = rate_of_factor(factor, dt);
                     let time = if rate > 0.0 {
                         to_tolerance(rate)?.map(|t| whole_ticks(t, dt))
@@ -184,6 +407,7 @@ impl GraphReport {
                     report.sampled = Some(SampledReport {
                         step_secs: dt,
                         factor_per_tick: factor,
+                        factor_certainty: estimate.certainty,
                         rate_per_sec: rate,
                         time_to_tolerance_secs: time,
                     });
@@ -193,11 +417,19 @@ impl GraphReport {
             Scheme::Discrete { self_weight } => {
                 let weights = vec![self_weight; n];
                 let spectrum = DiscreteSpectrum::of(graph, &weights)?;
+                report.spectrum_method = spectrum.method();
+                report.eigenvalues_complete = spectrum.complete_below() == f64::INFINITY;
                 report.eigenvalues = spectrum.eigenvalues().iter().map(|l| pair(*l)).collect();
                 report.slowest_eigenvalue = spectrum.slowest().map(pair);
-                report.slem = spectrum.slem();
-                if let Some(slem) = report.slem {
+                let slem_estimate = spectrum.slem_estimate();
+                report.slem = slem_estimate.map(|e| e.value);
+                if let Some(estimate) = slem_estimate {
+                    let slem = estimate.value;
                     report.convergence_rate = Some(rate_of_factor(slem, dt));
+                    report.convergence_rate_certainty = Some(match estimate.certainty {
+                        Certainty::Exact => Certainty::Exact,
+                        _ => Certainty::LowerBound,
+                    });
                     if let (Some(d0), Some(tol)) = (initial_disagreement, options.tolerance) {
                         let steps = steps_to_tolerance(slem, d0, tol)?;
                         report.time_to_tolerance_secs = Some(steps.ceil() * dt);
@@ -367,166 +599,4 @@ fn disagreement(initial: &[Vec<f64>], agents: usize) -> Result<f64, AnalysisErro
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::examples;
-    use crate::graph::Edge;
-    use crate::schedule::Switching;
-
-    fn six_vehicle_report(scheme: Scheme) -> GraphReport {
-        let initial = examples::six_vehicles_initial();
-        let options = AnalysisOptions {
-            scheme,
-            dt: 0.01,
-            initial: Some(&initial),
-            tolerance: Some(1e-3),
-        };
-        GraphReport::new(&examples::six_vehicles(), &options).unwrap()
-    }
-
-    #[test]
-    fn the_fixed_report_serializes_the_promised_keys() {
-        let report = six_vehicle_report(Scheme::Continuous { gamma: 5.0 });
-        let json = serde_json::to_value(TopologyReport::Fixed(report.clone())).unwrap();
-        assert_eq!(json["kind"], "fixed");
-        assert_eq!(json["scheme"], "continuous");
-        assert_eq!(json["gamma"], 5.0);
-        assert_eq!(json["has_spanning_tree"], true);
-        assert_eq!(json["roots"], serde_json::json!([1, 2]));
-        let predicted = json["predicted"].as_array().unwrap();
-        assert!((predicted[0].as_f64().unwrap() - 1.3 / 7.0).abs() < 1e-15);
-        assert!((predicted[1].as_f64().unwrap() - 2.0 / 7.0).abs() < 1e-15);
-        assert_eq!(json["nu"].as_array().unwrap().len(), 6);
-        let rate = json["convergence_rate"].as_f64().unwrap();
-        assert!(
-            (rate
-                - 5.0
-                    * six_vehicle_report(Scheme::Continuous { gamma: 1.0 })
-                        .convergence_rate
-                        .unwrap())
-            .abs()
-                < 1e-12
-        );
-        assert!(json["sampled"]["factor_per_tick"].as_f64().unwrap() < 1.0);
-        // Time to 1e-3 from the initial disagreement 1.0 at the continuous rate.
-        let d0 = report.initial_disagreement.unwrap();
-        assert!((d0 - 1.0).abs() < 1e-12);
-        let t = report.time_to_tolerance_secs.unwrap();
-        assert!((t - (d0 / 1e-3).ln() / rate).abs() < 1e-9);
-        let text = report.to_string();
-        assert!(
-            text.contains("roots (agents reaching all others): 1, 2"),
-            "{text}"
-        );
-        assert!(
-            text.contains("predicted equilibrium νᵀξ(0) = [0.185714, 0.285714]"),
-            "{text}"
-        );
-    }
-
-    #[test]
-    fn the_discrete_report_uses_nu_of_d() {
-        let report = six_vehicle_report(Scheme::Discrete { self_weight: 1.0 });
-        let nu_d = discrete_nu(&examples::six_vehicles(), &[1.0; 6])
-            .unwrap()
-            .unwrap();
-        assert_eq!(report.nu.as_deref(), Some(nu_d.as_slice()));
-        let slem = report.slem.unwrap();
-        assert!((report.convergence_rate.unwrap() - (-slem.ln() / 0.01)).abs() < 1e-9);
-        assert_eq!(report.sampled, None);
-        let json = serde_json::to_value(&report).unwrap();
-        assert_eq!(
-            (json["scheme"].as_str(), json["self_weight"].as_f64()),
-            (Some("discrete"), Some(1.0))
-        );
-        assert!(report.to_string().contains("SLEM of D"));
-    }
-
-    #[test]
-    fn without_a_spanning_tree_the_report_predicts_nothing() {
-        let g = Digraph::new(
-            3,
-            [Edge {
-                from: 0,
-                to: 1,
-                weight: 1.0,
-            }],
-        )
-        .unwrap();
-        let initial = vec![vec![0.0], vec![1.0], vec![2.0]];
-        let options = AnalysisOptions {
-            scheme: Scheme::Continuous { gamma: 1.0 },
-            dt: 0.01,
-            initial: Some(&initial),
-            tolerance: Some(1e-3),
-        };
-        let report = GraphReport::new(&g, &options).unwrap();
-        let json = serde_json::to_value(&report).unwrap();
-        assert_eq!(json["has_spanning_tree"], false);
-        assert_eq!(json["roots"], serde_json::json!([]));
-        for key in [
-            "nu",
-            "predicted",
-            "convergence_rate",
-            "time_to_tolerance_secs",
-        ] {
-            assert!(json[key].is_null(), "{key} = {}", json[key]);
-        }
-        assert!(report.to_string().contains("spanning tree: no"));
-        let bad = AnalysisOptions {
-            scheme: Scheme::Continuous { gamma: -1.0 },
-            ..options
-        };
-        assert_eq!(
-            GraphReport::new(&g, &bad),
-            Err(AnalysisError::BadGain { gamma: -1.0 })
-        );
-        let bad = AnalysisOptions {
-            initial: Some(&initial[..2]),
-            ..options
-        };
-        assert!(GraphReport::new(&g, &bad).is_err());
-    }
-
-    #[test]
-    fn the_switching_report_has_per_graph_and_union_verdicts() {
-        let edge = |from, to| Edge {
-            from,
-            to,
-            weight: 1.0,
-        };
-        let graphs = vec![
-            Digraph::new(4, [edge(0, 1)]).unwrap(),
-            Digraph::new(4, [edge(1, 2), edge(1, 3)]).unwrap(),
-        ];
-        let schedule = Schedule::realise(
-            &Switching::Random {
-                dwell: vec![0.5, 1.0],
-            },
-            2,
-            0.1,
-            200,
-            9,
-        );
-        let initial: Vec<Vec<f64>> = (1..=4).map(|i| vec![i as f64, -(i as f64)]).collect();
-        let report = SwitchingReport::new(&graphs, Some(&schedule), 0.1, Some(&initial)).unwrap();
-        let json = serde_json::to_value(TopologyReport::Switching(report.clone())).unwrap();
-        assert_eq!(json["kind"], "switching");
-        assert_eq!(json["graphs"][0]["has_spanning_tree"], false);
-        assert_eq!(json["graphs"][1]["roots"], serde_json::json!([]));
-        assert_eq!(json["has_spanning_tree"], true);
-        assert_eq!(json["roots"], serde_json::json!([1]));
-        assert_eq!(json["leader"], 1);
-        assert_eq!(json["nu"], serde_json::json!([1.0, 0.0, 0.0, 0.0]));
-        assert_eq!(json["predicted"], serde_json::json!([1.0, -1.0]));
-        assert!(json["convergence_rate"].is_null());
-        let check = WindowCheck::of(&graphs, &schedule, 0.1).unwrap();
-        assert_eq!(json["windows"]["window_count"], check.windows);
-        assert!(check.windows > 0);
-        let text = report.to_string();
-        assert!(
-            text.contains("graph 1: no spanning tree") && text.contains("leader: agent 1"),
-            "{text}"
-        );
-    }
-}
+mod tests;

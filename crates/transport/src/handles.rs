@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use tokio::sync::mpsc::UnboundedReceiver;
 
-use crate::{Alive, Sample, TransportError};
+use crate::{Alive, Delivery, TransportError};
 
 /// Something kept alive only for its `Drop` (a Zenoh entity or a hub registration).
 pub(crate) type Guard = Box<dyn Any + Send + Sync>;
@@ -74,12 +74,16 @@ impl std::fmt::Debug for Publisher {
 /// in publication order). Unsubscribes when dropped.
 pub struct Subscription {
     key_expr: String,
-    receiver: UnboundedReceiver<Sample>,
+    receiver: UnboundedReceiver<Delivery>,
     _guard: Guard,
 }
 
 impl Subscription {
-    pub(crate) fn new(key_expr: String, receiver: UnboundedReceiver<Sample>, guard: Guard) -> Self {
+    pub(crate) fn new(
+        key_expr: String,
+        receiver: UnboundedReceiver<Delivery>,
+        guard: Guard,
+    ) -> Self {
         Self {
             key_expr,
             receiver,
@@ -94,12 +98,12 @@ impl Subscription {
 
     /// The next sample; `None` once the session is closed and every buffered sample has been
     /// taken. Cancel-safe (usable in `tokio::select!`).
-    pub async fn recv(&mut self) -> Option<Sample> {
+    pub async fn recv(&mut self) -> Option<Delivery> {
         self.receiver.recv().await
     }
 
     /// The next sample if one is buffered, without waiting.
-    pub fn try_recv(&mut self) -> Option<Sample> {
+    pub fn try_recv(&mut self) -> Option<Delivery> {
         self.receiver.try_recv().ok()
     }
 

@@ -8,7 +8,7 @@
 //! | need | call | delivered as |
 //! |---|---|---|
 //! | publish | [`Transport::declare_publisher`] → [`Publisher::put`] | — |
-//! | subscribe | [`Transport::subscribe`] | [`Subscription::recv`] → [`Sample`] |
+//! | subscribe | [`Transport::subscribe`] | [`Subscription::recv`] → [`Delivery`] |
 //! | announce "I am alive" | [`Transport::declare_token`] (gone on drop, close or death) | — |
 //! | watch who is alive | [`Transport::watch_liveliness`] (current tokens first) | [`LivelinessWatch::recv`] → [`Alive`] |
 //! | answer queries | [`Transport::declare_queryable`] | — |
@@ -39,10 +39,14 @@
 //! [`exit_when_stdin_closes`] makes a child process exit as soon as its parent dies, however it
 //! dies (see [`watchdog`]).
 
+pub mod bare;
+pub mod clock;
 mod handles;
+pub mod inject;
 mod keyexpr;
 pub mod memory;
 pub mod router;
+pub mod tls;
 pub mod watchdog;
 pub mod zenoh_transport;
 
@@ -56,18 +60,26 @@ use std::pin::Pin;
 use std::time::Duration;
 
 pub use handles::{LivelinessToken, LivelinessWatch, Publisher, Queryable, Subscription};
+pub use inject::{Injecting, Injector};
 pub use keyexpr::{KeyExprError, check_key_expr, intersects};
 pub use memory::{MemoryHub, MemoryTransport};
-pub use router::{Router, open_router};
+pub use router::{
+    Router, RouterOptions, open_router, open_router_with_options, open_secure_router,
+};
 pub use watchdog::{exit_when_stdin_closes, on_eof};
-pub use zenoh_transport::{ZenohTransport, client_config, config_from_file, router_config};
+pub use zenoh_transport::{
+    ZenohTransport, client_config, config_from_file, router_config, set_lease,
+};
+
+/// Zenoh's configuration, as the functions of this crate build it.
+pub use zenoh::Config as ZenohConfig;
 
 /// A boxed, sendable future (what object-safe async methods return).
 pub type BoxFuture<'a, T> = Pin<Box<dyn Future<Output = T> + Send + 'a>>;
 
 /// One publication received by a [`Subscription`].
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Sample {
+pub struct Delivery {
     /// The concrete key it was published on.
     pub key: String,
     /// The bytes published.
@@ -119,7 +131,7 @@ pub enum TransportError {
     #[error("the transport session is closed; open a new one")]
     Closed,
     /// A Zenoh operation failed.
-    #[error("zenoh failed to {action}: {source}")]
+    #[error("zenoh failed to {action}")]
     Zenoh {
         /// What was being done.
         action: String,
@@ -134,7 +146,7 @@ pub enum TransportError {
         detail: String,
     },
     /// No free local port could be found for a listener.
-    #[error("no free TCP port for {endpoint}: {source}; pass an explicit listen endpoint")]
+    #[error("no free TCP port for {endpoint}; pass an explicit listen endpoint")]
     NoFreePort {
         /// The endpoint asked for (with port 0).
         endpoint: String,

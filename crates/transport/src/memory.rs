@@ -18,8 +18,8 @@ use tokio::sync::mpsc::{UnboundedSender, unbounded_channel};
 use crate::handles::{Guard, PublishBackend};
 use crate::keyexpr::{check_key_expr, intersects};
 use crate::{
-    Alive, BoxFuture, LivelinessToken, LivelinessWatch, PublishOptions, Publisher, QueryHandler,
-    Queryable, Reply, Sample, Subscription, Transport, TransportError,
+    Alive, BoxFuture, Delivery, LivelinessToken, LivelinessWatch, PublishOptions, Publisher,
+    QueryHandler, Queryable, Reply, Subscription, Transport, TransportError,
 };
 
 type SessionId = u64;
@@ -28,7 +28,7 @@ type EntryId = u64;
 struct Subscriber {
     session: SessionId,
     key_expr: String,
-    sender: UnboundedSender<Sample>,
+    sender: UnboundedSender<Delivery>,
 }
 
 struct Watcher {
@@ -241,7 +241,7 @@ impl PublishBackend for MemoryPublisher {
         state.require_live(self.session)?;
         for subscriber in state.subscribers.values() {
             if intersects(&subscriber.key_expr, &self.key) {
-                let _ = subscriber.sender.send(Sample {
+                let _ = subscriber.sender.send(Delivery {
                     key: self.key.clone(),
                     payload: payload.clone(),
                 });

@@ -12,10 +12,14 @@ use std::net::{TcpListener, ToSocketAddrs};
 use zenoh::Wait;
 
 use crate::TransportError;
+use crate::tls::{Identity, TlsDir, TlsError, secure_router_config};
 use crate::zenoh_transport::{ZenohTransport, router_config};
 
 /// The default listen endpoint: loopback, a free port.
 pub const DEFAULT_LISTEN: &str = "tcp/127.0.0.1:0";
+
+/// The default listen endpoint of a secure router: TLS on loopback, a free port.
+pub const DEFAULT_TLS_LISTEN: &str = "tls/127.0.0.1:0";
 
 /// How many times a port-0 listen is retried with a fresh port.
 const PORT_ATTEMPTS: usize = 8;
@@ -67,6 +71,84 @@ impl Router {
 /// # drop((client, router)); Ok(()) }
 /// ```
 pub async fn open_router(listen: &[String]) -> Result<(Router, String), TransportError> {
+    open_router_with(listen, router_config).await
+}
+
+/// How a router is opened by [`open_router_with_options`].
+#[derive(Debug, Clone, Default)]
+pub struct RouterOptions {
+    /// TLS, mutual authentication and access control for agents 1…N (see
+    /// [`open_secure_router`]).
+    pub tls: Option<(TlsDir, u32)>,
+    /// The link lease (see [`crate::set_lease`]); `None`: Zenoh's default.
+    pub lease: Option<std::time::Duration>,
+}
+
+/// [`open_router`] or [`open_secure_router`], as `options` say, with their lease.
+pub async fn open_router_with_options(
+    listen: &[String],
+    options: &RouterOptions,
+) -> Result<(Router, String), TlsError> {
+    let with_lease = |mut config: zenoh::Config| -> Result<zenoh::Config, TransportError> {
+        if let Some(lease) = options.lease {
+            crate::set_lease(&mut config, lease)?;
+        }
+        Ok(config)
+    };
+    match &options.tls {
+        Some((tls, agents)) => {
+            tls.check(Identity::Router)?;
+            let listen: Vec<String> = if listen.is_empty() {
+                vec![DEFAULT_TLS_LISTEN.to_owned()]
+            } else {
+                listen.to_vec()
+            };
+            let opened = open_router_with(&listen, |resolved| {
+                let config = secure_router_config(resolved, tls, *agents).map_err(|e| match e {
+                    TlsError::Config(inner) => inner,
+                    other => TransportError::Config {
+                        detail: other.to_string(),
+                    },
+                })?;
+                with_lease(config)
+            })
+            .await?;
+            Ok(opened)
+        }
+        None => {
+            Ok(open_router_with(listen, |resolved| with_lease(router_config(resolved)?)).await?)
+        }
+    }
+}
+
+/// Opens a TLS-only router with mutual authentication and the access control of
+/// [`crate::tls::access_control`] for agents 1…`agents`, listening on `listen` (`tls/…`
+/// endpoints; empty: `tls/127.0.0.1:0`), port-0 endpoints resolved as by [`open_router`].
+///
+/// ```no_run
+/// # #[tokio::main] async fn main() -> Result<(), transport::tls::TlsError> {
+/// let certs = transport::tls::TlsDir::new("certs");
+/// let (router, endpoint) = transport::open_secure_router(&[], &certs, 6).await?;
+/// assert!(endpoint.starts_with("tls/127.0.0.1:"));
+/// # drop(router); Ok(()) }
+/// ```
+pub async fn open_secure_router(
+    listen: &[String],
+    tls: &TlsDir,
+    agents: u32,
+) -> Result<(Router, String), TlsError> {
+    let options = RouterOptions {
+        tls: Some((tls.clone(), agents)),
+        lease: None,
+    };
+    open_router_with_options(listen, &options).await
+}
+
+/// Opens a router whose configuration `make_config` builds from the resolved listen endpoints.
+async fn open_router_with(
+    listen: &[String],
+    mut make_config: impl FnMut(&[String]) -> Result<zenoh::Config, TransportError>,
+) -> Result<(Router, String), TransportError> {
     let listen: Vec<String> = if listen.is_empty() {
         vec![DEFAULT_LISTEN.to_owned()]
     } else {
@@ -80,7 +162,7 @@ pub async fn open_router(listen: &[String]) -> Result<(Router, String), Transpor
             .iter()
             .map(|e| resolve_port_zero(e))
             .collect::<Result<Vec<_>, _>>()?;
-        let config = router_config(&resolved)?;
+        let config = make_config(&resolved)?;
         match zenoh::open(config).await {
             Ok(session) => {
                 let endpoint = resolved[0].clone();
@@ -102,9 +184,11 @@ pub async fn open_router(listen: &[String]) -> Result<(Router, String), Transpor
     Err(last_error.unwrap_or(TransportError::Closed))
 }
 
-/// For `tcp/ADDR:0[?…][#…]`, the `ADDR:0` part.
+/// For `tcp/ADDR:0[?…][#…]` (or `tls/…`), the `ADDR:0` part.
 fn port_zero_address(endpoint: &str) -> Option<&str> {
-    let rest = endpoint.strip_prefix("tcp/")?;
+    let rest = endpoint
+        .strip_prefix("tcp/")
+        .or_else(|| endpoint.strip_prefix("tls/"))?;
     let address = rest.split(['?', '#']).next()?;
     address.ends_with(":0").then_some(address)
 }
@@ -142,6 +226,7 @@ mod tests {
         assert_eq!(port_zero_address("tcp/127.0.0.1:7447"), None);
         assert_eq!(port_zero_address("tcp/127.0.0.1:10"), None);
         assert_eq!(port_zero_address("udp/127.0.0.1:0"), None);
+        assert_eq!(port_zero_address("tls/127.0.0.1:0"), Some("127.0.0.1:0"));
     }
 
     #[test]

@@ -207,3 +207,62 @@ async fn a_sigkilled_clients_token_vanishes() {
     );
     let _ = child.wait();
 }
+
+/// The bench's bare baseline: three peers on a stepped ring run every round (each waits for
+/// both neighbours' value of its round, so a lost or misrouted payload would hang it) and end
+/// together; a wall peer runs its rounds at its period.
+#[tokio::test(flavor = "multi_thread")]
+async fn bare_ring_peers_run_every_round() {
+    use crate::bare::{BarePace, BarePeer, run_bare_peer};
+    let fixture = fixture().await;
+    let endpoints = vec![fixture.endpoint.clone()];
+    let peers = (1..=3).map(|id| {
+        let endpoints = endpoints.clone();
+        tokio::spawn(async move {
+            let peer = BarePeer {
+                id,
+                agents: 3,
+                rounds: 200,
+                payload_bytes: 40,
+                pace: BarePace::Stepped,
+            };
+            run_bare_peer(&endpoints, &peer).await
+        })
+    });
+    let reports = guarded("the stepped bare ring", futures_join(peers.collect())).await;
+    for report in reports {
+        let report = report.expect("the peer task").expect("the peer runs");
+        assert_eq!(report.rounds, 200);
+        assert!(report.run_s > 0.0);
+    }
+    let wall = (1..=2).map(|id| {
+        let endpoints = endpoints.clone();
+        tokio::spawn(async move {
+            let peer = BarePeer {
+                id,
+                agents: 2,
+                rounds: 5,
+                payload_bytes: 8,
+                pace: BarePace::Wall {
+                    period: Duration::from_millis(10),
+                },
+            };
+            run_bare_peer(&endpoints, &peer).await
+        })
+    });
+    for report in guarded("the wall bare ring", futures_join(wall.collect())).await {
+        let report = report.expect("the peer task").expect("the peer runs");
+        // Five rounds end at the fifth period after the start.
+        assert!(report.run_s >= 0.05, "{report:?}");
+    }
+}
+
+async fn futures_join<T>(
+    handles: Vec<tokio::task::JoinHandle<T>>,
+) -> Vec<Result<T, tokio::task::JoinError>> {
+    let mut out = Vec::new();
+    for handle in handles {
+        out.push(handle.await);
+    }
+    out
+}

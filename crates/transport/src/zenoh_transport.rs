@@ -19,8 +19,8 @@ use zenoh::sample::SampleKind;
 use crate::handles::PublishBackend;
 use crate::keyexpr::check_key_expr;
 use crate::{
-    Alive, BoxFuture, LivelinessToken, LivelinessWatch, PublishOptions, Publisher, QueryHandler,
-    Queryable, Reply, Sample, Subscription, Transport, TransportError,
+    Alive, BoxFuture, Delivery, LivelinessToken, LivelinessWatch, PublishOptions, Publisher,
+    QueryHandler, Queryable, Reply, Subscription, Transport, TransportError,
 };
 
 /// How long [`ZenohTransport::client`] waits for the router before giving up.
@@ -152,6 +152,22 @@ pub fn client_config(
     Ok(config)
 }
 
+/// Sets the link lease: how long a session may stay silent before the other side closes it
+/// (Zenoh's default is 10 s; keep-alives go out four times per lease). Each side closes the link
+/// by the lease the *other* side declared, so routers and clients of a run should use the same.
+/// Shorter leases notice partitions sooner; under about 3 s, busy hosts risk false expirations.
+///
+/// ```
+/// let mut config = transport::client_config(&["tcp/127.0.0.1:7447".into()], None)?;
+/// transport::set_lease(&mut config, std::time::Duration::from_secs(3))?;
+/// assert_eq!(config.get_json("transport/link/tx/lease").ok().as_deref(), Some("3000"));
+/// # Ok::<(), transport::TransportError>(())
+/// ```
+pub fn set_lease(config: &mut zenoh::Config, lease: Duration) -> Result<(), TransportError> {
+    let ms = u64::try_from(lease.as_millis()).unwrap_or(u64::MAX).max(1);
+    insert(config, "transport/link/tx/lease", &ms.to_string())
+}
+
 /// Reads a user's Zenoh JSON5 configuration file. The file is authoritative (mode, TLS, access
 /// control, timeouts …); only `connect/endpoints` is replaced, when `endpoints` is non-empty.
 pub fn config_from_file(
@@ -257,7 +273,7 @@ impl Transport for ZenohTransport {
             .declare_subscriber(ke)
             .callback(move |sample: zenoh::sample::Sample| {
                 if sample.kind() == SampleKind::Put {
-                    let _ = sender.send(Sample {
+                    let _ = sender.send(Delivery {
                         key: sample.key_expr().as_str().to_owned(),
                         payload: sample.payload().to_bytes().into_owned(),
                     });

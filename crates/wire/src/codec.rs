@@ -8,7 +8,7 @@ use crate::message::Message;
 
 /// The protocol version this build speaks. Bump it on any change of a type in
 /// [`crate::message`] (see `docs/PROTOCOL.md`, "Versioning").
-pub const PROTOCOL_VERSION: u16 = 1;
+pub const PROTOCOL_VERSION: u16 = 2;
 
 /// The two bytes every frame starts with: ASCII `"FL"`.
 pub const MAGIC: [u8; 2] = *b"FL";
@@ -273,21 +273,22 @@ mod tests {
     /// Pins the body layout of one message. If this fails, the wire format changed: bump
     /// `PROTOCOL_VERSION` and update this test and `docs/PROTOCOL.md`.
     #[test]
-    fn body_layout_of_protocol_version_1_is_stable() {
+    fn body_layout_of_protocol_version_2_is_stable() {
         let message = Message::State {
-            header: Header::new("ab", Sender::Agent(3), 300, 0.5),
+            header: Header::new("ab", Sender::Agent(3), 300, 0.5).sent_at(200),
             xi: vec![1.0],
         };
-        let mut expected = vec![b'F', b'L', 1, 0];
+        let mut expected = vec![b'F', b'L', 2, 0];
         expected.push(0); // Message::State discriminant (varint)
-        expected.push(1); // header.version = 1 (varint)
+        expected.push(2); // header.version = 2 (varint)
         expected.extend_from_slice(&[2, b'a', b'b']); // run_id: length varint + UTF-8
         expected.extend_from_slice(&[0, 3]); // Sender::Agent discriminant, id 3
         expected.extend_from_slice(&[0xac, 0x02]); // stamp 300 (varint)
         expected.extend_from_slice(&0.5f64.to_le_bytes()); // time
+        expected.extend_from_slice(&[0xc8, 0x01]); // sent_us 200 (varint)
         expected.push(1); // xi length
         expected.extend_from_slice(&1.0f64.to_le_bytes());
-        assert_eq!(PROTOCOL_VERSION, 1);
+        assert_eq!(PROTOCOL_VERSION, 2);
         assert_eq!(encode(&message), expected);
     }
 }

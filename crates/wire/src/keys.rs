@@ -16,6 +16,7 @@
 //!
 //! Agent ids `<i>` are written in decimal, 1-based, without leading zeros.
 
+use crate::AgentId;
 use crate::message::{MessageKind, Sender};
 
 /// The first chunk of every key.
@@ -105,27 +106,27 @@ impl std::str::FromStr for RunId {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum KeyKind {
     /// `state/<i>`: agent i's ξᵢ.
-    State(u32),
+    State(AgentId),
     /// `telemetry/<i>`: agent i's control-update records.
-    Telemetry(u32),
+    Telemetry(AgentId),
     /// `status/<i>`: agent i's status.
-    Status(u32),
+    Status(AgentId),
     /// `status/supervisor`: the supervisor's status.
     SupervisorStatus,
     /// `event/<i>`: agent i's events.
-    Event(u32),
+    Event(AgentId),
     /// `join/<i>`: agent i's join announcement.
-    Join(u32),
+    Join(AgentId),
     /// `command`: commands to all agents.
     Command,
     /// `alive/agent/<i>`: agent i's liveliness token.
-    AgentAlive(u32),
+    AgentAlive(AgentId),
     /// `alive/supervisor`: the supervisor's liveliness token.
     SupervisorAlive,
     /// `query/agent/<i>`: agent i's queryable.
-    AgentQuery(u32),
+    AgentQuery(AgentId),
     /// `replay/<i>`: requests that agent i re-publish its states (any agent may send one).
-    Replay(u32),
+    Replay(AgentId),
 }
 
 impl KeyKind {
@@ -158,8 +159,8 @@ pub struct Key {
 }
 
 impl Key {
-    /// The agent the key concerns, if any (1-based).
-    pub fn agent(&self) -> Option<u32> {
+    /// The agent the key concerns, if any.
+    pub fn agent(&self) -> Option<AgentId> {
         match self.kind {
             KeyKind::State(a)
             | KeyKind::Telemetry(a)
@@ -183,7 +184,7 @@ impl Key {
             | KeyKind::Status(a)
             | KeyKind::Event(a)
             | KeyKind::Join(a)
-            | KeyKind::AgentQuery(a) => Some(Sender::Agent(a)),
+            | KeyKind::AgentQuery(a) => Some(Sender::Agent(a.get())),
             KeyKind::SupervisorStatus => Some(Sender::Supervisor),
             KeyKind::Command
             | KeyKind::AgentAlive(_)
@@ -220,14 +221,15 @@ pub fn run_all(run: &RunId) -> String {
     key(run, "**")
 }
 
-/// `flotilla/<run>/state/<agent>`: agent `agent`'s `State` messages (agent 1-based).
+/// `flotilla/<run>/state/<agent>`: agent `agent`'s `State` messages (written 1-based).
 ///
 /// ```
 /// let run = wire::keys::RunId::new("r1")?;
-/// assert_eq!(wire::keys::state(&run, 3), "flotilla/r1/state/3");
+/// let third = wire::AgentId::new(3).unwrap();
+/// assert_eq!(wire::keys::state(&run, third), "flotilla/r1/state/3");
 /// # Ok::<(), wire::keys::RunIdError>(())
 /// ```
-pub fn state(run: &RunId, agent: u32) -> String {
+pub fn state(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("state/{agent}"))
 }
 
@@ -237,7 +239,7 @@ pub fn state_all(run: &RunId) -> String {
 }
 
 /// `flotilla/<run>/telemetry/<agent>`: agent `agent`'s `Telemetry` messages.
-pub fn telemetry(run: &RunId, agent: u32) -> String {
+pub fn telemetry(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("telemetry/{agent}"))
 }
 
@@ -247,7 +249,7 @@ pub fn telemetry_all(run: &RunId) -> String {
 }
 
 /// `flotilla/<run>/status/<agent>`: agent `agent`'s `Status` messages.
-pub fn status(run: &RunId, agent: u32) -> String {
+pub fn status(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("status/{agent}"))
 }
 
@@ -262,7 +264,7 @@ pub fn status_all(run: &RunId) -> String {
 }
 
 /// `flotilla/<run>/event/<agent>`: agent `agent`'s `Event` messages.
-pub fn event(run: &RunId, agent: u32) -> String {
+pub fn event(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("event/{agent}"))
 }
 
@@ -272,7 +274,7 @@ pub fn event_all(run: &RunId) -> String {
 }
 
 /// `flotilla/<run>/join/<agent>`: agent `agent`'s `Join` announcements.
-pub fn join(run: &RunId, agent: u32) -> String {
+pub fn join(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("join/{agent}"))
 }
 
@@ -287,7 +289,7 @@ pub fn command(run: &RunId) -> String {
 }
 
 /// `flotilla/<run>/alive/agent/<agent>`: agent `agent`'s liveliness token.
-pub fn agent_alive(run: &RunId, agent: u32) -> String {
+pub fn agent_alive(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("alive/agent/{agent}"))
 }
 
@@ -307,12 +309,12 @@ pub fn alive_all(run: &RunId) -> String {
 }
 
 /// `flotilla/<run>/replay/<agent>`: replay requests to agent `agent` (docs/PROTOCOL.md §9.5).
-pub fn replay(run: &RunId, agent: u32) -> String {
+pub fn replay(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("replay/{agent}"))
 }
 
 /// `flotilla/<run>/query/agent/<agent>`: agent `agent`'s queryable.
-pub fn agent_query(run: &RunId, agent: u32) -> String {
+pub fn agent_query(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("query/agent/{agent}"))
 }
 
@@ -322,13 +324,13 @@ pub fn agent_query_all(run: &RunId) -> String {
 }
 
 /// Parses a 1-based agent id written without sign or leading zeros.
-fn parse_agent(chunk: &str) -> Option<u32> {
+fn parse_agent(chunk: &str) -> Option<AgentId> {
     let canonical =
         !chunk.is_empty() && chunk.bytes().all(|b| b.is_ascii_digit()) && !chunk.starts_with('0');
     if !canonical {
         return None;
     }
-    chunk.parse().ok()
+    chunk.parse().ok().and_then(AgentId::new)
 }
 
 /// Parses a concrete key built by this module back into its run and kind; `None` for anything
@@ -337,8 +339,9 @@ fn parse_agent(chunk: &str) -> Option<u32> {
 /// ```
 /// use wire::keys::{self, KeyKind, RunId};
 /// let run = RunId::new("r1")?;
-/// let key = keys::parse(&keys::agent_alive(&run, 7)).expect("a key of ours");
-/// assert_eq!((key.run, key.kind), (run, KeyKind::AgentAlive(7)));
+/// let seventh = wire::AgentId::new(7).unwrap();
+/// let key = keys::parse(&keys::agent_alive(&run, seventh)).expect("a key of ours");
+/// assert_eq!((key.run, key.kind), (run, KeyKind::AgentAlive(seventh)));
 /// assert_eq!(keys::parse("flotilla/r1/state/*"), None);
 /// # Ok::<(), wire::keys::RunIdError>(())
 /// ```
@@ -376,7 +379,7 @@ mod tests {
     }
 
     fn arb_kind() -> impl Strategy<Value = KeyKind> {
-        let agent = 1..=u32::MAX;
+        let agent = (1..=u32::MAX).prop_map(|a| AgentId::new(a).expect("nonzero"));
         prop_oneof![
             agent.clone().prop_map(KeyKind::State),
             agent.clone().prop_map(KeyKind::Telemetry),
@@ -467,16 +470,28 @@ mod tests {
     fn keys_name_their_sender() {
         let run = RunId::new("r").expect("valid");
         let sender_of = |text: String| parse(&text).and_then(|k| k.sender());
-        assert_eq!(sender_of(state(&run, 2)), Some(Sender::Agent(2)));
-        assert_eq!(sender_of(telemetry(&run, 5)), Some(Sender::Agent(5)));
+        assert_eq!(
+            sender_of(state(&run, AgentId::new(2).unwrap())),
+            Some(Sender::Agent(2))
+        );
+        assert_eq!(
+            sender_of(telemetry(&run, AgentId::new(5).unwrap())),
+            Some(Sender::Agent(5))
+        );
         assert_eq!(sender_of(supervisor_status(&run)), Some(Sender::Supervisor));
-        assert_eq!(sender_of(agent_query(&run, 9)), Some(Sender::Agent(9)));
+        assert_eq!(
+            sender_of(agent_query(&run, AgentId::new(9).unwrap())),
+            Some(Sender::Agent(9))
+        );
         assert_eq!(sender_of(command(&run)), None);
-        assert_eq!(sender_of(agent_alive(&run, 1)), None);
+        assert_eq!(sender_of(agent_alive(&run, AgentId::new(1).unwrap())), None);
         assert_eq!(
             parse(&supervisor_alive(&run)).map(|k| k.agent()),
             Some(None)
         );
-        assert_eq!(parse(&join(&run, 4)).and_then(|k| k.agent()), Some(4));
+        assert_eq!(
+            parse(&join(&run, AgentId::new(4).unwrap())).and_then(|k| k.agent()),
+            AgentId::new(4)
+        );
     }
 }

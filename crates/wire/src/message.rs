@@ -8,6 +8,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::AgentId;
+use crate::timing::AgentTiming;
+
 /// Who sent a message: an agent (vehicle or information-only), the supervisor or the launcher.
 ///
 /// Agent ids are 1-based, as in the dissertation and everywhere a user sees them; `Agent(0)` is
@@ -20,6 +23,21 @@ pub enum Sender {
     Supervisor,
     /// `flotilla launch` (the orchestrator and recorder).
     Launcher,
+}
+
+impl Sender {
+    /// The agent, if an agent sent it (`None` for agent id 0, which is never valid).
+    ///
+    /// ```
+    /// assert_eq!(wire::Sender::Agent(3).agent(), wire::AgentId::new(3));
+    /// assert_eq!(wire::Sender::Supervisor.agent(), None);
+    /// ```
+    pub fn agent(&self) -> Option<AgentId> {
+        match self {
+            Sender::Agent(id) => AgentId::new(*id),
+            Sender::Supervisor | Sender::Launcher => None,
+        }
+    }
 }
 
 /// The header every message carries.
@@ -38,6 +56,10 @@ pub struct Header {
     pub stamp: u64,
     /// The sender's simulated time in seconds at `stamp`.
     pub time: f64,
+    /// When the sender built the message: microseconds since the run's origin on the sender's
+    /// monotonic clock (docs/PROTOCOL.md §9.10); 0 before the run's `Start`. Receivers measure
+    /// a message's age at use against it.
+    pub sent_us: u64,
 }
 
 impl Header {
@@ -56,7 +78,19 @@ impl Header {
             sender,
             stamp,
             time,
+            sent_us: 0,
         }
+    }
+
+    /// The same header, sent `sent_us` microseconds after the run's origin.
+    ///
+    /// ```
+    /// let header = wire::Header::new("r", wire::Sender::Agent(1), 4, 0.4).sent_at(1_250);
+    /// assert_eq!(header.sent_us, 1_250);
+    /// ```
+    pub fn sent_at(mut self, sent_us: u64) -> Self {
+        self.sent_us = sent_us;
+        self
     }
 }
 
@@ -105,19 +139,42 @@ pub struct Measures {
     pub tracking_error: f64,
 }
 
-/// Message counters of an agent since it started (a restarted agent starts again at 0).
+/// Message counters (docs/PROTOCOL.md §9.2): of an agent since it started (a restarted agent
+/// starts again at 0), or of a whole run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Counters {
-    /// `State` messages published.
+    /// `State` messages published (one per live agent per tick k < K in stepped mode; replays
+    /// are not counted).
     pub sent: u64,
-    /// `State` messages received from in-neighbours and accepted.
+    /// Neighbour values used in updates (a value that arrived but no update used is not
+    /// counted).
     pub received: u64,
-    /// Received messages discarded by the link impairments (dropout).
+    /// Neighbour values an update wanted but dropout lost.
     pub dropped: u64,
-    /// Inbound messages rejected: undecodable, wrong version or run, spoofed, non-finite.
+    /// Inbound messages rejected: undecodable, wrong version or run, spoofed, non-finite, or a
+    /// state of the wrong dimension.
     pub rejected: u64,
     /// Encoded bytes of the `State` messages published.
     pub bytes_sent: u64,
+}
+
+impl Counters {
+    /// The counters of two agent lives (or runs) together.
+    ///
+    /// ```
+    /// let a = wire::Counters { sent: 2, received: 3, ..Default::default() };
+    /// let b = wire::Counters { sent: 1, dropped: 4, ..Default::default() };
+    /// assert_eq!(a.plus(&b), wire::Counters { sent: 3, received: 3, dropped: 4, ..Default::default() });
+    /// ```
+    pub fn plus(&self, other: &Counters) -> Counters {
+        Counters {
+            sent: self.sent + other.sent,
+            received: self.received + other.received,
+            dropped: self.dropped + other.dropped,
+            rejected: self.rejected + other.rejected,
+            bytes_sent: self.bytes_sent + other.bytes_sent,
+        }
+    }
 }
 
 /// What the supervisor (or launcher) tells the agents.
@@ -127,6 +184,9 @@ pub enum Command {
     Start {
         /// The first tick of the run.
         start_stamp: u64,
+        /// The instant tick `start_stamp` begins, on the supervisor's clock: wall-mode agents
+        /// on the same clock pace their ticks from it (docs/PROTOCOL.md §9.6).
+        origin: RunOrigin,
     },
     /// Switch to formation pattern `index` (0-based position in the scenario's pattern list)
     /// from tick `start_stamp` on.
@@ -146,6 +206,16 @@ pub enum Command {
     /// The supervisor's state after its check at tick `check_stamp` (PROTOCOL §9.7): which
     /// pattern is in force from `check_stamp + L` on, and what was completed.
     Decision(Decision),
+}
+
+/// An instant on one host's monotonic clock (`CLOCK_MONOTONIC`), with the identity of that
+/// clock: two processes share a clock exactly when they run under the same kernel boot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RunOrigin {
+    /// The clock: a hash of the host's boot id (0 when it is unknown, which matches nothing).
+    pub clock: u64,
+    /// Nanoseconds on that clock.
+    pub monotonic_ns: u64,
 }
 
 /// The pattern sequencer's state after one check (`control::sequencer`), as the supervisor
@@ -245,6 +315,8 @@ pub enum Message {
         /// The latest supervisor decision this agent holds (formation runs), for a restarted
         /// supervisor to rebuild its state from.
         decision: Option<Decision>,
+        /// How well this agent's life kept time so far (agents; `None` from the supervisor).
+        timing: Option<AgentTiming>,
     },
     /// A (re)started agent announcing the first tick it will publish.
     Join {
@@ -393,6 +465,7 @@ mod tests {
                 counters: Counters::default(),
                 telemetry_sent: 0,
                 decision: None,
+                timing: None,
             },
             Message::Join {
                 header: h.clone(),

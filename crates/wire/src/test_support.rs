@@ -1,9 +1,11 @@
 //! Proptest strategies over every message kind, and access to every float in a message.
 
+use crate::AgentId;
 use crate::message::{
-    AgentEvent, Command, Counters, Decision, Header, Measures, Message, Phase, Sender,
+    AgentEvent, Command, Counters, Decision, Header, Measures, Message, Phase, RunOrigin, Sender,
     VehicleSample,
 };
+use crate::timing::{AgentTiming, LinkAge, Quantiles, SlowTick, UpdateCounts};
 use proptest::prelude::*;
 
 /// Finite floats of every magnitude, both signs, zeros and subnormals.
@@ -16,8 +18,16 @@ fn arb_vec() -> impl Strategy<Value = Vec<f64>> {
 }
 
 fn arb_header(sender: impl Strategy<Value = Sender>) -> impl Strategy<Value = Header> {
-    ("[A-Za-z0-9._-]{1,24}", sender, any::<u64>(), arb_finite())
-        .prop_map(|(run, sender, stamp, time)| Header::new(run, sender, stamp, time))
+    (
+        "[A-Za-z0-9._-]{1,24}",
+        sender,
+        any::<u64>(),
+        arb_finite(),
+        any::<u64>(),
+    )
+        .prop_map(|(run, sender, stamp, time, sent_us)| {
+            Header::new(run, sender, stamp, time).sent_at(sent_us)
+        })
 }
 
 fn arb_agent_header() -> impl Strategy<Value = Header> {
@@ -56,7 +66,17 @@ fn arb_phase() -> impl Strategy<Value = Phase> {
 
 fn arb_command() -> impl Strategy<Value = Command> {
     prop_oneof![
-        any::<u64>().prop_map(|start_stamp| Command::Start { start_stamp }),
+        (any::<u64>(), any::<u64>(), any::<u64>()).prop_map(
+            |(start_stamp, clock, monotonic_ns)| {
+                Command::Start {
+                    start_stamp,
+                    origin: RunOrigin {
+                        clock,
+                        monotonic_ns,
+                    },
+                }
+            }
+        ),
         (any::<u32>(), any::<u64>())
             .prop_map(|(index, start_stamp)| Command::Pattern { index, start_stamp }),
         Just(Command::Finish),
@@ -80,6 +100,48 @@ fn arb_decision() -> impl Strategy<Value = Decision> {
                 current_start,
                 pending,
                 completed,
+            },
+        )
+}
+
+fn arb_quantiles() -> impl Strategy<Value = Quantiles> {
+    (any::<u64>(), arb_finite(), arb_finite(), arb_finite()).prop_map(
+        |(count, p50_s, p99_s, max_s)| Quantiles {
+            count,
+            p50_s,
+            p99_s,
+            max_s,
+        },
+    )
+}
+
+fn arb_timing() -> impl Strategy<Value = AgentTiming> {
+    let link = (1..=u32::MAX, arb_quantiles()).prop_map(|(from, age_s)| LinkAge {
+        from: AgentId::new(from).expect("not zero"),
+        age_s,
+    });
+    (
+        (any::<u64>(), arb_finite(), arb_finite()),
+        any::<[u64; 4]>(),
+        (arb_quantiles(), arb_quantiles()),
+        proptest::collection::vec(link, 0..4),
+        prop::option::of((any::<u64>(), arb_finite())),
+    )
+        .prop_map(
+            |((ticks, wall_s, busy_s), u, (period_s, lateness_s), links, slowest)| AgentTiming {
+                ticks,
+                wall_s,
+                busy_s,
+                updates: UpdateCounts {
+                    due: u[0],
+                    done: u[1],
+                    late: u[2],
+                    missed: u[3],
+                },
+                period_s,
+                lateness_s,
+                links,
+                slowest_tick: slowest.map(|(tick, busy_s)| SlowTick { tick, busy_s }),
             },
         )
 }
@@ -126,28 +188,32 @@ pub fn arb_message() -> impl Strategy<Value = Message> {
             any::<[u64; 5]>(),
             any::<u64>(),
             prop::option::of(arb_decision()),
+            prop::option::of(arb_timing()),
         )
-            .prop_map(|(header, phase, pattern, m, c, telemetry_sent, decision)| {
-                Message::Status {
-                    header,
-                    phase,
-                    pattern,
-                    measures: Measures {
-                        goal_error: m.0,
-                        sync_error: m.1,
-                        tracking_error: m.2,
-                    },
-                    counters: Counters {
-                        sent: c[0],
-                        received: c[1],
-                        dropped: c[2],
-                        rejected: c[3],
-                        bytes_sent: c[4],
-                    },
-                    telemetry_sent,
-                    decision,
+            .prop_map(
+                |(header, phase, pattern, m, c, telemetry_sent, decision, timing)| {
+                    Message::Status {
+                        header,
+                        phase,
+                        pattern,
+                        measures: Measures {
+                            goal_error: m.0,
+                            sync_error: m.1,
+                            tracking_error: m.2,
+                        },
+                        counters: Counters {
+                            sent: c[0],
+                            received: c[1],
+                            dropped: c[2],
+                            rejected: c[3],
+                            bytes_sent: c[4],
+                        },
+                        telemetry_sent,
+                        decision,
+                        timing,
+                    }
                 }
-            }),
+            ),
         (arb_agent_header(), any::<u64>()).prop_map(|(header, start_stamp)| Message::Join {
             header,
             start_stamp
@@ -187,13 +253,31 @@ pub fn float_slots(message: &mut Message) -> Vec<&mut f64> {
             slots
         }
         Message::Status {
-            header, measures, ..
-        } => vec![
-            &mut header.time,
-            &mut measures.goal_error,
-            &mut measures.sync_error,
-            &mut measures.tracking_error,
-        ],
+            header,
+            measures,
+            timing,
+            ..
+        } => {
+            let mut slots = vec![
+                &mut header.time,
+                &mut measures.goal_error,
+                &mut measures.sync_error,
+                &mut measures.tracking_error,
+            ];
+            if let Some(t) = timing {
+                slots.extend([&mut t.wall_s, &mut t.busy_s]);
+                for q in [&mut t.period_s, &mut t.lateness_s]
+                    .into_iter()
+                    .chain(t.links.iter_mut().map(|l| &mut l.age_s))
+                {
+                    slots.extend([&mut q.p50_s, &mut q.p99_s, &mut q.max_s]);
+                }
+                if let Some(slow) = &mut t.slowest_tick {
+                    slots.push(&mut slow.busy_s);
+                }
+            }
+            slots
+        }
         Message::Join { header, .. }
         | Message::Command { header, .. }
         | Message::Event { header, .. }

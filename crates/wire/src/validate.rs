@@ -27,7 +27,7 @@ impl Expected {
     /// ```
     /// use wire::{keys, Expected, Sender};
     /// let run = keys::RunId::new("r")?;
-    /// let expected = Expected::for_key(&run, &keys::state(&run, 2));
+    /// let expected = Expected::for_key(&run, &keys::state(&run, wire::AgentId::new(2).unwrap()));
     /// assert_eq!(expected.sender_from_key, Some(Sender::Agent(2)));
     /// # Ok::<(), wire::keys::RunIdError>(())
     /// ```
@@ -225,6 +225,7 @@ pub fn accept(frame: &[u8], expected: &Expected) -> Result<Message, InboundError
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::AgentId;
     use crate::codec::encode;
     use crate::keys;
     use crate::message::{Command, Header};
@@ -288,7 +289,7 @@ mod tests {
         if let Message::State { header, .. } = &mut message {
             header.time = f64::INFINITY;
         }
-        let expected = Expected::for_key(&run(), &keys::state(&run(), 1));
+        let expected = Expected::for_key(&run(), &keys::state(&run(), AgentId::new(1).unwrap()));
         assert_eq!(
             validate(&message, &expected),
             Err(Rejection::NonFinite {
@@ -300,7 +301,7 @@ mod tests {
 
     #[test]
     fn spoofed_sender_is_rejected() {
-        let expected = Expected::for_key(&run(), &keys::state(&run(), 2));
+        let expected = Expected::for_key(&run(), &keys::state(&run(), AgentId::new(2).unwrap()));
         assert_eq!(
             validate(&state(Sender::Agent(3)), &expected),
             Err(Rejection::SpoofedSender {
@@ -334,7 +335,8 @@ mod tests {
             header: Header::new("run-7", Sender::Agent(2), 3, 0.03),
             start_stamp: 3,
         };
-        let on_state_key = Expected::for_key(&run(), &keys::state(&run(), 2));
+        let on_state_key =
+            Expected::for_key(&run(), &keys::state(&run(), AgentId::new(2).unwrap()));
         assert_eq!(on_state_key.kind_from_key, Some(MessageKind::State));
         assert_eq!(
             validate(&join, &on_state_key),
@@ -344,7 +346,7 @@ mod tests {
             })
         );
         assert_eq!(validate(&state(Sender::Agent(2)), &on_state_key), Ok(()));
-        let on_join_key = Expected::for_key(&run(), &keys::join(&run(), 2));
+        let on_join_key = Expected::for_key(&run(), &keys::join(&run(), AgentId::new(2).unwrap()));
         assert_eq!(validate(&join, &on_join_key), Ok(()));
         assert_eq!(
             accept(&encode(&join), &on_state_key).map_err(|e| e.label()),
@@ -379,7 +381,7 @@ mod tests {
         if let Message::State { header, .. } = &mut message {
             header.version = PROTOCOL_VERSION + 1;
         }
-        let expected = Expected::for_key(&run(), &keys::state(&run(), 1));
+        let expected = Expected::for_key(&run(), &keys::state(&run(), AgentId::new(1).unwrap()));
         assert_eq!(
             validate(&message, &expected),
             Err(Rejection::HeaderVersion {
@@ -390,7 +392,7 @@ mod tests {
 
     #[test]
     fn accept_labels_decode_failures() {
-        let expected = Expected::for_key(&run(), &keys::state(&run(), 1));
+        let expected = Expected::for_key(&run(), &keys::state(&run(), AgentId::new(1).unwrap()));
         let mut frame = encode(&state(Sender::Agent(1)));
         assert!(accept(&frame, &expected).is_ok());
         frame.push(0);

@@ -12,7 +12,7 @@
 mod agent;
 pub mod design;
 pub mod lyapunov;
-mod vehicle_agent;
+mod spacecraft_agent;
 
 #[cfg(test)]
 mod closed_loop_tests;
@@ -22,8 +22,9 @@ pub use design::{DesignError, SecondOrderDesign};
 pub use lyapunov::{
     AgentLyapunovInput, Lyapunov, lyapunov, spacecraft_lyapunov, virtual_structure_lyapunov,
 };
-pub use vehicle_agent::{
-    VehicleAgent, VehicleSetup, VehicleSnapshot, integrate_xi, received_xi, seed_from_neighbours,
+pub use spacecraft_agent::{
+    SpacecraftAgent, SpacecraftSetup, SpacecraftSnapshot, integrate_xi, received_xi,
+    seed_from_neighbours,
 };
 
 use crate::virtual_structure::{self, CoordinationVector, FormationPattern, VirtualStructureGains};

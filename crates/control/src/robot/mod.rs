@@ -9,6 +9,7 @@
 //! | [`SaturationVelocityController`] | (5.58)/(5.59) |
 //! | [`BacksteppingController`] | nonsmooth backstepping (5.60)–(5.62) |
 //! | [`simulate_dynamic_tracking`] | a sampled closed loop of the dynamic model |
+//! | [`WheelLoop`] | the testbed's PID wheel-velocity loop between `v^c, ω^c` and the robot (Fig. 5.11) |
 //!
 //! The kinematic (velocity-commanded) robot runs in `crate::uav::simulate_velocity_tracking`
 //! with `VelocityPlant::Kinematic`.
@@ -19,6 +20,7 @@ mod model;
 #[cfg(test)]
 mod tracking_tests;
 mod velocity;
+mod wheels;
 
 pub use backstepping::{
     BacksteppingController, BacksteppingOutput, clf_cross_term, drift, input_matrix,
@@ -28,3 +30,4 @@ pub use model::{ActuatorLimits, ForceTorque, RobotParams, RobotState, dynamics, 
 pub use velocity::{
     DiscontinuousVelocityController, SaturationVelocityController, VelocityLaw, sgn,
 };
+pub use wheels::{WheelLoop, WheelState};

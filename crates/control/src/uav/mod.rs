@@ -18,6 +18,7 @@
 //! [`SaturationController::track`] at every control update with the measured pose and the
 //! reference sample; hold the command while the plant integrates.
 
+mod agent;
 mod bounds;
 mod clf;
 mod closed_loop;
@@ -29,6 +30,7 @@ mod saturation_controller;
 mod tracking_tests;
 mod trail;
 
+pub use agent::UavAgent;
 pub use bounds::TheoreticalBounds;
 pub use clf::{clf_gradient, clf_rate, clf_value, p_function, w_function, w_is_positive_definite};
 pub use closed_loop::{

@@ -1,5 +1,6 @@
 //! One fixed-wing UAV of a trail formation, as a plain struct: the tracking layer and the plant
-//! of BRIEF §2 for a UAV whose information layer is the consensus clock ξᵢ (3.7).
+//! (ARCHITECTURE.md, "Three layers") of a UAV whose information layer is the consensus clock
+//! ξᵢ (3.7), [`super::UavAgent`].
 //!
 //! Per tick: [`TrailUav::sense`] with the path time of its slot (from its clock ξᵢ at the
 //! tick) takes the reference sample there and runs the saturation controller (5.34)/(5.35) on

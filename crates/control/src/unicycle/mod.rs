@@ -20,8 +20,8 @@ mod spiral;
 mod spiral_loop;
 mod tracker;
 
-pub use satisficing_agent::{SatisficingAgent, summed_terms};
-pub use spiral::SpiralFormation;
+pub use satisficing_agent::{SATISFICING_STATE_LEN, SatisficingAgent, summed_terms};
+pub use spiral::{DistanceChange, DistanceChanges, MAX_DISTANCE_CHANGES, SpiralFormation};
 pub use spiral_loop::{SpiralClosedLoop, SpiralStep, example_constants};
 pub use tracker::{SatisficingTracker, TrackerOutput};
 

@@ -10,17 +10,29 @@
 //! runs (4.30) on its neighbourhood's share of `F`.
 //!
 //! Per tick: [`SatisficingAgent::evaluate`] at the current pose and `s_i` (what it publishes),
-//! [`SatisficingAgent::update`] with the summed terms, [`SatisficingAgent::advance`] by `dt`
+//! [`SatisficingAgent::hold`] with the summed terms, [`SatisficingAgent::step_by`] `dt`
 //! (RK4 with `(v, ω)` held, `s_i ← s_i + ṡ_i dt` kept in `[s₁, s₂]`) — the order of
 //! [`SpiralClosedLoop::step`].
+//!
+//! As a [`Law`] (docs/PROTOCOL.md §9.8) the robot publishes `[s_i, β_i V_i, β_i ∂V_i/∂x_i ẋ_i,
+//! β_i ∂V_i/∂s]`, its parameter and its share of (4.29) at the tick; each update adds the shares
+//! of itself and of the neighbours heard **in agent order** (the centralized sum's order, so
+//! the sum is bit-identical to it) and holds `(v_i, ω_i)` and `ṡ_i` of (4.30); its snapshot
+//! records `ξ = [s_i]`, `state = [x, y, φ, x_h, y_h]`, `desired = z^d`, `controls = [v, ω,
+//! u_x, u_y]`.
 
 use super::{SatisficingTracker, SpiralClosedLoop, SpiralFormation, TrackerOutput};
+use crate::law::{Heard, Law, Snapshot, Step};
 use crate::satisficing::{FormationTerms, ParameterLaw, SatisficingError};
 use crate::trajectory::Pose;
 use crate::uav::{VelocityCommand, step_kinematics};
+use wire::{AgentId, Measures, VehicleSample};
+
+/// Components of a satisficing robot's published state: `s` and the three terms of (4.29).
+pub const SATISFICING_STATE_LEN: usize = 4;
 
 /// One robot of the spiral formation (module doc).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SatisficingAgent {
     /// Which robot of the formation (0-based), i.e. which place `z_i^d(s)` it tracks.
     index: usize,
@@ -31,10 +43,19 @@ pub struct SatisficingAgent {
     s: f64,
     /// `(v, ω)` and `ṡ_i` of the latest update, held over the step.
     held: Option<(VelocityCommand, f64)>,
+    /// The plant step of [`Law::advance`], seconds.
+    dt: f64,
+    /// The tracker at the current pose and `s`, or why it could not be formed.
+    output: Result<TrackerOutput, SatisficingError>,
+    /// What the robot publishes: `s` and its share of (4.29).
+    published: [f64; SATISFICING_STATE_LEN],
+    /// `max_j |s_i − s_j|` over the neighbours of the latest update.
+    sync_error: f64,
 }
 
 impl SatisficingAgent {
-    /// Robot `index` of `formation`, at `pose` with parameter `s`.
+    /// Robot `index` of `formation`, at `pose` with parameter `s`, stepped by `dt` seconds as a
+    /// [`Law`].
     pub fn new(
         index: usize,
         formation: SpiralFormation,
@@ -43,7 +64,7 @@ impl SatisficingAgent {
         pose: Pose,
         s: f64,
     ) -> Self {
-        Self {
+        let mut agent = Self {
             index,
             formation,
             law,
@@ -51,7 +72,26 @@ impl SatisficingAgent {
             pose,
             s,
             held: None,
-        }
+            dt: 0.0,
+            output: Err(SatisficingError::NonFinite { what: "the pose" }),
+            published: [s, 0.0, 0.0, 0.0],
+            sync_error: 0.0,
+        };
+        agent.refresh();
+        agent
+    }
+
+    /// The same robot with plant step `dt` seconds for [`Law::advance`].
+    pub fn with_step(mut self, dt: f64) -> Self {
+        self.dt = dt;
+        self
+    }
+
+    /// Re-evaluates the tracker at the current pose and `s`, and what the robot publishes.
+    fn refresh(&mut self) {
+        self.output = self.evaluate();
+        let t = self.output.as_ref().map(|o| o.terms).unwrap_or_default();
+        self.published = [self.s, t.measure, t.rate_x, t.rate_s];
     }
 
     /// The robots of a centralized closed loop, each with its own copy of `s`.
@@ -105,7 +145,7 @@ impl SatisficingAgent {
     /// The update: hold `own.command` (from [`Self::evaluate`] at this tick) and `ṡ_i` of
     /// (4.30) from `total`, the terms summed over this robot and the neighbours it heard.
     /// Returns `ṡ_i`.
-    pub fn update(&mut self, own: &TrackerOutput, total: &FormationTerms) -> f64 {
+    pub fn hold(&mut self, own: &TrackerOutput, total: &FormationTerms) -> f64 {
         let dx0_ds = self.formation.d_virtual_center_ds(self.s).norm();
         let s_dot = self.law.s_dot(self.s, total, dx0_ds);
         self.held = Some((own.command, s_dot));
@@ -114,11 +154,101 @@ impl SatisficingAgent {
 
     /// One step of `dt_s` with the held `(v, ω)` and `ṡ_i` (standing still, `s_i` fixed,
     /// before the first update).
-    pub fn advance(&mut self, dt_s: f64) {
+    pub fn step_by(&mut self, dt_s: f64) {
         if let Some((command, s_dot)) = self.held {
             self.pose = step_kinematics(&self.pose, command, dt_s);
             self.s = self.law.advance(self.s, s_dot, dt_s);
         }
+        self.refresh();
+    }
+}
+
+/// A neighbour's `s_j` and share of (4.29), from its published state.
+fn neighbour_share(value: &[f64]) -> Option<(f64, FormationTerms)> {
+    match *value {
+        [s, measure, rate_x, rate_s] => Some((
+            s,
+            FormationTerms {
+                measure,
+                rate_x,
+                rate_s,
+            },
+        )),
+        _ => None,
+    }
+}
+
+impl Law for SatisficingAgent {
+    fn state(&self) -> &[f64] {
+        &self.published
+    }
+
+    /// Adds this robot's share and the shares heard, in agent order, and holds the controls
+    /// and `ṡ_i` of (4.30). Does nothing where the control does not exist ([`Law::failure`]
+    /// reports it).
+    fn update(&mut self, _step: &Step, heard: &[Heard<'_>]) {
+        let Ok(own) = self.output else { return };
+        let me = AgentId::from_index(self.index);
+        let mut shares: Vec<(AgentId, f64, FormationTerms)> = heard
+            .iter()
+            .filter_map(|h| neighbour_share(h.value).map(|(s, t)| (h.sender, s, t)))
+            .collect();
+        shares.push((me, self.s, own.terms));
+        shares.sort_by_key(|(j, _, _)| *j);
+        let total = summed_terms(shares.iter().map(|(_, _, t)| t));
+        self.sync_error = shares
+            .iter()
+            .map(|(_, s, _)| (s - self.s).abs())
+            .fold(0.0, f64::max);
+        self.hold(&own, &total);
+    }
+
+    fn advance(&mut self) {
+        self.step_by(self.dt);
+    }
+
+    fn snapshot(&self, _pattern: usize) -> Snapshot {
+        let p = self.pose;
+        let goal_error = self.law.s2 - self.s;
+        let (z, desired, controls, tracking_error) = match &self.output {
+            Ok(o) => {
+                // As the study records it: z^d = z − e, and ‖z − z^d‖ from those numbers.
+                let desired = [o.z.x - o.error.x, o.z.y - o.error.y];
+                (
+                    [o.z.x, o.z.y],
+                    desired.to_vec(),
+                    vec![o.command.v, o.command.omega, o.u.x, o.u.y],
+                    (o.z.x - desired[0]).hypot(o.z.y - desired[1]),
+                )
+            }
+            Err(_) => ([f64::NAN; 2], Vec::new(), Vec::new(), f64::NAN),
+        };
+        Snapshot {
+            xi: vec![self.s],
+            vehicle: Some(VehicleSample {
+                state: vec![p.x, p.y, p.heading, z[0], z[1]],
+                desired,
+                controls,
+                tracking_error,
+                goal_error,
+                sync_error: self.sync_error,
+            }),
+            measures: Measures {
+                goal_error,
+                sync_error: self.sync_error,
+                tracking_error,
+            },
+        }
+    }
+
+    fn failure(&self) -> Option<String> {
+        self.output.as_ref().err().map(|e| {
+            format!(
+                "the satisficing control of robot {} does not exist at s = {}: {e}",
+                AgentId::from_index(self.index),
+                self.s
+            )
+        })
     }
 }
 
@@ -150,12 +280,14 @@ mod tests {
         let mut agents = SatisficingAgent::of_closed_loop(&sim);
         for _ in 0..35_000 {
             let step = sim.step(dt).expect("the centralized loop runs");
-            let outputs = agents.map(|a| a.evaluate().expect("each robot's control exists"));
+            let outputs = agents
+                .each_ref()
+                .map(|a| a.evaluate().expect("each robot's control exists"));
             let total = summed_terms(outputs.iter().map(|o| &o.terms));
             assert_eq!(total, step.terms);
             for (agent, own) in agents.iter_mut().zip(&outputs) {
-                assert_eq!(agent.update(own, &total), step.s_dot);
-                agent.advance(dt);
+                assert_eq!(agent.hold(own, &total), step.s_dot);
+                agent.step_by(dt);
             }
             for (agent, pose) in agents.iter().zip(&sim.poses) {
                 assert_eq!(agent.pose(), pose);
@@ -176,8 +308,8 @@ mod tests {
         let first = alone.evaluate().expect("control exists").terms.measure;
         for _ in 0..20_000 {
             let own = alone.evaluate().expect("control exists");
-            alone.update(&own, &own.terms);
-            alone.advance(0.01);
+            alone.hold(&own, &own.terms);
+            alone.step_by(0.01);
         }
         let last = alone.evaluate().expect("control exists").terms.measure;
         assert!(alone.s() > 0.0, "s advanced");
@@ -188,7 +320,7 @@ mod tests {
     fn before_its_first_update_a_robot_stands_still() {
         let sim = example();
         let [mut a, _] = SatisficingAgent::of_closed_loop(&sim);
-        a.advance(0.01);
+        a.step_by(0.01);
         assert_eq!(a.pose(), &sim.poses[0]);
         assert_eq!(a.s(), sim.s);
     }

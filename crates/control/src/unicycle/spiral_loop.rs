@@ -102,8 +102,14 @@ impl SpiralClosedLoop {
 
     /// Controls, terms and `ṡ` at the current state, without advancing.
     pub fn evaluate(&self) -> Result<SpiralStep, SatisficingError> {
+        self.evaluate_seen(&self.poses)
+    }
+
+    /// Controls, terms and `ṡ` from the poses `seen` (the measured poses: an overhead camera's,
+    /// with its noise) at the current `s`, without advancing.
+    pub fn evaluate_seen(&self, seen: &[Pose; 2]) -> Result<SpiralStep, SatisficingError> {
         let mut outputs = Vec::with_capacity(2);
-        for (i, pose) in self.poses.iter().enumerate() {
+        for (i, pose) in seen.iter().enumerate() {
             let f = &self.formation;
             outputs.push(self.tracker.update(
                 pose,
@@ -131,7 +137,18 @@ impl SpiralClosedLoop {
 
     /// One step of `dt_s`: evaluate, then advance the robots and `s`.
     pub fn step(&mut self, dt_s: f64) -> Result<SpiralStep, SatisficingError> {
-        let out = self.evaluate()?;
+        let poses = self.poses;
+        self.step_seen(poses, dt_s)
+    }
+
+    /// One step of `dt_s` with the controls and `ṡ` evaluated from the poses `seen`; the true
+    /// poses advance under them.
+    pub fn step_seen(
+        &mut self,
+        seen: [Pose; 2],
+        dt_s: f64,
+    ) -> Result<SpiralStep, SatisficingError> {
+        let out = self.evaluate_seen(&seen)?;
         let commands: [VelocityCommand; 2] = out.robots.map(|r| r.command);
         for (pose, command) in self.poses.iter_mut().zip(commands) {
             *pose = step_kinematics(pose, command, dt_s);

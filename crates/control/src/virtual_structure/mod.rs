@@ -9,13 +9,16 @@
 //!
 //! The per-agent entry points are [`rate`] (ξ̇_i, needed by (4.2)) and [`step`] (advance ξ_i over
 //! one control period); both take this agent's ξ_i, its weighted neighbour set `&[(a_ij, &ξ_j)]`,
-//! the current pattern and its tracking error `e_Ti`.
+//! the current pattern and its tracking error `e_Ti`. [`InstantiationAgent`] runs one
+//! instantiation on its own, as the illustrative example of Sec. 4.2.3 (Fig. 4.4) does.
 
 mod dynamics;
+mod instantiation;
 
 pub use dynamics::{
     GainError, VirtualControls, VirtualStructureGains, controls, goal_feedback_gain, rate, step,
 };
+pub use instantiation::{INSTANTIATION_STATE_LEN, InstantiationAgent, InstantiationGains};
 
 use crate::attitude::{self, QuaternionError};
 use nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3, Vector4};

@@ -141,6 +141,10 @@ pub fn lock(state: &Mutex<RecordState>) -> MutexGuard<'_, RecordState> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn id(n: u32) -> wire::AgentId {
+        wire::AgentId::new(n).expect("agent ids start at 1")
+    }
     use wire::{Header, Message, Sender};
 
     fn telemetry(agent: u32, stamp: u64, xi: Vec<f64>) -> Vec<u8> {
@@ -161,10 +165,10 @@ mod tests {
         let mut recorder = Recorder::start(&launcher, &run, 1).expect("recorder");
         let agent = hub.session();
         let _token = agent
-            .declare_token(&keys::agent_alive(&run, 1))
+            .declare_token(&keys::agent_alive(&run, id(1)))
             .expect("token");
         let publisher = agent
-            .declare_publisher(&keys::telemetry(&run, 1), PublishOptions::default())
+            .declare_publisher(&keys::telemetry(&run, id(1)), PublishOptions::default())
             .expect("publisher");
         publisher.put(telemetry(1, 0, vec![0.25])).expect("put");
         let wait = async {
@@ -172,7 +176,7 @@ mod tests {
                 recorder.mark_seen();
                 {
                     let state = recorder.lock();
-                    if state.samples.len() == 1 && state.agent(1).is_some_and(|a| a.alive) {
+                    if state.samples.len() == 1 && state.agent(id(1)).is_some_and(|a| a.alive) {
                         return;
                     }
                 }

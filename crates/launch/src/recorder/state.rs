@@ -8,7 +8,7 @@ use std::time::Instant;
 use reference::Sample;
 use transport::Alive;
 use wire::keys::{self, KeyKind, RunId};
-use wire::{AgentEvent, Command, Counters, Expected, Message, Phase};
+use wire::{AgentEvent, AgentId, Command, Counters, Expected, Message, Phase, RunOrigin};
 
 /// The latest `Status` of one agent life (or of the supervisor).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,6 +52,12 @@ pub struct Life {
     pub reports_at_start: usize,
     /// When its liveliness token vanished, if it did.
     pub lost_at: Option<Instant>,
+    /// Whether it was cut off from the run for a while (an external agent lost and back, in
+    /// wall mode): what it published meanwhile never arrived, so its telemetry cannot be
+    /// counted complete; it is once its final update's telemetry has arrived.
+    pub interrupted: bool,
+    /// The timing its latest status reported.
+    pub timing: Option<wire::AgentTiming>,
 }
 
 impl Life {
@@ -76,8 +82,19 @@ impl Life {
     /// arrived. Exact in stepped mode, where that status is the hold at the kill tick; a lower
     /// bound in wall mode, where the process may have published more after its last status.
     pub fn ended_life_complete(&self) -> bool {
-        self.status
-            .is_none_or(|s| self.telemetry_received >= s.telemetry_sent)
+        self.interrupted
+            || self
+                .status
+                .is_none_or(|s| self.telemetry_received >= s.telemetry_sent)
+    }
+
+    /// For an interrupted life that finished: whether the telemetry of its last update (a
+    /// wall-mode agent's `Finished` status carries the update after its last one) has arrived.
+    pub fn final_telemetry_arrived(&self) -> bool {
+        match (&self.status, &self.last_telemetry) {
+            (Some(status), Some(last)) => last.stamp + 1 >= status.stamp,
+            _ => false,
+        }
     }
 }
 
@@ -88,6 +105,10 @@ pub struct AgentRecord {
     pub alive: bool,
     /// Its lives, the current one last (one from the start).
     pub lives: Vec<Life>,
+    /// How many times its token vanished.
+    pub losses: u64,
+    /// When its token last came back after vanishing.
+    pub returned_at: Option<Instant>,
 }
 
 impl AgentRecord {
@@ -106,8 +127,8 @@ impl AgentRecord {
 /// An event an agent reported, with when the launcher received it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Report {
-    /// The reporting agent, 1-based.
-    pub reporter: u32,
+    /// The reporting agent.
+    pub reporter: AgentId,
     /// What it saw.
     pub event: AgentEvent,
     /// When it reached the recorder.
@@ -118,47 +139,50 @@ pub struct Report {
 /// wait re-reads it (a process killed by hand mid-wait leaves the roster at once).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Roster {
-    /// Per agent (0-based): started and not killed since.
-    pub agents: Vec<bool>,
-    /// Per agent (0-based): the first tick of its current life (0, or its restart tick).
-    pub join_tick: Vec<u64>,
+    /// Per agent, by index: started and not killed since.
+    agents: Vec<bool>,
+    /// Per agent, by index: the first tick of its current life (0, or its restart tick).
+    join_tick: Vec<u64>,
     /// Whether the supervisor should be running.
     pub supervisor: bool,
 }
 
 impl Roster {
-    /// The agents on the roster, 1-based.
-    pub fn live_ids(&self) -> Vec<u32> {
-        (0..self.agents.len())
-            .filter(|&i| self.agents[i])
-            .map(|i| i as u32 + 1)
+    /// The agents on the roster.
+    pub fn live_ids(&self) -> Vec<AgentId> {
+        AgentId::all(self.agents.len())
+            .filter(|a| self.agents[a.index()])
             .collect()
     }
 
-    /// The agents off the roster, 1-based.
-    pub fn dead_ids(&self) -> Vec<u32> {
-        (0..self.agents.len())
-            .filter(|&i| !self.agents[i])
-            .map(|i| i as u32 + 1)
+    /// The agents off the roster.
+    pub fn dead_ids(&self) -> Vec<AgentId> {
+        AgentId::all(self.agents.len())
+            .filter(|a| !self.agents[a.index()])
             .collect()
     }
 
-    /// Whether agent `id` (1-based) is on the roster.
-    pub fn is_live(&self, id: u32) -> bool {
-        (id as usize)
-            .checked_sub(1)
-            .and_then(|i| self.agents.get(i))
-            .copied()
-            .unwrap_or(false)
+    /// Whether `agent` is on the roster.
+    pub fn is_live(&self, agent: AgentId) -> bool {
+        self.agents.get(agent.index()).copied().unwrap_or(false)
     }
 
-    /// Puts agent `id` (1-based) on or off the roster.
-    pub fn set_live(&mut self, id: u32, live: bool) {
-        if let Some(slot) = (id as usize)
-            .checked_sub(1)
-            .and_then(|i| self.agents.get_mut(i))
-        {
+    /// Puts `agent` on or off the roster.
+    pub fn set_live(&mut self, agent: AgentId, live: bool) {
+        if let Some(slot) = self.agents.get_mut(agent.index()) {
             *slot = live;
+        }
+    }
+
+    /// The first tick of `agent`'s current life (0, or its restart tick).
+    pub fn join_tick(&self, agent: AgentId) -> u64 {
+        self.join_tick.get(agent.index()).copied().unwrap_or(0)
+    }
+
+    /// Notes that `agent`'s current life began at `tick`.
+    pub fn set_join_tick(&mut self, agent: AgentId, tick: u64) {
+        if let Some(slot) = self.join_tick.get_mut(agent.index()) {
+            *slot = tick;
         }
     }
 }
@@ -169,7 +193,7 @@ pub struct RecordState {
     /// Who the launcher has running (not received: the launcher's own view).
     pub roster: Roster,
     run: RunId,
-    /// Per agent, 0-based index.
+    /// Per agent, by index ([`RecordState::agent`]).
     pub agents: Vec<AgentRecord>,
     /// Whether the supervisor's token exists.
     pub supervisor_alive: bool,
@@ -183,6 +207,10 @@ pub struct RecordState {
     pub reports: Vec<Report>,
     /// When the first `Command::Start` was seen.
     pub started: Option<Instant>,
+    /// The run's origin on this process's monotonic clock: `Start`'s own when the supervisor
+    /// shares this clock, else the instant `Start` arrived (what a restarted wall-mode agent
+    /// paces its ticks from).
+    pub run_origin: Option<RunOrigin>,
     /// When the first `Command::Finish` was seen.
     pub finish_seen: Option<Instant>,
     /// Every supervisor decision seen (formation runs), in arrival order.
@@ -211,6 +239,8 @@ impl RecordState {
                 AgentRecord {
                     alive: false,
                     lives: vec![Life::default()],
+                    losses: 0,
+                    returned_at: None,
                 };
                 agents
             ],
@@ -220,6 +250,7 @@ impl RecordState {
             samples: Vec::new(),
             reports: Vec::new(),
             started: None,
+            run_origin: None,
             finish_seen: None,
             decisions: Vec::new(),
             rejected: 0,
@@ -228,8 +259,8 @@ impl RecordState {
         }
     }
 
-    /// Opens a new life for agent `agent` (1-based): call just before starting its process.
-    pub fn begin_life(&mut self, agent: u32) {
+    /// Opens a new life for `agent`: call just before starting its process.
+    pub fn begin_life(&mut self, agent: AgentId) {
         let reports_at_start = self.reports.len();
         if let Some(record) = self.agent_mut(agent) {
             record.lives.push(Life {
@@ -239,17 +270,20 @@ impl RecordState {
         }
     }
 
-    /// Agent `agent` (1-based).
-    pub fn agent(&self, agent: u32) -> Option<&AgentRecord> {
-        (agent as usize)
-            .checked_sub(1)
-            .and_then(|i| self.agents.get(i))
+    /// Marks `agent`'s current life as cut off from the run for a while ([`Life::interrupted`]).
+    pub fn mark_interrupted(&mut self, agent: AgentId) {
+        if let Some(record) = self.agent_mut(agent) {
+            record.life_mut().interrupted = true;
+        }
     }
 
-    fn agent_mut(&mut self, agent: u32) -> Option<&mut AgentRecord> {
-        (agent as usize)
-            .checked_sub(1)
-            .and_then(|i| self.agents.get_mut(i))
+    /// What is known of `agent`.
+    pub fn agent(&self, agent: AgentId) -> Option<&AgentRecord> {
+        self.agents.get(agent.index())
+    }
+
+    fn agent_mut(&mut self, agent: AgentId) -> Option<&mut AgentRecord> {
+        self.agents.get_mut(agent.index())
     }
 
     /// Applies one publication received on `key`.
@@ -264,7 +298,7 @@ impl RecordState {
         };
         let kind = keys::parse(key).map(|k| k.kind);
         let n = self.agents.len();
-        let known = |a: u32| a >= 1 && a as usize <= n;
+        let known = |a: AgentId| a.index() < n;
         self.accepted += 1;
         match (kind, message) {
             (
@@ -278,7 +312,7 @@ impl RecordState {
                 let stamp = header.stamp;
                 self.progress += 1;
                 self.samples.push(Sample {
-                    agent: a as usize - 1,
+                    agent: a,
                     tick: stamp,
                     time: header.time,
                     xi: xi.clone(),
@@ -303,6 +337,7 @@ impl RecordState {
                     counters,
                     telemetry_sent,
                     decision,
+                    timing,
                     ..
                 },
             ) if known(a) => {
@@ -320,6 +355,9 @@ impl RecordState {
                         .status
                         .is_none_or(|s| (s.phase, s.stamp) != (phase, status.stamp));
                     life.status = Some(status);
+                    if timing.is_some() {
+                        life.timing = timing;
+                    }
                     self.progress += u64::from(moved);
                 }
             }
@@ -357,8 +395,19 @@ impl RecordState {
             (Some(KeyKind::Command), Message::Command { command, header }) => {
                 self.progress += 1;
                 match command {
-                    Command::Start { .. } => {
+                    Command::Start { origin, .. } => {
                         self.started.get_or_insert(now);
+                        let local = transport::clock::clock_id();
+                        self.run_origin.get_or_insert(
+                            if origin.clock != 0 && origin.clock == local {
+                                origin
+                            } else {
+                                RunOrigin {
+                                    clock: local,
+                                    monotonic_ns: transport::clock::monotonic_ns(),
+                                }
+                            },
+                        );
                     }
                     Command::Finish => {
                         tracing::info!("Finish sent by the {}", header.sender);
@@ -382,6 +431,10 @@ impl RecordState {
                 if let Some(record) = self.agent_mut(a) {
                     if record.alive && !change.alive {
                         record.life_mut().lost_at = Some(Instant::now());
+                        record.losses += 1;
+                    }
+                    if !record.alive && change.alive && record.losses > 0 {
+                        record.returned_at = Some(Instant::now());
                     }
                     record.alive = change.alive;
                 }
@@ -405,6 +458,10 @@ impl RecordState {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn id(n: u32) -> wire::AgentId {
+        wire::AgentId::new(n).expect("agent ids start at 1")
+    }
     use wire::{Header, Measures, Sender, VehicleSample};
 
     fn run() -> RunId {
@@ -432,6 +489,7 @@ mod tests {
             },
             telemetry_sent,
             decision: None,
+            timing: None,
         })
     }
 
@@ -440,14 +498,18 @@ mod tests {
         let run = run();
         let mut state = RecordState::new(run.clone(), 2);
         let now = Instant::now();
-        state.apply_sample(&keys::telemetry(&run, 2), &telemetry(2, 7, vec![0.5]), now);
+        state.apply_sample(
+            &keys::telemetry(&run, id(2)),
+            &telemetry(2, 7, vec![0.5]),
+            now,
+        );
         assert_eq!(state.samples.len(), 1);
         let sample = &state.samples[0];
         assert_eq!(
             (sample.agent, sample.tick, sample.xi.clone()),
-            (1, 7, vec![0.5])
+            (id(2), 7, vec![0.5])
         );
-        let life = state.agent(2).expect("agent 2").life();
+        let life = state.agent(id(2)).expect("agent 2").life();
         assert_eq!(life.telemetry_received, 1);
         assert_eq!(life.latest_stamp, Some(7));
         assert_eq!(
@@ -455,7 +517,11 @@ mod tests {
             Some(vec![0.5])
         );
         assert_eq!(
-            state.agent(1).expect("agent 1").life().telemetry_received,
+            state
+                .agent(id(1))
+                .expect("agent 1")
+                .life()
+                .telemetry_received,
             0
         );
     }
@@ -476,8 +542,13 @@ mod tests {
                 sync_error: 0.0,
             }),
         });
-        state.apply_sample(&keys::telemetry(&run, 1), &frame, Instant::now());
-        let last = state.agent(1).expect("agent").life().last_telemetry.clone();
+        state.apply_sample(&keys::telemetry(&run, id(1)), &frame, Instant::now());
+        let last = state
+            .agent(id(1))
+            .expect("agent")
+            .life()
+            .last_telemetry
+            .clone();
         assert_eq!(last.and_then(|t| t.vehicle_state), Some(vec![4.0, 5.0]));
     }
 
@@ -486,15 +557,19 @@ mod tests {
         let run = run();
         let mut state = RecordState::new(run.clone(), 1);
         let now = Instant::now();
-        let key = keys::status(&run, 1);
-        state.apply_sample(&keys::telemetry(&run, 1), &telemetry(1, 0, vec![0.0]), now);
+        let key = keys::status(&run, id(1));
+        state.apply_sample(
+            &keys::telemetry(&run, id(1)),
+            &telemetry(1, 0, vec![0.0]),
+            now,
+        );
         state.apply_sample(&key, &status(1, 5, Phase::Holding, 6, 1), now);
-        let first = state.agent(1).expect("agent").life().clone();
+        let first = state.agent(id(1)).expect("agent").life().clone();
         assert!(first.holds_at(5) && !first.holds_at(4));
         assert!(first.telemetry_complete());
-        state.begin_life(1);
+        state.begin_life(id(1));
         state.apply_sample(&key, &status(1, 9, Phase::Finished, 2, 1), now);
-        let record = state.agent(1).expect("agent");
+        let record = state.agent(id(1)).expect("agent");
         assert_eq!(record.lives.len(), 2);
         assert!(record.life().finished());
         // The new life announced one telemetry message it has not delivered yet.
@@ -508,18 +583,22 @@ mod tests {
         let mut state = RecordState::new(run.clone(), 2);
         let now = Instant::now();
         // Agent 1 claiming to be agent 2.
-        state.apply_sample(&keys::telemetry(&run, 2), &telemetry(1, 0, vec![0.0]), now);
+        state.apply_sample(
+            &keys::telemetry(&run, id(2)),
+            &telemetry(1, 0, vec![0.0]),
+            now,
+        );
         // Garbage.
-        state.apply_sample(&keys::status(&run, 1), b"nonsense", now);
+        state.apply_sample(&keys::status(&run, id(1)), b"nonsense", now);
         // Non-finite ξ.
         state.apply_sample(
-            &keys::telemetry(&run, 1),
+            &keys::telemetry(&run, id(1)),
             &telemetry(1, 0, vec![f64::NAN]),
             now,
         );
         assert_eq!(state.rejected, 3);
         assert!(state.samples.is_empty());
-        assert!(state.agent(1).expect("agent").life().status.is_none());
+        assert!(state.agent(id(1)).expect("agent").life().status.is_none());
     }
 
     #[test]
@@ -531,24 +610,30 @@ mod tests {
             header: Header::new("rec", Sender::Agent(2), 5, 0.05),
             event: AgentEvent::NeighbourLost { agent: 3 },
         });
-        state.apply_sample(&keys::event(&run, 2), &event, now);
+        state.apply_sample(&keys::event(&run, id(2)), &event, now);
         assert_eq!(state.reports_since(0).len(), 1);
-        assert_eq!(state.reports_since(0)[0].reporter, 2);
+        assert_eq!(state.reports_since(0)[0].reporter, id(2));
         assert!(state.reports_since(1).is_empty());
         assert!(state.reports_since(7).is_empty());
 
         let start = wire::encode(&Message::Command {
             header: Header::new("rec", Sender::Supervisor, 0, 0.0),
-            command: Command::Start { start_stamp: 0 },
+            command: Command::Start {
+                start_stamp: 0,
+                origin: RunOrigin {
+                    clock: 0,
+                    monotonic_ns: 0,
+                },
+            },
         });
         state.apply_sample(&keys::command(&run), &start, now);
         assert_eq!(state.started, Some(now));
 
         state.apply_alive(&Alive {
-            key: keys::agent_alive(&run, 3),
+            key: keys::agent_alive(&run, id(3)),
             alive: true,
         });
-        assert!(state.agent(3).expect("agent").alive);
+        assert!(state.agent(id(3)).expect("agent").alive);
         state.apply_alive(&Alive {
             key: keys::supervisor_alive(&run),
             alive: true,
@@ -566,15 +651,15 @@ mod tests {
 
         // A vanished token dates the loss of the current life; a new life starts after the
         // reports so far, and without a loss.
-        assert_eq!(state.agent(3).expect("agent").life().lost_at, None);
+        assert_eq!(state.agent(id(3)).expect("agent").life().lost_at, None);
         state.apply_alive(&Alive {
-            key: keys::agent_alive(&run, 3),
+            key: keys::agent_alive(&run, id(3)),
             alive: false,
         });
-        let lost = state.agent(3).expect("agent").life().lost_at;
+        let lost = state.agent(id(3)).expect("agent").life().lost_at;
         assert!(lost.is_some_and(|t| t >= now));
-        state.begin_life(3);
-        let life = state.agent(3).expect("agent").life();
+        state.begin_life(id(3));
+        let life = state.agent(id(3)).expect("agent").life();
         assert_eq!((life.reports_at_start, life.lost_at), (1, None));
     }
 }

@@ -6,19 +6,19 @@
 //! are summarised the same way.
 
 mod plots;
-mod series;
 
-pub use series::{AgentPoint, Snapshot, agent_series, integral, snapshots};
+pub use reference::formation_series::{AgentPoint, Snapshot, agent_series, integral, snapshots};
 
 use control::spacecraft::STATE_COMPONENT_NAMES;
 use control::virtual_structure::XI_COMPONENT_NAMES;
 use reference::{EventKind, Sample};
 use scenario::{Formation, Scenario};
 use serde::Serialize;
+use wire::AgentId;
 
 use crate::summary::{Check, FormationSummary, RunData};
 
-/// The extra numbers of the formation block (next to the five keys of BRIEF §5).
+/// The extra numbers of the formation block (next to the five keys every formation summary has, docs/RUN-FOLDER.md).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FormationDetails {
     /// The average coordination error `(1/N)Σ‖ξ_i − ξ̄‖` at the last instant.
@@ -58,8 +58,8 @@ pub struct PatternSummary {
 /// One spacecraft over the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VehicleSummary {
-    /// 1-based.
-    pub agent: usize,
+    /// The agent.
+    pub agent: AgentId,
     /// Largest `‖r_i − r_i^d‖` (m).
     pub max_position_error_m: f64,
     /// `∫‖r_i − r_i^d‖ dt` (m s).
@@ -208,7 +208,7 @@ fn vehicle_summary(run: &RunData<'_>, formation: &Formation, i: usize) -> Vehicl
     };
     let last = series.last().map(|p| p.1);
     VehicleSummary {
-        agent: i + 1,
+        agent: AgentId::from_index(i),
         max_position_error_m: position.iter().map(|p| p.1).fold(0.0, f64::max),
         integrated_position_error_m_s: integral(&position),
         final_position_error_m: last.map_or(0.0, |p| p.position_error()),
@@ -242,7 +242,7 @@ fn relative_summary(snaps: &[Snapshot]) -> Option<RelativeSummary> {
 
 /// The formation keys of `[expect]` as checks.
 pub(crate) fn checks(scenario: &Scenario, summary: Option<&FormationSummary>) -> Vec<Check> {
-    let Some(f) = &scenario.formation else {
+    let Some(f) = scenario.agents.formation() else {
         return Vec::new();
     };
     let e = &f.expect;
@@ -343,14 +343,16 @@ tracking_within = 1e-3
     fn a_formation_run_folder_has_the_formation_block_checks_columns_and_plots() {
         let scenario = Scenario::from_toml_str(TEXT, "trio.toml").unwrap();
         let mut collect = Collect::default();
-        let end = reference::simulate_formation(&scenario, &mut collect).unwrap();
+        let end = reference::simulate_agents(&scenario, &mut collect).unwrap();
         let run = RunData {
             scenario: &scenario,
             samples: &collect.samples,
             events: &collect.events,
+            detections: &collect.detections,
             counters: end.counters,
-            state_bytes_sent: 0,
             wall_seconds: 0.0,
+            timings: crate::Timings::Reference,
+            reference: None,
         };
         let dir = std::env::temp_dir().join(format!("flotilla-formation-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
@@ -424,14 +426,16 @@ tracking_within = 1e-3
         let short = TEXT.replace("duration = 120", "duration = 20");
         let scenario = Scenario::from_toml_str(&short, "trio.toml").unwrap();
         let mut collect = Collect::default();
-        let end = reference::simulate_formation(&scenario, &mut collect).unwrap();
+        let end = reference::simulate_agents(&scenario, &mut collect).unwrap();
         let run = RunData {
             scenario: &scenario,
             samples: &collect.samples,
             events: &collect.events,
+            detections: &collect.detections,
             counters: end.counters,
-            state_bytes_sent: 0,
             wall_seconds: 0.0,
+            timings: crate::Timings::Reference,
+            reference: None,
         };
         let summary = crate::summarize(&run);
         let check = &summary.expect.checks[0];

@@ -4,15 +4,16 @@
 //! plane views of `studies::plot_kit`.
 
 use std::path::Path;
+use wire::AgentId;
 
 use plotters::style::RGBColor;
 use reference::EventKind;
 use scenario::Formation;
 
 use super::RELATIVE_QUANTITIES;
-use super::series::{Snapshot, agent_series, snapshots};
 use crate::studies::plot_kit::{Line, Marker, Panel, PlotResult, Shape, color, plane, time_panels};
 use crate::summary::RunData;
+use reference::formation_series::{Snapshot, agent_series, snapshots};
 
 /// Draws every plot; returns `plots/<file>` or why one failed.
 pub(super) fn draw(dir: &Path, run: &RunData<'_>, formation: &Formation) -> Vec<String> {
@@ -118,7 +119,7 @@ fn tracking(
     let mut attitude = Vec::new();
     for (k, &i) in agents.iter().enumerate() {
         let series = agent_series(run.samples, i);
-        let label = format!("#{}", i + 1);
+        let label = format!("#{}", AgentId::from_index(i));
         position.push(Line::solid(
             label.clone(),
             color(k),
@@ -260,7 +261,7 @@ fn trajectories(path: &Path, name: &str, run: &RunData<'_>, n: usize) -> PlotRes
                 color: c,
             });
         }
-        lines.push(Line::solid(format!("#{}", i + 1), c, xy));
+        lines.push(Line::solid(format!("#{}", AgentId::from_index(i)), c, xy));
     }
     plane(
         path,

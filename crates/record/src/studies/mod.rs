@@ -74,7 +74,9 @@ pub fn write_study(
 
 /// Fills the study's parts of `summary` and draws its plots into `plots`.
 fn extend(summary: &mut Summary, plots: &Path, scenario: &Scenario, outcome: &StudyOutcome) {
-    let Some(study) = &scenario.study else { return };
+    let Some(study) = scenario.agents.study() else {
+        return;
+    };
     let mut block = study_summary(study, outcome);
     if crate::fonts::ensure_font().is_ok() {
         for d in draw(plots, &study.kind, outcome) {
@@ -112,17 +114,38 @@ fn extend(summary: &mut Summary, plots: &Path, scenario: &Scenario, outcome: &St
             details: None,
         });
     }
+    // The study's claims join the run's one list; with `expect_claims` each is expected to hold,
+    // unless the file lists it in `not_held`.
+    let claims: Vec<_> = block
+        .claims()
+        .iter()
+        .map(|c| c.clone().expecting(study.expected(&c.id)))
+        .collect();
     if study.expect_claims {
-        for c in block.claims() {
+        for c in &claims {
             summary.expect.checks.push(Check {
                 name: format!("claim:{}", c.id),
                 limit: c.limit.unwrap_or(f64::NAN),
                 value: c.value,
-                passed: c.holds,
+                passed: c.as_expected(),
             });
+        }
+        // A claim the file says is not held must be one the study checks.
+        for id in &study.not_held {
+            if !claims.iter().any(|c| &c.id == id) {
+                summary.expect.checks.push(Check {
+                    name: format!(
+                        "claim:{id} (listed in not_held, but the study has no such claim)"
+                    ),
+                    limit: f64::NAN,
+                    value: None,
+                    passed: false,
+                });
+            }
         }
         summary.expect.passed = summary.expect.checks.iter().all(|c| c.passed);
     }
+    summary.claims.extend(claims);
     summary.study = Some(block);
 }
 
@@ -281,11 +304,6 @@ pub fn report_lines(summary: &Summary) -> Vec<String> {
             }
         }
     }
-    for c in block.claims() {
-        let verdict = if c.holds { "holds" } else { "FAILS" };
-        let value = c.value.map_or(String::new(), |v| format!(" [{v:.4}]"));
-        lines.push(format!("  claim {verdict}: {}{value}", c.statement));
-    }
     lines
 }
 
@@ -297,14 +315,17 @@ mod tests {
     fn write(text: &str, name: &str) -> (serde_json::Value, std::path::PathBuf) {
         let scenario = Scenario::from_toml_str(text, "t.toml").unwrap();
         let mut collect = Collect::default();
-        let outcome = reference::studies::simulate_study(&scenario, &mut collect).unwrap();
+        let study = scenario.agents.study().unwrap();
+        let outcome = reference::studies::simulate_study(&scenario, study, &mut collect).unwrap();
         let run = RunData {
             scenario: &scenario,
             samples: &collect.samples,
             events: &collect.events,
-            counters: reference::Counters::default(),
-            state_bytes_sent: 0,
+            detections: &collect.detections,
+            counters: wire::Counters::default(),
             wall_seconds: 0.0,
+            timings: crate::Timings::Reference,
+            reference: None,
         };
         let dir =
             std::env::temp_dir().join(format!("flotilla-study-{name}-{}", std::process::id()));

@@ -3,6 +3,7 @@
 //! inter-robot distance (as Fig. 4.16 shows for the hardware).
 
 use std::path::Path;
+use wire::AgentId;
 
 use plotters::style::{BLACK, RGBColor};
 use reference::studies::SatisficingOutcome;
@@ -60,7 +61,7 @@ fn trajectories(path: &Path, study: &SatisficingStudy, out: &SatisficingOutcome)
     for i in 0..2 {
         let c = color(i);
         lines.push(Line::dashed(
-            format!("robot {} desired z^d(s)", i + 1),
+            format!("robot {} desired z^d(s)", AgentId::from_index(i)),
             c,
             out.records
                 .iter()
@@ -68,7 +69,7 @@ fn trajectories(path: &Path, study: &SatisficingStudy, out: &SatisficingOutcome)
                 .collect(),
         ));
         lines.push(Line::solid(
-            format!("robot {} actual z", i + 1),
+            format!("robot {} actual z", AgentId::from_index(i)),
             c,
             out.records
                 .iter()
@@ -151,7 +152,7 @@ fn errors(path: &Path, out: &SatisficingOutcome) -> PlotResult {
                     .collect()
             };
             Panel {
-                y_label: format!("robot {} error [m]", i + 1),
+                y_label: format!("robot {} error [m]", AgentId::from_index(i)),
                 lines: vec![
                     Line::solid("x_h − x_h^d", color(0), e(0)),
                     Line::solid("y_h − y_h^d", color(1), e(1)),
@@ -165,19 +166,28 @@ fn errors(path: &Path, out: &SatisficingOutcome) -> PlotResult {
 }
 
 fn distance(path: &Path, study: &SatisficingStudy, out: &SatisficingOutcome) -> PlotResult {
-    let d = study.formation.separation_m;
-    let actual = out
-        .records
-        .iter()
-        .map(|r| {
-            let [a, b] = &r.robots;
-            (r.t_s, (a.z[0] - b.z[0]).hypot(a.z[1] - b.z[1]))
-        })
-        .collect();
+    let actual = out.records.iter().map(|r| (r.t_s, r.distance())).collect();
+    let (lines, limits) = if study.formation.changes.as_slice().is_empty() {
+        let d = study.formation.separation_m;
+        (Vec::new(), vec![(d, format!("desired {d} m"))])
+    } else {
+        // Fig. 4.16: the commanded desired distance d(s(t)) beside the actual one.
+        let desired = out
+            .records
+            .iter()
+            .map(|r| (r.t_s, r.desired_distance))
+            .collect();
+        (
+            vec![Line::solid("commanded d(s)", color(1), desired)],
+            Vec::new(),
+        )
+    };
+    let mut all = vec![Line::solid("actual ‖z₁ − z₂‖", color(0), actual)];
+    all.extend(lines);
     let panel = Panel {
         y_label: "distance [m]".to_string(),
-        lines: vec![Line::solid("actual ‖z₁ − z₂‖", color(0), actual)],
-        limits: vec![(d, format!("desired {d} m"))],
+        lines: all,
+        limits,
         marks: completion_mark(out),
     };
     time_panels(path, "Distance between the robots", &[panel])

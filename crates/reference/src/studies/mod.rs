@@ -17,14 +17,13 @@
 //! [`simulate_study`] runs whichever the scenario has; [`rebuild`] gives a launched spiral run
 //! (one process per robot) the same outcome from its records.
 
-mod claims;
 pub mod rebuild;
 pub mod robot;
 pub mod satisficing;
 mod tracking;
 pub mod uav;
 
-pub use claims::Claim;
+pub use crate::claims::Claim;
 pub use satisficing::{
     RobotMetrics, RobotRecord, SatisficingMetrics, SatisficingOutcome, SpiralRecord,
 };
@@ -32,18 +31,16 @@ pub use tracking::{
     CaseKind, CaseMetrics, CaseOutcome, CaseStep, SweepCase, SweepOutcome, TrackingOutcome,
 };
 
-use scenario::{Scenario, StudyKind};
+use rules::Schedule;
+use scenario::{Scenario, Study, StudyKind};
 
 use crate::output::{Event, EventKind, Observer, Sample};
 
 /// Why a study could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StudyError {
-    /// The scenario has no `[study]` section.
-    #[error("scenario `{0}` has no [study] section; the study runner needs one")]
-    NotAStudy(String),
     /// A satisficing control could not be formed (a CLF condition failed at some state).
-    #[error("the satisficing control failed at t = {t_s} s: {source}")]
+    #[error("the satisficing control failed at t = {t_s} s")]
     Satisficing {
         /// When.
         t_s: f64,
@@ -73,13 +70,14 @@ impl StudyOutcome {
     }
 }
 
-/// Runs the scenario's `[study]`, reporting samples and events to `observer`.
+/// Runs `study`, the `[study]` of `scenario`, reporting samples and events to `observer`.
 ///
 /// ```
 /// let text = "name = \"s\"\n[run]\ndt = 0.05\nduration = 2.0\n[study.satisficing]\n";
 /// let scenario = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
+/// let study = scenario.agents.study().unwrap();
 /// let mut out = reference::Collect::default();
-/// let outcome = reference::studies::simulate_study(&scenario, &mut out).unwrap();
+/// let outcome = reference::studies::simulate_study(&scenario, study, &mut out).unwrap();
 /// let reference::studies::StudyOutcome::Satisficing(s) = outcome else { unreachable!() };
 /// assert!((s.metrics.initial_measure - 0.1).abs() < 1e-12);
 /// assert!(s.metrics.max_measure <= 0.2); // Lemma 4.3.1
@@ -87,12 +85,9 @@ impl StudyOutcome {
 /// ```
 pub fn simulate_study(
     scenario: &Scenario,
+    study: &Study,
     observer: &mut dyn Observer,
 ) -> Result<StudyOutcome, StudyError> {
-    let study = scenario
-        .study
-        .as_ref()
-        .ok_or_else(|| StudyError::NotAStudy(scenario.name.clone()))?;
     observer.event(&Event {
         time: 0.0,
         tick: 0,
@@ -117,12 +112,11 @@ pub fn simulate_study(
     Ok(outcome)
 }
 
-/// Passes samples to the observer, keeping every `record.every`-th update of each vehicle (and
-/// its last one), and reports progress.
+/// Passes samples to the observer, keeping the rows of the telemetry rule
+/// ([`Schedule::records_at`]) and each vehicle's last update, and reports progress.
 pub(crate) struct Recorder<'a> {
     observer: &'a mut dyn Observer,
-    every: u64,
-    total_ticks: u64,
+    schedule: Schedule,
     last: (f64, u64),
 }
 
@@ -130,8 +124,7 @@ impl<'a> Recorder<'a> {
     fn new(scenario: &Scenario, observer: &'a mut dyn Observer) -> Self {
         Self {
             observer,
-            every: scenario.record.every.max(1),
-            total_ticks: scenario.run.ticks(),
+            schedule: Schedule::of(scenario),
             last: (0.0, 0),
         }
     }
@@ -141,10 +134,10 @@ impl<'a> Recorder<'a> {
         self.observer.event(&Event { time, tick, kind });
     }
 
-    /// Update number `update` of one vehicle (`last` for its final update); the sample is
+    /// An update of one vehicle at tick `tick` (`last` for its final update); the sample is
     /// built only when it is kept.
-    pub(crate) fn sample(&mut self, update: u64, last: bool, build: impl FnOnce() -> Sample) {
-        if update.is_multiple_of(self.every) || last {
+    pub(crate) fn sample(&mut self, tick: u64, last: bool, build: impl FnOnce() -> Sample) {
+        if self.schedule.records_at(tick, 0) || last {
             let sample = build();
             self.last = (self.last.0.max(sample.time), self.last.1.max(sample.tick));
             self.observer.sample(&sample);
@@ -153,6 +146,6 @@ impl<'a> Recorder<'a> {
 
     /// Progress of the main run, at tick `tick`.
     pub(crate) fn progress(&mut self, tick: u64) {
-        self.observer.progress(tick, self.total_ticks);
+        self.observer.progress(tick, self.schedule.ticks());
     }
 }

@@ -4,6 +4,7 @@
 use control::trajectory::Pose;
 use control::unicycle::SpiralClosedLoop;
 use scenario::{SatisficingStudy, Scenario};
+use wire::AgentId;
 
 use super::satisficing::{SatisficingOutcome, SpiralRecord, claims, metrics, record};
 use crate::output::Sample;
@@ -16,8 +17,8 @@ pub enum RebuildError {
         "robot {robot}'s record of tick {tick} is missing or is not a satisficing robot's (ξ = [s], state = [x, y, φ, x_h, y_h]); a launch records both robots at every tick"
     )]
     Missing {
-        /// The robot, 1-based.
-        robot: usize,
+        /// The robot.
+        robot: AgentId,
         /// The tick.
         tick: u64,
     },
@@ -40,15 +41,15 @@ pub enum RebuildError {
     Controls {
         /// The tick.
         tick: u64,
-        /// The robot, 1-based.
-        robot: usize,
+        /// The robot.
+        robot: AgentId,
         /// `[v, ω, u_x, u_y]` as recorded.
         recorded: Vec<f64>,
         /// `[v, ω, u_x, u_y]` from the law.
         law: Vec<f64>,
     },
     /// The satisficing control does not exist at a recorded state.
-    #[error("the satisficing control failed at t = {t_s} s: {source}")]
+    #[error("the satisficing control failed at t = {t_s} s")]
     Satisficing {
         /// When.
         t_s: f64,
@@ -60,8 +61,13 @@ pub enum RebuildError {
 /// The outcome of a spiral run rebuilt from its robots' records at every tick 0…K (a launch's
 /// telemetry, one robot per process): the records, metrics and claims `flotilla simulate`
 /// computes, evaluated at the recorded poses and `s`. The tracker is a pure function of the
-/// state, so a run whose states equal the reference's rebuilds the reference's outcome exactly;
-/// each robot's recorded controls are checked against it.
+/// state, so a stepped run whose states equal the reference's rebuilds the reference's outcome
+/// exactly; each robot's recorded controls are checked against it.
+///
+/// On the wall clock each robot computed its control from the other's latest publication, so
+/// their copies of `s` may differ by what a late message left out and their controls are not
+/// the law's at the joint recorded state: the rebuild takes the mean `s` and the controls each
+/// robot applied (the robust-set flag stays the law's at the joint state).
 pub fn rebuild(
     study: &SatisficingStudy,
     scenario: &Scenario,
@@ -69,11 +75,12 @@ pub fn rebuild(
 ) -> Result<SatisficingOutcome, RebuildError> {
     let dt = scenario.run.dt;
     let ticks = scenario.run.ticks();
+    let wall = scenario.run.mode == scenario::Mode::Wall;
     let mut by_tick: Vec<[Option<&Sample>; 2]> = vec![[None, None]; ticks as usize + 1];
     for sample in samples {
         if let Some(slot) = by_tick
             .get_mut(sample.tick as usize)
-            .and_then(|robots| robots.get_mut(sample.agent))
+            .and_then(|robots| robots.get_mut(sample.agent.index()))
         {
             *slot = Some(sample);
         }
@@ -83,7 +90,10 @@ pub fn rebuild(
     for (k, robots) in by_tick.iter().enumerate() {
         let tick = k as u64;
         let state = |i: usize| -> Result<(Pose, f64, &[f64]), RebuildError> {
-            let missing = RebuildError::Missing { robot: i + 1, tick };
+            let missing = RebuildError::Missing {
+                robot: AgentId::from_index(i),
+                tick,
+            };
             let sample = robots[i].ok_or(missing.clone())?;
             let vehicle = sample.vehicle.as_ref().ok_or(missing.clone())?;
             match (vehicle.state.as_slice(), sample.xi.as_slice()) {
@@ -95,28 +105,36 @@ pub fn rebuild(
         };
         let (pose1, s1, controls1) = state(0)?;
         let (pose2, s2, controls2) = state(1)?;
-        if s1 != s2 {
+        if s1 != s2 && !wall {
             return Err(RebuildError::Disagree { tick, s1, s2 });
         }
         let t_s = k as f64 * dt;
         let sim = SpiralClosedLoop {
             poses: [pose1, pose2],
-            s: s1,
+            s: 0.5 * (s1 + s2),
             t_s,
             ..template
         };
         let step = sim
             .evaluate()
             .map_err(|source| RebuildError::Satisficing { t_s, source })?;
-        let mut record = record(&step, sim.poses);
+        let mut record = record(&step, sim.poses, &study.formation, study.offset_m);
         record.t_s = t_s;
         for (i, recorded) in [controls1, controls2].into_iter().enumerate() {
-            let r = &record.robots[i];
+            let r = &mut record.robots[i];
+            if wall {
+                if let [v, omega, ux, uy] = *recorded {
+                    r.command.v = v;
+                    r.command.omega = omega;
+                    r.u = [ux, uy];
+                }
+                continue;
+            }
             let law = [r.command.v, r.command.omega, r.u[0], r.u[1]];
             if recorded != law {
                 return Err(RebuildError::Controls {
                     tick,
-                    robot: i + 1,
+                    robot: AgentId::from_index(i),
                     recorded: recorded.to_vec(),
                     law: law.to_vec(),
                 });
@@ -154,7 +172,7 @@ mod tests {
         );
         let scenario = Scenario::from_toml_str(&text, "s.toml").expect("valid");
         let scenario::StudyKind::Satisficing(study) =
-            &scenario.study.as_ref().expect("a study").kind
+            &scenario.agents.study().expect("a study").kind
         else {
             unreachable!("a satisficing study")
         };
@@ -164,7 +182,9 @@ mod tests {
 
     fn simulate(scenario: &Scenario) -> (SatisficingOutcome, Vec<Sample>) {
         let mut out = Collect::default();
-        let Ok(StudyOutcome::Satisficing(outcome)) = simulate_study(scenario, &mut out) else {
+        let study = scenario.agents.study().expect("a study");
+        let Ok(StudyOutcome::Satisficing(outcome)) = simulate_study(scenario, study, &mut out)
+        else {
             panic!("the spiral runs")
         };
         (*outcome, out.samples)
@@ -189,7 +209,10 @@ mod tests {
         let (_, samples) = simulate(&scenario);
         assert_eq!(
             rebuild(&study, &scenario, &samples),
-            Err(RebuildError::Missing { robot: 1, tick: 1 })
+            Err(RebuildError::Missing {
+                robot: AgentId::from_index(0),
+                tick: 1
+            })
         );
     }
 
@@ -199,17 +222,13 @@ mod tests {
         let (_, mut samples) = simulate(&scenario);
         let tampered = samples
             .iter_mut()
-            .find(|s| s.tick == 7 && s.agent == 1)
+            .find(|s| s.tick == 7 && s.agent.index() == 1)
             .and_then(|s| s.vehicle.as_mut())
             .expect("robot 2 at tick 7");
         tampered.controls[1] += 1e-9;
         assert!(matches!(
             rebuild(&study, &scenario, &samples),
-            Err(RebuildError::Controls {
-                tick: 7,
-                robot: 2,
-                ..
-            })
+            Err(RebuildError::Controls { tick: 7, robot, .. }) if robot == AgentId::from_index(1)
         ));
     }
 
@@ -219,7 +238,7 @@ mod tests {
         let (_, mut samples) = simulate(&scenario);
         let robot2 = samples
             .iter_mut()
-            .find(|s| s.tick == 3 && s.agent == 1)
+            .find(|s| s.tick == 3 && s.agent.index() == 1)
             .expect("robot 2 at tick 3");
         robot2.xi[0] += 1e-6;
         assert!(matches!(

@@ -1,7 +1,8 @@
 //! Sec. 5.3: a mobile robot under the UAV-like constraints (5.45) tracks a reference inside
 //! (5.47), one robot per case — the saturation (5.58)/(5.59) and discontinuous (5.56)/(5.57)
 //! velocity laws on the kinematic robot (5.43), and both under nonsmooth backstepping
-//! (5.61)/(5.62) on the dynamic robot (5.44) with `|F| ≤ F_max`, `|τ| ≤ τ_max`.
+//! (5.61)/(5.62) on the dynamic robot (5.44) with `|F| ≤ F_max`, `|τ| ≤ τ_max`, and the velocity
+//! laws through the testbed's PID wheel loop (Fig. 5.11, `control::robot::WheelLoop`).
 
 use control::disturbance::{NoiseKey, PoseNoise};
 use control::robot::{
@@ -11,8 +12,9 @@ use control::robot::{
 use control::trajectory::{Pose, Trajectory};
 use control::uav::{LoopTiming, TrackingError, VelocityCommand, VelocityPlant};
 use scenario::{RobotCase, RobotLaw, RobotPlant, RobotStudy, Scenario};
+use wire::AgentId;
 
-use super::tracking::{Disturbances, run_velocity};
+use super::tracking::{Disturbances, Drive, run_velocity};
 use super::{CaseKind, CaseMetrics, CaseOutcome, CaseStep, Claim, Recorder, TrackingOutcome};
 
 /// "Far more" switching: the discontinuous law's commands jump at least this many times as
@@ -39,7 +41,18 @@ pub(crate) fn run(
     for (index, case) in study.cases.iter().enumerate() {
         let noise = study.noise.filter(|_| case.noise);
         let steps = match case.plant {
-            RobotPlant::Kinematic => {
+            RobotPlant::Kinematic | RobotPlant::Wheels => {
+                // Invariant: resolve gives `wheels` whenever a case has plant = "wheels".
+                let drive = match (case.plant, study.wheels) {
+                    (RobotPlant::Wheels, Some(w)) => Drive::Wheels(
+                        w,
+                        VelocityCommand {
+                            v: study.initial_speed,
+                            omega: study.initial_turn_rate,
+                        },
+                    ),
+                    _ => Drive::Plant(VelocityPlant::Kinematic),
+                };
                 let disturbances = Disturbances {
                     noise,
                     uncertainty: None,
@@ -52,7 +65,7 @@ pub(crate) fn run(
                         &SaturationVelocityController::new(p),
                         trajectory,
                         initial,
-                        VelocityPlant::Kinematic,
+                        drive,
                         timing,
                         disturbances,
                     ),
@@ -60,7 +73,7 @@ pub(crate) fn run(
                         &DiscontinuousVelocityController::new(p),
                         trajectory,
                         initial,
-                        VelocityPlant::Kinematic,
+                        drive,
                         timing,
                         disturbances,
                     ),
@@ -99,7 +112,9 @@ pub(crate) fn run(
         let last = steps.len().saturating_sub(1);
         for (k, step) in steps.iter().enumerate() {
             let tick = k as u64 * per_update;
-            recorder.sample(k as u64, k == last, || step.sample(index, tick, true));
+            recorder.sample(tick, k == last, || {
+                step.sample(AgentId::from_index(index), tick, true)
+            });
             if index == 0 {
                 recorder.progress(tick);
             }
@@ -115,7 +130,7 @@ pub(crate) fn run(
             name: case.name.clone(),
             label: label(case),
             kind: match case.plant {
-                RobotPlant::Kinematic => CaseKind::Velocity,
+                RobotPlant::Kinematic | RobotPlant::Wheels => CaseKind::Velocity,
                 RobotPlant::Backstepping => CaseKind::Backstepping,
             },
             noise: case.noise,
@@ -138,6 +153,9 @@ fn label(case: &RobotCase) -> String {
     };
     let plant = match case.plant {
         RobotPlant::Kinematic => "on the kinematic robot (5.43)",
+        RobotPlant::Wheels => {
+            "through the PID wheel loop (Fig. 5.11) on the kinematic robot (5.43)"
+        }
         RobotPlant::Backstepping => "under nonsmooth backstepping (5.61)/(5.62)",
     };
     let noise = if case.noise { ", vision noise" } else { "" };
@@ -204,7 +222,7 @@ fn claims(study: &RobotStudy, cases: &[CaseOutcome]) -> Vec<Claim> {
             None,
         ));
         match case.plant {
-            RobotPlant::Kinematic => claims.push(Claim::new(
+            RobotPlant::Kinematic | RobotPlant::Wheels => claims.push(Claim::new(
                 format!("{n}-commands-inside-limits"),
                 format!("{n}: v^c ∈ [{}, {}] m/s and |ω^c| ≤ {} rad/s (5.45) at every update (Figs. 5.14/5.21); updates outside", limits.v_min, limits.v_max, limits.omega_max),
                 m.updates_outside_limits == 0,
@@ -237,8 +255,8 @@ fn claims(study: &RobotStudy, cases: &[CaseOutcome]) -> Vec<Claim> {
         for (sat, s) in study.cases.iter().zip(cases) {
             let pair = dis.law == RobotLaw::Discontinuous
                 && sat.law == RobotLaw::Saturation
-                && dis.plant == RobotPlant::Kinematic
-                && sat.plant == RobotPlant::Kinematic
+                && dis.plant != RobotPlant::Backstepping
+                && dis.plant == sat.plant
                 && dis.noise == sat.noise;
             if !pair {
                 continue;
@@ -260,6 +278,66 @@ fn claims(study: &RobotStudy, cases: &[CaseOutcome]) -> Vec<Claim> {
                 Some(dm.turn_rate_command_variation),
                 Some(sm.turn_rate_command_variation),
             ));
+        }
+    }
+    claims.extend(backstepping_switching(study, cases));
+    claims
+}
+
+/// Figs. 5.17/5.18, Sec. 5.3.3: "compared to the case using nonsmooth backstepping for the
+/// saturation velocity controller, switching phenomena for actual linear and angular velocities
+/// and control forces and torques are more severe than in the case of using nonsmooth
+/// backstepping for the discontinuous controller". The sentence compares the two cases without
+/// saying cleanly which is worse; read with Fig. 5.14 (the discontinuous law "switch[es]
+/// frequently") and the text's "however", it says the discontinuous law under backstepping
+/// switches more — the project's reading, stated in the claim. Measured as the total variation
+/// of actual v, actual ω, F and τ over the run, for each pair of backstepping cases with the
+/// same noise: held when the discontinuous case's is larger in all four.
+fn backstepping_switching(study: &RobotStudy, cases: &[CaseOutcome]) -> Vec<Claim> {
+    let variation = |out: &CaseOutcome, f: &dyn Fn(&super::CaseStep) -> f64| -> f64 {
+        out.steps
+            .windows(2)
+            .map(|w| (f(&w[1]) - f(&w[0])).abs())
+            .sum()
+    };
+    let four = |out: &CaseOutcome| -> [f64; 4] {
+        let ft = |s: &super::CaseStep| s.force_torque.unwrap_or_default();
+        [
+            variation(out, &|s| s.velocity.v),
+            variation(out, &|s| s.velocity.omega),
+            variation(out, &|s| ft(s).force_n),
+            variation(out, &|s| ft(s).torque_n_m),
+        ]
+    };
+    let mut claims = Vec::new();
+    for (dis, d) in study.cases.iter().zip(cases) {
+        for (sat, s) in study.cases.iter().zip(cases) {
+            let pair = dis.law == RobotLaw::Discontinuous
+                && sat.law == RobotLaw::Saturation
+                && dis.plant == RobotPlant::Backstepping
+                && sat.plant == RobotPlant::Backstepping
+                && dis.noise == sat.noise;
+            if !pair {
+                continue;
+            }
+            let (dv, sv) = (four(d), four(s));
+            let names = ["actual v (m/s)", "actual ω (rad/s)", "F (N)", "τ (N·m)"];
+            let mut numbers = Vec::new();
+            for (k, name) in names.iter().enumerate() {
+                numbers.push((format!("{}: total variation of {name}", dis.name), dv[k]));
+                numbers.push((format!("{}: total variation of {name}", sat.name), sv[k]));
+            }
+            let claim = Claim::new(
+                format!("{}-switches-more-than-{}", dis.name, sat.name),
+                format!(
+                    "Figs. 5.17/5.18: under nonsmooth backstepping, switching of the actual linear and angular velocities and of the forces and torques is more severe with the discontinuous law ({}) than with the saturation law ({}) — the project's reading of the text's sentence; total variation of actual v, actual ω, F and τ larger in all four",
+                    dis.name, sat.name
+                ),
+                dv.iter().zip(&sv).all(|(a, b)| a > b),
+                None,
+                None,
+            );
+            claims.push(claim.with_numbers(numbers.iter().map(|(n, v)| (n.as_str(), *v))));
         }
     }
     claims

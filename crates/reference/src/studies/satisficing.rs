@@ -1,16 +1,19 @@
 //! Sec. 4.3.3: two unicycles in a spiral formation under robustly satisficing controls (4.31),
-//! the formation parameter `s` driven by (4.30) — `control::unicycle::SpiralClosedLoop`.
+//! the formation parameter `s` driven by (4.30) — `control::unicycle::SpiralClosedLoop`; with
+//! `[study.satisficing.noise]` the trackers and (4.30) see the poses an overhead camera measures
+//! (Sec. 4.3.3's hardware test), the robots move on their true poses.
 //!
 //! Telemetry per robot and tick: `xi = [s]`; `state = [x, y, φ, x_h, y_h]` (pose and off-axis
-//! point); `desired = [x_h^d, y_h^d]`; `controls = [v, ω, u_x, u_y]`; `tracking_error =
-//! ‖z_i − z_i^d(s)‖`; `goal_error = s₂ − s`; `sync_error = 0` (one `s`, shared exactly).
+//! point, true); `desired = [x_h^d, y_h^d]`; `controls = [v, ω, u_x, u_y]`; `tracking_error =
+//! ‖z_i − z_i^d(s)‖` (true); `goal_error = s₂ − s`; `sync_error = 0` (one `s`, shared exactly).
 
+use control::disturbance::NoiseKey;
 use control::trajectory::Pose;
 use control::uav::VelocityCommand;
-use control::unicycle::SpiralStep;
+use control::unicycle::{SpiralFormation, SpiralStep, off_axis_point};
 use scenario::{SatisficingStudy, Scenario};
 use serde::Serialize;
-use wire::VehicleSample;
+use wire::{AgentId, VehicleSample};
 
 use super::{Claim, Recorder, StudyError};
 use crate::output::{EventKind, Sample};
@@ -48,8 +51,12 @@ pub struct SpiralRecord {
     pub s: f64,
     /// `ṡ` of (4.30).
     pub s_dot: f64,
-    /// `F(x, s)` of (4.29).
+    /// `F(x, s)` of (4.29) as the law computed it (from the measured poses).
     pub measure: f64,
+    /// `F(x, s)` of the true poses (equal to `measure` without noise).
+    pub true_measure: f64,
+    /// The desired distance d(s) between the robots (m).
+    pub desired_distance: f64,
     /// `∂F/∂x ẋ`.
     pub rate_x: f64,
     /// `∂F/∂s`.
@@ -59,10 +66,15 @@ pub struct SpiralRecord {
 }
 
 impl SpiralRecord {
-    /// `|‖z₁ − z₂‖ − separation|`, the error in the distance between the robots.
-    pub fn relative_error(&self, separation_m: f64) -> f64 {
+    /// `‖z₁ − z₂‖`, the distance between the robots' off-axis points (m).
+    pub fn distance(&self) -> f64 {
         let [a, b] = &self.robots;
-        ((a.z[0] - b.z[0]).hypot(a.z[1] - b.z[1]) - separation_m).abs()
+        (a.z[0] - b.z[0]).hypot(a.z[1] - b.z[1])
+    }
+
+    /// `|‖z₁ − z₂‖ − d(s)|`, the error in the distance between the robots.
+    pub fn relative_error(&self) -> f64 {
+        (self.distance() - self.desired_distance).abs()
     }
 }
 
@@ -118,10 +130,18 @@ pub struct SatisficingMetrics {
     pub mean_formation_speed: f64,
     /// `v₀`.
     pub nominal_speed: f64,
-    /// Largest `|‖z₁ − z₂‖ − separation|` (m).
+    /// `β` of (4.29).
+    pub beta: f64,
+    /// Largest `|‖z₁ − z₂‖ − d(s)|` (m).
     pub max_relative_error_m: f64,
-    /// `|‖z₁ − z₂‖ − separation|` at the end (m).
+    /// `|‖z₁ − z₂‖ − d(s)|` at the end (m).
     pub final_relative_error_m: f64,
+    /// Largest `|‖z₁ − z₂‖ − d(s)|` from `time_below_upper_s` on (m).
+    pub max_relative_error_after_below_m: Option<f64>,
+    /// Largest true `F` from `time_below_upper_s` on (with noise the law sees another `F`).
+    pub max_true_measure_after_below: Option<f64>,
+    /// Whether the law saw noisy poses.
+    pub noisy: bool,
     /// Updates at which some `u_i ∉ S_R`.
     pub robust_set_violations: usize,
     /// Number of updates.
@@ -156,16 +176,31 @@ pub(crate) fn run(
     for k in 0..=ticks {
         let poses = sim.poses;
         let t_s = sim.t_s;
+        let true_measure = sim.measure();
+        let seen: [Pose; 2] = std::array::from_fn(|i| match &study.noise {
+            Some(n) => n.corrupt_at(
+                &poses[i],
+                NoiseKey {
+                    seed: scenario.run.seed,
+                    stream: i as u64,
+                    step: k,
+                },
+            ),
+            None => poses[i],
+        });
         let step = if k < ticks {
-            sim.step(dt)
+            sim.step_seen(seen, dt)
         } else {
-            sim.evaluate()
+            sim.evaluate_seen(&seen)
         }
         .map_err(|source| StudyError::Satisficing { t_s, source })?;
-        let mut record = record(&step, poses);
+        let mut record = record(&step, poses, &study.formation, study.offset_m);
+        record.true_measure = true_measure;
         record.t_s = k as f64 * dt; // the tick's time, without the loop's accumulated rounding
         for (i, robot) in record.robots.iter().enumerate() {
-            recorder.sample(k, k == ticks, || sample(i, k, &record, robot, study));
+            recorder.sample(k, k == ticks, || {
+                sample(AgentId::from_index(i), k, &record, robot, study)
+            });
         }
         records.push(record);
         if !completed && sim.s >= study.law.s2 && k < ticks {
@@ -187,12 +222,20 @@ pub(crate) fn run(
     })
 }
 
-pub(super) fn record(step: &SpiralStep, poses: [Pose; 2]) -> SpiralRecord {
+/// The record of `step`, taken at the true `poses` (the law may have seen others): the off-axis
+/// points are the true ones, `true_measure` is the law's `F` until the caller sets it.
+pub(super) fn record(
+    step: &SpiralStep,
+    poses: [Pose; 2],
+    formation: &SpiralFormation,
+    offset_m: f64,
+) -> SpiralRecord {
     let robot = |i: usize| {
         let r = &step.robots[i];
+        let z = off_axis_point(&poses[i], offset_m);
         RobotRecord {
             pose: poses[i],
-            z: [r.z.x, r.z.y],
+            z: [z.x, z.y],
             desired: [r.z.x - r.error.x, r.z.y - r.error.y],
             u: [r.u.x, r.u.y],
             command: r.command,
@@ -204,6 +247,8 @@ pub(super) fn record(step: &SpiralStep, poses: [Pose; 2]) -> SpiralRecord {
         s: step.s,
         s_dot: step.s_dot,
         measure: step.terms.measure,
+        true_measure: step.terms.measure,
+        desired_distance: formation.distance(step.s),
         rate_x: step.terms.rate_x,
         rate_s: step.terms.rate_s,
         robots: [robot(0), robot(1)],
@@ -211,7 +256,7 @@ pub(super) fn record(step: &SpiralStep, poses: [Pose; 2]) -> SpiralRecord {
 }
 
 fn sample(
-    agent: usize,
+    agent: AgentId,
     tick: u64,
     record: &SpiralRecord,
     robot: &RobotRecord,
@@ -251,7 +296,6 @@ pub(super) fn metrics(
         .map(|r| r.measure / f_upper)
         .collect();
     let before_completion = &records[..completion.unwrap_or(records.len())];
-    let separation = study.formation.separation_m;
     let last = records.last();
     let robot = |i: usize| {
         let rs = || records.iter().map(move |r| &r.robots[i]);
@@ -294,8 +338,14 @@ pub(super) fn metrics(
                 .collect::<Vec<_>>(),
         ),
         nominal_speed: study.law.v0,
-        max_relative_error_m: max(&mut records.iter().map(|r| r.relative_error(separation))),
-        final_relative_error_m: last.map_or(0.0, |r| r.relative_error(separation)),
+        beta: study.beta,
+        max_relative_error_m: max(&mut records.iter().map(SpiralRecord::relative_error)),
+        final_relative_error_m: last.map_or(0.0, SpiralRecord::relative_error),
+        max_relative_error_after_below_m: below
+            .map(|k| max(&mut records[k..].iter().map(SpiralRecord::relative_error))),
+        max_true_measure_after_below: below
+            .map(|k| max(&mut records[k..].iter().map(|r| r.true_measure))),
+        noisy: study.noise.is_some(),
         robust_set_violations: records
             .iter()
             .filter(|r| !(r.robots[0].in_robust_set && r.robots[1].in_robust_set))
@@ -347,6 +397,36 @@ pub(super) fn claims(m: &SatisficingMetrics) -> Vec<Claim> {
             after,
             Some(f_u),
         ));
+    }
+    // "Formation is preserved well during the maneuver" (Sec. 4.3.3, Fig. 4.16): once F < F_U,
+    // F = β Σ ½‖e_i‖² bounds the distance error, |‖z₁ − z₂‖ − d(s)| ≤ ‖e₁ − e₂‖ ≤ 2√(F_U/β).
+    let bound = 2.0 * (f_u / m.beta).sqrt();
+    let after = m.max_relative_error_after_below_m;
+    claims.push(
+        Claim::new(
+            "formation-preserved",
+            format!("the formation is preserved during the maneuver (Sec. 4.3.3, Fig. 4.16): once F < F_U, the distance between the robots stays within 2√(F_U/β) = {bound:.4} m of the desired d(s), the bound F ≤ F_U gives; largest |‖z₁ − z₂‖ − d(s)| from then on (m)"),
+            after.is_some_and(|e| e <= bound),
+            after,
+            Some(bound),
+        )
+        .with_numbers([
+            ("largest |‖z₁ − z₂‖ − d(s)| over the run (m)", m.max_relative_error_m),
+            ("|‖z₁ − z₂‖ − d(s)| at the end (m)", m.final_relative_error_m),
+        ]),
+    );
+    if m.noisy {
+        // With vision noise the law sees another F than the robots' true one; report both.
+        let after_true = m.max_true_measure_after_below.unwrap_or(f64::NAN);
+        if let Some(c) = claims
+            .iter_mut()
+            .find(|c| c.id.ends_with("stays-below-upper-bound"))
+        {
+            c.numbers.push(crate::claims::ClaimNumber {
+                name: "largest true F (of the true poses) once the measured F < F_U".to_string(),
+                value: after_true,
+            });
+        }
     }
     claims.push(Claim::new(
         "near-upper-bound-while-moving",

@@ -9,14 +9,14 @@
 //! (the heading error of (5.6)); `sync_error = 0`.
 
 use control::disturbance::{InputUncertainty, NoiseKey, PoseNoise, perturb_command};
-use control::robot::{ActuatorLimits, ForceTorque};
+use control::robot::{ActuatorLimits, ForceTorque, WheelLoop};
 use control::trajectory::{Pose, ReferenceSample, Trajectory};
 use control::uav::{
     AutopilotState, LoopTiming, TrackingError, VelocityCommand, VelocityLimits, VelocityPlant,
     VelocityTracker, step_autopilot, step_kinematics,
 };
 use serde::Serialize;
-use wire::VehicleSample;
+use wire::{AgentId, VehicleSample};
 
 use super::Claim;
 use crate::output::Sample;
@@ -55,7 +55,7 @@ pub struct CaseStep {
 impl CaseStep {
     /// The telemetry row of this update for agent `agent` at tick `tick`; `with_forces` adds
     /// `F, τ` to the controls.
-    pub(crate) fn sample(&self, agent: usize, tick: u64, with_forces: bool) -> Sample {
+    pub(crate) fn sample(&self, agent: AgentId, tick: u64, with_forces: bool) -> Sample {
         let (p, r) = (&self.pose, &self.reference);
         let mut controls = vec![self.command.v, self.command.omega];
         if with_forces {
@@ -287,6 +287,17 @@ pub(crate) struct Disturbances {
     pub stream: u64,
 }
 
+/// What a velocity-commanded case drives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Drive {
+    /// A plant of `control::uav` (the kinematic model, or the UAV's autopilots).
+    Plant(VelocityPlant),
+    /// The kinematic robot (5.43) through the PID wheel loop of Fig. 5.11, its wheels turning at
+    /// the given `(v, ω)` at t = 0. The loop steps at the plant step; the robot moves over a
+    /// step with the actual `(v^a, ω^a)` at its start.
+    Wheels(WheelLoop, VelocityCommand),
+}
+
 /// The sampled loop of `control::uav::simulate_velocity_tracking`, recording what the studies
 /// need: the tracker runs every `control_period_steps` plant steps on the measured pose, the
 /// applied command (the tracker's, perturbed by `Δu`) is held while the plant integrates.
@@ -294,13 +305,20 @@ pub(crate) fn run_velocity(
     tracker: &dyn VelocityTracker,
     trajectory: &Trajectory,
     initial: Pose,
-    plant: VelocityPlant,
+    drive: Drive,
     timing: LoopTiming,
     disturbances: Disturbances,
 ) -> Vec<CaseStep> {
     let per_update = timing.control_period_steps.max(1);
     let update_dt = timing.plant_dt_s * per_update as f64;
     let updates = (timing.duration_s / update_dt).round() as usize;
+    let (plant, mut wheels) = match drive {
+        Drive::Plant(plant) => (plant, None),
+        Drive::Wheels(wheels, at) => (
+            VelocityPlant::Kinematic,
+            Some((wheels, wheels.state_at(at))),
+        ),
+    };
     let mut state = AutopilotState {
         pose: initial,
         v: match plant {
@@ -326,12 +344,13 @@ pub(crate) fn run_velocity(
             Some(u) => perturb_command(command, u.sample_at(key(2 * disturbances.stream + 1, k))),
             None => command,
         };
-        let velocity = VelocityCommand {
-            v: match plant {
-                VelocityPlant::Kinematic => applied.v,
-                VelocityPlant::Autopilot { .. } => state.v,
+        let velocity = match (&wheels, plant) {
+            (Some((w, s)), _) => w.body_velocity(s.actual_v),
+            (None, VelocityPlant::Kinematic) => applied,
+            (None, VelocityPlant::Autopilot { .. }) => VelocityCommand {
+                v: state.v,
+                omega: applied.omega,
             },
-            omega: applied.omega,
         };
         out.push(CaseStep {
             t_s,
@@ -344,6 +363,15 @@ pub(crate) fn run_velocity(
             error: TrackingError::new(&state.pose, &reference.pose),
         });
         for _ in 0..per_update {
+            if let Some((w, s)) = &mut wheels {
+                let actual = w.body_velocity(s.actual_v);
+                state = AutopilotState {
+                    pose: step_kinematics(&state.pose, actual, timing.plant_dt_s),
+                    v: actual.v,
+                };
+                w.step(s, applied, timing.plant_dt_s);
+                continue;
+            }
             state = match plant {
                 VelocityPlant::Kinematic => AutopilotState {
                     pose: step_kinematics(&state.pose, applied, timing.plant_dt_s),
@@ -393,7 +421,7 @@ mod tests {
                 &ctrl,
                 &traj,
                 initial,
-                plant,
+                Drive::Plant(plant),
                 timing,
                 Disturbances::default(),
             );

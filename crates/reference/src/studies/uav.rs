@@ -9,8 +9,9 @@ use control::uav::{
 };
 use rand::RngExt;
 use scenario::{Scenario, Sweep, UavCase, UavController, UavPlant, UavStudy};
+use wire::AgentId;
 
-use super::tracking::{Disturbances, run_velocity};
+use super::tracking::{Disturbances, Drive, run_velocity};
 use super::{
     CaseKind, CaseMetrics, CaseOutcome, Claim, Recorder, SweepCase, SweepOutcome, TrackingOutcome,
 };
@@ -34,7 +35,9 @@ pub(crate) fn run(
         let last = steps.len().saturating_sub(1);
         for (k, step) in steps.iter().enumerate() {
             let tick = k as u64 * per_update;
-            recorder.sample(k as u64, k == last, || step.sample(index, tick, false));
+            recorder.sample(tick, k == last, || {
+                step.sample(AgentId::from_index(index), tick, false)
+            });
             if index == 0 {
                 recorder.progress(tick);
             }
@@ -126,7 +129,7 @@ fn fly(
         tracker.as_ref(),
         &study.reference.trajectory,
         initial,
-        plant,
+        Drive::Plant(plant),
         timing,
         disturbances,
     )

@@ -5,18 +5,21 @@
 //! ([`RawUavLimits`], [`RawUavGains`], [`RawAutopilot`], [`RawReference`]); [`crate::resolve`]
 //! checks them the same way.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
-use super::{RawAutopilot, RawReference, RawUavGains, RawUavLimits, RawUavPlant, Rows, S};
+use super::{
+    NonNegative, Positive, RawAutopilot, RawReference, RawUavGains, RawUavLimits, RawUavPlant,
+    Rows, S,
+};
 
 /// `[uavs]`: the UAV layers of an information-only scenario (`[consensus]` with p = 1).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawUavs {
     pub plant: Option<S<RawUavPlant>>,
-    pub spacing: Option<S<f64>>,
-    pub initial_errors: Option<Rows>,
-    pub initial_speed: Option<S<f64>>,
+    pub spacing: Option<S<NonNegative>>,
+    pub initial_errors: Option<Rows<3>>,
+    pub initial_speed: Option<S<Positive>>,
     pub limits: Option<S<RawUavLimits>>,
     pub controller: Option<S<RawUavGains>>,
     pub autopilot: Option<S<RawAutopilot>>,

@@ -1,112 +1,74 @@
-//! Small value checks shared by the section resolvers; each error says what was expected.
+//! The checks that need more than the value itself (N, dt, the duration, another key), built
+//! as the same [`Invalid`] as the checks of the value types ([`crate::value`]), so that every
+//! value error reads `key = value problem: expected …`, the key found from the value's span.
 
-use crate::error::{ScenarioError, Source};
-use crate::raw::S;
+use std::ops::Range;
+
+use wire::AgentId;
+
+use crate::error::{Invalid, ScenarioError, Source};
+use crate::raw::{Finite, S};
+use crate::value::Checked;
 
 /// Relative tolerance for "a whole number of ticks".
 const TICK_TOLERANCE: f64 = 1e-9;
 
-/// A finite number.
-pub(crate) fn finite(
+/// The value at `v` under the rule of `T`, where the rule depends on the section (an initial
+/// speed is an airspeed > 0 for a UAV, any number for a robot).
+pub(crate) fn rule<T: Checked>(src: &Source, v: &S<Finite>) -> Result<T, ScenarioError> {
+    T::check(v.get_ref().get()).map_err(|e| src.invalid(v.span(), &e))
+}
+
+/// `v` > `bound`, the value of the key `bound_key`.
+pub(crate) fn above(
     src: &Source,
-    v: &S<f64>,
-    key: &str,
-    what: &str,
+    v: &S<Finite>,
+    bound_key: &str,
+    bound: f64,
 ) -> Result<f64, ScenarioError> {
-    let x = *v.get_ref();
-    if x.is_finite() {
+    let x = v.get_ref().get();
+    if x > bound {
         Ok(x)
     } else {
-        Err(src.error(
-            v.span(),
-            format!("{key} = {x} is not a finite number: expected {what}"),
-        ))
+        let problem = format!("must be > {bound_key} = {bound}");
+        Err(src.invalid(v.span(), &Invalid::value(x, problem).expecting("")))
     }
 }
 
-/// A finite number > 0.
-pub(crate) fn positive(
-    src: &Source,
-    v: &S<f64>,
-    key: &str,
-    what: &str,
-) -> Result<f64, ScenarioError> {
-    let x = finite(src, v, key, what)?;
-    if x > 0.0 {
-        Ok(x)
-    } else {
-        Err(src.error(
-            v.span(),
-            format!("{key} = {x} must be > 0: expected {what}"),
-        ))
-    }
-}
-
-/// A finite number ≥ 0.
-pub(crate) fn non_negative(
-    src: &Source,
-    v: &S<f64>,
-    key: &str,
-    what: &str,
-) -> Result<f64, ScenarioError> {
-    let x = finite(src, v, key, what)?;
-    if x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(src.error(
-            v.span(),
-            format!("{key} = {x} is negative: expected {what} ≥ 0"),
-        ))
-    }
-}
-
-/// A probability in [0, 1].
-pub(crate) fn probability(src: &Source, v: &S<f64>, key: &str) -> Result<f64, ScenarioError> {
-    let x = *v.get_ref();
-    if (0.0..=1.0).contains(&x) {
-        Ok(x)
-    } else {
-        Err(src.error(
-            v.span(),
-            format!("{key} = {x} is outside [0, 1]: expected a probability"),
-        ))
-    }
-}
-
-/// A 1-based agent id in 1…n, returned 0-based.
+/// An agent id in 1…n as written in the file; `name` replaces the key in the message.
 pub(crate) fn agent_id(
     src: &Source,
     v: &S<i64>,
     n: usize,
-    key: &str,
-) -> Result<usize, ScenarioError> {
+    name: Option<&'static str>,
+) -> Result<AgentId, ScenarioError> {
     let id = *v.get_ref();
-    if id >= 1 && (id as u64) <= n as u64 {
-        Ok(id as usize - 1)
-    } else {
-        Err(src.error(
-            v.span(),
-            format!("{key} = {id} is not an agent: expected an id in 1…{n}"),
-        ))
+    if let Some(agent) = u32::try_from(id)
+        .ok()
+        .and_then(AgentId::new)
+        .filter(|a| a.index() < n)
+    {
+        return Ok(agent);
     }
+    let invalid = Invalid::value(id, format!("is not an agent: expected an id in 1…{n}"));
+    Err(src.invalid(
+        v.span(),
+        &name.map_or(invalid.clone(), |n| invalid.named(n)),
+    ))
 }
 
-/// A time in [0, duration] seconds.
+/// `x`, the value at `span`, as a time in [0, duration] seconds.
 pub(crate) fn within_run(
     src: &Source,
-    v: &S<f64>,
-    key: &str,
+    span: Range<usize>,
+    x: f64,
     duration: f64,
 ) -> Result<f64, ScenarioError> {
-    let x = finite(src, v, key, "a time in seconds")?;
     if (0.0..=duration).contains(&x) {
-        Ok(x)
-    } else {
-        Err(src.error(
-            v.span(),
-            format!("{key} = {x} s is outside the run: expected a time in [0, {duration}] s"),
-        ))
+        return Ok(x);
     }
+    let problem = format!("is outside the run: expected a time in [0, {duration}] s");
+    Err(src.invalid(span, &Invalid::value(format!("{x} s"), problem)))
 }
 
 /// Whether `secs` is a whole number of ticks of `dt`.
@@ -115,13 +77,12 @@ pub(crate) fn is_whole_ticks(secs: f64, dt: f64) -> bool {
     (k - k.round()).abs() <= TICK_TOLERANCE * k.abs().max(1.0)
 }
 
-/// Checks that `secs` (the value of `v`) is a whole number of ticks of `dt`; `why` says why
-/// it must be.
+/// Checks that `secs`, the value at `span`, is a whole number of ticks of `dt`; `why` says
+/// why it must be.
 pub(crate) fn whole_ticks(
     src: &Source,
-    v: &S<f64>,
+    span: Range<usize>,
     secs: f64,
-    key: &str,
     dt: f64,
     why: &str,
 ) -> Result<(), ScenarioError> {
@@ -135,13 +96,10 @@ pub(crate) fn whole_ticks(
     } else {
         format!("{above}")
     };
-    Err(src.error(
-        v.span(),
-        format!(
-            "{key} = {secs} s is not a whole number of ticks of dt = {dt} s: {why}; \
-             use a multiple of dt such as {suggestion}"
-        ),
-    ))
+    let problem = format!(
+        "is not a whole number of ticks of dt = {dt} s: {why}; use a multiple of dt such as {suggestion}"
+    );
+    Err(src.invalid(span, &Invalid::value(format!("{secs} s"), problem)))
 }
 
 /// A number rounded to 12 significant digits for messages (0.30000000000000004 → 0.3).

@@ -3,8 +3,9 @@
 use super::check;
 use crate::error::{ScenarioError, Source};
 use crate::formula::Formula;
-use crate::model::{Consensus, Run, Scheme};
-use crate::raw::{RawConsensus, RawNumOrList, RawScheme, S};
+use crate::model::{Consensus, Links, Mode, Run, Scheme};
+use crate::raw::{Finite, OneOrList, RawConsensus, RawScheme, S};
+use wire::AgentId;
 
 /// About the most tick times at which an input formula is checked to be finite.
 const INPUT_SAMPLES: u64 = 10_000;
@@ -33,7 +34,7 @@ pub(crate) fn resolve(
                 "`gamma` scales C in (3.3) and applies to scheme = \"continuous\" only; the discrete scheme (3.1) uses `self_weight` and the link weights",
             ));
         }
-        Some(v) => check::positive(src, v, "gamma", "the gain γ that multiplies C in (3.4)")?,
+        Some(v) => v.get_ref().get(),
         None => 1.0,
     };
     let self_weight = match &c.self_weight {
@@ -43,12 +44,7 @@ pub(crate) fn resolve(
                 "`self_weight` is α_ii of the discrete scheme (3.1) and applies to scheme = \"discrete\" only",
             ));
         }
-        Some(v) => check::positive(
-            src,
-            v,
-            "self_weight",
-            "the weight α_ii of an agent's own value in (3.1)",
-        )?,
+        Some(v) => v.get_ref().get(),
         None => 1.0,
     };
     let Some(initial_raw) = &c.initial else {
@@ -57,7 +53,7 @@ pub(crate) fn resolve(
             "missing key `initial` in [consensus]: give ξ_i(0) for every agent, e.g. initial = [[0.1, 0.2], [0.3, 0.4]]",
         ));
     };
-    let initial = initial(initial_raw, n, src)?;
+    let initial = rows(initial_raw, n, "initial", src)?;
     let p = initial[0].len();
     let input = match &c.input {
         None => None,
@@ -69,19 +65,71 @@ pub(crate) fn resolve(
         }
         Some(v) => Some(input(v, p, run, src)?),
     };
+    let self_delay = match &c.self_delay {
+        Some(v) if *v.get_ref() && scheme == Scheme::Discrete => {
+            return Err(src.error(
+                v.span(),
+                "`self_delay` delays the agent's own value in the sampled continuous law (3.3) and applies to scheme = \"continuous\" only",
+            ));
+        }
+        Some(v) => *v.get_ref(),
+        None => false,
+    };
     Ok(Consensus {
         scheme,
         gamma,
         self_weight,
         initial,
         input,
+        self_delay,
     })
 }
 
-/// `initial`: one row per agent, all of length p ≥ 1; or, for p = 1, one number per agent.
-fn initial(
-    v: &S<Vec<S<RawNumOrList>>>,
+/// `self_delay = true` needs what it is defined by: the stepped clock and one fixed delay,
+/// a whole number of ticks, on every link (the agent delays its own value by that many ticks).
+pub(crate) fn check_self_delay(
+    raw: &S<RawConsensus>,
+    law: &Consensus,
+    links: &Links,
+    run: &Run,
+    src: &Source,
+) -> Result<(), ScenarioError> {
+    let Some(flag) = raw.get_ref().self_delay.as_ref().filter(|_| law.self_delay) else {
+        return Ok(());
+    };
+    if run.mode == Mode::Wall {
+        return Err(src.error(
+            flag.span(),
+            "`self_delay` delays the agent's own value by the link delay in ticks, which needs mode = \"stepped\"; in wall mode delays are per message",
+        ));
+    }
+    let Some(secs) = links.uniform_fixed_delay_secs() else {
+        return Err(src.error(
+            flag.span(),
+            "`self_delay` needs one fixed delay on every link (the agent delays its own value by it): give [links] delay = a number of seconds, no `jitter`, and no [[links.override]] with another delay",
+        ));
+    };
+    let ticks = secs / run.dt;
+    if (ticks - ticks.round()).abs() > 1e-9 * ticks.max(1.0) {
+        return Err(src.error(
+            flag.span(),
+            format!(
+                "`self_delay` needs the link delay to be a whole number of ticks, but delay = {} s is {} ticks of dt = {} s",
+                check::tidy(secs),
+                check::tidy(ticks),
+                check::tidy(run.dt)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Per-agent rows such as `initial` (named `key` in messages): one row per agent, all of
+/// length p ≥ 1; or, for p = 1, one number per agent.
+pub(crate) fn rows(
+    v: &S<Vec<S<OneOrList<Finite>>>>,
     n: usize,
+    key: &str,
     src: &Source,
 ) -> Result<Vec<Vec<f64>>, ScenarioError> {
     let entries = v.get_ref();
@@ -89,45 +137,35 @@ fn initial(
         return Err(src.error(
             v.span(),
             format!(
-                "initial has {} entries but the topology has {n} agents: give one row ξ_i(0) per agent",
+                "{key} has {} entries but the topology has {n} agents: give one row per agent",
                 entries.len()
             ),
         ));
     }
-    let scalars = matches!(entries[0].get_ref(), RawNumOrList::Num(_));
+    let scalars = matches!(entries[0].get_ref(), OneOrList::One(_));
     let mut rows: Vec<Vec<f64>> = Vec::with_capacity(n);
     for (i, e) in entries.iter().enumerate() {
-        let key = format!("initial[{}]", i + 1);
         let row = match (e.get_ref(), scalars) {
-            (RawNumOrList::Num(x), true) => {
-                vec![check::finite(
-                    src,
-                    &S::new(e.span(), *x),
-                    &key,
-                    "the value ξ_i(0)",
-                )?]
-            }
-            (RawNumOrList::List(list), false) => {
+            (OneOrList::One(x), true) => vec![x.get()],
+            (OneOrList::List(list), false) => {
                 if list.is_empty() {
                     return Err(src.error(
                         e.span(),
                         format!(
-                            "{key} = [] is empty: expected ξ_{}(0) with at least one component",
-                            i + 1
+                            "{key}[{}] = [] is empty: expected agent {}'s row with at least one component",
+                            i + 1,
+                            AgentId::from_index(i)
                         ),
                     ));
                 }
-                let mut row = Vec::with_capacity(list.len());
-                for x in list {
-                    row.push(check::finite(src, x, &key, "a component of ξ_i(0)")?);
-                }
+                let row: Vec<f64> = list.iter().map(|x| x.get_ref().get()).collect();
                 if let Some(first) = rows.first()
                     && first.len() != row.len()
                 {
                     return Err(src.error(
                             e.span(),
                             format!(
-                                "initial row {} has {} component(s) but row 1 has {}: every ξ_i(0) has the same length p",
+                                "{key} row {} has {} component(s) but row 1 has {}: every agent's row has the same length p",
                                 i + 1,
                                 row.len(),
                                 first.len()
@@ -139,7 +177,7 @@ fn initial(
             _ => {
                 return Err(src.error(
                     e.span(),
-                    "initial mixes numbers and rows: write one row [ … ] per agent, or (for scalar states) one number per agent",
+                    format!("{key} mixes numbers and rows: write one row [ … ] per agent, or (for scalar states) one number per agent"),
                 ));
             }
         };

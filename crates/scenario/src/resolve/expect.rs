@@ -1,9 +1,9 @@
 //! `[expect]` and `[record]`.
 
-use super::check;
 use crate::error::{ScenarioError, Source};
 use crate::model::{Expect, Record, Topology};
 use crate::raw::{RawExpect, RawRecord, S};
+use crate::value::Given;
 
 /// Resolves `[expect]` for `n` agents on `topology`.
 pub(crate) fn resolve(
@@ -15,27 +15,6 @@ pub(crate) fn resolve(
         return Ok(Expect::default());
     };
     let e = raw.get_ref();
-    let tolerance =
-        |v: &Option<S<f64>>, key: &str, what: &str| -> Result<Option<f64>, ScenarioError> {
-            v.as_ref()
-                .map(|v| check::non_negative(src, v, key, what))
-                .transpose()
-        };
-    let consensus_within = tolerance(
-        &e.consensus_within,
-        "consensus_within",
-        "the largest disagreement allowed at the end",
-    )?;
-    let equilibrium_within = tolerance(
-        &e.equilibrium_within,
-        "equilibrium_within",
-        "the largest distance allowed from the predicted equilibrium",
-    )?;
-    let disagreement_above = tolerance(
-        &e.disagreement_above,
-        "disagreement_above",
-        "the smallest disagreement required at the end",
-    )?;
     if let Some(v) = &e.equilibrium_within
         && topology.is_switching()
         && topology.leader().is_none()
@@ -59,41 +38,20 @@ pub(crate) fn resolve(
         }
         None => None,
     };
-    let detection_within_secs = e
-        .detection_within
-        .as_ref()
-        .map(|v| {
-            check::positive(
-                src,
-                v,
-                "detection_within",
-                "the seconds within which each kill must be detected",
-            )
-        })
-        .transpose()?;
     Ok(Expect {
-        consensus_within,
-        equilibrium_within,
-        disagreement_above,
+        consensus_within: e.consensus_within.value(),
+        equilibrium_within: e.equilibrium_within.value(),
+        disagreement_above: e.disagreement_above.value(),
         agents_alive,
-        detection_within_secs,
+        detection_within_secs: e.detection_within.value(),
+        reference_within: e.reference_within.value(),
     })
 }
 
 /// Resolves `[record]`.
-pub(crate) fn record(raw: Option<&S<RawRecord>>, src: &Source) -> Result<Record, ScenarioError> {
-    let every = match raw.and_then(|r| r.get_ref().every.as_ref()) {
-        Some(v) => {
-            let k = *v.get_ref();
-            if k < 1 {
-                return Err(src.error(
-                    v.span(),
-                    format!("every = {k}: expected a whole number of control updates ≥ 1"),
-                ));
-            }
-            k as u64
-        }
-        None => 1,
-    };
-    Ok(Record { every })
+pub(crate) fn record(raw: Option<&S<RawRecord>>) -> Record {
+    let every = raw.and_then(|r| r.get_ref().every.as_ref());
+    Record {
+        every: every.map_or(1, |v| v.get_ref().get()),
+    }
 }

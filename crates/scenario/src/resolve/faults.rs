@@ -4,6 +4,7 @@ use super::check;
 use crate::error::{ScenarioError, Source};
 use crate::model::{Fault, FaultKind, Mode, Run};
 use crate::raw::{RawFault, RawFaultKind, S};
+use wire::AgentId;
 
 /// Resolves the fault list for `n` agents, sorted by time (entries at the same time keep the
 /// file's order), and checks that the sequence makes sense: only a live process is killed,
@@ -20,7 +21,7 @@ pub(crate) fn resolve(
         let kind_name = r.kind.get_ref().name();
         let agent = match (r.kind.get_ref(), &r.agent) {
             (RawFaultKind::Kill | RawFaultKind::Restart, Some(a)) => {
-                Some(check::agent_id(src, a, n, "agent")?)
+                Some(check::agent_id(src, a, n, None)?)
             }
             (RawFaultKind::Kill | RawFaultKind::Restart, None) => {
                 return Err(src.error(
@@ -36,20 +37,14 @@ pub(crate) fn resolve(
             }
             (_, None) => None,
         };
-        let at = check::within_run(src, &r.at, "at", run.duration)?;
+        let at = check::within_run(src, r.at.span(), r.at.get_ref().get(), run.duration)?;
         if run.mode == Mode::Stepped {
-            check::whole_ticks(
-                src,
-                &r.at,
-                at,
-                "at",
-                run.dt,
-                "in stepped mode faults happen on ticks",
-            )?;
+            let why = "in stepped mode faults happen on ticks";
+            check::whole_ticks(src, r.at.span(), at, run.dt, why)?;
         }
         let kind = match (r.kind.get_ref(), agent) {
-            (RawFaultKind::Kill, Some(i)) => FaultKind::Kill(i),
-            (RawFaultKind::Restart, Some(i)) => FaultKind::Restart(i),
+            (RawFaultKind::Kill, Some(a)) => FaultKind::Kill(a),
+            (RawFaultKind::Restart, Some(a)) => FaultKind::Restart(a),
             (RawFaultKind::KillSupervisor, _) => FaultKind::KillSupervisor,
             (RawFaultKind::RestartSupervisor, _) => FaultKind::RestartSupervisor,
             // Invariant: kill and restart without an agent were rejected above.
@@ -73,8 +68,8 @@ fn check_sequence(
     let mut killed_at: Vec<Option<f64>> = vec![None; n + 1];
     for (f, raw) in faults {
         let (slot, who, killing) = match f.kind {
-            FaultKind::Kill(i) => (i, format!("agent {}", i + 1), true),
-            FaultKind::Restart(i) => (i, format!("agent {}", i + 1), false),
+            FaultKind::Kill(a) => (a.index(), format!("agent {a}"), true),
+            FaultKind::Restart(a) => (a.index(), format!("agent {a}"), false),
             FaultKind::KillSupervisor => (n, "the supervisor".to_string(), true),
             FaultKind::RestartSupervisor => (n, "the supervisor".to_string(), false),
         };
@@ -92,7 +87,7 @@ fn check_sequence(
                 let kill = if slot == n {
                     "kind = \"kill-supervisor\"".to_string()
                 } else {
-                    format!("kind = \"kill\", agent = {}", slot + 1)
+                    format!("kind = \"kill\", agent = {}", AgentId::from_index(slot))
                 };
                 return Err(src.error(
                     raw.span(),

@@ -5,8 +5,9 @@ use std::ops::Range;
 use topology::{Digraph, Edge};
 
 use super::check;
-use crate::error::{ScenarioError, Source};
+use crate::error::{Invalid, ScenarioError, Source};
 use crate::raw::{GraphKeys, Matrix, RawEdge, RawKind, S};
+use crate::value::Given;
 
 /// The keys that can each describe a graph; exactly one must be given.
 const FORMS: &str = "`adjacency`, `kind` or `edges`";
@@ -129,13 +130,11 @@ fn from_adjacency(
         }
         let mut values = Vec::with_capacity(n);
         for (j, v) in row.get_ref().iter().enumerate() {
-            let key = format!("adjacency[{}][{}]", i + 1, j + 1);
-            let w = check::non_negative(src, v, &key, "a weight σ_ij (0 = no link)")?;
+            let w = v.get_ref().get();
             if i == j && w != 0.0 {
-                return Err(src.error(
-                    v.span(),
-                    format!("{key} = {w} is on the diagonal: it must be 0 (an agent's own value is not a link)"),
-                ));
+                let problem =
+                    "is on the diagonal: it must be 0 (an agent's own value is not a link)";
+                return Err(src.invalid(v.span(), &Invalid::value(w, problem)));
             }
             values.push(w);
         }
@@ -151,10 +150,7 @@ fn from_kind(
     n: usize,
     src: &Source,
 ) -> Result<Digraph, ScenarioError> {
-    let weight = match keys.weight {
-        Some(v) => check::positive(src, v, "weight", "the weight of every link of the graph")?,
-        None => 1.0,
-    };
+    let weight = keys.weight.value_or(1.0);
     let bidirectional = keys.bidirectional.is_some_and(|b| *b.get_ref());
     if let Some(b) = keys.bidirectional
         && !matches!(kind.get_ref(), RawKind::Line | RawKind::Star)
@@ -190,25 +186,19 @@ fn from_edges(
 ) -> Result<Digraph, ScenarioError> {
     let mut list: Vec<Edge> = Vec::with_capacity(edges.get_ref().len());
     for e in edges.get_ref() {
-        let raw = e.get_ref();
-        let from = check::agent_id(src, &raw.from, n, "edge sender")?;
-        let to = check::agent_id(src, &raw.to, n, "edge receiver")?;
+        let RawEdge(from, to, weight, _) = e.get_ref();
+        let from = check::agent_id(src, from, n, Some("edge sender"))?;
+        let to = check::agent_id(src, to, n, Some("edge receiver"))?;
         if from == to {
             return Err(src.error(
                 e.span(),
                 format!(
-                    "edge [{0}, {0}, …] links agent {0} to itself: an agent's own value is not a link (the discrete scheme's α_ii is `self_weight` in [consensus])",
-                    from + 1
+                    "edge [{from}, {from}, …] links agent {from} to itself: an agent's own value is not a link (the discrete scheme's α_ii is `self_weight` in [consensus])"
                 ),
             ));
         }
-        let weight = check::finite(src, &raw.weight, "edge weight", "a weight > 0")?;
-        if weight <= 0.0 {
-            return Err(src.error(
-                raw.weight.span(),
-                format!("edge weight = {weight} must be > 0: leave the edge out for no link"),
-            ));
-        }
+        let (from, to) = (from.index(), to.index());
+        let weight = weight.get_ref().get();
         if list.iter().any(|f| f.from == from && f.to == to) {
             return Err(src.error(
                 e.span(),

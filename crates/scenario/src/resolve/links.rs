@@ -5,7 +5,8 @@ use control::links::{Delay, LinkId, LinkModel};
 use super::check;
 use crate::error::{ScenarioError, Source};
 use crate::model::Links;
-use crate::raw::{LinkKeys, RawDelay, RawLinks, S};
+use crate::raw::{LinkKeys, NumberOr, RawDelay, RawLinks, S};
+use crate::value::Given;
 
 /// Resolves `[links]` for `n` agents. Every override inherits the keys it does not give from
 /// `[links]`.
@@ -25,25 +26,23 @@ pub(crate) fn resolve(
     let mut overrides: Vec<(LinkId, LinkModel)> = Vec::with_capacity(l.overrides.len());
     for o in &l.overrides {
         let r = o.get_ref();
-        let from = check::agent_id(src, &r.from, n, "from")?;
-        let to = check::agent_id(src, &r.to, n, "to")?;
+        let from = check::agent_id(src, &r.from, n, None)?;
+        let to = check::agent_id(src, &r.to, n, None)?;
         if from == to {
             return Err(src.error(
                 r.to.span(),
-                format!(
-                    "from = to = {}: a link joins two different agents",
-                    from + 1
-                ),
+                format!("from = to = {from}: a link joins two different agents"),
             ));
         }
-        let link = LinkId { from, to };
+        let link = LinkId {
+            from: from.index(),
+            to: to.index(),
+        };
         if overrides.iter().any(|(l, _)| *l == link) {
             return Err(src.error(
                 o.span(),
                 format!(
-                    "link {} → {} has two [[links.override]] entries: merge them into one",
-                    from + 1,
-                    to + 1
+                    "link {from} → {to} has two [[links.override]] entries: merge them into one"
                 ),
             ));
         }
@@ -54,47 +53,22 @@ pub(crate) fn resolve(
 
 /// A link model from the keys given, the rest taken from `base`.
 fn model(keys: &LinkKeys, base: &LinkModel, src: &Source) -> Result<LinkModel, ScenarioError> {
-    let dropout = match keys.dropout {
-        Some(v) => check::probability(src, v, "dropout")?,
-        None => base.dropout,
-    };
-    let delay = match keys.delay {
-        Some(v) => delay(v, src)?,
-        None => base.delay,
-    };
-    let jitter_secs = match keys.jitter {
-        Some(v) => check::non_negative(src, v, "jitter", "the largest extra delay in seconds")?,
-        None => base.jitter_secs,
-    };
-    let noise_std = match keys.noise {
-        Some(v) => check::non_negative(
-            src,
-            v,
-            "noise",
-            "the standard deviation of the noise on received values",
-        )?,
-        None => base.noise_std,
-    };
     Ok(LinkModel {
-        dropout,
-        delay,
-        jitter_secs,
-        noise_std,
+        dropout: keys.dropout.value_or(base.dropout),
+        delay: match keys.delay {
+            Some(v) => delay(v, src)?,
+            None => base.delay,
+        },
+        jitter_secs: keys.jitter.value_or(base.jitter_secs),
+        noise_std: keys.noise.value_or(base.noise_std),
     })
 }
 
 fn delay(v: &S<RawDelay>, src: &Source) -> Result<Delay, ScenarioError> {
     match v.get_ref() {
-        RawDelay::Fixed(secs) => {
-            let secs =
-                check::non_negative(src, &S::new(v.span(), *secs), "delay", "a delay in seconds")?;
-            Ok(Delay::Fixed { secs })
-        }
-        RawDelay::Range(r) => {
-            let min_secs =
-                check::non_negative(src, &r.min, "delay.min", "the smallest delay in seconds")?;
-            let max_secs =
-                check::non_negative(src, &r.max, "delay.max", "the largest delay in seconds")?;
+        NumberOr::Number(secs) => Ok(Delay::Fixed { secs: secs.get() }),
+        NumberOr::Other(r) => {
+            let (min_secs, max_secs) = (r.min.get_ref().get(), r.max.get_ref().get());
             if max_secs < min_secs {
                 return Err(src.error(
                     r.max.span(),

@@ -2,11 +2,12 @@
 //!
 //! Each section has its own resolver; this module orders them (the number of agents N comes
 //! from `[topology]`, or from the agent section when `[topology]` is absent) and picks the
-//! agent section. Today that is `[consensus]`; vehicle scenarios will add their section as the
-//! alternative in [`AgentSection`].
+//! agent section ([`AgentSection`]), which becomes the scenario's [`Agents`].
 
 mod check;
+mod claims;
 mod consensus;
+mod double_integrator;
 mod expect;
 mod faults;
 mod formation;
@@ -18,18 +19,25 @@ mod study;
 mod timing;
 mod topology;
 mod uavs;
+mod virtual_structure;
 
 use crate::error::{ScenarioError, Source};
-use crate::model::Scenario;
-use crate::raw::{RawConsensus, RawScenario, RawStudy, RawVehicle, S};
+use crate::model::{Agents, ConsensusLaw, Scenario};
+use crate::raw::{
+    RawConsensus, RawDoubleIntegrator, RawScenario, RawStudy, RawVehicle, RawVirtualStructure, S,
+};
 
-pub use run::DEFAULT_DT;
+pub use run::{DEFAULT_DT, MAX_TELEMETRY_ROWS, MAX_TICKS};
 
 /// The section that says what the agents are.
 #[derive(Clone, Copy)]
 enum AgentSection<'a> {
     /// `[consensus]`: information-only agents (chapter 3).
     Consensus(&'a S<RawConsensus>),
+    /// `[double_integrator]`: information-only agents, double-integrator consensus.
+    DoubleIntegrator(&'a S<RawDoubleIntegrator>),
+    /// `[virtual_structure]`: instantiations of the coordination vector on their own.
+    VirtualStructure(&'a S<RawVirtualStructure>),
     /// `[study]`: a single-process worked example (Sec. 4.3.3, 5.2.4, 5.3).
     Study(&'a S<RawStudy>),
     /// `[vehicle]`: spacecraft in formation (Sec. 4.2), with the number of place-holders.
@@ -42,28 +50,46 @@ enum AgentSection<'a> {
 impl<'a> AgentSection<'a> {
     /// The agent section of `raw`; exactly one must be present.
     fn of(raw: &'a RawScenario, src: &Source) -> Result<Self, ScenarioError> {
-        if let Some(section) = &raw.vehicle {
-            let other = raw.consensus.as_ref().map(|c| c.span());
-            if let Some(span) = other.or_else(|| raw.study.as_ref().map(|s| s.span())) {
-                return Err(src.error(
-                    span,
-                    "a scenario has one agent section, but this one has [vehicle] and another ([consensus] or [study]): keep one of them",
-                ));
-            }
-            let places = formation::agents_hint(raw);
-            return Ok(AgentSection::Vehicle { section, places });
+        // Every agent section the file has, in order of precedence.
+        let present: Vec<(Self, &str, std::ops::Range<usize>)> = [
+            raw.vehicle.as_ref().map(|section| {
+                let places = formation::agents_hint(raw);
+                (
+                    AgentSection::Vehicle { section, places },
+                    "[vehicle]",
+                    section.span(),
+                )
+            }),
+            raw.consensus
+                .as_ref()
+                .map(|c| (AgentSection::Consensus(c), "[consensus]", c.span())),
+            raw.double_integrator.as_ref().map(|d| {
+                let section = AgentSection::DoubleIntegrator(d);
+                (section, "[double_integrator]", d.span())
+            }),
+            raw.virtual_structure.as_ref().map(|v| {
+                let section = AgentSection::VirtualStructure(v);
+                (section, "[virtual_structure]", v.span())
+            }),
+            raw.study
+                .as_ref()
+                .map(|s| (AgentSection::Study(s), "[study]", s.span())),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        if !matches!(present.first(), Some((AgentSection::Vehicle { .. }, _, _))) {
+            formation::reject_without_vehicle(raw, src)?;
         }
-        formation::reject_without_vehicle(raw, src)?;
-        match (&raw.consensus, &raw.study) {
-            (Some(_), Some(s)) => Err(src.error(
-                s.span(),
-                "a scenario has one agent section, but this one has [consensus] and [study]: keep one of them",
-            )),
-            (Some(c), None) => Ok(AgentSection::Consensus(c)),
-            (None, Some(s)) => Ok(AgentSection::Study(s)),
-            (None, None) => Err(src.error(
+        match present.as_slice() {
+            [(section, _, _)] => Ok(*section),
+            [] => Err(src.error(
                 0..0,
-                "missing section [consensus]: a scenario says what its agents run, e.g. [consensus] initial = [[0.1], [0.2]] (or a worked example in [study])",
+                "missing section [consensus]: a scenario says what its agents run, e.g. [consensus] initial = [[0.1], [0.2]] (or spacecraft in [vehicle], or a worked example in [study])",
+            )),
+            [(_, first, _), (_, second, span), ..] => Err(src.error(
+                span.clone(),
+                format!("a scenario has one agent section, but this one has {first} and {second}: keep one of them"),
             )),
         }
     }
@@ -72,6 +98,8 @@ impl<'a> AgentSection<'a> {
     fn agents_hint(&self) -> Option<usize> {
         match self {
             AgentSection::Consensus(c) => consensus::agents_hint(c),
+            AgentSection::DoubleIntegrator(d) => double_integrator::agents_hint(d),
+            AgentSection::VirtualStructure(v) => virtual_structure::agents_hint(v),
             AgentSection::Study(s) => study::agents_hint(s),
             AgentSection::Vehicle { places, .. } => *places,
         }
@@ -109,28 +137,43 @@ fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
     let n = topology.agents;
     let links = links::resolve(raw.links.as_ref(), n, src)?;
     let timing = timing::resolve(raw.timing.as_ref(), n, &run, src)?;
-    let consensus = match section {
-        AgentSection::Consensus(c) => Some(consensus::resolve(c, n, &run, src)?),
-        AgentSection::Study(_) | AgentSection::Vehicle { .. } => None,
-    };
-    let study = match section {
-        AgentSection::Study(s) => Some(study::resolve(s, raw, &run, src)?),
-        AgentSection::Consensus(_) | AgentSection::Vehicle { .. } => None,
-    };
-    let formation = match section {
-        AgentSection::Vehicle { section, .. } => {
-            Some(formation::resolve(section, raw, n, &run, src)?)
+    let agents = match section {
+        AgentSection::Consensus(c) => {
+            let law = consensus::resolve(c, n, &run, src)?;
+            consensus::check_self_delay(c, &law, &links, &run, src)?;
+            let uavs = match &raw.uavs {
+                Some(u) => Some(uavs::resolve(u, raw, &law, n, src)?),
+                None => None,
+            };
+            Agents::Consensus {
+                law: ConsensusLaw::SingleIntegrator(law),
+                uavs,
+            }
         }
-        AgentSection::Consensus(_) | AgentSection::Study(_) => None,
-    };
-    let uavs = match (&raw.uavs, &consensus) {
-        (Some(u), Some(c)) => Some(uavs::resolve(u, raw, c, n, &run, src)?),
-        // `require_consensus` refused [uavs] without [consensus].
-        _ => None,
+        AgentSection::VirtualStructure(v) => Agents::Consensus {
+            law: ConsensusLaw::VirtualStructure(virtual_structure::resolve(v, n, src)?),
+            uavs: None,
+        },
+        AgentSection::DoubleIntegrator(d) => Agents::Consensus {
+            law: ConsensusLaw::DoubleIntegrator(double_integrator::resolve(d, n, src)?),
+            uavs: None,
+        },
+        AgentSection::Study(s) => Agents::Study(Box::new(study::resolve(s, raw, &run, src)?)),
+        AgentSection::Vehicle { section, .. } => {
+            Agents::Formation(Box::new(formation::resolve(section, raw, n, &run, src)?))
+        }
     };
     let faults = faults::resolve(&raw.fault, n, &run, src)?;
     let expect = expect::resolve(raw.expect.as_ref(), &topology, src)?;
-    let record = expect::record(raw.record.as_ref(), src)?;
+    let record = expect::record(raw.record.as_ref());
+    let claims = claims::resolve(raw.claims.as_ref(), &agents, src)?;
+    run::check_telemetry(
+        &run,
+        topology.agents,
+        record.every,
+        telemetry_span(raw),
+        src,
+    )?;
     let scenario = Scenario {
         name,
         description,
@@ -138,13 +181,11 @@ fn resolve(raw: &RawScenario, src: &Source) -> Result<Scenario, ScenarioError> {
         topology,
         links,
         timing,
-        consensus,
-        uavs,
-        study,
-        formation,
+        agents,
         faults,
         expect,
         record,
+        claims,
     };
     stability::check(&scenario, stability_span(raw), src)?;
     Ok(scenario)
@@ -172,6 +213,19 @@ fn name(raw: &RawScenario, src: &Source) -> Result<String, ScenarioError> {
             format!("name = {text:?} is not usable: expected letters, digits, '-', '_' or '.' only (it names the run folder and the run id)"),
         ))
     }
+}
+
+/// Where the telemetry-size error points: `[record] every`, else `duration`.
+fn telemetry_span(raw: &RawScenario) -> std::ops::Range<usize> {
+    let every = raw
+        .record
+        .as_ref()
+        .and_then(|r| r.get_ref().every.as_ref().map(|e| e.span()));
+    let duration = raw
+        .run
+        .as_ref()
+        .and_then(|r| r.get_ref().duration.as_ref().map(|d| d.span()));
+    every.or(duration).unwrap_or(0..0)
 }
 
 /// Where the step-size error points: the gain, else the periods, else dt, else the section.

@@ -17,7 +17,9 @@ use crate::model::{FaultKind, Heal, Scenario, Scheme};
 /// Checks h·γ·Σ_j σ_ij < 1 for every agent and graph; `span` is where to point on failure
 /// (the key to change: gamma, periods or dt).
 pub(crate) fn check(s: &Scenario, span: Range<usize>, src: &Source) -> Result<(), ScenarioError> {
-    let Some(c) = &s.consensus else { return Ok(()) };
+    let Some(c) = s.agents.consensus() else {
+        return Ok(());
+    };
     if c.scheme != Scheme::Continuous {
         return Ok(());
     }
@@ -28,20 +30,19 @@ pub(crate) fn check(s: &Scenario, span: Range<usize>, src: &Source) -> Result<()
     let mut dead = vec![false; n];
     for f in &s.faults {
         match f.kind {
-            FaultKind::Kill(i) => {
-                dead[i] = true;
+            FaultKind::Kill(a) => {
+                dead[a.index()] = true;
                 if s.topology.heal == Heal::Bypass {
                     states.push((
                         dead.clone(),
                         format!(
                             ", healed by bypass after the kill of agent {} at {} s",
-                            i + 1,
-                            f.at
+                            a, f.at
                         ),
                     ));
                 }
             }
-            FaultKind::Restart(i) => dead[i] = false,
+            FaultKind::Restart(a) => dead[a.index()] = false,
             FaultKind::KillSupervisor | FaultKind::RestartSupervisor => {}
         }
     }
@@ -64,7 +65,7 @@ pub(crate) fn check(s: &Scenario, span: Range<usize>, src: &Source) -> Result<()
                     } else {
                         String::new()
                     };
-                    let a = i + 1;
+                    let a = wire::AgentId::from_index(i);
                     return Err(src.error(
                         span,
                         format!(

@@ -22,21 +22,19 @@ use control::uav::TrackingError;
 use super::check;
 use crate::error::{ScenarioError, Source};
 use crate::model::{Mode, Run};
-use crate::raw::{Numbers, RawNoise, RawScenario, RawStudy, RawStudyInitial, Rows, S};
+use crate::raw::{Positive, RawNoise, RawScenario, RawStudy, RawStudyInitial, Rows, S};
 use crate::study_model::{InitialPose, Study, StudyKind};
+use crate::value::Given;
 
 /// The number of vehicles the study implies (for the scenario's agent count).
 pub(crate) fn agents_hint(raw: &S<RawStudy>) -> Option<usize> {
     let s = raw.get_ref();
-    Some(if s.satisficing.is_some() {
-        2
-    } else if let Some(u) = &s.uav {
-        uav::case_count(u.get_ref())
-    } else if let Some(r) = &s.robot {
-        robot::case_count(r.get_ref())
-    } else {
+    Some(match (&s.satisficing, &s.uav, &s.robot) {
+        (Some(_), _, _) => 2,
+        (None, Some(u), _) => uav::case_count(u.get_ref()),
+        (None, None, Some(r)) => robot::case_count(r.get_ref()),
         // No example: `resolve` says so; one agent lets the sections before it resolve.
-        1
+        (None, None, None) => 1,
     })
 }
 
@@ -47,7 +45,7 @@ pub(crate) fn resolve(
     run: &Run,
     src: &Source,
 ) -> Result<Study, ScenarioError> {
-    reject_network_sections(scenario, run, src)?;
+    reject_network_sections(scenario, src)?;
     let s = raw.get_ref();
     let given: Vec<Range<usize>> = [
         s.satisficing.as_ref().map(|t| t.span()),
@@ -64,10 +62,16 @@ pub(crate) fn resolve(
         ));
     }
     let kind = if let Some(t) = &s.satisficing {
+        if t.get_ref().noise.is_some() {
+            // One overhead camera sees both robots: the noisy spiral runs in one process.
+            one_process_clock(scenario, run, src)?;
+        }
         StudyKind::Satisficing(satisficing::resolve(t, src)?)
     } else if let Some(t) = &s.uav {
+        one_process_clock(scenario, run, src)?;
         StudyKind::Uav(uav::resolve(t, run, src)?)
     } else if let Some(t) = &s.robot {
+        one_process_clock(scenario, run, src)?;
         StudyKind::Robot(robot::resolve(t, run, src)?)
     } else {
         return Err(src.error(
@@ -75,19 +79,38 @@ pub(crate) fn resolve(
             "[study] names no example: add [study.satisficing] (Sec. 4.3.3), [study.uav] (Sec. 5.2.4) or [study.robot] (Sec. 5.3)",
         ));
     };
+    let expect_claims = s.expect_claims.as_ref().is_none_or(|v| *v.get_ref());
+    let mut not_held: Vec<String> = Vec::new();
+    if let Some(list) = &s.not_held {
+        if !expect_claims {
+            return Err(src.error(
+                list.span(),
+                "`not_held` states which claims the run does not bear out, which only means something when they are checks: remove it, or set expect_claims = true",
+            ));
+        }
+        for id in list.get_ref() {
+            if not_held.contains(id.get_ref()) {
+                return Err(src.error(
+                    id.span(),
+                    format!(
+                        "claim {:?} is listed twice in not_held: list it once",
+                        id.get_ref()
+                    ),
+                ));
+            }
+            not_held.push(id.get_ref().clone());
+        }
+    }
     Ok(Study {
-        expect_claims: s.expect_claims.as_ref().is_none_or(|v| *v.get_ref()),
+        expect_claims,
+        not_held,
         kind,
     })
 }
 
 /// A study runs the dissertation's example in one process (`flotilla simulate`): the sections
 /// about graphs, links, per-agent timing, faults and consensus checks have nothing to act on.
-fn reject_network_sections(
-    raw: &RawScenario,
-    run: &Run,
-    src: &Source,
-) -> Result<(), ScenarioError> {
+fn reject_network_sections(raw: &RawScenario, src: &Source) -> Result<(), ScenarioError> {
     let unused = [
         ("[topology]", raw.topology.as_ref().map(|t| t.span())),
         ("[links]", raw.links.as_ref().map(|t| t.span())),
@@ -110,6 +133,13 @@ fn reject_network_sections(
             "[expect] checks consensus and faults, which a [study] does not have; the study checks the dissertation's claims itself — set `expect_claims = true` in [study] (the default) to make them checks",
         ));
     }
+    Ok(())
+}
+
+/// The UAV and robot studies, and the spiral with vision noise, run in one process, in
+/// `flotilla simulate`, on logical ticks; only the noiseless satisficing study is launched (one
+/// process per robot) and may run on the wall clock.
+fn one_process_clock(raw: &RawScenario, run: &Run, src: &Source) -> Result<(), ScenarioError> {
     if run.mode == Mode::Wall {
         let span = raw
             .run
@@ -118,96 +148,16 @@ fn reject_network_sections(
             .unwrap_or(0..0);
         return Err(src.error(
             span,
-            "mode = \"wall\" does not apply to a [study]: studies run in `flotilla simulate` on logical ticks; use mode = \"stepped\" (the default)",
+            "mode = \"wall\" applies to the satisficing study without [study.satisficing.noise] only, which `flotilla launch` runs as one process per robot; the UAV and robot studies, and the spiral seen by one noisy overhead camera, run in `flotilla simulate` on logical ticks: use mode = \"stepped\" (the default)",
         ));
     }
     Ok(())
 }
 
-/// The condition a number must meet.
-#[derive(Debug, Clone, Copy)]
-pub(super) enum Rule {
-    /// Any finite number.
-    Finite,
-    /// > 0.
-    Positive,
-    /// ≥ 0.
-    NonNegative,
-    /// In the open interval (0, 1).
-    OpenUnit,
-    /// In [0, 1).
-    Fraction,
-    /// > the bound.
-    Above(f64),
-}
-
-/// A number from an optional key, or `default` when absent; `what` says what it is.
-pub(super) fn number(
-    src: &Source,
-    v: Option<&S<f64>>,
-    default: f64,
-    key: &str,
-    rule: Rule,
-    what: &str,
-) -> Result<f64, ScenarioError> {
-    match v {
-        Some(v) => required(src, v, key, rule, what),
-        None => Ok(default),
-    }
-}
-
-/// A number from a given key.
-pub(super) fn required(
-    src: &Source,
-    v: &S<f64>,
-    key: &str,
-    rule: Rule,
-    what: &str,
-) -> Result<f64, ScenarioError> {
-    let x = check::finite(src, v, key, what)?;
-    let (ok, expected) = match rule {
-        Rule::Finite => (true, String::new()),
-        Rule::Positive => (x > 0.0, "> 0".to_string()),
-        Rule::NonNegative => (x >= 0.0, "≥ 0".to_string()),
-        Rule::OpenUnit => (x > 0.0 && x < 1.0, "in (0, 1)".to_string()),
-        Rule::Fraction => ((0.0..1.0).contains(&x), "in [0, 1)".to_string()),
-        Rule::Above(b) => (x > b, format!("> {b}")),
-    };
-    if ok {
-        Ok(x)
-    } else {
-        Err(src.error(
-            v.span(),
-            format!("{key} = {x} must be {expected}: expected {what}"),
-        ))
-    }
-}
-
-/// Exactly `len` finite numbers.
-pub(super) fn fixed_list<const N: usize>(
-    src: &Source,
-    v: &Numbers,
-    key: &str,
-    what: &str,
-) -> Result<[f64; N], ScenarioError> {
-    let items = v.get_ref();
-    if items.len() != N {
-        return Err(src.error(
-            v.span(),
-            format!("{key} has {} entries: expected {N}, {what}", items.len()),
-        ));
-    }
-    let mut out = [0.0; N];
-    for (o, x) in out.iter_mut().zip(items) {
-        *o = check::finite(src, x, key, what)?;
-    }
-    Ok(out)
-}
-
-/// A list of `[x, y]` points (at least `min` of them).
+/// A list of at least `min` points `[x, y]`.
 pub(super) fn points(
     src: &Source,
-    v: &Rows,
+    v: &Rows<2>,
     key: &str,
     min: usize,
 ) -> Result<Vec<[f64; 2]>, ScenarioError> {
@@ -221,9 +171,7 @@ pub(super) fn points(
             ),
         ));
     }
-    rows.iter()
-        .map(|row| fixed_list::<2>(src, row, key, "a point [x, y] in metres"))
-        .collect()
+    Ok(rows.iter().map(|row| row.get_ref().get()).collect())
 }
 
 /// A case or sweep name: non-empty, letters, digits, `-` and `_` only, unique among `seen`.
@@ -253,28 +201,16 @@ pub(super) fn name(
     Ok(text.clone())
 }
 
-/// A control period: > 0, a whole number of ticks, at most the run.
+/// A control period: a whole number of ticks, at most the run.
 pub(super) fn control_period(
     src: &Source,
-    v: Option<&S<f64>>,
+    v: Option<&S<Positive>>,
     run: &Run,
 ) -> Result<f64, ScenarioError> {
     let Some(v) = v else { return Ok(run.dt) };
-    let p = required(
-        src,
-        v,
-        "control_period",
-        Rule::Positive,
-        "the controller period in seconds",
-    )?;
-    check::whole_ticks(
-        src,
-        v,
-        p,
-        "control_period",
-        run.dt,
-        "the controller updates on ticks and holds its command in between",
-    )?;
+    let p = v.get_ref().get();
+    let why = "the controller updates on ticks and holds its command in between";
+    check::whole_ticks(src, v.span(), p, run.dt, why)?;
     if p > run.duration {
         return Err(src.error(
             v.span(),
@@ -302,21 +238,11 @@ pub(super) fn initial_pose(
             "[initial] has both `pose` and `error`: give one of them",
         )),
         (Some(p), None) => {
-            let [x, y, h] = fixed_list::<3>(
-                src,
-                p,
-                "pose",
-                "the pose [x, y, heading] at t = 0 (m, m, rad)",
-            )?;
+            let [x, y, h] = p.get_ref().get();
             Ok(InitialPose::Pose(Pose::new(x, y, h)))
         }
         (None, Some(e)) => {
-            let [x_e, y_e, heading_e] = fixed_list::<3>(
-                src,
-                e,
-                "error",
-                "the error coordinates (5.6) [x_e, y_e, ψ_e] at t = 0 (m, m, rad)",
-            )?;
+            let [x_e, y_e, heading_e] = e.get_ref().get();
             Ok(InitialPose::Error(TrackingError {
                 x_e,
                 y_e,
@@ -328,30 +254,12 @@ pub(super) fn initial_pose(
 }
 
 /// `[study.*.noise]`.
-pub(super) fn noise(
-    src: &Source,
-    raw: Option<&S<RawNoise>>,
-) -> Result<Option<PoseNoise>, ScenarioError> {
-    let Some(raw) = raw else { return Ok(None) };
-    let n = raw.get_ref();
-    Ok(Some(PoseNoise {
-        position_std_m: number(
-            src,
-            n.position.as_ref(),
-            0.0,
-            "position",
-            Rule::NonNegative,
-            "the standard deviation of the noise on x and y, in metres",
-        )?,
-        heading_std_rad: number(
-            src,
-            n.heading.as_ref(),
-            0.0,
-            "heading",
-            Rule::NonNegative,
-            "the standard deviation of the noise on the heading, in radians",
-        )?,
-    }))
+pub(super) fn noise(raw: Option<&S<RawNoise>>) -> Option<PoseNoise> {
+    let n = raw?.get_ref();
+    Some(PoseNoise {
+        position_std_m: n.position.value_or(0.0),
+        heading_std_rad: n.heading.value_or(0.0),
+    })
 }
 
 /// A disturbance table must be used by some case, and a case that asks for one needs it.

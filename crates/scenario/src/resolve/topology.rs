@@ -26,19 +26,7 @@ pub(crate) fn resolve(
         return default_ring(hint, 0..0, Heal::Bypass, src);
     };
     let t = raw.get_ref();
-    let agents = match &t.agents {
-        Some(v) => {
-            let n = *v.get_ref();
-            if n < 1 {
-                return Err(src.error(
-                    v.span(),
-                    format!("agents = {n}: expected the number of agents, at least 1"),
-                ));
-            }
-            Some(n as usize)
-        }
-        None => None,
-    };
+    let agents = t.agents.as_ref().map(|v| v.get_ref().get() as usize);
     let heal = match t.heal.as_ref().map(|h| *h.get_ref()) {
         None | Some(RawHeal::Bypass) => Heal::Bypass,
         Some(RawHeal::None) => Heal::None,
@@ -223,8 +211,8 @@ fn switching(
             }
             let mut times = Vec::with_capacity(dwell.get_ref().len());
             for v in dwell.get_ref() {
-                let x = check::positive(src, v, "dwell", "a dwell time in seconds")?;
-                check::whole_ticks(src, v, x, "dwell", run.dt, "the topology switches on ticks")?;
+                let x = v.get_ref().get();
+                check::whole_ticks(src, v.span(), x, run.dt, "the topology switches on ticks")?;
                 times.push(x);
             }
             Ok(if mode == RawSwitchMode::Random {
@@ -255,7 +243,7 @@ fn switching(
             }
             let mut times: Vec<f64> = Vec::with_capacity(at.get_ref().len());
             for (k, v) in at.get_ref().iter().enumerate() {
-                let x = check::within_run(src, v, "at", run.duration)?;
+                let x = check::within_run(src, v.span(), v.get_ref().get(), run.duration)?;
                 if k == 0 && x != 0.0 {
                     return Err(src.error(v.span(), format!("at = [{x}, …] must start at 0.0: the first graph is active from the start")));
                 }
@@ -269,7 +257,7 @@ fn switching(
                         ),
                     ));
                 }
-                check::whole_ticks(src, v, x, "at", run.dt, "the topology switches on ticks")?;
+                check::whole_ticks(src, v.span(), x, run.dt, "the topology switches on ticks")?;
                 times.push(x);
             }
             if sequence.get_ref().len() != times.len() {

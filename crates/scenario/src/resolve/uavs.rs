@@ -8,12 +8,13 @@
 
 use control::uav::TrackingError;
 
-use super::study::{Rule, fixed_list, number, reference, uav_params};
+use super::study::{reference, uav_params};
 use crate::error::{ScenarioError, Source};
-use crate::model::{Consensus, Mode, Run, Scheme};
+use crate::model::{Consensus, Scheme};
 use crate::raw::{RawScenario, RawUavPlant, RawUavs, Rows, S};
 use crate::study_model::UavPlant;
 use crate::uav_trail_model::UavTrail;
+use crate::value::Given;
 
 /// Path time between consecutive UAVs (s) when `spacing` is not given.
 pub(crate) const DEFAULT_SPACING_SECS: f64 = 5.0;
@@ -24,12 +25,10 @@ pub(crate) fn require_consensus(raw: &RawScenario, src: &Source) -> Result<(), S
     let (Some(uavs), None) = (&raw.uavs, &raw.consensus) else {
         return Ok(());
     };
-    let other = if raw.vehicle.is_some() {
-        " (this one has [vehicle], whose spacecraft fly their own formation)"
-    } else if raw.study.is_some() {
-        " (this one has [study], a single-process example)"
-    } else {
-        ""
+    let other = match (&raw.vehicle, &raw.study) {
+        (Some(_), _) => " (this one has [vehicle], whose spacecraft fly their own formation)",
+        (None, Some(_)) => " (this one has [study], a single-process example)",
+        (None, None) => "",
     };
     Err(src.error(
         uavs.span(),
@@ -44,10 +43,9 @@ pub(crate) fn resolve(
     scenario: &RawScenario,
     consensus: &Consensus,
     n: usize,
-    run: &Run,
     src: &Source,
 ) -> Result<UavTrail, ScenarioError> {
-    check_clock(scenario, consensus, run, src)?;
+    check_clock(scenario, consensus, src)?;
     let u = raw.get_ref();
     let params = uav_params(
         src,
@@ -60,14 +58,7 @@ pub(crate) fn resolve(
         Some(RawUavPlant::Kinematic) => UavPlant::Kinematic,
     };
     let reference = reference(src, raw, u.reference.as_ref(), "uavs", &params.envelope())?;
-    let spacing_secs = number(
-        src,
-        u.spacing.as_ref(),
-        DEFAULT_SPACING_SECS,
-        "spacing",
-        Rule::NonNegative,
-        "the path time in seconds between consecutive UAVs (UAV i flies the reference at ξᵢ + (N − i)·spacing)",
-    )?;
+    let spacing_secs = u.spacing.value_or(DEFAULT_SPACING_SECS);
     let initial_errors = match &u.initial_errors {
         Some(rows) => initial_errors(src, rows, n)?,
         None => vec![TrackingError::default(); n],
@@ -78,14 +69,7 @@ pub(crate) fn resolve(
             "`initial_speed` is the autopilot plant's airspeed at t = 0; the kinematic plant (5.3) flies v^c exactly — remove it or set plant = \"autopilot\"",
         ));
     }
-    let initial_speed = number(
-        src,
-        u.initial_speed.as_ref(),
-        reference.trajectory.sample(0.0).v,
-        "initial_speed",
-        Rule::Positive,
-        "the airspeed of every UAV at t = 0 in m/s (autopilot plant)",
-    )?;
+    let initial_speed = u.initial_speed.value_or(reference.trajectory.sample(0.0).v);
     Ok(UavTrail {
         params,
         plant,
@@ -97,26 +81,14 @@ pub(crate) fn resolve(
 }
 
 /// The information layer must be a clock: the continuous scheme (3.7) on a scalar ξᵢ with a
-/// common input, run stepped.
+/// common input.
 fn check_clock(
     scenario: &RawScenario,
     consensus: &Consensus,
-    run: &Run,
     src: &Source,
 ) -> Result<(), ScenarioError> {
     let c = scenario.consensus.as_ref();
     let c_span = c.map_or(0..0, |c| c.span());
-    if run.mode == Mode::Wall {
-        let span = scenario
-            .run
-            .as_ref()
-            .and_then(|r| r.get_ref().mode.as_ref().map(|m| m.span()))
-            .unwrap_or(0..0);
-        return Err(src.error(
-            span,
-            "mode = \"wall\" does not apply to [uavs]: the UAV layers run on logical ticks only, like formations; use mode = \"stepped\" (the default)",
-        ));
-    }
     if consensus.scheme == Scheme::Discrete {
         let span = c
             .and_then(|c| c.get_ref().scheme.as_ref().map(|s| s.span()))
@@ -146,7 +118,11 @@ fn check_clock(
 }
 
 /// `initial_errors`: one `[x_e, y_e, ψ_e]` (5.6) per UAV.
-fn initial_errors(src: &Source, v: &Rows, n: usize) -> Result<Vec<TrackingError>, ScenarioError> {
+fn initial_errors(
+    src: &Source,
+    v: &Rows<3>,
+    n: usize,
+) -> Result<Vec<TrackingError>, ScenarioError> {
     let rows = v.get_ref();
     if rows.len() != n {
         return Err(src.error(
@@ -157,20 +133,15 @@ fn initial_errors(src: &Source, v: &Rows, n: usize) -> Result<Vec<TrackingError>
             ),
         ));
     }
-    rows.iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let [x_e, y_e, heading_e] = fixed_list::<3>(
-                src,
-                row,
-                &format!("initial_errors[{}]", i + 1),
-                "the error coordinates (5.6) [x_e, y_e, ψ_e] of the UAV's pose at t = 0 with respect to its slot's reference pose (m, m, rad)",
-            )?;
-            Ok(TrackingError {
+    Ok(rows
+        .iter()
+        .map(|row| {
+            let [x_e, y_e, heading_e] = row.get_ref().get();
+            TrackingError {
                 x_e,
                 y_e,
                 heading_e,
-            })
+            }
         })
-        .collect()
+        .collect())
 }

@@ -1,294 +1,317 @@
-//! `[study]` written back in the file's schema, every default filled in.
+//! `[study]` and `[uavs]` in the file's structs, every default filled in.
 
 use control::disturbance::PoseNoise;
 use control::satisficing::ClassK;
 use control::trajectory::TurnRadius;
 use control::uav::UavParams;
 
-use super::{line, list, num, string};
+use super::{finite_list, given, list, spanned};
+use crate::raw::{
+    AboveHalf, Finite, Fixed, Fraction, NameOrNumber, NonNegative, NumberOr, Numbers, OneOrList,
+    OpenUnit, Positive, RawAutopilot, RawNoise, RawReference, RawRobot, RawRobotCase,
+    RawRobotGains, RawRobotLaw, RawRobotLimits, RawRobotPlant, RawRobotVehicle, RawSatisficing,
+    RawStudy, RawStudyInitial, RawSweep, RawUav, RawUavCase, RawUavController, RawUavGains,
+    RawUavLimits, RawUavPlant, RawUavs, RawUncertainty, RawWheels, S, WholeNumber,
+};
 use crate::study_model::{
     InitialPose, KanayamaTuning, PathSpec, ReferencePath, RobotLaw, RobotPlant, RobotStudy,
     SatisficingStudy, Study, StudyKind, UavController, UavPlant, UavStudy,
 };
+use crate::uav_trail_model::UavTrail;
 
-/// Writes `[study]` and its example table.
-pub(super) fn write(o: &mut String, study: &Study) {
-    line(o, "\n[study]");
-    line(o, &format!("expect_claims = {}", study.expect_claims));
-    match &study.kind {
-        StudyKind::Satisficing(s) => satisficing(o, s),
-        StudyKind::Uav(u) => uav(o, u),
-        StudyKind::Robot(r) => robot(o, r),
-    }
-}
-
-fn satisficing(o: &mut String, s: &SatisficingStudy) {
-    line(o, "\n[study.satisficing]");
-    let keys = [
-        ("separation", num(s.formation.separation_m)),
-        ("omega0", num(s.formation.omega0_rad)),
-        ("s_range", list(&[s.law.s1, s.law.s2])),
-        ("f_upper", num(s.law.f_upper)),
-        ("sigma", class_k(s.law.sigma)),
-        ("cost", class_k(s.cost)),
-        ("beta", num(s.beta)),
-        ("v0", num(s.law.v0)),
-        ("delta", num(s.law.delta)),
-        ("offset", num(s.offset_m)),
-        ("kappa", num(s.selection.kappa)),
-        ("nu_fraction", num(s.selection.nu_fraction)),
-        ("weight", list(&s.weight)),
-        (
-            "initial_errors",
-            rows(s.initial_errors_m.iter().map(|r| r.as_slice())),
-        ),
-        ("initial_headings", list(&s.initial_headings_rad)),
-    ];
-    for (key, value) in keys {
-        line(o, &format!("{key} = {value}"));
-    }
-    line(
-        o,
-        &format!("# F(x(t0), s(t0)) = {}", num(s.initial_measure())),
-    );
-}
-
-fn uav(o: &mut String, u: &UavStudy) {
-    line(o, "\n[study.uav]");
-    let plant = match u.plant {
-        UavPlant::Kinematic => "kinematic",
-        UavPlant::Autopilot => "autopilot",
+/// `[study]` and its example table.
+pub(super) fn write(study: &Study) -> RawStudy {
+    let mut raw = RawStudy {
+        expect_claims: given(study.expect_claims),
+        not_held: (!study.not_held.is_empty()).then(|| list(study.not_held.iter().cloned())),
+        ..Default::default()
     };
-    line(o, &format!("plant = \"{plant}\""));
-    line(
-        o,
-        &format!("control_period = {}", num(u.control_period_secs)),
-    );
-    line(
-        o,
-        &format!("settle_tolerance = {}", num(u.settle_tolerance_m)),
-    );
-    uav_params(o, "study.uav", &u.params);
-    reference(o, "study.uav", &u.reference);
-    initial(o, "study.uav", &u.initial);
+    match &study.kind {
+        StudyKind::Satisficing(s) => raw.satisficing = given(satisficing(s)),
+        StudyKind::Uav(u) => raw.uav = given(uav(u)),
+        StudyKind::Robot(r) => raw.robot = given(robot(r)),
+    }
+    raw
+}
+
+fn positive(x: f64) -> Option<S<Positive>> {
+    given(Positive::resolved(x))
+}
+
+fn non_negative(x: f64) -> Option<S<NonNegative>> {
+    given(NonNegative::resolved(x))
+}
+
+fn numbers<const N: usize>(xs: [f64; N]) -> Option<S<Numbers<N>>> {
+    given(Numbers::of(xs))
+}
+
+fn satisficing(s: &SatisficingStudy) -> RawSatisficing {
+    let class_k = |k: ClassK| -> Option<S<NameOrNumber>> {
+        given(match k {
+            ClassK::Square => NumberOr::Other("square".to_string()),
+            ClassK::Identity => NumberOr::Other("identity".to_string()),
+            ClassK::Power(p) => NumberOr::Number(Positive::resolved(p)),
+        })
+    };
+    RawSatisficing {
+        separation: positive(s.formation.separation_m),
+        omega0: given(Finite::resolved(s.formation.omega0_rad)),
+        s_range: numbers([s.law.s1, s.law.s2]),
+        f_upper: positive(s.law.f_upper),
+        sigma: class_k(s.law.sigma),
+        cost: class_k(s.cost),
+        beta: positive(s.beta),
+        v0: positive(s.law.v0),
+        delta: positive(s.law.delta),
+        offset: positive(s.offset_m),
+        kappa: positive(s.selection.kappa),
+        nu_fraction: given(Fraction::resolved(s.selection.nu_fraction)),
+        weight: given(Fixed::resolved(s.weight.map(Positive::resolved))),
+        initial_errors: given(Fixed::resolved(s.initial_errors_m.map(Numbers::of))),
+        initial_headings: numbers(s.initial_headings_rad),
+        distance_changes: (!s.formation.changes.as_slice().is_empty()).then(|| {
+            list(
+                s.formation
+                    .changes
+                    .as_slice()
+                    .iter()
+                    .map(|c| Numbers::of([c.from_s, c.until_s, c.to_m])),
+            )
+        }),
+        noise: s.noise.as_ref().map(noise),
+        ..Default::default()
+    }
+}
+
+fn uav(u: &UavStudy) -> RawUav {
+    let (limits, controller, autopilot) = uav_params(&u.params);
+    let mut initial = initial(&u.initial);
+    // The kinematic plant (5.3) flies the command exactly: it has no airspeed state.
     if u.plant == UavPlant::Autopilot {
-        line(o, &format!("speed = {}", num(u.initial_speed)));
+        initial.speed = given(Finite::resolved(u.initial_speed));
     }
-    if let Some(n) = &u.noise {
-        noise(o, "study.uav", n);
-    }
-    if let Some(d) = &u.uncertainty {
-        line(o, "\n[study.uav.uncertainty]");
-        line(o, &format!("u0 = {}", num(d.bound_u0)));
-        line(o, &format!("u1 = {}", num(d.bound_u1)));
-    }
-    for c in &u.cases {
-        line(o, "\n[[study.uav.case]]");
-        line(o, &format!("name = {}", string(&c.name)));
-        match c.controller {
-            UavController::Saturation => line(o, "controller = \"saturation\""),
-            UavController::ClippedKanayama(t) => {
-                line(o, "controller = \"clipped-kanayama\"");
-                match t {
-                    KanayamaTuning::CriticallyDamped {
-                        natural_frequency_rad_s,
-                        nominal_speed,
-                    } => {
-                        line(
-                            o,
-                            &format!("natural_frequency = {}", num(natural_frequency_rad_s)),
-                        );
-                        line(o, &format!("nominal_speed = {}", num(nominal_speed)));
-                    }
-                    KanayamaTuning::Gains(g) => {
-                        line(
-                            o,
-                            &format!("gains = {}", list(&[g.k_x, g.k_y, g.k_heading])),
-                        );
-                    }
-                }
+    let cases = u.cases.iter().map(|c| {
+        let (controller, tuning) = match c.controller {
+            UavController::Saturation => (RawUavController::Saturation, None),
+            UavController::ClippedKanayama(t) => (RawUavController::ClippedKanayama, Some(t)),
+        };
+        let (natural_frequency, nominal_speed, gains) = match tuning {
+            None => (None, None, None),
+            Some(KanayamaTuning::CriticallyDamped {
+                natural_frequency_rad_s,
+                nominal_speed,
+            }) => (
+                positive(natural_frequency_rad_s),
+                positive(nominal_speed),
+                None,
+            ),
+            Some(KanayamaTuning::Gains(g)) => {
+                let gains = [g.k_x, g.k_y, g.k_heading].map(Positive::resolved);
+                (None, None, given(Fixed::resolved(gains)))
             }
-        }
-        line(o, &format!("noise = {}", c.noise));
-        line(o, &format!("uncertainty = {}", c.uncertainty));
-    }
-    for s in &u.sweeps {
-        line(o, "\n[[study.uav.sweep]]");
-        line(o, &format!("name = {}", string(&s.name)));
-        line(o, &format!("count = {}", s.count));
-        line(o, &format!("position = {}", num(s.position_m)));
-        line(o, &format!("heading = {}", num(s.heading_rad)));
-        line(o, &format!("claim = {}", s.claim));
+        };
+        spanned(RawUavCase {
+            name: spanned(c.name.clone()),
+            controller: spanned(controller),
+            natural_frequency,
+            nominal_speed,
+            gains,
+            noise: given(c.noise),
+            uncertainty: given(c.uncertainty),
+        })
+    });
+    let sweeps = u.sweeps.iter().map(|s| {
+        spanned(RawSweep {
+            name: spanned(s.name.clone()),
+            count: spanned(WholeNumber::resolved(s.count)),
+            position: spanned(NonNegative::resolved(s.position_m)),
+            heading: spanned(NonNegative::resolved(s.heading_rad)),
+            claim: given(s.claim),
+        })
+    });
+    RawUav {
+        plant: given(plant(u.plant)),
+        control_period: positive(u.control_period_secs),
+        settle_tolerance: positive(u.settle_tolerance_m),
+        limits: given(limits),
+        controller: given(controller),
+        autopilot: given(autopilot),
+        reference: given(reference(&u.reference)),
+        initial: given(initial),
+        noise: u.noise.as_ref().map(noise),
+        uncertainty: u.uncertainty.as_ref().map(|d| {
+            spanned(RawUncertainty {
+                u0: non_negative(d.bound_u0),
+                u1: non_negative(d.bound_u1),
+            })
+        }),
+        cases: cases.collect(),
+        sweeps: sweeps.collect(),
     }
 }
 
-/// The limits, controller and autopilot tables of a UAV (Table 5.1's keys), under `[{table}.…]`.
-pub(super) fn uav_params(o: &mut String, table: &str, p: &UavParams) {
-    line(o, &format!("\n[{table}.limits]"));
-    for (key, v) in [
-        ("v_min", p.limits.v_min),
-        ("v_max", p.limits.v_max),
-        ("omega_max", p.limits.omega_max),
-        ("eps_v", p.margins.eps_v_low),
-        ("eps_omega", p.margins.eps_omega_low),
-    ] {
-        line(o, &format!("{key} = {}", num(v)));
+fn plant(p: UavPlant) -> RawUavPlant {
+    match p {
+        UavPlant::Kinematic => RawUavPlant::Kinematic,
+        UavPlant::Autopilot => RawUavPlant::Autopilot,
     }
-    line(o, &format!("\n[{table}.controller]"));
-    for (key, v) in [
-        ("m", p.clf.m),
-        ("k1", p.clf.k1),
-        ("gamma0", p.clf.gamma0),
-        ("gamma1", p.clf.gamma1),
-        ("gamma2", p.clf.gamma2),
-        ("eta_omega", p.gains.eta_omega),
-        ("eta_v", p.gains.eta_v),
-    ] {
-        line(o, &format!("{key} = {}", num(v)));
-    }
-    line(o, &format!("\n[{table}.autopilot]"));
-    line(o, &format!("alpha_psi = {}", num(p.autopilot.alpha_psi)));
-    line(o, &format!("alpha_v = {}", num(p.autopilot.alpha_v)));
 }
 
-fn robot(o: &mut String, r: &RobotStudy) {
-    line(o, "\n[study.robot]");
-    line(
-        o,
-        &format!("control_period = {}", num(r.control_period_secs)),
-    );
-    line(
-        o,
-        &format!("settle_tolerance = {}", num(r.settle_tolerance_m)),
-    );
+/// The limits, controller and autopilot tables of a UAV (Table 5.1's keys).
+fn uav_params(p: &UavParams) -> (RawUavLimits, RawUavGains, RawAutopilot) {
+    let limits = RawUavLimits {
+        v_min: positive(p.limits.v_min),
+        v_max: given(Finite::resolved(p.limits.v_max)),
+        omega_max: positive(p.limits.omega_max),
+        eps_v: positive(p.margins.eps_v_low),
+        eps_omega: positive(p.margins.eps_omega_low),
+    };
+    let controller = RawUavGains {
+        m: positive(p.clf.m),
+        k1: given(AboveHalf::resolved(p.clf.k1)),
+        gamma0: positive(p.clf.gamma0),
+        gamma1: given(OpenUnit::resolved(p.clf.gamma1)),
+        gamma2: given(OpenUnit::resolved(p.clf.gamma2)),
+        eta_omega: positive(p.gains.eta_omega),
+        eta_v: positive(p.gains.eta_v),
+    };
+    let autopilot = RawAutopilot {
+        alpha_psi: positive(p.autopilot.alpha_psi),
+        alpha_v: positive(p.autopilot.alpha_v),
+    };
+    (limits, controller, autopilot)
+}
+
+fn robot(r: &RobotStudy) -> RawRobot {
     let p = &r.params;
-    line(o, "\n[study.robot.vehicle]");
-    line(o, &format!("mass = {}", num(p.mass_kg)));
-    line(o, &format!("inertia = {}", num(p.inertia_kg_m2)));
-    line(o, "\n[study.robot.limits]");
-    for (key, v) in [
-        ("v_min", p.limits.v_min),
-        ("v_max", p.limits.v_max),
-        ("omega_max", p.limits.omega_max),
-        ("eps_v1", p.margins.eps_v_low),
-        ("eps_v2", p.margins.eps_v_high),
-        ("eps_omega1", p.margins.eps_omega_low),
-        ("eps_omega2", p.margins.eps_omega_high),
-        ("force_max", p.actuators.force_n),
-        ("torque_max", p.actuators.torque_n_m),
-    ] {
-        line(o, &format!("{key} = {}", num(v)));
-    }
-    line(o, "\n[study.robot.controller]");
-    for (key, v) in [
-        ("lambda", p.clf.m),
-        ("k", p.clf.k1),
-        ("gamma0", p.clf.gamma0),
-        ("gamma1", p.clf.gamma1),
-        ("gamma2", p.clf.gamma2),
-        ("eta_omega", p.gains.eta_omega),
-        ("eta_v", p.gains.eta_v),
-    ] {
-        line(o, &format!("{key} = {}", num(v)));
-    }
+    let mut initial = initial(&r.initial);
+    initial.speed = given(Finite::resolved(r.initial_speed));
+    initial.turn_rate = given(Finite::resolved(r.initial_turn_rate));
     let k = &p.backstepping_gain;
-    line(
-        o,
-        &format!("backstepping_gain = {}", list(&[k[0][0], k[1][1]])),
-    );
-    reference(o, "study.robot", &r.reference);
-    initial(o, "study.robot", &r.initial);
-    line(o, &format!("speed = {}", num(r.initial_speed)));
-    line(o, &format!("turn_rate = {}", num(r.initial_turn_rate)));
-    if let Some(n) = &r.noise {
-        noise(o, "study.robot", n);
-    }
-    for c in &r.cases {
-        line(o, "\n[[study.robot.case]]");
-        line(o, &format!("name = {}", string(&c.name)));
-        let law = match c.law {
-            RobotLaw::Saturation => "saturation",
-            RobotLaw::Discontinuous => "discontinuous",
-        };
-        let plant = match c.plant {
-            RobotPlant::Kinematic => "kinematic",
-            RobotPlant::Backstepping => "backstepping",
-        };
-        line(
-            o,
-            &format!("law = \"{law}\"\nplant = \"{plant}\"\nnoise = {}", c.noise),
-        );
+    let cases = r.cases.iter().map(|c| {
+        spanned(RawRobotCase {
+            name: spanned(c.name.clone()),
+            law: spanned(match c.law {
+                RobotLaw::Saturation => RawRobotLaw::Saturation,
+                RobotLaw::Discontinuous => RawRobotLaw::Discontinuous,
+            }),
+            plant: given(match c.plant {
+                RobotPlant::Kinematic => RawRobotPlant::Kinematic,
+                RobotPlant::Wheels => RawRobotPlant::Wheels,
+                RobotPlant::Backstepping => RawRobotPlant::Backstepping,
+            }),
+            noise: given(c.noise),
+        })
+    });
+    RawRobot {
+        control_period: positive(r.control_period_secs),
+        settle_tolerance: positive(r.settle_tolerance_m),
+        vehicle: given(RawRobotVehicle {
+            mass: positive(p.mass_kg),
+            inertia: positive(p.inertia_kg_m2),
+        }),
+        limits: given(RawRobotLimits {
+            v_min: positive(p.limits.v_min),
+            v_max: given(Finite::resolved(p.limits.v_max)),
+            omega_max: positive(p.limits.omega_max),
+            eps_v1: positive(p.margins.eps_v_low),
+            eps_v2: positive(p.margins.eps_v_high),
+            eps_omega1: positive(p.margins.eps_omega_low),
+            eps_omega2: positive(p.margins.eps_omega_high),
+            force_max: positive(p.actuators.force_n),
+            torque_max: positive(p.actuators.torque_n_m),
+        }),
+        controller: given(RawRobotGains {
+            lambda: positive(p.clf.m),
+            k: given(AboveHalf::resolved(p.clf.k1)),
+            gamma0: positive(p.clf.gamma0),
+            gamma1: given(OpenUnit::resolved(p.clf.gamma1)),
+            gamma2: given(OpenUnit::resolved(p.clf.gamma2)),
+            eta_omega: positive(p.gains.eta_omega),
+            eta_v: positive(p.gains.eta_v),
+            backstepping_gain: given(OneOrList::List(
+                list([k[0][0], k[1][1]].map(Positive::resolved)).into_inner(),
+            )),
+        }),
+        reference: given(reference(&r.reference)),
+        initial: given(initial),
+        noise: r.noise.as_ref().map(noise),
+        wheels: r.wheels.map(|w| {
+            spanned(RawWheels {
+                track_width: positive(w.track_width_m),
+                volts_per_speed: positive(w.volts_per_mps),
+                time_constant: positive(w.time_constant_s),
+                kp: non_negative(w.kp),
+                ki: non_negative(w.ki),
+                kd: non_negative(w.kd),
+                voltage_limit: positive(w.voltage_limit_v),
+            })
+        }),
+        cases: cases.collect(),
     }
 }
 
-/// `[{table}.reference]` in the form it was written (waypoints or pieces), with its threats.
-pub(super) fn reference(o: &mut String, table: &str, r: &ReferencePath) {
-    line(o, &format!("\n[{table}.reference]"));
+/// A reference in the form it was written (waypoints or pieces), with its threats.
+fn reference(r: &ReferencePath) -> RawReference {
+    let rows2 = |points: &[[f64; 2]]| list(points.iter().map(|&p| Numbers::of(p)));
+    let mut raw = RawReference {
+        threats: (!r.threats.is_empty()).then(|| rows2(&r.threats)),
+        ..Default::default()
+    };
     match &r.spec {
         PathSpec::Waypoints(plan) => {
-            line(
-                o,
-                &format!(
-                    "waypoints = {}",
-                    rows(plan.waypoints.iter().map(|w| w.as_slice()))
-                ),
-            );
-            line(o, &format!("speeds = {}", list(&plan.leg_speeds)));
-            match plan.turn_radius {
-                TurnRadius::FromLimits => line(o, "turn_radius = \"tightest\""),
-                TurnRadius::Fixed { radius_m } => {
-                    line(o, &format!("turn_radius = {}", num(radius_m)));
-                }
-            }
+            raw.waypoints = Some(rows2(&plan.waypoints));
+            raw.speeds = given(OneOrList::List(finite_list(&plan.leg_speeds).into_inner()));
+            raw.turn_radius = given(match plan.turn_radius {
+                TurnRadius::FromLimits => NumberOr::Other("tightest".to_string()),
+                TurnRadius::Fixed { radius_m } => NumberOr::Number(Positive::resolved(radius_m)),
+            });
         }
         PathSpec::Pieces { start, pieces } => {
-            line(
-                o,
-                &format!("start = {}", list(&[start.x, start.y, start.heading])),
-            );
-            line(
-                o,
-                &format!("pieces = {}", rows(pieces.iter().map(|p| p.as_slice()))),
-            );
+            raw.start = numbers([start.x, start.y, start.heading]);
+            raw.pieces = Some(list(pieces.iter().map(|&p| Numbers::of(p))));
         }
     }
-    if !r.threats.is_empty() {
-        line(
-            o,
-            &format!("threats = {}", rows(r.threats.iter().map(|t| t.as_slice()))),
-        );
+    raw
+}
+
+/// The pose or error at t = 0 (the speed keys are the caller's).
+fn initial(i: &InitialPose) -> RawStudyInitial {
+    let (pose, error) = match i {
+        InitialPose::Pose(p) => (numbers([p.x, p.y, p.heading]), None),
+        InitialPose::Error(e) => (None, numbers([e.x_e, e.y_e, e.heading_e])),
+    };
+    RawStudyInitial {
+        pose,
+        error,
+        ..Default::default()
     }
 }
 
-fn initial(o: &mut String, table: &str, i: &InitialPose) {
-    line(o, &format!("\n[{table}.initial]"));
-    match i {
-        InitialPose::Pose(p) => line(o, &format!("pose = {}", list(&[p.x, p.y, p.heading]))),
-        InitialPose::Error(e) => {
-            line(
-                o,
-                &format!("error = {}", list(&[e.x_e, e.y_e, e.heading_e])),
-            );
-        }
+fn noise(n: &PoseNoise) -> S<RawNoise> {
+    spanned(RawNoise {
+        position: non_negative(n.position_std_m),
+        heading: non_negative(n.heading_std_rad),
+    })
+}
+
+/// `[uavs]` and its limits, controller, autopilot and reference tables.
+pub(super) fn uavs(u: &UavTrail) -> RawUavs {
+    let (limits, controller, autopilot) = uav_params(&u.params);
+    let errors = u.initial_errors.iter();
+    RawUavs {
+        plant: given(plant(u.plant)),
+        spacing: non_negative(u.spacing_secs),
+        initial_errors: Some(list(
+            errors.map(|e| Numbers::of([e.x_e, e.y_e, e.heading_e])),
+        )),
+        // The kinematic plant (5.3) flies the command exactly: it has no airspeed state.
+        initial_speed: (u.plant == UavPlant::Autopilot)
+            .then(|| spanned(Positive::resolved(u.initial_speed))),
+        limits: given(limits),
+        controller: given(controller),
+        autopilot: given(autopilot),
+        reference: given(reference(&u.reference)),
     }
-}
-
-fn noise(o: &mut String, table: &str, n: &PoseNoise) {
-    line(o, &format!("\n[{table}.noise]"));
-    line(o, &format!("position = {}", num(n.position_std_m)));
-    line(o, &format!("heading = {}", num(n.heading_std_rad)));
-}
-
-fn class_k(k: ClassK) -> String {
-    match k {
-        ClassK::Square => "\"square\"".to_string(),
-        ClassK::Identity => "\"identity\"".to_string(),
-        ClassK::Power(p) => num(p),
-    }
-}
-
-/// `[[a, b], [c, d], …]` on one line.
-pub(super) fn rows<'a>(rows: impl Iterator<Item = &'a [f64]>) -> String {
-    let parts: Vec<String> = rows.map(list).collect();
-    format!("[{}]", parts.join(", "))
 }

@@ -1,6 +1,8 @@
 //! `[[pattern]]`, `[sequencer]` and the formation keys of `[expect]`: the pattern sequence
 //! ξ^{d(k)} of Sec. 4.2.2, the discrete-event supervisor G, and the run's self-checks.
 
+use std::ops::Range;
+
 use control::sequencer::{SequencerConfig, Thresholds};
 use control::virtual_structure::{CoordinationVector, FormationPattern};
 
@@ -11,6 +13,7 @@ use crate::error::{ScenarioError, Source};
 use crate::formation_model::FormationExpect;
 use crate::model::Run;
 use crate::raw::{RawExpect, RawPattern, RawSequencer, S};
+use crate::value::{Given, Number};
 
 /// Default check interval C and lookahead L, in ticks.
 const DEFAULT_CHECK_TICKS: u64 = 10;
@@ -61,62 +64,32 @@ pub(crate) fn sequencer(
     src: &Source,
 ) -> Result<SequencerConfig, ScenarioError> {
     let s = raw.map(|r| r.get_ref());
-    let ticks = |v: Option<&S<f64>>,
-                 key: &str,
-                 what: &str,
-                 at_least_one: bool,
-                 default: u64|
-     -> Result<u64, ScenarioError> {
-        let Some(v) = v else { return Ok(default) };
-        let secs = if at_least_one {
-            check::positive(src, v, key, what)?
-        } else {
-            check::non_negative(src, v, key, what)?
+    let ticks = |v: Option<(Range<usize>, f64)>, default: u64| -> Result<u64, ScenarioError> {
+        let Some((span, secs)) = v else {
+            return Ok(default);
         };
-        check::whole_ticks(src, v, secs, key, run.dt, "the supervisor decides on ticks")?;
+        check::whole_ticks(src, span, secs, run.dt, "the supervisor decides on ticks")?;
         Ok((secs / run.dt).round() as u64)
     };
     let check_every_ticks = ticks(
-        s.and_then(|s| s.check_every.as_ref()),
-        "check_every",
-        "the seconds between the supervisor's checks",
-        true,
+        seconds(s.and_then(|s| s.check_every.as_ref())),
         DEFAULT_CHECK_TICKS,
     )?;
     let lookahead_ticks = ticks(
-        s.and_then(|s| s.lookahead.as_ref()),
-        "lookahead",
-        "the seconds from a decision to the start of the next pattern",
-        true,
+        seconds(s.and_then(|s| s.lookahead.as_ref())),
         check_every_ticks,
     )?;
-    let hold_ticks = ticks(
-        s.and_then(|s| s.hold.as_ref()),
-        "hold",
-        "the seconds every agent must stay within the thresholds",
-        false,
-        0,
-    )?;
-    let threshold = |v: Option<&S<f64>>, key: &str, what: &str| match v {
-        Some(v) => check::non_negative(src, v, key, what),
-        None => Ok(DEFAULT_THRESHOLD),
-    };
+    let hold_ticks = ticks(seconds(s.and_then(|s| s.hold.as_ref())), 0)?;
     let thresholds = Thresholds {
-        goal: threshold(
-            s.and_then(|s| s.goal_within.as_ref()),
-            "goal_within",
-            "the largest goal-seeking error ‖ξ_i − ξ^d‖ of a completed pattern",
-        )?,
-        sync: threshold(
-            s.and_then(|s| s.sync_within.as_ref()),
-            "sync_within",
-            "the largest synchronisation error ‖ξ_i − ξ_j‖ of a completed pattern",
-        )?,
-        tracking: threshold(
-            s.and_then(|s| s.tracking_within.as_ref()),
-            "tracking_within",
-            "the largest tracking error ‖X_i − X_i^d‖ of a completed pattern",
-        )?,
+        goal: s
+            .and_then(|s| s.goal_within.value())
+            .unwrap_or(DEFAULT_THRESHOLD),
+        sync: s
+            .and_then(|s| s.sync_within.value())
+            .unwrap_or(DEFAULT_THRESHOLD),
+        tracking: s
+            .and_then(|s| s.tracking_within.value())
+            .unwrap_or(DEFAULT_THRESHOLD),
     };
     let config = SequencerConfig {
         patterns,
@@ -129,6 +102,11 @@ pub(crate) fn sequencer(
         .validate()
         .map_err(|e| src.error(raw.map_or(0..0, |r| r.span()), format!("[sequencer]: {e}")))?;
     Ok(config)
+}
+
+/// A time key's span and seconds.
+fn seconds<N: Number>(v: Option<&S<N>>) -> Option<(Range<usize>, f64)> {
+    v.map(|v| (v.span(), v.get_ref().value()))
 }
 
 /// The formation keys of `[expect]`; the consensus keys are refused (they measure ξ of
@@ -169,22 +147,9 @@ pub(crate) fn expect(
         }
         None => None,
     };
-    let tolerance = |v: &Option<S<f64>>, key: &str, what: &str| {
-        v.as_ref()
-            .map(|v| check::non_negative(src, v, key, what))
-            .transpose()
-    };
     Ok(FormationExpect {
         patterns_completed,
-        coordination_within: tolerance(
-            &e.coordination_within,
-            "coordination_within",
-            "the largest average coordination error (1/N)Σ‖ξ_i − ξ̄‖ allowed at the end",
-        )?,
-        tracking_within: tolerance(
-            &e.tracking_within,
-            "tracking_within",
-            "the largest tracking error ‖X_i − X_i^d‖ allowed at the end",
-        )?,
+        coordination_within: e.coordination_within.value(),
+        tracking_within: e.tracking_within.value(),
     })
 }

@@ -6,11 +6,11 @@ use control::spacecraft::PlaceHolder;
 use control::virtual_structure::{CoordinationVector, VirtualStructureGains};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
-use super::super::check;
-use super::values::{attitude, number_or_vector3, per_agent, rows, vector3, vectors_per_agent};
+use super::values::{attitude, number_or_vector3, per_agent, vector3, vectors_per_agent};
 use super::vehicle::{design, positive_definite};
 use crate::error::{ScenarioError, Source};
-use crate::raw::{RawFormation, RawGains, RawInitialXi, RawMatrix3, S};
+use crate::raw::{Finite, OneOrList, RawFormation, RawGains, RawInitialXi, RawMatrix3, S};
+use crate::value::Given;
 
 /// What `[formation]` resolves to (before the patterns and the supervisor).
 pub(crate) struct Structure {
@@ -39,13 +39,11 @@ pub(crate) fn resolve(
             "missing key `places` in [formation]: give each spacecraft's place-holder r_iF^d in metres, formation frame, e.g. places = [[0, 0, 1000], [500, 0, 0], …]",
         ));
     };
-    let positions = rows(
-        src,
-        places_raw,
-        None,
-        "places",
-        "a place-holder r_iF^d in metres",
-    )?;
+    let positions: Vec<Vector3<f64>> = places_raw
+        .get_ref()
+        .iter()
+        .map(|p| Vector3::from(p.get_ref().get()))
+        .collect();
     if positions.len() != n {
         return Err(src.error(
             places_raw.span(),
@@ -133,7 +131,7 @@ fn initial(
 /// An expansion λ_F: a number for all axes or `[λx, λy, λz]`, each > 0.
 pub(crate) fn expansion(
     src: &Source,
-    v: &S<crate::raw::RawNumOrList>,
+    v: &S<OneOrList<Finite>>,
     key: &str,
 ) -> Result<Vector3<f64>, ScenarioError> {
     let what = "the expansion factors λ_F (1 = nominal size)";
@@ -170,8 +168,8 @@ fn gains(raw: &S<RawGains>, src: &Source) -> Result<VirtualStructureGains, Scena
     )?
     .or(designed.map(|d| Matrix3::identity() * d.stiffness))
     .ok_or_else(|| missing("goal_stiffness", "K_G"))?;
-    let goal_attitude_stiffness = match &g.goal_attitude_stiffness {
-        Some(v) => check::positive(src, v, "goal_attitude_stiffness", "k_G of (4.10)")?,
+    let goal_attitude_stiffness = match g.goal_attitude_stiffness.value() {
+        Some(k) => k,
         None => designed
             .map(|d| d.stiffness)
             .ok_or_else(|| missing("goal_attitude_stiffness", "k_G"))?,
@@ -184,10 +182,7 @@ fn gains(raw: &S<RawGains>, src: &Source) -> Result<VirtualStructureGains, Scena
     )?
     .or(designed.map(|d| Matrix3::identity() * d.damping))
     .ok_or_else(|| missing("goal_damping", "D_G"))?;
-    let virtual_mass = match &g.virtual_mass {
-        Some(v) => check::positive(src, v, "virtual_mass", "the virtual mass m_F")?,
-        None => 1.0,
-    };
+    let virtual_mass = g.virtual_mass.value_or(1.0);
     let zero = Matrix3::zeros();
     let gains = VirtualStructureGains {
         virtual_mass,
@@ -215,10 +210,7 @@ fn gains(raw: &S<RawGains>, src: &Source) -> Result<VirtualStructureGains, Scena
             false,
         )?
         .unwrap_or(zero),
-        sync_attitude_stiffness: match &g.sync_attitude_stiffness {
-            Some(v) => check::non_negative(src, v, "sync_attitude_stiffness", "k_S of (4.10)")?,
-            None => 0.0,
-        },
+        sync_attitude_stiffness: g.sync_attitude_stiffness.value_or(0.0),
         sync_damping: matrix(
             &g.sync_damping,
             "sync_damping",

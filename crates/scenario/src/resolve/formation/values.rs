@@ -6,14 +6,13 @@ use std::ops::Range;
 use control::attitude;
 use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3};
 
-use super::super::check;
 use crate::error::{ScenarioError, Source};
-use crate::raw::{RawAttitude, RawMatrix3, RawNumOrList, RawOneOrMany, S};
+use crate::raw::{Finite, OneOrList, RawAttitude, RawMatrix3, RawVector, S};
 
-/// `[x, y, z]`: exactly three finite numbers.
+/// `[x, y, z]`: exactly three numbers.
 pub(crate) fn vector3(
     src: &Source,
-    v: &S<Vec<S<f64>>>,
+    v: &RawVector,
     key: &str,
     what: &str,
 ) -> Result<Vector3<f64>, ScenarioError> {
@@ -27,28 +26,21 @@ pub(crate) fn vector3(
             ),
         ));
     }
-    let mut out = Vector3::zeros();
-    for (k, x) in list.iter().enumerate() {
-        out[k] = check::finite(src, x, key, what)?;
-    }
-    Ok(out)
+    Ok(Vector3::from_iterator(
+        list.iter().map(|x| x.get_ref().get()),
+    ))
 }
 
 /// A number for all three axes, or `[x, y, z]`.
 pub(crate) fn number_or_vector3(
     src: &Source,
-    v: &S<RawNumOrList>,
+    v: &S<OneOrList<Finite>>,
     key: &str,
     what: &str,
 ) -> Result<Vector3<f64>, ScenarioError> {
     match v.get_ref() {
-        RawNumOrList::Num(x) => Ok(Vector3::repeat(check::finite(
-            src,
-            &S::new(v.span(), *x),
-            key,
-            what,
-        )?)),
-        RawNumOrList::List(list) => vector3(src, &S::new(v.span(), list.clone()), key, what),
+        OneOrList::One(x) => Ok(Vector3::repeat(x.get())),
+        OneOrList::List(list) => vector3(src, &S::new(v.span(), list.clone()), key, what),
     }
 }
 
@@ -66,26 +58,22 @@ pub(crate) fn matrix3(
         )
     };
     match v.get_ref() {
-        RawMatrix3::Scalar(x) => {
-            let x = check::finite(src, &S::new(v.span(), *x), key, what)?;
-            Ok(Matrix3::identity() * x)
-        }
-        RawMatrix3::List(items) => {
+        OneOrList::One(OneOrList::One(x)) => Ok(Matrix3::identity() * x.get()),
+        OneOrList::One(OneOrList::List(_)) => Err(shape()),
+        OneOrList::List(items) => {
             if items.len() != 3 {
                 return Err(shape());
             }
             let mut m = Matrix3::zeros();
             let diagonal = items
                 .iter()
-                .all(|e| matches!(e.get_ref(), RawNumOrList::Num(_)));
+                .all(|e| matches!(e.get_ref(), OneOrList::One(_)));
             for (r, item) in items.iter().enumerate() {
                 match (item.get_ref(), diagonal) {
-                    (RawNumOrList::Num(x), true) => {
-                        m[(r, r)] = check::finite(src, &S::new(item.span(), *x), key, what)?;
-                    }
-                    (RawNumOrList::List(row), false) if row.len() == 3 => {
+                    (OneOrList::One(x), true) => m[(r, r)] = x.get(),
+                    (OneOrList::List(row), false) if row.len() == 3 => {
                         for (c, x) in row.iter().enumerate() {
-                            m[(r, c)] = check::finite(src, x, key, what)?;
+                            m[(r, c)] = x.get_ref().get();
                         }
                     }
                     _ => return Err(shape()),
@@ -114,7 +102,7 @@ pub(crate) fn attitude(
                     format!("{axis_key} = [0, 0, 0] has no direction: give a non-zero rotation axis, e.g. [0, 0, 1]"),
                 ));
             };
-            let angle_deg = check::finite(src, angle, &format!("{key}.angle_deg"), "an angle in degrees")?;
+            let angle_deg = angle.get_ref().get();
             Ok(attitude::canonical(&UnitQuaternion::from_axis_angle(
                 &unit,
                 angle_deg.to_radians(),
@@ -130,7 +118,7 @@ pub(crate) fn attitude(
             }
             let mut c = [0.0; 4];
             for (k, x) in list.iter().enumerate() {
-                c[k] = check::finite(src, x, &format!("{key}.quaternion"), "a quaternion component")?;
+                c[k] = x.get_ref().get();
             }
             attitude::from_scalar_last(c).map_err(|e| src.error(q.span(), format!("{key}.quaternion: {e}")))
         }
@@ -145,14 +133,14 @@ pub(crate) fn attitude(
 /// `one(span, value, key)`.
 pub(crate) fn per_agent<T, U: Clone>(
     src: &Source,
-    v: &S<RawOneOrMany<T>>,
+    v: &S<OneOrList<T>>,
     n: usize,
     key: &str,
     mut one: impl FnMut(Range<usize>, &T, &str) -> Result<U, ScenarioError>,
 ) -> Result<Vec<U>, ScenarioError> {
     match v.get_ref() {
-        RawOneOrMany::One(t) => Ok(vec![one(v.span(), t, key)?; n]),
-        RawOneOrMany::Many(list) => {
+        OneOrList::One(t) => Ok(vec![one(v.span(), t, key)?; n]),
+        OneOrList::List(list) => {
             count(src, v.span(), list.len(), n, key)?;
             list.iter()
                 .enumerate()
@@ -166,49 +154,45 @@ pub(crate) fn per_agent<T, U: Clone>(
 /// list of N rows `[[x, y, z], …]`.
 pub(crate) fn vectors_per_agent(
     src: &Source,
-    v: &S<Vec<S<RawNumOrList>>>,
+    v: &S<Vec<S<OneOrList<Finite>>>>,
     n: usize,
     key: &str,
     what: &str,
 ) -> Result<Vec<Vector3<f64>>, ScenarioError> {
     let list = v.get_ref();
-    let all_numbers = list
+    let numbers: Option<Vec<S<Finite>>> = list
         .iter()
-        .all(|e| matches!(e.get_ref(), RawNumOrList::Num(_)));
-    if all_numbers && !list.is_empty() {
-        let numbers: Vec<S<f64>> = list
-            .iter()
-            .map(|e| match e.get_ref() {
-                RawNumOrList::Num(x) => S::new(e.span(), *x),
-                // Invariant: every entry was checked to be a number just above.
-                RawNumOrList::List(_) => unreachable!("checked to be numbers"),
-            })
-            .collect();
-        let one = vector3(src, &S::new(v.span(), numbers), key, what)?;
-        return Ok(vec![one; n]);
+        .map(|e| match e.get_ref() {
+            OneOrList::One(x) => Some(S::new(e.span(), *x)),
+            OneOrList::List(_) => None,
+        })
+        .collect();
+    match numbers {
+        Some(numbers) if !numbers.is_empty() => {
+            let one = vector3(src, &S::new(v.span(), numbers), key, what)?;
+            Ok(vec![one; n])
+        }
+        _ => rows(src, v, n, key, what),
     }
-    rows(src, v, Some(n), key, what)
 }
 
-/// A list of rows `[[x, y, z], …]` (with `n` rows when given).
-pub(crate) fn rows(
+/// A list of `n` rows `[[x, y, z], …]`.
+fn rows(
     src: &Source,
-    v: &S<Vec<S<RawNumOrList>>>,
-    n: Option<usize>,
+    v: &S<Vec<S<OneOrList<Finite>>>>,
+    n: usize,
     key: &str,
     what: &str,
 ) -> Result<Vec<Vector3<f64>>, ScenarioError> {
     let list = v.get_ref();
-    if let Some(n) = n {
-        count(src, v.span(), list.len(), n, key)?;
-    }
+    count(src, v.span(), list.len(), n, key)?;
     list.iter()
         .enumerate()
         .map(|(i, e)| {
             let k = format!("{key}[{}]", i + 1);
             match e.get_ref() {
-                RawNumOrList::List(row) => vector3(src, &S::new(e.span(), row.clone()), &k, what),
-                RawNumOrList::Num(_) => Err(src.error(
+                OneOrList::List(row) => vector3(src, &S::new(e.span(), row.clone()), &k, what),
+                OneOrList::One(_) => Err(src.error(
                     e.span(),
                     format!("{k} is a number: expected {what} as a row [x, y, z] (write one row per agent)"),
                 )),

@@ -10,7 +10,10 @@ use nalgebra::{Matrix3, Vector3};
 use super::super::check;
 use super::values::{matrix3, number_or_vector3};
 use crate::error::{ScenarioError, Source};
-use crate::raw::{RawGyroscopic, RawMatrix3, RawNumOrList, RawTracking, RawVehicle, S};
+use crate::raw::{
+    Finite, NonNegative, OneOrList, Positive, RawGyroscopic, RawMatrix3, RawTracking, RawVehicle, S,
+};
+use crate::value::Given;
 
 /// Resolves the spacecraft of `[vehicle]` for `n` agents.
 pub(crate) fn resolve(
@@ -21,14 +24,14 @@ pub(crate) fn resolve(
     let v = raw.get_ref();
     let mut overrides: Vec<Option<usize>> = vec![None; n];
     for (k, o) in v.overrides.iter().enumerate() {
-        let agent = check::agent_id(src, &o.get_ref().agent, n, "agent")?;
-        if overrides[agent].is_some() {
+        let agent = check::agent_id(src, &o.get_ref().agent, n, None)?;
+        if let Some(_first) = overrides[agent.index()] {
             return Err(src.error(
                 o.span(),
-                format!("a second [[vehicle.override]] for agent {}: give each agent at most one override", agent + 1),
+                format!("a second [[vehicle.override]] for agent {agent}: give each agent at most one override"),
             ));
         }
-        overrides[agent] = Some(k);
+        overrides[agent.index()] = Some(k);
     }
     let base_tracking = v
         .tracking
@@ -42,9 +45,9 @@ pub(crate) fn resolve(
         let o = o.map(|k| &v.overrides[k]);
         let here = o.map_or(raw.span(), |o| o.span());
         let ov = o.map(|o| o.get_ref());
-        let a = i + 1;
+        let a = wire::AgentId::from_index(i);
         let mass = match ov.and_then(|o| o.mass.as_ref()).or(v.mass.as_ref()) {
-            Some(m) => check::positive(src, m, "mass", "the spacecraft's mass in kg")?,
+            Some(m) => m.get_ref().get(),
             None => {
                 return Err(src.error(
                     here,
@@ -100,7 +103,7 @@ pub(crate) fn resolve(
 /// A per-axis limit: a number for all three axes or `[x, y, z]`, each ≥ 0; absent = none.
 fn limit(
     src: &Source,
-    v: Option<&S<RawNumOrList>>,
+    v: Option<&S<OneOrList<Finite>>>,
     key: &str,
     what: &str,
 ) -> Result<Option<Vector3<f64>>, ScenarioError> {
@@ -167,8 +170,8 @@ struct PartialTracking {
 /// The rise-time design of Sec. 4.2.3 from `rise_time` and `damping_ratio` (default 1).
 pub(crate) fn design(
     src: &Source,
-    rise_time: Option<&S<f64>>,
-    damping_ratio: Option<&S<f64>>,
+    rise_time: Option<&S<Positive>>,
+    damping_ratio: Option<&S<NonNegative>>,
 ) -> Result<Option<SecondOrderDesign>, ScenarioError> {
     match (rise_time, damping_ratio) {
         (None, None) => Ok(None),
@@ -177,12 +180,8 @@ pub(crate) fn design(
             "damping_ratio belongs to the rise-time design of Sec. 4.2.3: give rise_time = seconds too (or give the gains themselves)",
         )),
         (Some(t), z) => {
-            let t_r = check::positive(src, t, "rise_time", "a rise time in seconds")?;
-            let zeta = match z {
-                Some(z) => check::non_negative(src, z, "damping_ratio", "a damping ratio")?,
-                None => 1.0,
-            };
-            Ok(SecondOrderDesign::from_rise_time(t_r, zeta).ok())
+            let zeta = z.value_or(1.0);
+            Ok(SecondOrderDesign::from_rise_time(t.get_ref().get(), zeta).ok())
         }
     }
 }
@@ -209,11 +208,7 @@ fn partial_tracking(
             "velocity_damping",
             "K_v of (4.6) in 1/s",
         )?,
-        attitude_stiffness: t
-            .attitude_stiffness
-            .as_ref()
-            .map(|v| check::positive(src, v, "attitude_stiffness", "k_q of (4.7) in N m"))
-            .transpose()?,
+        attitude_stiffness: t.attitude_stiffness.value(),
         rate_damping: m(&t.rate_damping, "rate_damping", "K_ω of (4.7) in N m s")?,
         gyroscopic: t.gyroscopic.as_ref().map(|g| match g.get_ref() {
             RawGyroscopic::AsPrinted => GyroscopicTerm::AsPrinted,
@@ -253,7 +248,7 @@ impl PartialTracking {
         &self,
         src: &Source,
         span: Range<usize>,
-        agent: usize,
+        agent: wire::AgentId,
     ) -> Result<TrackingGains, ScenarioError> {
         let designed = self.design.map(|d| d.tracking_gains());
         let missing = |key: &str| {

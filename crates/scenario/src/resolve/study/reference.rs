@@ -4,9 +4,9 @@ use control::trajectory::{
     Pose, ReferenceEnvelope, Trajectory, TrajectoryError, TurnRadius, WaypointPlan,
 };
 
-use super::{fixed_list, points};
+use super::points;
 use crate::error::{ScenarioError, Source};
-use crate::raw::{RawNameOrNumber, RawNumOrList, RawReference, Rows, S};
+use crate::raw::{NumberOr, OneOrList, RawReference, Rows, S};
 use crate::resolve::check;
 use crate::study_model::{PathSpec, ReferencePath};
 
@@ -55,7 +55,7 @@ pub(crate) fn reference(
 fn waypoint_reference(
     src: &Source,
     r: &RawReference,
-    w: &Rows,
+    w: &Rows<2>,
     envelope: &ReferenceEnvelope,
 ) -> Result<(PathSpec, Trajectory), ScenarioError> {
     if let Some(s) = &r.start {
@@ -72,23 +72,19 @@ fn waypoint_reference(
         ));
     };
     let leg_speeds = match speeds_raw.get_ref() {
-        RawNumOrList::Num(x) => vec![*x],
-        RawNumOrList::List(xs) => xs.iter().map(|x| *x.get_ref()).collect(),
+        OneOrList::One(x) => vec![x.get()],
+        OneOrList::List(xs) => xs.iter().map(|x| x.get_ref().get()).collect(),
     };
-    let turn_radius = match &r.turn_radius {
+    let turn_radius = match r.turn_radius.as_ref().map(|v| (v.get_ref(), v.span())) {
         None => TurnRadius::FromLimits,
-        Some(v) => match v.get_ref() {
-            RawNameOrNumber::Name(n) if n == "tightest" => TurnRadius::FromLimits,
-            RawNameOrNumber::Number(x) if x.is_finite() && *x > 0.0 => {
-                TurnRadius::Fixed { radius_m: *x }
-            }
-            other => {
-                return Err(src.error(
-                    v.span(),
-                    format!("turn_radius = {} is not a turn rule: expected \"tightest\" (the tightest turn the envelope allows) or a radius in metres > 0", show(other)),
-                ));
-            }
-        },
+        Some((NumberOr::Other(name), _)) if name == "tightest" => TurnRadius::FromLimits,
+        Some((NumberOr::Number(x), _)) => TurnRadius::Fixed { radius_m: x.get() },
+        Some((NumberOr::Other(name), span)) => {
+            return Err(src.error(
+                span,
+                format!("turn_radius = {name:?} is not a turn rule: expected \"tightest\" (the tightest turn the envelope allows) or a radius in metres > 0"),
+            ));
+        }
     };
     let plan = WaypointPlan {
         waypoints,
@@ -112,7 +108,7 @@ fn waypoint_reference(
 fn piece_reference(
     src: &Source,
     r: &RawReference,
-    p: &Rows,
+    p: &Rows<3>,
     envelope: &ReferenceEnvelope,
 ) -> Result<(PathSpec, Trajectory), ScenarioError> {
     for (key, v) in [
@@ -128,36 +124,17 @@ fn piece_reference(
             ));
         }
     }
-    let start = match &r.start {
-        Some(s) => {
-            let [x, y, h] = fixed_list::<3>(
-                src,
-                s,
-                "start",
-                "the pose [x, y, heading] at t = 0 (m, m, rad)",
-            )?;
-            Pose::new(x, y, h)
-        }
-        None => Pose::default(),
-    };
+    let start = r.start.as_ref().map_or_else(Pose::default, |s| {
+        let [x, y, h] = s.get_ref().get();
+        Pose::new(x, y, h)
+    });
     if p.get_ref().is_empty() {
         return Err(src.error(
             p.span(),
             "pieces = [] has no piece: give at least one [v, ω, duration]",
         ));
     }
-    let pieces: Vec<[f64; 3]> = p
-        .get_ref()
-        .iter()
-        .map(|row| {
-            fixed_list::<3>(
-                src,
-                row,
-                "pieces",
-                "a piece [v (m/s), ω (rad/s), duration (s)]",
-            )
-        })
-        .collect::<Result<_, _>>()?;
+    let pieces: Vec<[f64; 3]> = p.get_ref().iter().map(|row| row.get_ref().get()).collect();
     let tuples: Vec<(f64, f64, f64)> = pieces.iter().map(|q| (q[0], q[1], q[2])).collect();
     let piece_span = |index: usize| {
         p.get_ref()
@@ -268,11 +245,4 @@ fn round_up(x: f64) -> f64 {
     }
     let scale = 10f64.powi(3 - x.log10().floor() as i32);
     (x * scale).ceil() / scale
-}
-
-fn show(v: &RawNameOrNumber) -> String {
-    match v {
-        RawNameOrNumber::Name(n) => format!("{n:?}"),
-        RawNameOrNumber::Number(x) => format!("{x}"),
-    }
 }

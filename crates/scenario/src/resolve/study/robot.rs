@@ -1,16 +1,17 @@
 //! `[study.robot]`: saturated tracking control of a mobile robot, Sec. 5.3.
 
-use control::robot::{ActuatorLimits, RobotParams};
+use control::robot::{ActuatorLimits, RobotParams, WheelLoop};
 use control::uav::{ClfGains, ReferenceMargins, SaturationGains, VelocityLimits};
 
-use super::{Rule, check_used, control_period, initial_pose, name, noise, number, reference};
+use super::{check, check_used, control_period, initial_pose, name, noise, reference};
 use crate::error::{ScenarioError, Source};
 use crate::model::Run;
 use crate::raw::{
-    RawNumOrList, RawRobot, RawRobotCase, RawRobotGains, RawRobotLaw, RawRobotLimits,
-    RawRobotPlant, S,
+    OneOrList, RawRobot, RawRobotCase, RawRobotGains, RawRobotLaw, RawRobotLimits, RawRobotPlant,
+    RawWheels, S,
 };
 use crate::study_model::{RobotCase, RobotLaw, RobotPlant, RobotStudy};
+use crate::value::Given;
 
 /// Number of cases the table gives (four by default: both laws, kinematic and backstepping).
 pub(super) fn case_count(raw: &RawRobot) -> usize {
@@ -29,30 +30,13 @@ pub(super) fn resolve(
 ) -> Result<RobotStudy, ScenarioError> {
     let r = raw.get_ref();
     let table = RobotParams::table_5_2();
-    let (mass_kg, inertia_kg_m2) = match &r.vehicle {
-        Some(v) => {
-            let v = v.get_ref();
-            (
-                number(
-                    src,
-                    v.mass.as_ref(),
-                    table.mass_kg,
-                    "mass",
-                    Rule::Positive,
-                    "the robot's mass m in kg (5.44)",
-                )?,
-                number(
-                    src,
-                    v.inertia.as_ref(),
-                    table.inertia_kg_m2,
-                    "inertia",
-                    Rule::Positive,
-                    "the robot's moment of inertia J in kg·m² (5.44)",
-                )?,
-            )
-        }
-        None => (table.mass_kg, table.inertia_kg_m2),
-    };
+    let vehicle = r.vehicle.as_ref().map(|v| v.get_ref());
+    let mass_kg = vehicle
+        .and_then(|v| v.mass.value())
+        .unwrap_or(table.mass_kg);
+    let inertia_kg_m2 = vehicle
+        .and_then(|v| v.inertia.value())
+        .unwrap_or(table.inertia_kg_m2);
     let (limits, margins, actuators) = limits(src, r.limits.as_ref(), &table)?;
     let (clf, gains, backstepping_gain) = controller(src, r.controller.as_ref(), &table)?;
     let params = RobotParams {
@@ -74,22 +58,8 @@ pub(super) fn resolve(
     )?;
     let initial = initial_pose(src, r.initial.as_ref())?;
     let initial_raw = r.initial.as_ref().map(|i| i.get_ref());
-    let initial_speed = number(
-        src,
-        initial_raw.and_then(|i| i.speed.as_ref()),
-        0.0,
-        "speed",
-        Rule::Finite,
-        "the dynamic robot's speed v(0) in m/s",
-    )?;
-    let initial_turn_rate = number(
-        src,
-        initial_raw.and_then(|i| i.turn_rate.as_ref()),
-        0.0,
-        "turn_rate",
-        Rule::Finite,
-        "the dynamic robot's turn rate ω(0) in rad/s",
-    )?;
+    let initial_speed = initial_raw.and_then(|i| i.speed.value()).unwrap_or(0.0);
+    let initial_turn_rate = initial_raw.and_then(|i| i.turn_rate.value()).unwrap_or(0.0);
     let cases = if r.cases.is_empty() {
         default_cases()
     } else {
@@ -120,24 +90,71 @@ pub(super) fn resolve(
         "noise",
         "study.robot.noise",
     )?;
+    let wheel_users: Vec<(bool, std::ops::Range<usize>)> = r
+        .cases
+        .iter()
+        .zip(&cases)
+        .map(|(c, m)| {
+            let span = c
+                .get_ref()
+                .plant
+                .as_ref()
+                .map_or_else(|| c.span(), |v| v.span());
+            (m.plant == RobotPlant::Wheels, span)
+        })
+        .collect();
+    if let (Some(table), false) = (&r.wheels, wheel_users.iter().any(|(used, _)| *used)) {
+        return Err(src.error(
+            table.span(),
+            "[study.robot.wheels] is given but no case uses it: set plant = \"wheels\" on the cases that should drive their robot through the wheel loop, or remove the table",
+        ));
+    }
+    let wheels = wheel_users
+        .iter()
+        .any(|(used, _)| *used)
+        .then(|| wheel_loop(r.wheels.as_ref()));
     Ok(RobotStudy {
         params,
         control_period_secs: control_period(src, r.control_period.as_ref(), run)?,
-        settle_tolerance_m: number(
-            src,
-            r.settle_tolerance.as_ref(),
-            0.05,
-            "settle_tolerance",
-            Rule::Positive,
-            "the position error in metres under which a case counts as settled",
-        )?,
+        settle_tolerance_m: r.settle_tolerance.value_or(0.05),
         reference,
         initial,
         initial_speed,
         initial_turn_rate,
-        noise: noise(src, r.noise.as_ref())?,
+        noise: noise(r.noise.as_ref()),
+        wheels,
         cases,
     })
+}
+
+/// The wheel loop of Fig. 5.11 used when `[study.robot.wheels]` leaves a key out. The text
+/// gives no number: a 0.3 m track, 20 V per m/s of rim speed, a 50 ms motor, PI gains placing
+/// both closed-loop poles of each wheel at 20 rad/s (k_p = 1, k_i = 20 /s; τ_m s² + (1 + k_p)s
+/// + k_i), a small k_d = 0.001 s, and a 12 V supply — all the project's choice.
+pub const DEFAULT_WHEELS: WheelLoop = WheelLoop {
+    track_width_m: 0.3,
+    volts_per_mps: 20.0,
+    time_constant_s: 0.05,
+    kp: 1.0,
+    ki: 20.0,
+    kd: 0.001,
+    voltage_limit_v: 12.0,
+};
+
+fn wheel_loop(raw: Option<&S<RawWheels>>) -> WheelLoop {
+    let d = DEFAULT_WHEELS;
+    let Some(w) = raw.map(|w| w.get_ref()) else {
+        return d;
+    };
+    WheelLoop {
+        track_width_m: w.track_width.value_or(d.track_width_m),
+        volts_per_mps: w.volts_per_speed.value_or(d.volts_per_mps),
+        time_constant_s: w.time_constant.value_or(d.time_constant_s),
+        kp: w.kp.value_or(d.kp),
+        ki: w.ki.value_or(d.ki),
+        kd: w.kd.value_or(d.kd),
+        voltage_limit_v: w.voltage_limit.value_or(d.voltage_limit_v),
+    }
 }
 
 /// Both velocity laws on the kinematic robot, and both under nonsmooth backstepping.
@@ -178,57 +195,17 @@ fn limits(
     };
     let l = raw.get_ref();
     let (t, m, a) = (&table.limits, &table.margins, &table.actuators);
-    let v_min = number(
-        src,
-        l.v_min.as_ref(),
-        t.v_min,
-        "v_min",
-        Rule::Positive,
-        "the smallest speed v_min > 0 in m/s (5.45)",
-    )?;
-    let v_max = number(
-        src,
-        l.v_max.as_ref(),
-        t.v_max,
-        "v_max",
-        Rule::Above(v_min),
-        "the largest speed v_max > v_min in m/s (5.45)",
-    )?;
-    let omega_max = number(
-        src,
-        l.omega_max.as_ref(),
-        t.omega_max,
-        "omega_max",
-        Rule::Positive,
-        "the largest turn rate in rad/s (5.45)",
-    )?;
-    let margin =
-        |v: Option<&S<f64>>, default, key, what| number(src, v, default, key, Rule::Positive, what);
+    let v_min = l.v_min.value_or(t.v_min);
+    let v_max = match &l.v_max {
+        Some(v) => check::above(src, v, "v_min", v_min)?,
+        None => t.v_max,
+    };
+    let omega_max = l.omega_max.value_or(t.omega_max);
     let margins = ReferenceMargins {
-        eps_v_low: margin(
-            l.eps_v1.as_ref(),
-            m.eps_v_low,
-            "eps_v1",
-            "ε_v1 of (5.47): v_r ≥ v_min + ε_v1, in m/s",
-        )?,
-        eps_v_high: margin(
-            l.eps_v2.as_ref(),
-            m.eps_v_high,
-            "eps_v2",
-            "ε_v2 of (5.47): v_r ≤ v_max − ε_v2, in m/s",
-        )?,
-        eps_omega_low: margin(
-            l.eps_omega1.as_ref(),
-            m.eps_omega_low,
-            "eps_omega1",
-            "ε_ω1 of (5.47): ω_r ≥ −ω_max + ε_ω1, in rad/s",
-        )?,
-        eps_omega_high: margin(
-            l.eps_omega2.as_ref(),
-            m.eps_omega_high,
-            "eps_omega2",
-            "ε_ω2 of (5.47): ω_r ≤ ω_max − ε_ω2, in rad/s",
-        )?,
+        eps_v_low: l.eps_v1.value_or(m.eps_v_low),
+        eps_v_high: l.eps_v2.value_or(m.eps_v_high),
+        eps_omega_low: l.eps_omega1.value_or(m.eps_omega_low),
+        eps_omega_high: l.eps_omega2.value_or(m.eps_omega_high),
     };
     if v_min + margins.eps_v_low > v_max - margins.eps_v_high {
         return Err(src.error(
@@ -243,22 +220,8 @@ fn limits(
         ));
     }
     let actuators = ActuatorLimits {
-        force_n: number(
-            src,
-            l.force_max.as_ref(),
-            a.force_n,
-            "force_max",
-            Rule::Positive,
-            "the largest force |F| in N",
-        )?,
-        torque_n_m: number(
-            src,
-            l.torque_max.as_ref(),
-            a.torque_n_m,
-            "torque_max",
-            Rule::Positive,
-            "the largest torque |τ| in N·m",
-        )?,
+        force_n: l.force_max.value_or(a.force_n),
+        torque_n_m: l.torque_max.value_or(a.torque_n_m),
     };
     Ok((
         VelocityLimits {
@@ -282,85 +245,32 @@ fn controller(
     let g = raw.get_ref();
     let (c, s) = (&table.clf, &table.gains);
     let clf = ClfGains {
-        m: number(
-            src,
-            g.lambda.as_ref(),
-            c.m,
-            "lambda",
-            Rule::Positive,
-            "λ > 0 of x̄₀ = λ x₀ + x₁/√(x₁² + x₂² + 1) (5.53)",
-        )?,
-        k1: number(
-            src,
-            g.k.as_ref(),
-            c.k1,
-            "k",
-            Rule::Above(0.5),
-            "k > 1/2 of the CLF V₀ (5.55)",
-        )?,
-        gamma0: number(
-            src,
-            g.gamma0.as_ref(),
-            c.gamma0,
-            "gamma0",
-            Rule::Positive,
-            "γ₀ > 0 of W (5.14)",
-        )?,
-        gamma1: number(
-            src,
-            g.gamma1.as_ref(),
-            c.gamma1,
-            "gamma1",
-            Rule::OpenUnit,
-            "γ₁ ∈ (0, 1) of W (5.14)",
-        )?,
-        gamma2: number(
-            src,
-            g.gamma2.as_ref(),
-            c.gamma2,
-            "gamma2",
-            Rule::OpenUnit,
-            "γ₂ ∈ (0, 1) of W (5.14)",
-        )?,
+        m: g.lambda.value_or(c.m),
+        k1: g.k.value_or(c.k1),
+        gamma0: g.gamma0.value_or(c.gamma0),
+        gamma1: g.gamma1.value_or(c.gamma1),
+        gamma2: g.gamma2.value_or(c.gamma2),
     };
     let gains = SaturationGains {
-        eta_omega: number(
-            src,
-            g.eta_omega.as_ref(),
-            s.eta_omega,
-            "eta_omega",
-            Rule::Positive,
-            "the turn-rate gain η_ω of (5.59)",
-        )?,
-        eta_v: number(
-            src,
-            g.eta_v.as_ref(),
-            s.eta_v,
-            "eta_v",
-            Rule::Positive,
-            "the speed gain η_v of (5.58)",
-        )?,
+        eta_omega: g.eta_omega.value_or(s.eta_omega),
+        eta_v: g.eta_v.value_or(s.eta_v),
     };
     let k = match &g.backstepping_gain {
         None => table.backstepping_gain,
         Some(v) => {
-            let diagonal = match v.get_ref() {
-                RawNumOrList::Num(x) => [*x, *x],
-                RawNumOrList::List(xs) if xs.len() == 2 => [*xs[0].get_ref(), *xs[1].get_ref()],
-                RawNumOrList::List(xs) => {
+            let [k_v, k_omega] = match v.get_ref() {
+                OneOrList::One(k) => [k.get(), k.get()],
+                OneOrList::List(ks) if ks.len() == 2 => {
+                    [ks[0].get_ref().get(), ks[1].get_ref().get()]
+                }
+                OneOrList::List(ks) => {
                     return Err(src.error(
                         v.span(),
-                        format!("backstepping_gain has {} entries: expected a number k (K = kI) or the diagonal [k_v, k_ω] of K in (5.61)", xs.len()),
+                        format!("backstepping_gain has {} entries: expected a number k (K = kI) or the diagonal [k_v, k_ω] of K in (5.61)", ks.len()),
                     ));
                 }
             };
-            if diagonal.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
-                return Err(src.error(
-                    v.span(),
-                    format!("backstepping_gain = {diagonal:?}: K of (5.61) must be positive definite, expected entries > 0"),
-                ));
-            }
-            [[diagonal[0], 0.0], [0.0, diagonal[1]]]
+            [[k_v, 0.0], [0.0, k_omega]]
         }
     };
     Ok((clf, gains, k))
@@ -376,6 +286,7 @@ fn case(src: &Source, raw: &S<RawRobotCase>, seen: &[String]) -> Result<RobotCas
         },
         plant: match c.plant.as_ref().map(|p| *p.get_ref()) {
             None | Some(RawRobotPlant::Kinematic) => RobotPlant::Kinematic,
+            Some(RawRobotPlant::Wheels) => RobotPlant::Wheels,
             Some(RawRobotPlant::Backstepping) => RobotPlant::Backstepping,
         },
         noise: c.noise.as_ref().is_some_and(|v| *v.get_ref()),

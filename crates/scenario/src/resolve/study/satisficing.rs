@@ -1,12 +1,12 @@
 //! `[study.satisficing]`: the two-robot spiral of Sec. 4.3.3.
 
 use control::satisficing::{ClassK, ParameterLaw, RobustSelection};
-use control::unicycle::SpiralFormation;
+use control::unicycle::{DistanceChange, DistanceChanges, MAX_DISTANCE_CHANGES, SpiralFormation};
 
-use super::{Rule, fixed_list, number, required};
 use crate::error::{ScenarioError, Source};
-use crate::raw::{RawNameOrNumber, RawSatisficing, S};
+use crate::raw::{NameOrNumber, NumberOr, Numbers, Positive, RawSatisficing, S};
 use crate::study_model::SatisficingStudy;
+use crate::value::Given;
 
 /// Defaults of the constants the text does not state (documented in docs/SCENARIOS.md).
 pub(crate) mod defaults {
@@ -36,25 +36,9 @@ pub(super) fn resolve(
     src: &Source,
 ) -> Result<SatisficingStudy, ScenarioError> {
     let r = raw.get_ref();
-    let separation_m = number(
-        src,
-        r.separation.as_ref(),
-        10.0,
-        "separation",
-        Rule::Positive,
-        "the desired distance between the two robots in metres",
-    )?;
-    let omega0_rad = number(
-        src,
-        r.omega0.as_ref(),
-        defaults::OMEGA0,
-        "omega0",
-        Rule::Finite,
-        "the rotation ω₀ of the formation per unit of s, in radians",
-    )?;
     let (s1, s2) = match &r.s_range {
         Some(v) => {
-            let [a, b] = fixed_list::<2>(src, v, "s_range", "[s₁, s₂]")?;
+            let [a, b] = v.get_ref().get();
             if a >= b {
                 return Err(src.error(
                     v.span(),
@@ -65,144 +49,55 @@ pub(super) fn resolve(
         }
         None => (0.0, 5.0),
     };
-    let f_upper = number(
-        src,
-        r.f_upper.as_ref(),
-        0.2,
-        "f_upper",
-        Rule::Positive,
-        "the bound F_U on the formation measure F",
-    )?;
-    let sigma = class_k(
-        src,
-        r.sigma.as_ref(),
-        "sigma",
-        "σ of the parameter law (4.30)",
-    )?;
-    let cost = class_k(
-        src,
-        r.cost.as_ref(),
-        "cost",
-        "σ_i of the state cost l_i = σ_i(V_i)",
-    )?;
-    let beta = number(
-        src,
-        r.beta.as_ref(),
-        2.0,
-        "beta",
-        Rule::Positive,
-        "the weight β_i of each robot in F (4.29)",
-    )?;
-    let v0 = number(
-        src,
-        r.v0.as_ref(),
-        defaults::V0,
-        "v0",
-        Rule::Positive,
-        "the nominal formation speed v₀ of (4.30) in m/s",
-    )?;
-    let delta = number(
-        src,
-        r.delta.as_ref(),
-        defaults::DELTA,
-        "delta",
-        Rule::Positive,
-        "the small constant δ of (4.30)",
-    )?;
-    let offset_m = number(
-        src,
-        r.offset.as_ref(),
-        defaults::OFFSET,
-        "offset",
-        Rule::Positive,
-        "the distance L of the controlled point ahead of the wheel axis, in metres",
-    )?;
-    let kappa = number(
-        src,
-        r.kappa.as_ref(),
-        defaults::KAPPA,
-        "kappa",
-        Rule::Positive,
-        "κ in b_i = b̲_i + κ (4.31)",
-    )?;
-    let nu_fraction = number(
-        src,
-        r.nu_fraction.as_ref(),
-        defaults::NU_FRACTION,
-        "nu_fraction",
-        Rule::Fraction,
-        "the length ‖ν_i‖ < 1 of the robust direction in (4.31)",
-    )?;
-    let weight = match &r.weight {
-        Some(v) => {
-            let w = fixed_list::<2>(src, v, "weight", "the diagonal [r₁, r₂] of R_i")?;
-            if w.iter().any(|x| *x <= 0.0) {
-                return Err(src.error(
-                    v.span(),
-                    format!("weight = {w:?}: R_i = diag(r₁, r₂) must be positive definite, expected r₁ > 0 and r₂ > 0"),
-                ));
-            }
-            w
-        }
-        None => [1.0, 1.0],
-    };
-    let mut initial_errors_m = match &r.initial_errors {
-        Some(v) => {
-            let rows = v.get_ref();
-            if rows.len() != 2 {
-                return Err(src.error(
-                    v.span(),
-                    format!(
-                        "initial_errors has {} rows: expected 2, one [dx, dy] per robot (m)",
-                        rows.len()
-                    ),
-                ));
-            }
-            let e0 = fixed_list::<2>(src, &rows[0], "initial_errors", "[dx, dy] of robot 1 (m)")?;
-            let e1 = fixed_list::<2>(src, &rows[1], "initial_errors", "[dx, dy] of robot 2 (m)")?;
-            [e0, e1]
-        }
-        None => defaults::INITIAL_ERRORS,
-    };
-    let initial_headings_rad = match &r.initial_headings {
-        Some(v) => fixed_list::<2>(
-            src,
-            v,
-            "initial_headings",
-            "the headings φ₁, φ₂ at t₀ (rad)",
-        )?,
-        None => defaults::INITIAL_HEADINGS,
-    };
     let law = ParameterLaw {
         s1,
         s2,
-        v0,
-        delta,
-        f_upper,
-        sigma,
+        v0: r.v0.value_or(defaults::V0),
+        delta: r.delta.value_or(defaults::DELTA),
+        f_upper: r.f_upper.value_or(0.2),
+        sigma: class_k(
+            src,
+            r.sigma.as_ref(),
+            "sigma",
+            "σ of the parameter law (4.30)",
+        )?,
     };
     let mut study = SatisficingStudy {
         formation: SpiralFormation {
-            separation_m,
-            omega0_rad,
+            separation_m: r.separation.value_or(10.0),
+            omega0_rad: r.omega0.value_or(defaults::OMEGA0),
+            changes: distance_changes(src, r.distance_changes.as_ref())?,
         },
         law,
-        offset_m,
-        beta,
-        cost,
-        selection: RobustSelection { kappa, nu_fraction },
-        weight,
-        initial_errors_m,
-        initial_headings_rad,
+        offset_m: r.offset.value_or(defaults::OFFSET),
+        beta: r.beta.value_or(2.0),
+        cost: class_k(
+            src,
+            r.cost.as_ref(),
+            "cost",
+            "σ_i of the state cost l_i = σ_i(V_i)",
+        )?,
+        selection: RobustSelection {
+            kappa: r.kappa.value_or(defaults::KAPPA),
+            nu_fraction: r.nu_fraction.value_or(defaults::NU_FRACTION),
+        },
+        weight: r
+            .weight
+            .as_ref()
+            .map_or([1.0, 1.0], |w| w.get_ref().items().map(Positive::get)),
+        initial_errors_m: r
+            .initial_errors
+            .as_ref()
+            .map_or(defaults::INITIAL_ERRORS, |e| {
+                e.get_ref().items().map(|row| row.get())
+            }),
+        initial_headings_rad: r
+            .initial_headings
+            .as_ref()
+            .map_or(defaults::INITIAL_HEADINGS, |h| h.get_ref().get()),
+        noise: super::noise(r.noise.as_ref()),
     };
     if let Some(v) = &r.initial_measure {
-        let target = required(
-            src,
-            v,
-            "initial_measure",
-            Rule::Positive,
-            "the formation measure F(x(t₀), s(t₀)) the initial errors are scaled to",
-        )?;
         let written = study.initial_measure();
         if written <= 0.0 {
             return Err(src.error(
@@ -210,20 +105,70 @@ pub(super) fn resolve(
                 "initial_measure scales initial_errors, but they are all zero: give the direction of each robot's error in initial_errors",
             ));
         }
-        let scale = (target / written).sqrt();
-        for e in initial_errors_m.iter_mut().flatten() {
+        let scale = (v.get_ref().get() / written).sqrt();
+        for e in study.initial_errors_m.iter_mut().flatten() {
             *e *= scale;
         }
-        study.initial_errors_m = initial_errors_m;
     }
     Ok(study)
+}
+
+/// `distance_changes = [[from_s, until_s, to_m], …]`: the desired distance commanded to vary
+/// along the maneuver (Sec. 4.3.3's hardware test, Fig. 4.16).
+fn distance_changes(
+    src: &Source,
+    raw: Option<&S<Vec<S<Numbers<3>>>>>,
+) -> Result<DistanceChanges, ScenarioError> {
+    let Some(list) = raw else {
+        return Ok(DistanceChanges::NONE);
+    };
+    if list.get_ref().len() > MAX_DISTANCE_CHANGES {
+        return Err(src.error(
+            list.span(),
+            format!(
+                "distance_changes has {} rows: at most {MAX_DISTANCE_CHANGES}",
+                list.get_ref().len()
+            ),
+        ));
+    }
+    let mut changes: Vec<DistanceChange> = Vec::new();
+    for (k, row) in list.get_ref().iter().enumerate() {
+        let [from_s, until_s, to_m] = row.get_ref().get();
+        let why = if from_s >= until_s {
+            Some(format!(
+                "starts at s = {from_s} but ends at s = {until_s}: expected [from_s, until_s, to_m] with from_s < until_s"
+            ))
+        } else if to_m <= 0.0 {
+            Some(format!(
+                "commands a distance of {to_m} m: expected to_m > 0"
+            ))
+        } else {
+            changes.last().filter(|p| from_s < p.until_s).map(|prev| {
+                format!(
+                    "starts at s = {from_s}, before change {k} ends at s = {}: list the changes in order, not overlapping",
+                    prev.until_s
+                )
+            })
+        };
+        if let Some(why) = why {
+            return Err(src.error(row.span(), format!("distance change {} {why}", k + 1)));
+        }
+        changes.push(DistanceChange {
+            from_s,
+            until_s,
+            to_m,
+        });
+    }
+    // Invariant: the checks above are those of `DistanceChanges::new`.
+    DistanceChanges::new(&changes)
+        .ok_or_else(|| src.error(list.span(), "distance_changes are not valid"))
 }
 
 /// A class-𝒦 function: `"square"` (V²), `"identity"` (V) or a power `p > 0` (V^p); default
 /// `"square"`, the text's choice.
 fn class_k(
     src: &Source,
-    v: Option<&S<RawNameOrNumber>>,
+    v: Option<&S<NameOrNumber>>,
     key: &str,
     what: &str,
 ) -> Result<ClassK, ScenarioError> {
@@ -231,16 +176,12 @@ fn class_k(
         return Ok(ClassK::Square);
     };
     match v.get_ref() {
-        RawNameOrNumber::Name(n) if n == "square" => Ok(ClassK::Square),
-        RawNameOrNumber::Name(n) if n == "identity" => Ok(ClassK::Identity),
-        RawNameOrNumber::Number(p) if p.is_finite() && *p > 0.0 => Ok(ClassK::Power(*p)),
-        RawNameOrNumber::Name(n) => Err(src.error(
+        NumberOr::Other(n) if n == "square" => Ok(ClassK::Square),
+        NumberOr::Other(n) if n == "identity" => Ok(ClassK::Identity),
+        NumberOr::Number(p) => Ok(ClassK::Power(p.get())),
+        NumberOr::Other(n) => Err(src.error(
             v.span(),
             format!("{key} = {n:?} is not a class-𝒦 function: expected \"square\" (V²), \"identity\" (V) or a power p > 0 (V^p), for {what}"),
-        )),
-        RawNameOrNumber::Number(p) => Err(src.error(
-            v.span(),
-            format!("{key} = {p} is not a class-𝒦 power: expected p > 0 (V^p), or \"square\" / \"identity\", for {what}"),
         )),
     }
 }

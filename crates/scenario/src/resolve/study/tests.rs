@@ -26,7 +26,7 @@ const UAV_REFERENCE: &str = "[study.uav.reference]\nwaypoints = [[0.0, 0.0], [30
 #[test]
 fn a_bare_satisficing_table_is_the_text_example_with_documented_defaults() {
     let s = parse("[study.satisficing]\n").unwrap();
-    let study = s.study.as_ref().unwrap();
+    let study = s.agents.study().unwrap();
     assert!(study.expect_claims);
     assert_eq!(study.vehicles(), 2);
     assert_eq!(s.topology.agents, 2);
@@ -50,7 +50,7 @@ fn initial_measure_scales_the_errors() {
     );
     assert!(s.is_err(), "unknown key `power` must be rejected");
     let s = parse("[study.satisficing]\ninitial_errors = [[1.0, 0.0], [0.0, 1.0]]\ninitial_measure = 0.43\nsigma = 1.5\n").unwrap();
-    let StudyKind::Satisficing(sat) = &s.study.as_ref().unwrap().kind else {
+    let StudyKind::Satisficing(sat) = &s.agents.study().unwrap().kind else {
         panic!()
     };
     assert!((sat.initial_measure() - 0.43).abs() < 1e-12);
@@ -63,7 +63,7 @@ fn initial_measure_scales_the_errors() {
 #[test]
 fn uav_defaults_are_table_5_1_with_two_cases() {
     let s = parse(&format!("[study.uav]\n{UAV_REFERENCE}")).unwrap();
-    let StudyKind::Uav(u) = &s.study.as_ref().unwrap().kind else {
+    let StudyKind::Uav(u) = &s.agents.study().unwrap().kind else {
         panic!()
     };
     assert_eq!(u.params, control::uav::UavParams::table_5_1());
@@ -90,7 +90,7 @@ fn a_full_uav_table_round_trips() {
          [[study.uav.sweep]]\nname = \"near\"\ncount = 3\nposition = 10.0\nheading = 0.5\n",
     )
     .unwrap();
-    let StudyKind::Uav(u) = &s.study.as_ref().unwrap().kind else {
+    let StudyKind::Uav(u) = &s.agents.study().unwrap().kind else {
         panic!()
     };
     assert!(matches!(u.reference.spec, PathSpec::Pieces { .. }));
@@ -106,7 +106,7 @@ fn robot_defaults_are_table_5_2_with_four_cases() {
          [study.robot.controller]\nbackstepping_gain = [2.0, 3.0]\n",
     )
     .unwrap();
-    let StudyKind::Robot(r) = &s.study.as_ref().unwrap().kind else {
+    let StudyKind::Robot(r) = &s.agents.study().unwrap().kind else {
         panic!()
     };
     assert_eq!(r.cases.len(), 4);
@@ -161,12 +161,15 @@ fn errors_point_at_the_offending_key_and_say_what_was_expected() {
 }
 
 #[test]
-fn wall_mode_is_rejected_for_a_study() {
+fn wall_mode_is_for_the_launched_satisficing_study_only() {
     let text = "name = \"t\"\n[run]\nmode = \"wall\"\nduration = 1.0\n[study.satisficing]\n";
+    assert!(Scenario::from_toml_str(text, "t.toml").is_ok());
+    let text = "name = \"t\"\n[run]\nmode = \"wall\"\nduration = 1.0\n[study.uav]\n";
     let e = Scenario::from_toml_str(text, "t.toml").unwrap_err();
     assert_eq!((e.line, e.column), (3, 8));
     assert!(
-        e.message.contains("does not apply to a [study]"),
+        e.message
+            .contains("applies to the satisficing study without [study.satisficing.noise] only"),
         "{}",
         e.message
     );

@@ -6,17 +6,15 @@ use control::uav::{
     VelocityLimits,
 };
 
-use super::{
-    Rule, check_used, control_period, fixed_list, initial_pose, name, noise, number, reference,
-    required,
-};
+use super::{check, check_used, control_period, initial_pose, name, noise, reference};
 use crate::error::{ScenarioError, Source};
 use crate::model::Run;
 use crate::raw::{
-    RawAutopilot, RawSweep, RawUav, RawUavCase, RawUavController, RawUavGains, RawUavLimits,
-    RawUavPlant, S,
+    Positive, RawAutopilot, RawSweep, RawUav, RawUavCase, RawUavController, RawUavGains,
+    RawUavLimits, RawUavPlant, S,
 };
 use crate::study_model::{KanayamaTuning, Sweep, UavCase, UavController, UavPlant, UavStudy};
+use crate::value::Given;
 
 /// The baseline's default natural frequency (rad/s) when none is given.
 const DEFAULT_NATURAL_FREQUENCY: f64 = 0.5;
@@ -46,60 +44,27 @@ pub(super) fn resolve(raw: &S<RawUav>, run: &Run, src: &Source) -> Result<UavStu
     };
     let reference = reference(src, raw, u.reference.as_ref(), "study.uav", &envelope)?;
     let initial = initial_pose(src, u.initial.as_ref())?;
-    let start_speed = reference.trajectory.sample(0.0).v;
-    let initial_speed = match u.initial.as_ref().map(|i| i.get_ref()) {
-        Some(i) => {
-            if let Some(t) = &i.turn_rate {
-                return Err(src.error(
-                    t.span(),
-                    "`turn_rate` is the dynamic robot's ω(0); the UAV's heading rate is its command ω^c — remove it",
-                ));
-            }
-            number(
-                src,
-                i.speed.as_ref(),
-                start_speed,
-                "speed",
-                Rule::Positive,
-                "the airspeed at t = 0 in m/s (autopilot plant)",
-            )?
-        }
-        None => start_speed,
-    };
-    if let (UavPlant::Kinematic, Some(s)) = (
-        plant,
-        u.initial.as_ref().and_then(|i| i.get_ref().speed.as_ref()),
-    ) {
+    let initial_raw = u.initial.as_ref().map(|i| i.get_ref());
+    if let Some(t) = initial_raw.and_then(|i| i.turn_rate.as_ref()) {
         return Err(src.error(
-            s.span(),
-            "`speed` is the autopilot plant's airspeed at t = 0; the kinematic plant (5.3) flies v^c exactly — remove it or set plant = \"autopilot\"",
+            t.span(),
+            "`turn_rate` is the dynamic robot's ω(0); the UAV's heading rate is its command ω^c — remove it",
         ));
     }
-    let noise = noise(src, u.noise.as_ref())?;
-    let uncertainty = match &u.uncertainty {
-        Some(t) => {
-            let r = t.get_ref();
-            Some(InputUncertainty {
-                bound_u0: number(
-                    src,
-                    r.u0.as_ref(),
-                    0.0,
-                    "u0",
-                    Rule::NonNegative,
-                    "the bound on |Δu₀| in rad/s (Lemma 5.2.5)",
-                )?,
-                bound_u1: number(
-                    src,
-                    r.u1.as_ref(),
-                    0.0,
-                    "u1",
-                    Rule::NonNegative,
-                    "the bound on |Δu₁| in m/s (Lemma 5.2.5)",
-                )?,
-            })
+    let initial_speed = match initial_raw.and_then(|i| i.speed.as_ref()) {
+        Some(s) if plant == UavPlant::Kinematic => {
+            return Err(src.error(
+                s.span(),
+                "`speed` is the autopilot plant's airspeed at t = 0; the kinematic plant (5.3) flies v^c exactly — remove it or set plant = \"autopilot\"",
+            ));
         }
-        None => None,
+        Some(s) => check::rule::<Positive>(src, s)?.get(),
+        None => reference.trajectory.sample(0.0).v,
     };
+    let uncertainty = u.uncertainty.as_ref().map(|t| InputUncertainty {
+        bound_u0: t.get_ref().u0.value_or(0.0),
+        bound_u1: t.get_ref().u1.value_or(0.0),
+    });
     let nominal_speed = 0.5 * (envelope.v_low + envelope.v_high);
     let cases = if u.cases.is_empty() {
         default_cases(nominal_speed)
@@ -149,18 +114,11 @@ pub(super) fn resolve(raw: &S<RawUav>, run: &Run, src: &Source) -> Result<UavStu
         params,
         plant,
         control_period_secs: control_period(src, u.control_period.as_ref(), run)?,
-        settle_tolerance_m: number(
-            src,
-            u.settle_tolerance.as_ref(),
-            1.0,
-            "settle_tolerance",
-            Rule::Positive,
-            "the position error in metres under which a case counts as settled",
-        )?,
+        settle_tolerance_m: u.settle_tolerance.value_or(1.0),
         reference,
         initial,
         initial_speed,
-        noise,
+        noise: noise(u.noise.as_ref()),
         uncertainty,
         cases,
         sweeps,
@@ -178,8 +136,8 @@ pub(crate) fn params(
 ) -> Result<UavParams, ScenarioError> {
     let table = UavParams::table_5_1();
     let (limits, margins) = limits(src, limits_raw, &table)?;
-    let (clf, gains) = gains(src, controller, &table)?;
-    let autopilot = autopilot(src, autopilot_raw, &table.autopilot)?;
+    let (clf, gains) = gains(controller, &table);
+    let autopilot = autopilot(autopilot_raw, &table.autopilot);
     Ok(UavParams {
         limits,
         margins,
@@ -220,46 +178,14 @@ fn limits(
     };
     let l = raw.get_ref();
     let t = &table.limits;
-    let v_min = number(
-        src,
-        l.v_min.as_ref(),
-        t.v_min,
-        "v_min",
-        Rule::Positive,
-        "the stall speed v_min > 0 in m/s (5.4)",
-    )?;
-    let v_max = number(
-        src,
-        l.v_max.as_ref(),
-        t.v_max,
-        "v_max",
-        Rule::Above(v_min),
-        "the largest speed v_max > v_min in m/s (5.4)",
-    )?;
-    let omega_max = number(
-        src,
-        l.omega_max.as_ref(),
-        t.omega_max,
-        "omega_max",
-        Rule::Positive,
-        "the largest heading rate in rad/s (5.4)",
-    )?;
-    let eps_v = number(
-        src,
-        l.eps_v.as_ref(),
-        table.margins.eps_v_low,
-        "eps_v",
-        Rule::Positive,
-        "the speed margin ε_v of (5.5) in m/s",
-    )?;
-    let eps_omega = number(
-        src,
-        l.eps_omega.as_ref(),
-        table.margins.eps_omega_low,
-        "eps_omega",
-        Rule::Positive,
-        "the heading-rate margin ε_ω of (5.5) in rad/s",
-    )?;
+    let v_min = l.v_min.value_or(t.v_min);
+    let v_max = match &l.v_max {
+        Some(v) => check::above(src, v, "v_min", v_min)?,
+        None => t.v_max,
+    };
+    let omega_max = l.omega_max.value_or(t.omega_max);
+    let eps_v = l.eps_v.value_or(table.margins.eps_v_low);
+    let eps_omega = l.eps_omega.value_or(table.margins.eps_omega_low);
     if v_min + eps_v > v_max - eps_v {
         return Err(src.error(
             raw.span(),
@@ -282,105 +208,34 @@ fn limits(
     ))
 }
 
-fn gains(
-    src: &Source,
-    raw: Option<&S<RawUavGains>>,
-    table: &UavParams,
-) -> Result<(ClfGains, SaturationGains), ScenarioError> {
+fn gains(raw: Option<&S<RawUavGains>>, table: &UavParams) -> (ClfGains, SaturationGains) {
     let Some(raw) = raw else {
-        return Ok((table.clf, table.gains));
+        return (table.clf, table.gains);
     };
     let g = raw.get_ref();
     let (c, s) = (&table.clf, &table.gains);
-    Ok((
+    (
         ClfGains {
-            m: number(
-                src,
-                g.m.as_ref(),
-                c.m,
-                "m",
-                Rule::Positive,
-                "m > 0 of x̄₀ = m x₀ + x₁/π₁ (5.11)",
-            )?,
-            k1: number(
-                src,
-                g.k1.as_ref(),
-                c.k1,
-                "k1",
-                Rule::Above(0.5),
-                "k₁ > 1/2 of the CLF of Theorem 5.2.2",
-            )?,
-            gamma0: number(
-                src,
-                g.gamma0.as_ref(),
-                c.gamma0,
-                "gamma0",
-                Rule::Positive,
-                "γ₀ > 0 of W (5.14)",
-            )?,
-            gamma1: number(
-                src,
-                g.gamma1.as_ref(),
-                c.gamma1,
-                "gamma1",
-                Rule::OpenUnit,
-                "γ₁ ∈ (0, 1) of W (5.14)",
-            )?,
-            gamma2: number(
-                src,
-                g.gamma2.as_ref(),
-                c.gamma2,
-                "gamma2",
-                Rule::OpenUnit,
-                "γ₂ ∈ (0, 1) of W (5.14)",
-            )?,
+            m: g.m.value_or(c.m),
+            k1: g.k1.value_or(c.k1),
+            gamma0: g.gamma0.value_or(c.gamma0),
+            gamma1: g.gamma1.value_or(c.gamma1),
+            gamma2: g.gamma2.value_or(c.gamma2),
         },
         SaturationGains {
-            eta_omega: number(
-                src,
-                g.eta_omega.as_ref(),
-                s.eta_omega,
-                "eta_omega",
-                Rule::Positive,
-                "the heading-channel gain η_ω (Table 5.1's η₀) of (5.34)",
-            )?,
-            eta_v: number(
-                src,
-                g.eta_v.as_ref(),
-                s.eta_v,
-                "eta_v",
-                Rule::Positive,
-                "the speed-channel gain η_v (Table 5.1's η₁) of (5.35)",
-            )?,
+            eta_omega: g.eta_omega.value_or(s.eta_omega),
+            eta_v: g.eta_v.value_or(s.eta_v),
         },
-    ))
+    )
 }
 
-fn autopilot(
-    src: &Source,
-    raw: Option<&S<RawAutopilot>>,
-    table: &AutopilotConstants,
-) -> Result<AutopilotConstants, ScenarioError> {
-    let Some(raw) = raw else { return Ok(*table) };
+fn autopilot(raw: Option<&S<RawAutopilot>>, table: &AutopilotConstants) -> AutopilotConstants {
+    let Some(raw) = raw else { return *table };
     let a = raw.get_ref();
-    Ok(AutopilotConstants {
-        alpha_psi: number(
-            src,
-            a.alpha_psi.as_ref(),
-            table.alpha_psi,
-            "alpha_psi",
-            Rule::Positive,
-            "the heading-hold constant α_ψ of (5.1) in 1/s",
-        )?,
-        alpha_v: number(
-            src,
-            a.alpha_v.as_ref(),
-            table.alpha_v,
-            "alpha_v",
-            Rule::Positive,
-            "the speed-hold constant α_v of (5.1) in 1/s",
-        )?,
-    })
+    AutopilotConstants {
+        alpha_psi: a.alpha_psi.value_or(table.alpha_psi),
+        alpha_v: a.alpha_v.value_or(table.alpha_v),
+    }
 }
 
 fn case(
@@ -418,18 +273,7 @@ fn case(
                         format!("`{key}` and `gains` both tune the baseline: give gains = [K_x, K_y, K_ψ], or natural_frequency (with nominal_speed)"),
                     ));
                 }
-                let [k_x, k_y, k_heading] = fixed_list::<3>(
-                    src,
-                    g,
-                    "gains",
-                    "[K_x (1/s), K_y (1/m²), K_ψ (1/m)] of Kanayama's law",
-                )?;
-                if k_x <= 0.0 || k_y <= 0.0 || k_heading <= 0.0 {
-                    return Err(src.error(
-                        g.span(),
-                        format!("gains = [{k_x}, {k_y}, {k_heading}]: Kanayama's law needs positive gains, expected K_x, K_y, K_ψ > 0"),
-                    ));
-                }
+                let [k_x, k_y, k_heading] = g.get_ref().items().map(Positive::get);
                 KanayamaTuning::Gains(KanayamaGains {
                     k_x,
                     k_y,
@@ -437,22 +281,8 @@ fn case(
                 })
             }
             None => KanayamaTuning::CriticallyDamped {
-                natural_frequency_rad_s: number(
-                    src,
-                    c.natural_frequency.as_ref(),
-                    DEFAULT_NATURAL_FREQUENCY,
-                    "natural_frequency",
-                    Rule::Positive,
-                    "the natural frequency ω_n of the baseline's critically damped linearisation, in rad/s",
-                )?,
-                nominal_speed: number(
-                    src,
-                    c.nominal_speed.as_ref(),
-                    nominal_speed,
-                    "nominal_speed",
-                    Rule::Positive,
-                    "the speed in m/s the baseline's gains are designed for",
-                )?,
+                natural_frequency_rad_s: c.natural_frequency.value_or(DEFAULT_NATURAL_FREQUENCY),
+                nominal_speed: c.nominal_speed.value_or(nominal_speed),
             },
         }),
     };
@@ -466,21 +296,7 @@ fn case(
 
 fn sweep(src: &Source, raw: &S<RawSweep>, seen: &[String]) -> Result<Sweep, ScenarioError> {
     let s = raw.get_ref();
-    let name = name(src, &s.name, seen, "sweep")?;
-    let count = *s.count.get_ref();
-    if !(1..=10_000).contains(&count) {
-        return Err(src.error(
-            s.count.span(),
-            format!("count = {count}: expected the number of starting poses, 1…10000"),
-        ));
-    }
-    let heading_rad = required(
-        src,
-        &s.heading,
-        "heading",
-        Rule::NonNegative,
-        "the half-width of the heading interval in radians",
-    )?;
+    let heading_rad = s.heading.get_ref().get();
     if heading_rad > std::f64::consts::PI {
         return Err(src.error(
             s.heading.span(),
@@ -488,15 +304,9 @@ fn sweep(src: &Source, raw: &S<RawSweep>, seen: &[String]) -> Result<Sweep, Scen
         ));
     }
     Ok(Sweep {
-        name,
-        count: count as usize,
-        position_m: required(
-            src,
-            &s.position,
-            "position",
-            Rule::NonNegative,
-            "the half-width of the position box in metres",
-        )?,
+        name: name(src, &s.name, seen, "sweep")?,
+        count: s.count.get_ref().get() as usize,
+        position_m: s.position.get_ref().get(),
         heading_rad,
         claim: s.claim.as_ref().is_none_or(|v| *v.get_ref()),
     })

@@ -1,0 +1,141 @@
+//! External agents (`flotilla launch --external IDS`): agents whose processes someone else
+//! starts, on other hosts. The launcher starts the supervisor and the other agents, tells how to
+//! start each external one (the exact `flotilla agent …` command, through
+//! [`crate::LaunchOptions::on_external`]) and waits for their liveliness tokens; the supervisor
+//! then sends `Start` as usual, once all N tokens exist (docs/PROTOCOL.md §9.3).
+//!
+//! The launcher cannot kill or restart a process on another host, so a scenario with a
+//! `[[fault]]` on an external agent is refused before anything starts.
+
+use std::fmt;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use scenario::{FaultKind, Scenario};
+use wire::AgentId;
+
+use crate::error::LaunchError;
+
+/// How long the launcher waits for the external agents' tokens by default.
+pub const DEFAULT_EXTERNAL_TIMEOUT: Duration = Duration::from_secs(600);
+
+/// What the user must do for the external agents.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExternalPlan {
+    /// Per external agent, the arguments of its `flotilla` command (`agent --id 4 …`).
+    pub commands: Vec<(AgentId, Vec<String>)>,
+    /// The resolved scenario every process reads: copy it to each host.
+    pub scenario_file: PathBuf,
+    /// The certificate folder the external agents need (secure runs): copy `ca.pem` and each
+    /// agent's own `agent-<i>.pem` and `agent-<i>.key` to its host.
+    pub tls_dir: Option<PathBuf>,
+    /// How long the launcher waits for them.
+    pub timeout: Duration,
+}
+
+/// Called with the [`ExternalPlan`] once the run's router is up, before the wait.
+#[derive(Clone)]
+pub struct ExternalHook(pub Arc<dyn Fn(&ExternalPlan) + Send + Sync>);
+
+impl fmt::Debug for ExternalHook {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("ExternalHook")
+    }
+}
+
+/// Parses a list of agent ids: numbers and ranges separated by commas, e.g. `4-6`, `4,5,6`,
+/// `1,3-4`. Ids are 1-based; duplicates are removed and the list is sorted.
+///
+/// ```
+/// let ids = launch::parse_agent_ids("5,1-2")?;
+/// assert_eq!(ids.iter().map(|a| a.get()).collect::<Vec<_>>(), vec![1, 2, 5]);
+/// assert!(launch::parse_agent_ids("0").is_err());
+/// # Ok::<(), String>(())
+/// ```
+pub fn parse_agent_ids(text: &str) -> Result<Vec<AgentId>, String> {
+    let number = |s: &str| -> Result<u32, String> {
+        let id: u32 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("{s:?} is not an agent id (ids are 1, 2, …)"))?;
+        if id == 0 {
+            return Err("agent ids start at 1".to_owned());
+        }
+        Ok(id)
+    };
+    let mut ids = Vec::new();
+    for part in text.split(',') {
+        match part.split_once('-') {
+            Some((from, to)) => {
+                let (from, to) = (number(from)?, number(to)?);
+                if from > to {
+                    return Err(format!("the range {part:?} is empty"));
+                }
+                ids.extend(from..=to);
+            }
+            None => ids.push(number(part)?),
+        }
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    Ok(ids.into_iter().filter_map(AgentId::new).collect())
+}
+
+/// Refuses external agents outside the scenario and faults on external agents.
+pub(crate) fn check(scenario: &Scenario, external: &[AgentId]) -> Result<(), LaunchError> {
+    let n = scenario.topology.agents;
+    if let Some(outside) = external.iter().find(|a| a.index() >= n) {
+        return Err(LaunchError::ExternalIds {
+            detail: format!("agent {outside} is not in the scenario, which has {n} agents"),
+        });
+    }
+    for fault in &scenario.faults {
+        let agent = match fault.kind {
+            FaultKind::Kill(a) | FaultKind::Restart(a) => a,
+            FaultKind::KillSupervisor | FaultKind::RestartSupervisor => continue,
+        };
+        if external.contains(&agent) {
+            return Err(LaunchError::ExternalFault {
+                agent,
+                at: fault.at,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Quotes one shell word if it needs it.
+pub fn shell_word(word: &str) -> String {
+    let plain = !word.is_empty()
+        && word
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./:=@+,%".contains(c));
+    if plain {
+        word.to_owned()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_and_ranges_parse_and_bad_ones_are_explained() {
+        let ids = |t| parse_agent_ids(t).map(|v| v.iter().map(|a| a.get()).collect::<Vec<_>>());
+        assert_eq!(ids("4-6"), Ok(vec![4, 5, 6]));
+        assert_eq!(ids("4,5,6"), Ok(vec![4, 5, 6]));
+        assert_eq!(ids("6, 4,4"), Ok(vec![4, 6]));
+        assert!(ids("6-4").unwrap_err().contains("empty"));
+        assert!(ids("x").unwrap_err().contains("\"x\""));
+        assert!(ids("0-2").is_err());
+    }
+
+    #[test]
+    fn shell_words_are_quoted_only_when_needed() {
+        assert_eq!(shell_word("tcp/10.0.0.1:7447"), "tcp/10.0.0.1:7447");
+        assert_eq!(shell_word("/a b/it's"), "'/a b/it'\\''s'");
+    }
+}

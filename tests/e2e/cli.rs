@@ -1,0 +1,109 @@
+//! The command line as a new user meets it: each error says its cause once, a closed pipe ends
+//! a command quietly, and a run too long to hold is refused with the limit named.
+
+use std::io::Read;
+use std::process::{Command, Stdio};
+
+use crate::support::*;
+
+/// How often `needle` occurs in `haystack`.
+fn occurrences(haystack: &str, needle: &str) -> usize {
+    haystack.matches(needle).count()
+}
+
+#[test]
+fn an_occupied_run_folder_is_named_once_with_its_cause() {
+    let dir = fresh_dir("occupied");
+    std::fs::create_dir_all(&dir).expect("folder");
+    std::fs::write(dir.join("something.txt"), "taken").expect("a file in it");
+    let scenario = repo("scenarios/consensus-six.toml");
+    let finished = run(&[
+        "simulate",
+        scenario.to_str().expect("utf-8"),
+        "--out",
+        dir.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(finished.code(), 2, "{}", finished.stderr);
+    assert_eq!(
+        occurrences(&finished.stderr, "already exists"),
+        1,
+        "{}",
+        finished.stderr
+    );
+    assert!(
+        finished.stderr.contains("choose another --out folder"),
+        "{}",
+        finished.stderr
+    );
+}
+
+#[test]
+fn an_unwritable_run_folder_says_the_os_error_once() {
+    let scenario = repo("scenarios/consensus-six.toml");
+    let finished = run(&[
+        "simulate",
+        scenario.to_str().expect("utf-8"),
+        "--out",
+        "/proc/flotilla-cannot-write-here",
+    ]);
+    assert_eq!(finished.code(), 3, "{}", finished.stderr);
+    assert_eq!(
+        occurrences(&finished.stderr, "os error"),
+        1,
+        "{}",
+        finished.stderr
+    );
+    assert_eq!(
+        occurrences(&finished.stderr, "/proc/flotilla-cannot-write-here"),
+        1,
+        "{}",
+        finished.stderr
+    );
+}
+
+#[test]
+fn a_closed_pipe_ends_the_command_quietly() {
+    let scenario = repo("scenarios/consensus-six.toml");
+    for args in [
+        vec!["topology", scenario.to_str().expect("utf-8")],
+        vec!["validate", scenario.to_str().expect("utf-8")],
+    ] {
+        let mut child = Command::new(flotilla())
+            .args(&args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start flotilla");
+        // Read one byte, then close the pipe, as `| head -c 1` does.
+        let mut stdout = child.stdout.take().expect("piped stdout");
+        let mut first = [0u8; 1];
+        stdout.read_exact(&mut first).expect("some output");
+        drop(stdout);
+        let finished = child.wait_with_output().expect("flotilla ends");
+        let stderr = String::from_utf8_lossy(&finished.stderr);
+        assert_eq!(finished.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains("Broken pipe"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+#[test]
+fn a_run_too_long_to_hold_is_refused_with_the_limit_named() {
+    let dir = fresh_dir("too-long");
+    let scenario = write_scenario(
+        &dir,
+        "too-long.toml",
+        "name = \"too-long\"\n[run]\ndt = 1e-9\nduration = 1e6\n[consensus]\ninitial = [0.0, 1.0]\n",
+    );
+    let finished = run(&["validate", scenario.to_str().expect("utf-8")]);
+    assert_eq!(finished.code(), 2, "{}", finished.stderr);
+    assert!(
+        finished.stderr.contains("too-long.toml:4:12")
+            && finished.stderr.contains("100000000 ticks a run may have"),
+        "{}",
+        finished.stderr
+    );
+}

@@ -1,0 +1,23 @@
+//! End-to-end tests, one binary: each module starts the real `flotilla` binary — a launcher with
+//! its router, supervisor and agent processes — in a fresh run folder, waits on events (exits,
+//! files, log lines; never a fixed sleep) and checks what it wrote and that no process is left.
+
+mod cli;
+mod consensus;
+mod delay;
+mod double_integrator;
+mod faults;
+mod flood;
+mod formation;
+mod hostile;
+mod multihost;
+mod router;
+mod secure;
+mod shipped;
+mod signals;
+mod study;
+mod support;
+mod topologies;
+mod uavs;
+mod wall;
+mod wall_vehicles;
