@@ -1,8 +1,8 @@
 //! Hostile traffic at volume (docs/PROTOCOL.md §6, docs/SECURITY.md): random frames and
 //! mutations of a corpus of valid frames, pushed at the decoder directly (10⁶ in-process, through
-//! `wire::accept`, the one call a receiver makes) and at a live stepped run's keys (10⁶, or as
-//! many as 15 s of publishing allows, while the run goes on). Nothing may be applied, nothing may
-//! panic, every frame must be counted as rejected, and the run's files must equal `simulate`'s.
+//! `wire::accept`, the one call a receiver makes) and at a live stepped run's keys (10⁶, all
+//! published while the run goes on). Nothing may be applied, nothing may panic, every frame must
+//! be counted as rejected, and the run's files must equal `simulate`'s.
 //!
 //! The corpus holds well-formed frames of every kind an agent receives (`State`, `Join`,
 //! `Replay`, and `Telemetry`, `Event` of the wrong kind for those keys), from every agent, of a
@@ -12,9 +12,7 @@
 //! bytes, none of them in the foreign id): each must be refused — by the decoder or by the checks
 //! — and a frame that got through would be a failure of those, not luck.
 
-use std::io::{BufRead, BufReader};
-use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::support::*;
@@ -27,9 +25,8 @@ use wire::{AgentEvent, AgentId, Expected, Header, Message, Sender};
 const FIXTURE: &str = "tests/fixtures/launch-flood.toml";
 /// Frames given to the decoder in-process.
 const DECODER_FRAMES: u64 = 1_000_000;
-/// How long the live part publishes at most, and at most how many frames.
-const LIVE_BUDGET: Duration = Duration::from_secs(15);
-const LIVE_MAX: u64 = 1_000_000;
+/// Frames published at the live run's keys.
+const LIVE_FRAMES: u64 = 1_000_000;
 /// The foreign run of the corpus: upper-case letters only, the real ids have none.
 const FOREIGN_RUN: &str = "QXZWQXZWQXZWQXZW";
 
@@ -211,41 +208,6 @@ fn a_million_random_and_mutated_frames_at_the_decoder_are_all_rejected() {
     assert_eq!((applied, panics, rejected), (0, 0, DECODER_FRAMES));
 }
 
-/// Kills and reaps a child when dropped, so a failing test leaves no router or launcher.
-struct Reaped(Child);
-
-impl Drop for Reaped {
-    fn drop(&mut self) {
-        if self.0.try_wait().ok().flatten().is_none() {
-            let _ = self.0.kill();
-            let _ = self.0.wait();
-        }
-    }
-}
-
-/// `flotilla router` on a free loopback port, and its endpoint.
-fn start_router() -> (Reaped, String) {
-    let mut router = Command::new(flotilla())
-        .args(["router", "--listen", "tcp/127.0.0.1:0"])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start flotilla router");
-    let stdout = router.stdout.take().expect("piped stdout");
-    let router = Reaped(router);
-    let first = BufReader::new(stdout)
-        .lines()
-        .next()
-        .expect("the router prints its endpoint")
-        .expect("utf-8");
-    let endpoint = first
-        .strip_prefix("flotilla router listening on ")
-        .unwrap_or_else(|| panic!("unexpected first line {first:?}"))
-        .to_owned();
-    (router, endpoint)
-}
-
 /// The newest stamp among the telemetry frames waiting in `telemetry`.
 fn newest_stamp(telemetry: &mut transport::Subscription, newest: u64) -> u64 {
     let mut newest = newest;
@@ -262,7 +224,7 @@ fn a_flood_of_random_and_mutated_frames_at_a_live_run_is_all_rejected() {
     let fixture = fixture();
     let run = real_run();
     let attacked = attacked_keys(&run, fixture.agents, &fixture.listeners_of_state);
-    let (_router, endpoint) = start_router();
+    let (_router, endpoint, _) = start_router(&["--listen", "tcp/127.0.0.1:0"]);
     let launched = fresh_dir("flood-launch");
     let started = Instant::now();
     let mut launcher = Reaped(
@@ -319,11 +281,14 @@ fn a_flood_of_random_and_mutated_frames_at_a_live_run_is_all_rejected() {
     let mut choose = ChaCha8Rng::seed_from_u64(13);
     let flood_started = Instant::now();
     let (mut published, mut expected_rejections, mut newest) = (0u64, 0u64, first);
-    // Stop in time: the run must still be going when the last frame arrives.
-    while published < LIVE_MAX
-        && flood_started.elapsed() < LIVE_BUDGET
-        && newest < fixture.ticks / 2
-    {
+    // The run must still be going when the last frame arrives: the fixture is long enough that
+    // a flooded run is far from its end after 10⁶ frames (measured: under a tenth of its ticks).
+    while published < LIVE_FRAMES {
+        assert!(
+            newest < fixture.ticks * 9 / 10,
+            "the run reached tick {newest} of {} after only {published} frames: lengthen {FIXTURE}",
+            fixture.ticks
+        );
         for _ in 0..256 {
             let k = choose.random_range(0..attacked.len());
             publishers[k].put(mutator.frame()).expect("publish a frame");
@@ -374,19 +339,4 @@ fn a_flood_of_random_and_mutated_frames_at_a_live_run_is_all_rejected() {
         );
     }
     assert_same_run_files(&launched, &simulated);
-}
-
-/// No process of the run panicked (a panic message in any log).
-fn assert_no_panic_in_logs(dir: &Path) {
-    for entry in std::fs::read_dir(dir.join("logs")).expect("logs/") {
-        let path = entry.expect("a log").path();
-        if path.extension().is_some_and(|e| e == "log") {
-            let log = std::fs::read_to_string(&path).expect("read a log");
-            assert!(
-                !log.contains("panicked"),
-                "{} shows a panic",
-                path.display()
-            );
-        }
-    }
 }

@@ -33,44 +33,6 @@ fn launch_and_compare(name: &str, text: &str, code: i32) -> (std::path::PathBuf,
     (launched, a)
 }
 
-fn pattern_events(dir: &Path) -> Vec<(String, u64, f64)> {
-    events(dir)
-        .iter()
-        .filter(|e| {
-            e["kind"]
-                .as_str()
-                .is_some_and(|k| k.starts_with("pattern-"))
-        })
-        .map(|e| {
-            (
-                e["kind"].as_str().unwrap_or("").to_string(),
-                e["index"].as_u64().unwrap_or(0),
-                e["time"].as_f64().unwrap_or(-1.0),
-            )
-        })
-        .collect()
-}
-
-fn assert_every_pattern_once_in_order(dir: &Path) {
-    let kinds: Vec<(String, u64)> = pattern_events(dir)
-        .into_iter()
-        .map(|(k, i, _)| (k, i))
-        .collect();
-    let expected: Vec<(String, u64)> = [
-        ("pattern-start", 1),
-        ("pattern-complete", 1),
-        ("pattern-start", 2),
-        ("pattern-complete", 2),
-    ]
-    .iter()
-    .map(|(k, i)| (k.to_string(), *i))
-    .collect();
-    assert_eq!(
-        kinds, expected,
-        "each pattern starts and completes exactly once, in order"
-    );
-}
-
 /// One agent's spacecraft state (the 13 `state_*` columns) at one tick, from telemetry.csv.
 fn state_at(dir: &Path, agent: u64, tick: u64) -> Vec<f64> {
     let text = std::fs::read_to_string(dir.join("telemetry.csv")).expect("telemetry");

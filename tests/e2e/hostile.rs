@@ -9,9 +9,7 @@
 //! The in-memory counterpart, one agent's key and exact per-agent counts, is
 //! `crates/agent/tests/suite/rejection.rs`.
 
-use std::io::{BufRead, BufReader, Read};
-use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -22,43 +20,6 @@ use wire::keys::{self, RunId};
 use wire::{Header, Message, Sender};
 
 const FIXTURE: &str = "tests/fixtures/launch-hostile.toml";
-
-/// Kills and reaps a child when dropped, so a failing test leaves no router or launcher.
-struct Reaped(Child);
-
-impl Drop for Reaped {
-    fn drop(&mut self) {
-        if self.0.try_wait().ok().flatten().is_none() {
-            let _ = self.0.kill();
-            let _ = self.0.wait();
-        }
-    }
-}
-
-/// Starts `flotilla router` on a free loopback port; returns it and its endpoint.
-fn start_router() -> (
-    Reaped,
-    String,
-    std::io::Lines<BufReader<std::process::ChildStdout>>,
-) {
-    let mut router = Command::new(flotilla())
-        .args(["router", "--listen", "tcp/127.0.0.1:0"])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start flotilla router");
-    let mut lines = BufReader::new(router.stdout.take().expect("piped stdout")).lines();
-    let first = lines
-        .next()
-        .expect("the router prints its endpoint")
-        .expect("utf-8");
-    let endpoint = first
-        .strip_prefix("flotilla router listening on ")
-        .unwrap_or_else(|| panic!("unexpected first line {first:?}"))
-        .to_owned();
-    (Reaped(router), endpoint, lines)
-}
 
 /// A `State` frame of agent `sender` (1-based) in `run`.
 fn state(run: &str, sender: Sender, stamp: u64, xi: Vec<f64>) -> Vec<u8> {
@@ -148,19 +109,6 @@ fn hostile_frames(
     ]
 }
 
-/// Reads the launcher's stderr into a channel, line by line.
-fn lines_of(stream: impl Read + Send + 'static) -> mpsc::Receiver<String> {
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stream).lines().map_while(Result::ok) {
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    rx
-}
-
 /// The run id from the launcher's log line "launching NAME (FILE) as run RUN-ID into DIR".
 fn run_id_from(lines: &mpsc::Receiver<String>, seen: &mut Vec<String>) -> RunId {
     loop {
@@ -225,7 +173,7 @@ fn attack(make: FrameMaker) -> Attack {
         })
         .collect();
 
-    let (router, endpoint, _router_lines) = start_router();
+    let (router, endpoint, _router_lines) = start_router(&["--listen", "tcp/127.0.0.1:0"]);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -414,19 +362,4 @@ fn wrong_kind_frames(
 #[test]
 fn messages_of_the_wrong_kind_for_the_key_are_rejected_too() {
     assert_rejected_and_never_applied(&attack(wrong_kind_frames));
-}
-
-/// No process of the run panicked (a panic message in any log).
-fn assert_no_panic_in_logs(dir: &Path) {
-    for entry in std::fs::read_dir(dir.join("logs")).expect("logs/") {
-        let path = entry.expect("a log").path();
-        if path.extension().is_some_and(|e| e == "log") {
-            let log = std::fs::read_to_string(&path).expect("read a log");
-            assert!(
-                !log.contains("panicked"),
-                "{} shows a panic:\n{log}",
-                path.display()
-            );
-        }
-    }
 }

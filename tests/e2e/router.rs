@@ -1,35 +1,14 @@
 //! Multi-host layout on one host: a standalone `flotilla router`, and `flotilla launch
 //! --router` using it instead of its embedded router (docs/PROTOCOL.md §1).
 
-use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 use crate::support::*;
 
 #[test]
 fn launch_through_a_standalone_router_gives_the_same_numbers() {
-    let mut router = Command::new(flotilla())
-        .args(["router", "--listen", "tcp/127.0.0.1:0"])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start flotilla router");
-    let stdout = router.stdout.take().expect("piped stdout");
-    let mut lines = BufReader::new(stdout).lines();
-    let first = lines
-        .next()
-        .expect("the router prints its endpoint")
-        .expect("utf-8");
-    let endpoint = first
-        .strip_prefix("flotilla router listening on ")
-        .unwrap_or_else(|| panic!("unexpected first line {first:?}"))
-        .to_owned();
+    let (mut router, endpoint, lines) = start_router(&["--listen", "tcp/127.0.0.1:0"]);
     assert!(endpoint.starts_with("tcp/127.0.0.1:"), "{endpoint}");
-    assert!(
-        !endpoint.ends_with(":0"),
-        "the free port is resolved: {endpoint}"
-    );
 
     let scenario = repo("tests/fixtures/launch-kill.toml");
     let launched = fresh_dir("router-launch");
@@ -50,12 +29,12 @@ fn launch_through_a_standalone_router_gives_the_same_numbers() {
     assert_launch_equals_simulate(&summary(&launched), &summary(&simulated));
 
     let status = Command::new("kill")
-        .args(["-INT", &router.id().to_string()])
+        .args(["-INT", &router.0.id().to_string()])
         .status()
         .expect("run kill");
     assert!(status.success());
     let rest: Vec<String> = lines.map_while(Result::ok).collect();
-    let exit = router.wait().expect("wait for the router");
+    let exit = router.0.wait().expect("wait for the router");
     assert_eq!(exit.code(), Some(0), "router output: {rest:?}");
     assert!(rest.iter().any(|l| l.contains("SIGINT")), "{rest:?}");
 }

@@ -7,9 +7,8 @@
 //! The in-process counterparts (the same router configuration, no `flotilla` processes) are the
 //! tests of `crates/transport/src/tls.rs`.
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::support::*;
@@ -20,18 +19,6 @@ use wire::{AgentId, Header, Message, Sender};
 
 /// How long a client that should fail may try to connect.
 const QUICK: Option<Duration> = Some(Duration::from_secs(2));
-
-/// Kills and reaps a child when dropped, so a failing test leaves no router or launcher.
-struct Reaped(Child);
-
-impl Drop for Reaped {
-    fn drop(&mut self) {
-        if self.0.try_wait().ok().flatten().is_none() {
-            let _ = self.0.kill();
-            let _ = self.0.wait();
-        }
-    }
-}
 
 /// `flotilla certs make` of a fresh folder for `agents` agents.
 fn make_certs(name: &str, agents: u32) -> PathBuf {
@@ -49,26 +36,15 @@ fn make_certs(name: &str, agents: u32) -> PathBuf {
 
 /// `flotilla router --tls-dir DIR --agents N` on a free loopback TLS port; its endpoint.
 fn start_secure_router(certs: &Path, agents: u32) -> (Reaped, String) {
-    let mut router = Command::new(flotilla())
-        .args(["router", "--listen", "tls/127.0.0.1:0", "--tls-dir"])
-        .arg(certs)
-        .args(["--agents", &agents.to_string()])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start flotilla router");
-    let stdout = router.stdout.take().expect("piped stdout");
-    let router = Reaped(router);
-    let first = BufReader::new(stdout)
-        .lines()
-        .next()
-        .expect("the router prints its endpoint")
-        .expect("utf-8");
-    let endpoint = first
-        .strip_prefix("flotilla router listening on ")
-        .unwrap_or_else(|| panic!("unexpected first line {first:?}"))
-        .to_owned();
+    let (certs, agents) = (certs.to_str().expect("utf-8"), agents.to_string());
+    let (router, endpoint, _) = start_router(&[
+        "--listen",
+        "tls/127.0.0.1:0",
+        "--tls-dir",
+        certs,
+        "--agents",
+        &agents,
+    ]);
     assert!(endpoint.starts_with("tls/127.0.0.1:"), "{endpoint}");
     (router, endpoint)
 }

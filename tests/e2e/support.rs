@@ -4,9 +4,10 @@
 //! Every wait is for an event (a process exit, a file, a log line) with a generous hang guard;
 //! nothing sleeps a fixed time to assume that something happened.
 
-use std::io::Read;
+use std::io::{BufRead, BufReader, Lines, Read};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::{Child, ChildStdout, Command, ExitStatus, Stdio};
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
@@ -287,4 +288,110 @@ pub fn write_scenario(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).expect("write the scenario");
     path
+}
+
+/// Kills and reaps a child when dropped, so a failing test leaves no router or launcher.
+pub struct Reaped(pub Child);
+
+impl Drop for Reaped {
+    fn drop(&mut self) {
+        if self.0.try_wait().ok().flatten().is_none() {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+}
+
+/// `flotilla router ARGS` (ARGS with a `--listen` on a free port): the router, the endpoint its
+/// first line names, and the rest of its standard output.
+pub fn start_router(args: &[&str]) -> (Reaped, String, Lines<BufReader<ChildStdout>>) {
+    let mut router = Command::new(flotilla())
+        .arg("router")
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start flotilla router");
+    let mut lines = BufReader::new(router.stdout.take().expect("piped stdout")).lines();
+    let router = Reaped(router);
+    let first = lines
+        .next()
+        .expect("the router prints its endpoint")
+        .expect("utf-8");
+    let endpoint = first
+        .strip_prefix("flotilla router listening on ")
+        .unwrap_or_else(|| panic!("unexpected first line {first:?}"))
+        .to_owned();
+    assert!(
+        !endpoint.ends_with(":0"),
+        "the free port is resolved: {endpoint}"
+    );
+    (router, endpoint, lines)
+}
+
+/// The lines of `stream`, read on a thread of their own.
+pub fn lines_of(stream: impl Read + Send + 'static) -> mpsc::Receiver<String> {
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stream).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+/// No process of the run panicked (a panic message in any log).
+pub fn assert_no_panic_in_logs(dir: &Path) {
+    for entry in std::fs::read_dir(dir.join("logs")).expect("logs/") {
+        let path = entry.expect("a log").path();
+        if path.extension().is_some_and(|e| e == "log") {
+            let log = std::fs::read_to_string(&path).expect("read a log");
+            assert!(
+                !log.contains("panicked"),
+                "{} shows a panic:\n{log}",
+                path.display()
+            );
+        }
+    }
+}
+
+/// The `pattern-*` events of a run folder: (kind, pattern index, time).
+pub fn pattern_events(dir: &Path) -> Vec<(String, u64, f64)> {
+    events(dir)
+        .iter()
+        .filter_map(|e| {
+            let kind = e["kind"].as_str()?;
+            kind.starts_with("pattern-").then(|| {
+                (
+                    kind.to_owned(),
+                    e["index"].as_u64().unwrap_or(0),
+                    e["time"].as_f64().unwrap_or(-1.0),
+                )
+            })
+        })
+        .collect()
+}
+
+/// Each of a two-pattern sequence's patterns starts and completes exactly once, in order.
+pub fn assert_every_pattern_once_in_order(dir: &Path) {
+    let kinds: Vec<(String, u64)> = pattern_events(dir)
+        .into_iter()
+        .map(|(kind, index, _)| (kind, index))
+        .collect();
+    let expected: Vec<(String, u64)> = [
+        ("pattern-start", 1),
+        ("pattern-complete", 1),
+        ("pattern-start", 2),
+        ("pattern-complete", 2),
+    ]
+    .iter()
+    .map(|(kind, index)| ((*kind).to_owned(), *index))
+    .collect();
+    assert_eq!(
+        kinds, expected,
+        "each pattern starts and completes exactly once, in order"
+    );
 }

@@ -24,34 +24,6 @@ fn quick_wall_formation(time_scale: f64, extra: &str) -> String {
     format!("{text}\n{extra}")
 }
 
-fn pattern_kinds(dir: &Path) -> Vec<(String, u64)> {
-    events(dir)
-        .iter()
-        .filter_map(|e| {
-            let kind = e["kind"].as_str()?;
-            kind.starts_with("pattern-")
-                .then(|| (kind.to_string(), e["index"].as_u64().unwrap_or(0)))
-        })
-        .collect()
-}
-
-fn assert_every_pattern_once_in_order(dir: &Path) {
-    let expected: Vec<(String, u64)> = [
-        ("pattern-start", 1),
-        ("pattern-complete", 1),
-        ("pattern-start", 2),
-        ("pattern-complete", 2),
-    ]
-    .iter()
-    .map(|(k, i)| (k.to_string(), *i))
-    .collect();
-    assert_eq!(
-        pattern_kinds(dir),
-        expected,
-        "each pattern exactly once, in order"
-    );
-}
-
 /// One agent's telemetry rows as (tick, the 13 spacecraft state columns), in tick order.
 fn rows_of(dir: &Path, agent: u64) -> Vec<(u64, Vec<f64>)> {
     let text = std::fs::read_to_string(dir.join("telemetry.csv")).expect("telemetry");

@@ -285,7 +285,10 @@ impl<'a> Orchestrator<'a> {
 
     /// External agents whose token vanished outside the fault schedule are lost (a partition,
     /// or their host or process died: the launcher cannot tell); in wall mode, one whose token
-    /// comes back rejoins (docs/PROTOCOL.md §9.11). Both are events of the run.
+    /// comes back rejoins (docs/PROTOCOL.md §9.11). Both are events of the run. An agent that
+    /// had finished and delivered every telemetry record it announced is not lost: nothing of
+    /// the run depends on it any more (its link can still drop on a busy host while it waits for
+    /// `Finish`).
     fn watch_external(&mut self) {
         if self.external.is_empty() {
             return;
@@ -303,9 +306,14 @@ impl<'a> Orchestrator<'a> {
                     (record.alive, record.losses, record.returned_at);
                 let lost_at = record.life().lost_at;
                 let latest = record.life().latest_stamp.unwrap_or(0);
+                let delivered = record.life().delivered();
                 if losses > self.losses_handled[i] {
                     self.losses_handled[i] = losses;
-                    if state.roster.is_live(id) {
+                    if delivered {
+                        tracing::info!(
+                            "external agent {id}'s token vanished after it finished and delivered all its telemetry: not a loss"
+                        );
+                    } else if state.roster.is_live(id) {
                         state.roster.set_live(id, false);
                         state.mark_interrupted(id);
                         self.lost[i] = true;
@@ -602,9 +610,7 @@ fn end_of_run(s: &RecordState) -> Result<(), String> {
         let Some(record) = s.agent(id) else { continue };
         let life = record.life();
         match life.status {
-            _ if life.finished()
-                && (life.telemetry_complete()
-                    || (life.interrupted && life.final_telemetry_arrived())) => {}
+            _ if life.delivered() => {}
             Some(status) if life.finished() => missing.push(format!(
                 "agent {id}: telemetry {}/{}",
                 life.telemetry_received, status.telemetry_sent

@@ -78,6 +78,14 @@ impl Life {
             .is_some_and(|s| s.telemetry_sent == self.telemetry_received)
     }
 
+    /// Whether it finished and everything it published arrived: every telemetry record it
+    /// announced, or, for an interrupted life, the telemetry of its last update. Nothing of the
+    /// run waits on such a life any more.
+    pub fn delivered(&self) -> bool {
+        self.finished()
+            && (self.telemetry_complete() || (self.interrupted && self.final_telemetry_arrived()))
+    }
+
     /// For a life that ended by a kill: whether the telemetry its last status announced has
     /// arrived. Exact in stepped mode, where that status is the hold at the kill tick; a lower
     /// bound in wall mode, where the process may have published more after its last status.
@@ -575,6 +583,28 @@ mod tests {
         // The new life announced one telemetry message it has not delivered yet.
         assert!(!record.life().telemetry_complete());
         assert_eq!(record.lives[0].status.map(|s| s.counters.sent), Some(6));
+    }
+
+    #[test]
+    fn a_life_has_delivered_once_it_finished_and_its_telemetry_arrived() {
+        let run = run();
+        let mut state = RecordState::new(run.clone(), 1);
+        let now = Instant::now();
+        let status_key = keys::status(&run, id(1));
+        let telemetry_key = keys::telemetry(&run, id(1));
+        state.apply_sample(&status_key, &status(1, 4, Phase::Running, 3, 1), now);
+        state.apply_sample(&telemetry_key, &telemetry(1, 0, vec![0.0]), now);
+        assert!(
+            !state.agent(id(1)).expect("agent").life().delivered(),
+            "running"
+        );
+        state.apply_sample(&status_key, &status(1, 10, Phase::Finished, 5, 2), now);
+        assert!(
+            !state.agent(id(1)).expect("agent").life().delivered(),
+            "finished, one telemetry record still on its way"
+        );
+        state.apply_sample(&telemetry_key, &telemetry(1, 10, vec![0.0]), now);
+        assert!(state.agent(id(1)).expect("agent").life().delivered());
     }
 
     #[test]
