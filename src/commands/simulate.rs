@@ -45,6 +45,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         wall_seconds: started.elapsed().as_secs_f64(),
         timings: record::Timings::Reference,
         reference: None,
+        end: record::RunEnd::Complete,
     };
     let written = match &simulated {
         Simulated::Agents(_) => folder.write(&run),

@@ -65,9 +65,46 @@ fn sigint_stops_every_child_and_exits_3() {
         finished.1
     );
     assert_no_process_left(&out);
+
+    // The folder holds the run up to where it got (docs/RUN-FOLDER.md, "An interrupted launch").
+    let summary = summary(&out);
+    assert_eq!(summary["complete"], false, "{summary:#}");
+    assert_eq!(summary["interrupted_by"], "SIGINT");
+    let last = summary["last_tick_recorded"]
+        .as_u64()
+        .expect("last_tick_recorded");
+    let ticks = summary["ticks"].as_u64().expect("ticks");
     assert!(
-        !out.join("summary.json").exists(),
-        "an interrupted run has no summary"
+        last > 0 && last < ticks - 1,
+        "mid-run: tick {last} of {ticks}"
+    );
+    let text = std::fs::read_to_string(out.join("telemetry.csv")).expect("telemetry.csv");
+    let mut rows: Vec<(u64, u64)> = Vec::new();
+    for line in text.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        rows.push((
+            cells[1].parse().expect("tick"),
+            cells[2].parse().expect("agent"),
+        ));
+    }
+    assert_eq!(rows.iter().map(|r| r.0).max(), Some(last));
+    for agent in 1..=6 {
+        let recorded: Vec<u64> = rows.iter().filter(|r| r.1 == agent).map(|r| r.0).collect();
+        let expected: Vec<u64> = (0..recorded.len() as u64).map(|i| i * 10).collect();
+        assert_eq!(
+            recorded, expected,
+            "agent {agent}: every 10th tick from 0, none missing, up to where it got"
+        );
+    }
+    let events = events(&out);
+    assert_eq!(
+        events.first().map(|e| e["kind"].clone()),
+        Some("start".into())
+    );
+    assert!(!events.iter().any(|e| e["kind"] == "end"), "{events:?}");
+    eprintln!(
+        "SIGINT at tick {last} of {ticks}: {} telemetry rows kept",
+        rows.len()
     );
 }
 

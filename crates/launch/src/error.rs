@@ -206,14 +206,15 @@ pub enum LaunchError {
     /// The signal handlers could not be installed.
     #[error("cannot install the SIGINT/SIGTERM handlers")]
     Signals(#[source] std::io::Error),
-    /// The launcher received SIGINT or SIGTERM; every child was stopped.
+    /// The launcher received SIGINT or SIGTERM; every child was stopped and the run folder
+    /// written from what had arrived.
     #[error(
-        "interrupted by {signal}: every child process was stopped; the partial run is in {folder}"
+        "interrupted by {signal}: every child process was stopped; the run up to there is in {folder} (summary.json says \"complete\": false)"
     )]
     Interrupted {
         /// "SIGINT" or "SIGTERM".
         signal: &'static str,
-        /// The run folder (scenario and logs only).
+        /// The run folder, written up to the last tick recorded.
         folder: PathBuf,
     },
 }

@@ -19,7 +19,8 @@
 //! telemetry has arrived; have `Finish` sent; wait for every child to exit; write the run
 //! folder. Whatever ends the launch — the end, an error, SIGINT/SIGTERM — every child is
 //! killed and reaped before [`launch`] returns, and children started with
-//! `--exit-with-parent` exit by themselves if the launcher is SIGKILLed.
+//! `--exit-with-parent` exit by themselves if the launcher is SIGKILLed. After SIGINT/SIGTERM
+//! the run folder is written from what had arrived, marked incomplete (docs/RUN-FOLDER.md).
 //!
 //! Besides the files of docs/RUN-FOLDER.md the run folder holds `logs/`: one log per process life
 //! (`agent-3.log`, `agent-3-life-2.log`, `supervisor.log` …), `pids.json` (the launcher's and
@@ -41,7 +42,7 @@ pub mod timeline;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use record::{RunData, RunFolder, Summary, Timings};
+use record::{RunData, RunEnd, RunFolder, Summary, Timings};
 use scenario::{Agents, Mode, SatisficingStudy, Scenario, StudyKind};
 use wire::Counters;
 
@@ -256,29 +257,25 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         lease: options.lease,
     };
     let orchestrator = Orchestrator::new(&scenario, settings, &network, &mut children, recorder);
-    let flow = async move {
-        let mut orchestrator = orchestrator?;
-        orchestrator.start_processes().await?;
-        orchestrator.run_faults().await?;
-        orchestrator.finish().await?;
-        let reaped = orchestrator.reap().await;
-        let decisions = orchestrator.recorder.lock().decisions.clone();
-        orchestrator.timeline.patterns(&decisions);
-        let events = orchestrator.timeline.events();
-        let detections = orchestrator.timeline.detections().to_vec();
-        Ok::<_, LaunchError>((events, detections, reaped.err()))
-    };
-    let outcome = tokio::select! {
-        outcome = flow => outcome,
-        signal = signals.recv() => Err(LaunchError::Interrupted {
-            signal,
-            folder: folder.path().to_path_buf(),
-        }),
+    // The run to its end, or until a signal; either way the orchestrator's record of events is
+    // kept for the run folder.
+    let outcome = match orchestrator {
+        Err(e) => Err(e),
+        Ok(mut orchestrator) => {
+            let ended = tokio::select! {
+                reaped = orchestrator.run_to_the_end() => reaped.map(|problem| (RunEnd::Complete, problem)),
+                signal = signals.recv() => Ok((RunEnd::Interrupted { signal }, None)),
+            };
+            ended.map(|(end, problem)| {
+                let (events, detections) = orchestrator.record_of_events(end);
+                (end, events, detections, problem)
+            })
+        }
     };
     progress.finish().await;
     children.kill_all(EXIT_GRACE).await;
     network.close();
-    let (events, detections, exit_problem) = outcome?;
+    let (end, events, detections, exit_problem) = outcome?;
     let state = recorder::lock(&state);
     let counters = sum_counters(&state);
     let wall_seconds = started.elapsed().as_secs_f64();
@@ -288,45 +285,52 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     };
     let lives = agent_timings(&state);
     // A wall run is compared with the reference, which runs its periods, offsets and delays in
-    // ticks (docs/PROTOCOL.md §9.6).
-    let reference = match scenario.run.mode {
-        Mode::Wall => {
+    // ticks (docs/PROTOCOL.md §9.6); an interrupted one is not (it would wait for the whole
+    // reference run after the signal).
+    let reference = match (scenario.run.mode, end) {
+        (Mode::Wall, RunEnd::Complete) => {
             let mut collect = reference::Collect::default();
             reference::simulate(&scenario, &mut collect).map_err(LaunchError::Reference)?;
             Some(collect.samples)
         }
-        Mode::Stepped => None,
+        (Mode::Stepped, _) | (Mode::Wall, RunEnd::Interrupted { .. }) => None,
     };
     let timings = Timings::Launched {
         lives: &lives,
         run_seconds: run_seconds.unwrap_or(wall_seconds),
     };
-    let summary = match &spiral {
-        None => folder.write(&RunData {
-            scenario: &scenario,
-            samples: &state.samples,
-            events: &events,
-            detections: &detections,
-            counters,
-            wall_seconds,
-            timings,
-            reference: reference.as_deref(),
-        })?,
-        Some(study) => {
-            let spiral = study::SpiralRun::rebuild(&scenario, study, &state.samples, events)?;
+    let run = RunData {
+        scenario: &scenario,
+        samples: &state.samples,
+        events: &events,
+        detections: &detections,
+        counters,
+        wall_seconds,
+        timings,
+        reference: reference.as_deref(),
+        end,
+    };
+    // A launched study's folder is rebuilt from every tick's telemetry; an interrupted one
+    // keeps the telemetry as it arrived.
+    let summary = match (&spiral, end) {
+        (Some(study), RunEnd::Complete) => {
+            let spiral =
+                study::SpiralRun::rebuild(&scenario, study, &state.samples, events.clone())?;
             let run = RunData {
-                scenario: &scenario,
                 samples: &spiral.samples,
                 events: &spiral.events,
-                detections: &detections,
-                counters,
-                wall_seconds,
-                timings,
-                reference: reference.as_deref(),
+                ..run
             };
             record::studies::write_study(&folder, &run, &spiral.outcome)?
         }
+        (None, _) | (Some(_), RunEnd::Interrupted { .. }) => folder.write(&run)?,
     };
+    if let RunEnd::Interrupted { signal } = end {
+        return Err(LaunchError::Interrupted {
+            signal,
+            folder: folder.path().to_path_buf(),
+        });
+    }
     if let Some(problem) = exit_problem {
         return Err(problem);
     }

@@ -13,7 +13,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use reference::EventKind;
+use record::RunEnd;
+use reference::{Detection, Event, EventKind};
 use scenario::{Mode, Scenario};
 use tokio::time::Instant;
 use transport::{PublishOptions, Publisher, Transport};
@@ -545,6 +546,32 @@ impl<'a> Orchestrator<'a> {
             Mode::Stepped => self.run_stepped_faults().await,
             Mode::Wall => self.run_wall_faults().await,
         }
+    }
+
+    /// The run from the start of the processes to the exit of the last one: the problem, if
+    /// any, a child's exit after `Finish` showed (reported once the run folder is written).
+    pub async fn run_to_the_end(&mut self) -> Result<Option<LaunchError>, LaunchError> {
+        self.start_processes().await?;
+        self.run_faults().await?;
+        self.finish().await?;
+        Ok(self.reap().await.err())
+    }
+
+    /// The events of the run (pattern events from the supervisor's decisions among them; for
+    /// an interrupted run those up to the last tick recorded) and the detection times of its
+    /// kills.
+    pub fn record_of_events(&mut self, end: RunEnd) -> (Vec<Event>, Vec<Detection>) {
+        let (decisions, last) = {
+            let state = self.recorder.lock();
+            let last = state.samples.iter().map(|s| s.tick).max().unwrap_or(0);
+            (state.decisions.clone(), last)
+        };
+        self.timeline.patterns(&decisions);
+        let events = match end {
+            RunEnd::Complete => self.timeline.events(),
+            RunEnd::Interrupted { .. } => self.timeline.events_up_to(last),
+        };
+        (events, self.timeline.detections().to_vec())
     }
 
     /// The end of the run (docs/PROTOCOL.md §9.3): every live agent finished and its

@@ -141,6 +141,14 @@ impl Timeline {
         &self.faults
     }
 
+    /// The events of a run stopped after tick `last`: those of [`Timeline::events`] up to
+    /// `last`, without the end.
+    pub fn events_up_to(&self, last: u64) -> Vec<Event> {
+        let mut events = self.events();
+        events.retain(|e| e.tick <= last && e.kind != EventKind::End);
+        events
+    }
+
     /// Every event in order: start, then per tick the faults and the switch, then the end.
     pub fn events(&self) -> Vec<Event> {
         // Per tick, as the references emit them: a pattern start, the faults, a pattern
@@ -229,6 +237,45 @@ mod tests {
             "a 6 s random schedule with dwell ≤ 0.5 s switches several times"
         );
         assert_same_as_reference(&scenario, timeline);
+    }
+
+    #[test]
+    fn an_interrupted_run_keeps_the_events_up_to_where_it_got_and_no_end() {
+        let scenario = load(
+            r#"
+            name = "cut"
+            [run]
+            dt = 0.1
+            duration = 4.0
+            [topology]
+            agents = 3
+            graphs = [ { kind = "complete" }, { kind = "bidirectional-ring" } ]
+            switching = { mode = "cycle", dwell = [1.0] }
+            [consensus]
+            initial = [0.0, 0.5, 1.0]
+            "#,
+        );
+        let timeline = Timeline::new(&scenario);
+        let whole = timeline.events();
+        let cut = timeline.events_up_to(25);
+        assert!(
+            whole
+                .iter()
+                .any(|e| e.tick > 25 && e.kind != EventKind::End)
+        );
+        assert_eq!(
+            cut,
+            whole
+                .iter()
+                .filter(|e| e.tick <= 25 && e.kind != EventKind::End)
+                .cloned()
+                .collect::<Vec<_>>()
+        );
+        assert_eq!(cut.first().map(|e| e.tick), Some(0));
+        assert!(
+            cut.iter().any(|e| e.tick == 20),
+            "the switch at 2 s is kept"
+        );
     }
 
     #[test]

@@ -25,6 +25,6 @@ pub use fonts::ensure_font;
 pub use series::Disagreement;
 pub use summary::{
     Check, ConsensusSummary, DEFAULT_TOLERANCE, DelaySummary, ExpectSummary, FaultSummary,
-    FormationSummary, RunData, Summary, claim_lines, summarize,
+    FormationSummary, RunData, RunEnd, Summary, claim_lines, summarize,
 };
 pub use timing::{AgentTimingSummary, LinkTimingSummary, SlowestTick, TimingSummary, Timings};

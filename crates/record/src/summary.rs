@@ -32,6 +32,20 @@ pub struct RunData<'a> {
     pub timings: Timings<'a>,
     /// Launched wall-mode runs: the reference's samples of the same scenario, to compare with.
     pub reference: Option<&'a [Sample]>,
+    /// Whether the run reached its end.
+    pub end: RunEnd,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunEnd {
+    /// It ran to its last tick.
+    Complete,
+    /// A signal stopped it: the record holds what had arrived by then.
+    Interrupted {
+        /// "SIGINT" or "SIGTERM".
+        signal: &'static str,
+    },
 }
 
 /// The content of `summary.json`.
@@ -51,6 +65,15 @@ pub struct Summary {
     pub ticks: u64,
     /// Wall-clock seconds.
     pub wall_seconds: f64,
+    /// Whether the run reached its end; `false`: a signal stopped it and every number below is
+    /// of the ticks recorded until then.
+    pub complete: bool,
+    /// The signal that stopped an incomplete run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interrupted_by: Option<&'static str>,
+    /// The highest tick of which telemetry was recorded (K − 1 for a complete run, or less when
+    /// the last rows fall off the `[record] every` grid).
+    pub last_tick_recorded: u64,
     /// Present for information-only scenarios.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub consensus: Option<ConsensusSummary>,
@@ -262,6 +285,12 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
         final_time,
         ticks: scenario.run.ticks(),
         wall_seconds: run.wall_seconds,
+        complete: run.end == RunEnd::Complete,
+        interrupted_by: match run.end {
+            RunEnd::Complete => None,
+            RunEnd::Interrupted { signal } => Some(signal),
+        },
+        last_tick_recorded: run.samples.iter().map(|s| s.tick).max().unwrap_or(0),
         consensus,
         formation,
         uavs,

@@ -353,6 +353,7 @@ tracking_within = 1e-3
             wall_seconds: 0.0,
             timings: crate::Timings::Reference,
             reference: None,
+            end: crate::RunEnd::Complete,
         };
         let dir = std::env::temp_dir().join(format!("flotilla-formation-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
@@ -436,6 +437,7 @@ tracking_within = 1e-3
             wall_seconds: 0.0,
             timings: crate::Timings::Reference,
             reference: None,
+            end: crate::RunEnd::Complete,
         };
         let summary = crate::summarize(&run);
         let check = &summary.expect.checks[0];

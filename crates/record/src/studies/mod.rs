@@ -326,6 +326,7 @@ mod tests {
             wall_seconds: 0.0,
             timings: crate::Timings::Reference,
             reference: None,
+            end: crate::RunEnd::Complete,
         };
         let dir =
             std::env::temp_dir().join(format!("flotilla-study-{name}-{}", std::process::id()));
