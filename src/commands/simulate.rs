@@ -25,10 +25,12 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     let started = Instant::now();
     let mut collect = Progress {
         inner: Collect::default(),
+        recording: record::Live::Writing(Box::new(folder.recording().or_runtime()?)),
         started,
         last_print: started,
     };
     let simulated = reference::simulate(&scenario, &mut collect).or_usage()?;
+    collect.recording.finish().or_runtime()?;
     let counters = match &simulated {
         Simulated::Agents(end) => Counters {
             bytes_sent: state_bytes(&scenario, end.counters.sent),
@@ -81,19 +83,22 @@ fn state_bytes(scenario: &Scenario, sent: u64) -> u64 {
 /// How often a long simulation reports progress on stderr.
 const PROGRESS_EVERY: Duration = Duration::from_secs(2);
 
-/// Collects everything; on runs longer than a couple of seconds, prints a progress line every
-/// [`PROGRESS_EVERY`].
+/// Collects everything and records it in `run.mcap` as it comes; on runs longer than a couple
+/// of seconds, prints a progress line every [`PROGRESS_EVERY`].
 struct Progress {
     inner: Collect,
+    recording: record::Live,
     started: Instant,
     last_print: Instant,
 }
 
 impl Observer for Progress {
     fn sample(&mut self, sample: &Sample) {
+        self.recording.write(|r| r.telemetry(sample, None));
         self.inner.sample(sample);
     }
     fn event(&mut self, event: &reference::Event) {
+        self.recording.write(|r| r.event(event));
         self.inner.event(event);
     }
     fn detection(&mut self, detection: &reference::Detection) {

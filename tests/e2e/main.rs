@@ -11,6 +11,7 @@ mod flood;
 mod formation;
 mod hostile;
 mod multihost;
+mod recording;
 mod router;
 mod secure;
 mod shipped;

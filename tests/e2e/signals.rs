@@ -1,6 +1,7 @@
 //! No child outlives `flotilla launch` (docs/PROTOCOL.md §8): not after SIGINT (the launcher stops its
-//! children and exits 3), not after SIGKILL of the launcher (each child sees its stdin pipe
-//! close and exits by itself).
+//! children, writes the run so far and exits 3), not after SIGKILL of the launcher (each child
+//! sees its stdin pipe close and exits by itself, and `run.mcap` is readable up to its last
+//! whole chunk).
 
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
@@ -9,8 +10,13 @@ use std::sync::mpsc;
 use crate::support::*;
 
 /// Starts a long launch and returns once it is mid-run: every child started and a progress
-/// line showing ticks done. Returns the launcher and its remaining stderr lines.
-fn start_mid_run(fixture: &str, out: &std::path::Path) -> (Child, mpsc::Receiver<String>) {
+/// line showing more than `ticks` ticks done. Returns the launcher and its remaining stderr
+/// lines.
+fn start_mid_run(
+    fixture: &str,
+    out: &std::path::Path,
+    ticks: u64,
+) -> (Child, mpsc::Receiver<String>) {
     let scenario = repo(fixture);
     let mut child = Command::new(flotilla())
         .args(["launch", scenario.to_str().expect("utf-8"), "--out"])
@@ -39,7 +45,7 @@ fn start_mid_run(fixture: &str, out: &std::path::Path) -> (Child, mpsc::Receiver
             .strip_prefix("launch: tick ")
             .and_then(|rest| rest.split('/').next())
             .and_then(|k| k.parse::<u64>().ok());
-        if ticks_done.is_some_and(|k| k > 0) {
+        if ticks_done.is_some_and(|k| k > ticks) {
             break;
         }
     }
@@ -51,7 +57,7 @@ fn start_mid_run(fixture: &str, out: &std::path::Path) -> (Child, mpsc::Receiver
 #[test]
 fn sigint_stops_every_child_and_exits_3() {
     let out = fresh_dir("sigint");
-    let (child, lines) = start_mid_run("tests/fixtures/launch-long.toml", &out);
+    let (child, lines) = start_mid_run("tests/fixtures/launch-long.toml", &out, 0);
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -111,10 +117,16 @@ fn sigint_stops_every_child_and_exits_3() {
 #[test]
 fn children_exit_by_themselves_when_the_launcher_is_sigkilled() {
     let out = fresh_dir("sigkill");
-    let (mut child, _lines) = start_mid_run("tests/fixtures/launch-long.toml", &out);
+    // Past tick 3000, the recording has written several whole chunks (64 KiB each).
+    let (mut child, _lines) = start_mid_run("tests/fixtures/launch-long.toml", &out, 3000);
     child.kill().expect("SIGKILL the launcher");
     child.wait().expect("reap the launcher");
     assert_no_process_left(&out);
+    // run.mcap holds every whole chunk written before the kill, readable in order.
+    let counts = crate::recording::messages_per_topic(&out);
+    let telemetry = counts.get("/flotilla/telemetry").copied().unwrap_or(0);
+    assert!(telemetry > 0, "{counts:?}");
+    eprintln!("SIGKILL past tick 3000: run.mcap readable, {counts:?}");
     for (name, _) in child_pids(&out) {
         let log = std::fs::read_to_string(out.join(format!("logs/{name}.log"))).expect("log");
         assert!(
@@ -127,7 +139,7 @@ fn children_exit_by_themselves_when_the_launcher_is_sigkilled() {
 #[test]
 fn an_agent_killed_by_hand_is_a_fault_the_run_survives() {
     let out = fresh_dir("by-hand");
-    let (child, lines) = start_mid_run("tests/fixtures/launch-by-hand.toml", &out);
+    let (child, lines) = start_mid_run("tests/fixtures/launch-by-hand.toml", &out, 0);
     let (_, victim) = child_pids(&out)
         .into_iter()
         .find(|(name, _)| name == "agent-4")

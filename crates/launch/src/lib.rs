@@ -240,6 +240,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     let mut children = Children::new(&options.executable, &folder.path().join("logs"))?;
     let recorder = Recorder::start(network.transport(), &run_id, scenario.topology.agents)?;
     let state = recorder.shared();
+    recorder::lock(&state).recording = record::Live::Writing(Box::new(folder.recording()?));
     let progress = Progress::start(
         options.progress,
         recorder.shared(),
@@ -276,7 +277,14 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     children.kill_all(EXIT_GRACE).await;
     network.close();
     let (end, events, detections, exit_problem) = outcome?;
-    let state = recorder::lock(&state);
+    let mut state = recorder::lock(&state);
+    for event in &events {
+        state.recording.write(|r| r.event(event));
+    }
+    state
+        .recording
+        .finish()
+        .map_err(|e| LaunchError::Folder(e.into()))?;
     let counters = sum_counters(&state);
     let wall_seconds = started.elapsed().as_secs_f64();
     let run_seconds = match (state.started, state.finish_seen) {

@@ -385,7 +385,10 @@ impl<'a> Orchestrator<'a> {
             self.settle_detections();
             self.watch_external();
             let detail = {
-                let state = self.recorder.lock();
+                let mut state = self.recorder.lock();
+                if let Some(failure) = state.recording.take_failure() {
+                    return Err(LaunchError::Folder(failure.into()));
+                }
                 match condition(&state) {
                     Ok(value) => return Ok(value),
                     Err(detail) => {

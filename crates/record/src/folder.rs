@@ -41,6 +41,9 @@ pub enum RecordError {
     /// The summary could not be serialised.
     #[error("cannot serialise the summary")]
     Json(#[from] serde_json::Error),
+    /// `run.mcap` could not be written.
+    #[error(transparent)]
+    Recording(#[from] crate::RecordingError),
 }
 
 /// A run folder being written.
@@ -68,6 +71,11 @@ impl RunFolder {
     /// The folder's path.
     pub fn path(&self) -> &Path {
         &self.dir
+    }
+
+    /// Starts `run.mcap`, recorded as the run goes.
+    pub fn recording(&self) -> Result<crate::Recording, RecordError> {
+        Ok(crate::Recording::create(&self.dir.join("run.mcap"))?)
     }
 
     /// Writes the whole folder and returns the summary it wrote.

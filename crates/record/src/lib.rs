@@ -1,5 +1,5 @@
 //! The run folder (docs/RUN-FOLDER.md): `scenario.toml`, `summary.json`, `events.jsonl`,
-//! `telemetry.csv` and `plots/*.png`, written for the reference simulator and for distributed
+//! `telemetry.csv`, `plots/*.png` and `run.mcap` (recorded as the run goes), written for the reference simulator and for distributed
 //! runs alike from the same data model ([`reference::Sample`], [`reference::Event`]).
 //!
 //! This crate does file I/O and drawing; it knows nothing of tokio or Zenoh.
@@ -11,6 +11,7 @@ mod fonts;
 pub mod formation;
 mod instantiations;
 mod plots;
+pub mod recording;
 mod series;
 pub mod studies;
 mod summary;
@@ -22,6 +23,7 @@ pub use bench_plot::{BenchPoint, bench as bench_plot};
 pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
 pub use folder::{RecordError, RunFolder, write_run_folder};
 pub use fonts::ensure_font;
+pub use recording::{Live, Recording, RecordingError, StatusEntry};
 pub use series::Disagreement;
 pub use summary::{
     Check, ConsensusSummary, DEFAULT_TOLERANCE, DelaySummary, ExpectSummary, FaultSummary,

@@ -231,6 +231,9 @@ pub struct RecordState {
     /// stamp, an event, a command, a liveliness change. Periodic statuses that repeat
     /// themselves do not count, so a stuck run is seen as stuck.
     pub progress: u64,
+    /// `run.mcap`, written as the frames arrive (telemetry, statuses, decisions); the events
+    /// are added at the end, from the launcher's timeline.
+    pub recording: record::Live,
 }
 
 impl RecordState {
@@ -264,6 +267,7 @@ impl RecordState {
             rejected: 0,
             accepted: 0,
             progress: 0,
+            recording: record::Live::Closed,
         }
     }
 
@@ -319,13 +323,16 @@ impl RecordState {
             ) if known(a) => {
                 let stamp = header.stamp;
                 self.progress += 1;
-                self.samples.push(Sample {
+                let sample = Sample {
                     agent: a,
                     tick: stamp,
                     time: header.time,
                     xi: xi.clone(),
                     vehicle: vehicle.clone(),
-                });
+                };
+                let wall = self.wall_since_start(now);
+                self.recording.write(|r| r.telemetry(&sample, wall));
+                self.samples.push(sample);
                 if let Some(record) = self.agent_mut(a) {
                     let life = record.life_mut();
                     life.telemetry_received += 1;
@@ -356,6 +363,7 @@ impl RecordState {
                     telemetry_sent,
                     decision,
                 };
+                self.record_status(&header, status, now);
                 if let Some(record) = self.agent_mut(a) {
                     let life = record.life_mut();
                     life.latest_stamp = life.latest_stamp.max(Some(header.stamp));
@@ -384,13 +392,15 @@ impl RecordState {
                     .supervisor_status
                     .is_none_or(|s| (s.phase, s.stamp) != (phase, header.stamp));
                 self.progress += u64::from(moved);
-                self.supervisor_status = Some(StatusRecord {
+                let status = StatusRecord {
                     phase,
                     stamp: header.stamp,
                     counters,
                     telemetry_sent,
                     decision,
-                });
+                };
+                self.record_status(&header, status, now);
+                self.supervisor_status = Some(status);
             }
             (Some(KeyKind::Event(a)), Message::Event { event, .. }) if known(a) => {
                 self.progress += 1;
@@ -421,7 +431,11 @@ impl RecordState {
                         tracing::info!("Finish sent by the {}", header.sender);
                         self.finish_seen.get_or_insert(now);
                     }
-                    Command::Decision(d) => self.decisions.push(d),
+                    Command::Decision(d) => {
+                        let wall = self.wall_since_start(now);
+                        self.recording.write(|r| r.decision(&d, header.time, wall));
+                        self.decisions.push(d);
+                    }
                     Command::Pattern { .. } | Command::Resume { .. } => {}
                 }
             }
@@ -429,6 +443,25 @@ impl RecordState {
                 tracing::debug!("recorder ignores a {} on {kind:?}", message.kind());
             }
         }
+    }
+
+    /// Wall time from the first `Start` to `now`, once `Start` was seen.
+    fn wall_since_start(&self, now: Instant) -> Option<std::time::Duration> {
+        self.started.map(|s| now.saturating_duration_since(s))
+    }
+
+    /// Records a status in `run.mcap`.
+    fn record_status(&mut self, header: &wire::Header, status: StatusRecord, now: Instant) {
+        let entry = record::StatusEntry {
+            sender: header.sender,
+            stamp: status.stamp,
+            time: header.time,
+            phase: status.phase,
+            counters: status.counters,
+            telemetry_sent: status.telemetry_sent,
+        };
+        let wall = self.wall_since_start(now);
+        self.recording.write(|r| r.status(&entry, wall));
     }
 
     /// Applies a liveliness change.

@@ -1,0 +1,411 @@
+//! `run.mcap`: the run recorded as it goes (docs/RUN-FOLDER.md), in [MCAP](https://mcap.dev),
+//! the format Foxglove and Lichtblick open.
+//!
+//! Four channels, each with JSON messages and a JSON schema: [`TELEMETRY`] (every telemetry
+//! record, a row of `telemetry.csv`), [`EVENTS`] (every line of `events.jsonl`), [`STATUS`]
+//! and [`DECISIONS`] (what `launch` received of the agents' and the supervisor's statuses and
+//! the supervisor's decisions). Each message's log time is its simulated time; its publish time
+//! is the wall time since the run's start where the writer knows it, else the simulated time.
+//!
+//! Messages are written in chunks of at most [`CHUNK_BYTES`] straight to the file, so a process
+//! killed mid-run leaves every finished chunk readable; [`Recording::finish`] writes the summary
+//! and footer that make the file indexed.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use reference::{Event, Sample};
+use serde::Serialize;
+use wire::{Counters, Decision, Phase, Sender, VehicleSample};
+
+/// The telemetry channel's topic.
+pub const TELEMETRY: &str = "/flotilla/telemetry";
+/// The events channel's topic.
+pub const EVENTS: &str = "/flotilla/events";
+/// The status channel's topic.
+pub const STATUS: &str = "/flotilla/status";
+/// The decisions channel's topic.
+pub const DECISIONS: &str = "/flotilla/decisions";
+/// The most bytes of messages held in memory before a chunk goes to the file: what a killed
+/// process can lose at most.
+pub const CHUNK_BYTES: u64 = 64 * 1024;
+
+const TELEMETRY_SCHEMA: &str = r#"{"title":"flotilla.Telemetry","description":"One agent's record at one control update: a row of telemetry.csv","type":"object","properties":{"time":{"type":"number","description":"simulated time, s"},"tick":{"type":"integer"},"agent":{"type":"integer","minimum":1},"xi":{"type":"array","items":{"type":"number"},"description":"the agent's information state"},"vehicle":{"type":"object","properties":{"state":{"type":"array","items":{"type":"number"}},"desired":{"type":"array","items":{"type":"number"}},"controls":{"type":"array","items":{"type":"number"}},"tracking_error":{"type":"number"},"goal_error":{"type":"number"},"sync_error":{"type":"number"}},"required":["state","desired","controls","tracking_error","goal_error","sync_error"]}},"required":["time","tick","agent","xi"]}"#;
+const EVENT_SCHEMA: &str = r#"{"title":"flotilla.Event","description":"A line of events.jsonl","type":"object","properties":{"time":{"type":"number","description":"simulated time, s"},"tick":{"type":"integer"},"kind":{"type":"string"},"agent":{"type":"integer","minimum":1},"agents":{"type":"integer"},"graph":{"type":"integer"},"index":{"type":"integer"}},"required":["time","tick","kind"]}"#;
+const STATUS_SCHEMA: &str = r#"{"title":"flotilla.Status","description":"A status an agent or the supervisor published","type":"object","properties":{"sender":{"type":"string"},"stamp":{"type":"integer"},"time":{"type":"number"},"phase":{"type":"string","enum":["Ready","Running","Holding","Finished"]},"counters":{"type":"object","properties":{"sent":{"type":"integer"},"received":{"type":"integer"},"dropped":{"type":"integer"},"rejected":{"type":"integer"},"bytes_sent":{"type":"integer"}}},"telemetry_sent":{"type":"integer"}},"required":["sender","stamp","time","phase","counters","telemetry_sent"]}"#;
+const DECISION_SCHEMA: &str = r#"{"title":"flotilla.Decision","description":"A decision of the supervisor's sequencer","type":"object","properties":{"check_stamp":{"type":"integer"},"current":{"type":"integer"},"current_start":{"type":"integer"},"pending":{"type":["array","null"],"items":{"type":"integer"}},"completed":{"type":"integer"}},"required":["check_stamp","current","current_start","pending","completed"]}"#;
+
+/// Why `run.mcap` could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {source}")]
+pub struct RecordingError {
+    /// The file.
+    pub path: PathBuf,
+    /// The cause.
+    #[source]
+    pub source: mcap::McapError,
+}
+
+/// A status as recorded.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StatusEntry {
+    /// Who published it: `agent <i>` or `supervisor`.
+    #[serde(serialize_with = "sender_name")]
+    pub sender: Sender,
+    /// Its stamp (tick).
+    pub stamp: u64,
+    /// Its simulated time, s.
+    pub time: f64,
+    /// The phase it reported.
+    pub phase: Phase,
+    /// Its counters.
+    pub counters: Counters,
+    /// Telemetry messages it had published.
+    pub telemetry_sent: u64,
+}
+
+fn sender_name<S: serde::Serializer>(sender: &Sender, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&sender.to_string())
+}
+
+#[derive(Serialize)]
+struct TelemetryEntry<'a> {
+    time: f64,
+    tick: u64,
+    agent: u32,
+    xi: &'a [f64],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    vehicle: Option<&'a VehicleSample>,
+}
+
+/// The channel ids of one recording.
+#[derive(Debug, Clone, Copy)]
+struct Channels {
+    telemetry: u16,
+    events: u16,
+    status: u16,
+    decisions: u16,
+}
+
+/// `run.mcap` being written.
+pub struct Recording {
+    writer: mcap::Writer<File>,
+    channels: Channels,
+    sequence: u32,
+    path: PathBuf,
+}
+
+impl std::fmt::Debug for Recording {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recording")
+            .field("path", &self.path)
+            .field("messages", &self.sequence)
+            .finish()
+    }
+}
+
+impl Recording {
+    /// Creates `path` and declares the channels.
+    ///
+    /// ```
+    /// let dir = std::env::temp_dir().join(format!("flotilla-recording-doc-{}", std::process::id()));
+    /// std::fs::create_dir_all(&dir).unwrap();
+    /// let recording = record::Recording::create(&dir.join("run.mcap")).unwrap();
+    /// recording.finish().unwrap();
+    /// assert!(std::fs::metadata(dir.join("run.mcap")).unwrap().len() > 0);
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
+    pub fn create(path: &Path) -> Result<Self, RecordingError> {
+        let failed = |source| RecordingError {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = File::create(path).map_err(|e| failed(e.into()))?;
+        let mut writer = mcap::WriteOptions::new()
+            .compression(None)
+            .chunk_size(Some(CHUNK_BYTES))
+            .profile("")
+            .library(concat!("flotilla ", env!("CARGO_PKG_VERSION")))
+            .create(file)
+            .map_err(failed)?;
+        let mut channel = |topic: &str, name: &str, schema: &str| {
+            let schema = writer.add_schema(name, "jsonschema", schema.as_bytes())?;
+            writer.add_channel(schema, topic, "json", &BTreeMap::new())
+        };
+        let channels = Channels {
+            telemetry: channel(TELEMETRY, "flotilla.Telemetry", TELEMETRY_SCHEMA)
+                .map_err(failed)?,
+            events: channel(EVENTS, "flotilla.Event", EVENT_SCHEMA).map_err(failed)?,
+            status: channel(STATUS, "flotilla.Status", STATUS_SCHEMA).map_err(failed)?,
+            decisions: channel(DECISIONS, "flotilla.Decision", DECISION_SCHEMA).map_err(failed)?,
+        };
+        Ok(Self {
+            writer,
+            channels,
+            sequence: 0,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Records a telemetry sample; `wall` is the wall time since the run's start, if known.
+    pub fn telemetry(
+        &mut self,
+        sample: &Sample,
+        wall: Option<Duration>,
+    ) -> Result<(), RecordingError> {
+        let entry = TelemetryEntry {
+            time: sample.time,
+            tick: sample.tick,
+            agent: sample.agent.get(),
+            xi: &sample.xi,
+            vehicle: sample.vehicle.as_ref(),
+        };
+        self.write(self.channels.telemetry, sample.time, wall, &entry)
+    }
+
+    /// Records an event (as its line of `events.jsonl`).
+    pub fn event(&mut self, event: &Event) -> Result<(), RecordingError> {
+        self.write(self.channels.events, event.time, None, event)
+    }
+
+    /// Records a status.
+    pub fn status(
+        &mut self,
+        status: &StatusEntry,
+        wall: Option<Duration>,
+    ) -> Result<(), RecordingError> {
+        self.write(self.channels.status, status.time, wall, status)
+    }
+
+    /// Records a decision of the supervisor, taken at simulated time `time`.
+    pub fn decision(
+        &mut self,
+        decision: &Decision,
+        time: f64,
+        wall: Option<Duration>,
+    ) -> Result<(), RecordingError> {
+        self.write(self.channels.decisions, time, wall, decision)
+    }
+
+    /// Writes the last chunk, the summary and the footer.
+    pub fn finish(mut self) -> Result<(), RecordingError> {
+        let path = self.path.clone();
+        self.writer
+            .finish()
+            .map(|_| ())
+            .map_err(|source| RecordingError { path, source })
+    }
+
+    fn write(
+        &mut self,
+        channel: u16,
+        time: f64,
+        wall: Option<Duration>,
+        message: &impl Serialize,
+    ) -> Result<(), RecordingError> {
+        let failed = |source| RecordingError {
+            path: self.path.clone(),
+            source,
+        };
+        let data =
+            serde_json::to_vec(message).map_err(|e| failed(std::io::Error::other(e).into()))?;
+        let log_time = nanoseconds(time);
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time,
+            publish_time: wall.map_or(log_time, |w| {
+                u64::try_from(w.as_nanos()).unwrap_or(u64::MAX)
+            }),
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(&header, &data)
+            .map_err(failed)
+    }
+}
+
+/// A recording that goes on until a write fails, and then keeps the failure for whoever ends
+/// the run (a recording's failure must stop the run, never be a silent loss).
+#[derive(Debug)]
+pub enum Live {
+    /// Being written (boxed: the writer's buffers are large beside a failure).
+    Writing(Box<Recording>),
+    /// A write failed; nothing more is written.
+    Failed(RecordingError),
+    /// Finished, or its failure taken.
+    Closed,
+}
+
+impl Live {
+    /// Applies `what` to the recording, if it is still being written; a failure ends it.
+    pub fn write(&mut self, what: impl FnOnce(&mut Recording) -> Result<(), RecordingError>) {
+        if let Live::Writing(recording) = self
+            && let Err(e) = what(recording)
+        {
+            *self = Live::Failed(e);
+        }
+    }
+
+    /// The failure, if a write failed (once: it is taken).
+    pub fn take_failure(&mut self) -> Option<RecordingError> {
+        match std::mem::replace(self, Live::Closed) {
+            Live::Failed(e) => Some(e),
+            other => {
+                *self = other;
+                None
+            }
+        }
+    }
+
+    /// Finishes the recording: its summary and footer, or the failure that ended it.
+    pub fn finish(&mut self) -> Result<(), RecordingError> {
+        match std::mem::replace(self, Live::Closed) {
+            Live::Writing(recording) => recording.finish(),
+            Live::Failed(e) => Err(e),
+            Live::Closed => Ok(()),
+        }
+    }
+}
+
+/// Seconds as whole nanoseconds (negative or non-finite times as 0).
+fn nanoseconds(seconds: f64) -> u64 {
+    if seconds.is_finite() && seconds > 0.0 {
+        (seconds * 1e9).round() as u64
+    } else {
+        0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use reference::EventKind;
+    use wire::AgentId;
+
+    fn sample(agent: u32, tick: u64) -> Sample {
+        Sample {
+            agent: AgentId::new(agent).expect("agent ids start at 1"),
+            tick,
+            time: tick as f64 * 0.01,
+            xi: vec![tick as f64, 0.5],
+            vehicle: None,
+        }
+    }
+
+    fn dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("flotilla-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("a temporary folder");
+        dir
+    }
+
+    /// (topic, JSON) of every message the mcap crate's reader finds, until the first error.
+    fn read_back(bytes: &[u8]) -> Vec<(String, serde_json::Value)> {
+        mcap::MessageStream::new(bytes)
+            .expect("an MCAP file")
+            .map_while(Result::ok)
+            .map(|m| {
+                (
+                    m.channel.topic.clone(),
+                    serde_json::from_slice(&m.data).expect("JSON messages"),
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_finished_recording_reads_back_with_its_channels_schemas_and_messages() {
+        let dir = dir("recording-finished");
+        let path = dir.join("run.mcap");
+        let mut recording = Recording::create(&path).expect("create");
+        for tick in 0..100 {
+            for agent in 1..=3 {
+                recording
+                    .telemetry(&sample(agent, tick), Some(Duration::from_millis(tick)))
+                    .expect("telemetry");
+            }
+        }
+        let event = Event {
+            time: 0.0,
+            tick: 0,
+            kind: EventKind::Start { agents: 3 },
+        };
+        recording.event(&event).expect("event");
+        recording.finish().expect("finish");
+        let bytes = std::fs::read(&path).expect("read");
+        let summary = mcap::Summary::read(&bytes)
+            .expect("a summary")
+            .expect("a finished file has one");
+        let mut topics: Vec<(String, String, String)> = summary
+            .channels
+            .values()
+            .map(|c| {
+                let schema = c.schema.as_ref().expect("a schema");
+                (
+                    c.topic.clone(),
+                    schema.name.clone(),
+                    schema.encoding.clone(),
+                )
+            })
+            .collect();
+        topics.sort();
+        assert_eq!(
+            topics,
+            [
+                (DECISIONS, "flotilla.Decision"),
+                (EVENTS, "flotilla.Event"),
+                (STATUS, "flotilla.Status"),
+                (TELEMETRY, "flotilla.Telemetry"),
+            ]
+            .map(|(t, n)| (t.to_owned(), n.to_owned(), "jsonschema".to_owned()))
+        );
+        let messages = read_back(&bytes);
+        let telemetry: Vec<&serde_json::Value> = messages
+            .iter()
+            .filter(|(t, _)| t == TELEMETRY)
+            .map(|(_, v)| v)
+            .collect();
+        assert_eq!(telemetry.len(), 300);
+        assert_eq!(telemetry[4]["agent"], 2);
+        assert_eq!(telemetry[4]["tick"], 1);
+        assert_eq!(telemetry[4]["xi"], serde_json::json!([1.0, 0.5]));
+        let events: Vec<&serde_json::Value> = messages
+            .iter()
+            .filter(|(t, _)| t == EVENTS)
+            .map(|(_, v)| v)
+            .collect();
+        assert_eq!(events, [&serde_json::to_value(&event).expect("json")]);
+        std::fs::remove_dir_all(&dir).expect("clean up");
+    }
+
+    #[test]
+    fn a_recording_cut_off_mid_chunk_reads_back_up_to_its_last_whole_chunk() {
+        let dir = dir("recording-cut");
+        let path = dir.join("run.mcap");
+        let mut recording = Recording::create(&path).expect("create");
+        let mut written = 0;
+        // Several chunks' worth, then the process "dies": no finish.
+        while std::fs::metadata(&path).expect("file").len() < 3 * CHUNK_BYTES {
+            recording
+                .telemetry(&sample(1, written), None)
+                .expect("telemetry");
+            written += 1;
+        }
+        let on_disk = std::fs::read(&path).expect("read");
+        drop(recording);
+        let read = read_back(&on_disk);
+        assert!(
+            read.len() as u64 > written / 2 && (read.len() as u64) < written,
+            "{} of {written} messages readable",
+            read.len()
+        );
+        // What is readable is the beginning, in order.
+        for (i, (_, m)) in read.iter().enumerate() {
+            assert_eq!(m["tick"], i as u64);
+        }
+        std::fs::remove_dir_all(&dir).expect("clean up");
+    }
+}

@@ -1,0 +1,101 @@
+//! `run.mcap` (docs/RUN-FOLDER.md), read with the `mcap` crate's reader (`mcap::Summary`,
+//! `mcap::MessageStream`), not with the code that writes it: a finished launch's and a
+//! simulate's recording hold every channel with its schema, one telemetry message per row of
+//! `telemetry.csv` and one event per line of `events.jsonl`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::support::*;
+
+/// Messages per topic of a run folder's `run.mcap`, until the first unreadable record.
+pub fn messages_per_topic(dir: &Path) -> BTreeMap<String, usize> {
+    let bytes = std::fs::read(dir.join("run.mcap")).expect("run.mcap");
+    let mut counts = BTreeMap::new();
+    for message in mcap::MessageStream::new(&bytes)
+        .expect("an MCAP file")
+        .map_while(Result::ok)
+    {
+        let value: serde_json::Value =
+            serde_json::from_slice(&message.data).expect("every message is JSON");
+        assert!(value.is_object(), "{value}");
+        *counts.entry(message.channel.topic.clone()).or_insert(0) += 1;
+    }
+    counts
+}
+
+/// The (topic, schema name, schema encoding) of every channel in a finished `run.mcap`.
+fn channels(dir: &Path) -> Vec<(String, String, String)> {
+    let bytes = std::fs::read(dir.join("run.mcap")).expect("run.mcap");
+    let summary = mcap::Summary::read(&bytes)
+        .expect("a readable summary")
+        .expect("a finished recording has a summary");
+    let mut channels: Vec<(String, String, String)> = summary
+        .channels
+        .values()
+        .map(|c| {
+            let schema = c.schema.as_ref().expect("every channel has a schema");
+            assert!(
+                serde_json::from_slice::<serde_json::Value>(&schema.data).is_ok(),
+                "{}: the schema is JSON",
+                c.topic
+            );
+            (
+                c.topic.clone(),
+                schema.name.clone(),
+                schema.encoding.clone(),
+            )
+        })
+        .collect();
+    channels.sort();
+    channels
+}
+
+/// Rows of `telemetry.csv`, lines of `events.jsonl`.
+pub fn rows_and_events(dir: &Path) -> (usize, usize) {
+    let rows = std::fs::read_to_string(dir.join("telemetry.csv"))
+        .expect("telemetry.csv")
+        .lines()
+        .count()
+        - 1;
+    (rows, events(dir).len())
+}
+
+/// `run.mcap` of a run folder is finished, holds the four channels with their JSON schemas, one
+/// telemetry message per row of `telemetry.csv`, one event per line of `events.jsonl`, and
+/// statuses when `statuses` (a launch; `simulate` has none).
+pub fn assert_complete_recording(dir: &Path, statuses: bool) {
+    let expected: Vec<(String, String, String)> = [
+        ("/flotilla/decisions", "flotilla.Decision"),
+        ("/flotilla/events", "flotilla.Event"),
+        ("/flotilla/status", "flotilla.Status"),
+        ("/flotilla/telemetry", "flotilla.Telemetry"),
+    ]
+    .map(|(t, n)| (t.to_owned(), n.to_owned(), "jsonschema".to_owned()))
+    .to_vec();
+    assert_eq!(channels(dir), expected);
+    let counts = messages_per_topic(dir);
+    let (rows, events) = rows_and_events(dir);
+    assert_eq!(counts.get("/flotilla/telemetry"), Some(&rows), "{counts:?}");
+    assert_eq!(counts.get("/flotilla/events"), Some(&events), "{counts:?}");
+    assert_eq!(
+        counts.get("/flotilla/status").is_some_and(|n| *n > 0),
+        statuses,
+        "{counts:?}"
+    );
+    eprintln!(
+        "{}: {rows} telemetry rows, {events} events; run.mcap {counts:?}",
+        dir.display()
+    );
+}
+
+#[test]
+fn a_launch_and_a_simulate_record_every_row_and_event_in_run_mcap() {
+    let scenario = repo("tests/fixtures/launch-kill.toml");
+    let launched = fresh_dir("recording-launch");
+    launch(&scenario, &launched, 0);
+    assert_complete_recording(&launched, true);
+    let simulated = fresh_dir("recording-simulate");
+    simulate(&scenario, &simulated, 0);
+    assert_complete_recording(&simulated, false);
+}
