@@ -24,7 +24,6 @@ pub use lyapunov::{
 };
 pub use spacecraft_agent::{
     SpacecraftAgent, SpacecraftSetup, SpacecraftSnapshot, integrate_xi, received_xi,
-    seed_from_neighbours,
 };
 
 use crate::virtual_structure::{self, CoordinationVector, FormationPattern, VirtualStructureGains};

@@ -28,7 +28,7 @@ use crate::spacecraft::{
 use crate::virtual_structure::{
     self, CoordinationVector, FormationPattern, VirtualStructureGains, XI_LEN,
 };
-use nalgebra::{SVector, Vector3};
+use nalgebra::Vector3;
 use wire::{Measures, VehicleSample};
 
 /// The ξ_i segment started at an update: ξ_i at the end of each tick of the period.
@@ -94,9 +94,8 @@ const NO_CONTROL: SpacecraftControl = SpacecraftControl {
 
 impl SpacecraftAgent {
     /// An agent with its set-up, starting from instantiation `xi` and spacecraft state `state`
-    /// with no control held: ξ_i(0) and X_i(0) at the start of a run, or — on a restart — ξ
-    /// seeded from the neighbours ([`seed_from_neighbours`]) and the last recorded physical
-    /// state.
+    /// with no control held: ξ_i(0) and X_i(0) at the start of a run, or — on a restart — the
+    /// last recorded ξ_i and physical state.
     pub fn new(setup: SpacecraftSetup, xi: CoordinationVector, state: SpacecraftState) -> Self {
         Self {
             params: setup.params,
@@ -279,13 +278,15 @@ impl Law for SpacecraftAgent {
         }
     }
 
-    /// A restarted spacecraft keeps its physical state and seeds ξ_i from the values heard
-    /// ([`seed_from_neighbours`]), keeping its own if it hears none; it holds no control.
-    fn rejoin(&mut self, heard: &[Heard<'_>]) {
-        if let Some(xi) = seed_from_neighbours(&heard_xi(heard)) {
-            self.xi = xi;
-            self.published = xi.to_array();
-        }
+    /// A restarted spacecraft resumes its physical state and its instantiation ξ_i where its
+    /// last life left them (its last recorded telemetry) and holds no control; the coupling of
+    /// (4.10) brings ξ_i back to its neighbours'. Seeding ξ_i from the neighbours instead made
+    /// the desired state jump by their disagreement, which mid-maneuver is up to about a degree
+    /// of the group rotation (10 m at 500 m); formation feedback (4.8) then stalled the whole
+    /// formation while the daughter, saturated at 1 N, braked for minutes. Measured on
+    /// `spacecraft-nine` with #4 killed at 300.3 s and restarted at 302.1 s: a 60.7 m
+    /// excursion and pattern 1 complete at 1179 s instead of 716 s; resumed, 716 s.
+    fn rejoin(&mut self, _heard: &[Heard<'_>]) {
         self.control = NO_CONTROL;
         self.segment = None;
         self.sync_error = 0.0;
@@ -348,39 +349,4 @@ pub fn integrate_xi(
 /// used.
 pub fn received_xi(values: &[f64]) -> Option<CoordinationVector> {
     CoordinationVector::from_slice(values).ok()
-}
-
-/// The ξ_i a restarted agent starts from: the weighted mean of its in-neighbours' values
-/// `[(a_ij, ξ_j)]` (those its first update at the rejoin tick would use), component by
-/// component on the flat 19-vectors, each quaternion first put in the hemisphere of the first
-/// neighbour's, the mean quaternion then renormalised and made canonical. `None` without
-/// neighbours or with a zero total weight.
-///
-/// ```
-/// use control::virtual_structure::CoordinationVector;
-/// use nalgebra::{UnitQuaternion, Vector3};
-/// let at = |x: f64, yaw: f64| CoordinationVector::at_rest(Vector3::new(x, 0.0, 0.0),
-///     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw), Vector3::repeat(1.0));
-/// let seed = control::formation::seed_from_neighbours(&[(1.0, at(0.0, 0.1)), (1.0, at(2.0, 0.3))]).unwrap();
-/// assert!((seed.position.x - 1.0).abs() < 1e-12);
-/// assert!((seed.attitude.angle() - 0.2).abs() < 1e-9);
-/// ```
-pub fn seed_from_neighbours(values: &[(f64, CoordinationVector)]) -> Option<CoordinationVector> {
-    let (_, first) = values.first()?;
-    let total: f64 = values.iter().map(|(a, _)| a).sum();
-    if total <= 0.0 {
-        return None;
-    }
-    let mut sum = SVector::<f64, XI_LEN>::zeros();
-    for (a, x) in values {
-        let mut v = x.to_vector();
-        if x.attitude.coords.dot(&first.attitude.coords) < 0.0 {
-            for k in 6..10 {
-                v[k] = -v[k];
-            }
-        }
-        sum += v * *a;
-    }
-    let mean = sum / total;
-    CoordinationVector::from_slice(mean.as_slice()).ok()
 }

@@ -1,8 +1,6 @@
 //! The per-agent spacecraft core (`control::formation::SpacecraftAgent`) on a scenario fixture.
 
-use control::formation::{
-    SpacecraftAgent, SpacecraftSetup, integrate_xi, received_xi, seed_from_neighbours,
-};
+use control::formation::{SpacecraftAgent, SpacecraftSetup, integrate_xi, received_xi};
 use control::spacecraft::{self, SpacecraftControl};
 use control::virtual_structure::{self, CoordinationVector};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -106,16 +104,7 @@ mod tests {
     }
 
     #[test]
-    fn the_seed_is_the_weighted_mean_with_quaternions_in_one_hemisphere() {
-        let mut flipped = at(4.0, 0.4);
-        flipped.attitude = UnitQuaternion::new_unchecked(-flipped.attitude.into_inner());
-        let seed = seed_from_neighbours(&[(3.0, at(0.0, 0.0)), (1.0, flipped)]).unwrap();
-        assert!((seed.position.x - 1.0).abs() < 1e-12);
-        assert!(seed.attitude.w > 0.9 && (seed.attitude.norm() - 1.0).abs() < 1e-15);
-        let yaw = seed.attitude.euler_angles().2;
-        assert!(yaw > 0.0 && yaw < 0.2, "between 0 and 0.4, nearer 0: {yaw}");
-        assert!(seed_from_neighbours(&[]).is_none());
-        assert!(seed_from_neighbours(&[(0.0, at(1.0, 0.0))]).is_none());
+    fn a_zero_quaternion_is_not_a_coordination_vector() {
         assert!(
             received_xi(&[0.0; 19]).is_none(),
             "a zero quaternion is not a coordination vector"

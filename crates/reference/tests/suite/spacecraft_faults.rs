@@ -1,6 +1,6 @@
 //! Faults in the nine-spacecraft formation (docs/PROTOCOL.md §9.4) on the reference:
 //! a killed vehicle leaves the completion predicate and the ring heals around it; a restarted
-//! one resumes its spacecraft where it was and seeds ξ_i from its neighbours; a killed supervisor
+//! one resumes its spacecraft and its ξ_i where they were; a killed supervisor
 //! leaves the agents holding their pattern, and a restarted one continues the sequence, skipping
 //! and repeating nothing. Runs are exactly reproducible.
 
@@ -32,7 +32,7 @@ fn kinds(events: &[(String, usize, f64)]) -> Vec<(&str, usize)> {
 const SEQUENCE: [(&str, usize); 4] = [("start", 1), ("complete", 1), ("start", 2), ("complete", 2)];
 
 #[test]
-fn a_restarted_spacecraft_resumes_where_it_was_and_seeds_xi_from_its_neighbours() {
+fn a_restarted_spacecraft_resumes_its_state_and_its_xi_where_they_were() {
     let r = with_faults(
         "[[fault]]\nkind = \"kill\"\nagent = 4\nat = 100.3\n\n[[fault]]\nkind = \"restart\"\nagent = 4\nat = 150.2\n",
     );
@@ -60,31 +60,70 @@ fn a_restarted_spacecraft_resumes_where_it_was_and_seeds_xi_from_its_neighbours(
         state(after),
         "positions continuous across the restart"
     );
-    // ξ_4 is seeded from its neighbours #3 and #5, not taken from its stale value
-    let neighbours: Vec<CoordinationVector> = r
+    // ξ_4 resumes from its own last value (at most one update on), not from its neighbours'
+    // values, which went on for 50 s
+    let neighbour = r
         .out
         .samples
         .iter()
-        .filter(|s| s.tick == restart && (s.agent.index() == 2 || s.agent.index() == 4))
+        .find(|s| s.tick == restart && s.agent.index() == 2)
         .map(xi)
-        .collect();
-    assert_eq!(neighbours.len(), 2);
-    let (seeded, stale) = (xi(after), xi(before));
-    let spread = neighbours[0].difference(&neighbours[1]).norm();
-    let to_neighbour = seeded.difference(&neighbours[0]).norm();
-    let stale_gap = stale.difference(&neighbours[0]).norm();
+        .expect("#3 at the restart");
+    let (resumed, last) = (xi(after), xi(before));
+    let moved = resumed.difference(&last).norm();
+    let behind = last.difference(&neighbour).norm();
     assert!(
-        to_neighbour < stale_gap,
-        "seed {to_neighbour:e} vs stale {stale_gap:e}"
-    );
-    assert!(
-        to_neighbour <= spread + 1e-3,
-        "seed {to_neighbour:e}, neighbour spread {spread:e}"
+        moved < 0.1 * behind,
+        "moved {moved:e}, neighbours {behind:e} ahead"
     );
     // and the formation still does both patterns and agrees at the end
     assert_eq!(kinds(&pattern_events(&r)), SEQUENCE);
     assert!(r.outcome.alive.iter().all(|a| *a));
     assert!(coordination(&r).last().unwrap().1 < 1e-3);
+}
+
+#[test]
+fn a_spacecraft_restarted_mid_rotation_makes_no_excursion_and_delays_nothing() {
+    // #4 down for 1.8 s in the middle of the 45° rotation, where the instances of ξ disagree
+    // most; saturated at 1 N, a desired state that jumped would take minutes to reach.
+    let (kill, restart) = (3003, 3021);
+    let faulty = with_faults(
+        "[[fault]]\nkind = \"kill\"\nagent = 4\nat = 300.3\n\n[[fault]]\nkind = \"restart\"\nagent = 4\nat = 302.1\n",
+    );
+    let clean = with_faults("");
+    let tracking = |r: &Run, range: std::ops::Range<u64>| {
+        r.out
+            .samples
+            .iter()
+            .filter(|s| s.agent.index() == 3 && range.contains(&s.tick))
+            .filter_map(|s| s.vehicle.as_ref().map(|v| v.tracking_error))
+            .fold(0.0, f64::max)
+    };
+    let before = tracking(&faulty, 0..kill);
+    let after = tracking(&faulty, restart..u64::MAX);
+    assert!(
+        after < before,
+        "after the restart #4 stays within {after} m, below the start's {before} m"
+    );
+    let completion = |r: &Run| -> Vec<f64> {
+        pattern_events(r)
+            .into_iter()
+            .filter(|(kind, _, _)| kind == "complete")
+            .map(|(_, _, t)| t)
+            .collect()
+    };
+    let (with_fault, without) = (completion(&faulty), completion(&clean));
+    assert_eq!(with_fault.len(), 2, "{with_fault:?}");
+    for (a, b) in with_fault.iter().zip(&without) {
+        assert!(
+            a - b <= 10.0,
+            "patterns complete at {with_fault:?}, without the fault at {without:?}"
+        );
+    }
+    eprintln!(
+        "#4 restarted mid-rotation: largest tracking error after {after:.3} m (start {before:.3} m); \
+         patterns complete at {with_fault:?} s, without the fault {without:?} s"
+    );
 }
 
 #[test]
