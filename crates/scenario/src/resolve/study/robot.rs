@@ -22,6 +22,20 @@ pub(super) fn case_count(raw: &RawRobot) -> usize {
     }
 }
 
+/// Per case: whether its resolved form uses a study-wide table, and where to point — the
+/// case's own key (`key`), else the case.
+fn case_users(
+    raw: &[S<RawRobotCase>],
+    resolved: &[RobotCase],
+    key: impl Fn(&RawRobotCase) -> Option<std::ops::Range<usize>>,
+    uses: impl Fn(&RobotCase) -> bool,
+) -> Vec<(bool, std::ops::Range<usize>)> {
+    raw.iter()
+        .zip(resolved)
+        .map(|(c, m)| (uses(m), key(c.get_ref()).unwrap_or_else(|| c.span())))
+        .collect()
+}
+
 /// Resolves `[study.robot]`; defaults are Table 5.2 with ε_ω1 = ε_ω2 = 0.75 rad/s.
 pub(super) fn resolve(
     raw: &S<RawRobot>,
@@ -70,19 +84,12 @@ pub(super) fn resolve(
         }
         cases
     };
-    let users: Vec<(bool, std::ops::Range<usize>)> = r
-        .cases
-        .iter()
-        .zip(&cases)
-        .map(|(c, m)| {
-            let span = c
-                .get_ref()
-                .noise
-                .as_ref()
-                .map_or_else(|| c.span(), |v| v.span());
-            (m.noise, span)
-        })
-        .collect();
+    let users = case_users(
+        &r.cases,
+        &cases,
+        |c| c.noise.as_ref().map(S::span),
+        |m| m.noise,
+    );
     check_used(
         src,
         r.noise.as_ref().map(|t| t.span()),
@@ -90,19 +97,12 @@ pub(super) fn resolve(
         "noise",
         "study.robot.noise",
     )?;
-    let wheel_users: Vec<(bool, std::ops::Range<usize>)> = r
-        .cases
-        .iter()
-        .zip(&cases)
-        .map(|(c, m)| {
-            let span = c
-                .get_ref()
-                .plant
-                .as_ref()
-                .map_or_else(|| c.span(), |v| v.span());
-            (m.plant == RobotPlant::Wheels, span)
-        })
-        .collect();
+    let wheel_users = case_users(
+        &r.cases,
+        &cases,
+        |c| c.plant.as_ref().map(S::span),
+        |m| m.plant == RobotPlant::Wheels,
+    );
     if let (Some(table), false) = (&r.wheels, wheel_users.iter().any(|(used, _)| *used)) {
         return Err(src.error(
             table.span(),
