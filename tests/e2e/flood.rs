@@ -13,7 +13,7 @@
 //! — and a frame that got through would be a failure of those, not luck.
 
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use crate::support::*;
 use rand::{Rng, RngExt, SeedableRng};
@@ -241,11 +241,7 @@ fn a_flood_of_random_and_mutated_frames_at_a_live_run_is_all_rejected() {
             .spawn()
             .expect("start flotilla launch"),
     );
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .expect("a tokio runtime");
+    let runtime = runtime();
     let client = runtime
         .block_on(ZenohTransport::client(std::slice::from_ref(&endpoint)))
         .expect("a Zenoh client of the router");
@@ -299,13 +295,7 @@ fn a_flood_of_random_and_mutated_frames_at_a_live_run_is_all_rejected() {
     }
     let flood_secs = flood_started.elapsed().as_secs_f64();
 
-    let status = loop {
-        if let Some(status) = launcher.0.try_wait().expect("wait for the launcher") {
-            break status;
-        }
-        assert!(started.elapsed() < HANG_GUARD, "the launch hung");
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let status = launcher.wait_within_guard(started);
     assert_eq!(status.code(), Some(0), "the run survives the flood");
     assert_no_process_left(&launched);
     assert_no_panic_in_logs(&launched);

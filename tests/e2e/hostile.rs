@@ -11,7 +11,7 @@
 
 use std::process::{Command, Stdio};
 use std::sync::mpsc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use crate::support::*;
 use rand::{Rng, SeedableRng};
@@ -174,11 +174,7 @@ fn attack(make: FrameMaker) -> Attack {
         .collect();
 
     let (router, endpoint, _router_lines) = start_router(&["--listen", "tcp/127.0.0.1:0"]);
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .expect("a tokio runtime");
+    let runtime = runtime();
     let client = runtime
         .block_on(ZenohTransport::client(std::slice::from_ref(&endpoint)))
         .expect("a Zenoh client of the router");
@@ -249,13 +245,7 @@ fn attack(make: FrameMaker) -> Attack {
         expected_rejections += (frames.len() * listeners[j as usize - 1]) as u64;
     }
 
-    let status = loop {
-        if let Some(status) = launcher.0.try_wait().expect("wait for the launcher") {
-            break status;
-        }
-        assert!(started.elapsed() < HANG_GUARD, "the launch hung");
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let status = launcher.wait_within_guard(started);
     let launch_secs = started.elapsed().as_secs_f64();
     seen.extend(stderr.try_iter());
     let printed: Vec<String> = stdout.try_iter().collect();

@@ -49,14 +49,6 @@ fn start_secure_router(certs: &Path, agents: u32) -> (Reaped, String) {
     (router, endpoint)
 }
 
-fn runtime() -> tokio::runtime::Runtime {
-    tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .expect("a tokio runtime")
-}
-
 #[test]
 fn a_secure_stepped_launch_of_consensus_six_equals_simulate() {
     let scenario = repo("scenarios/consensus-six.toml");
@@ -237,13 +229,7 @@ fn agent_2s_certificate_cannot_put_on_state_3_of_a_live_run() {
     assert_eq!(forged, 0, "forged frames on state/3 reached a subscriber");
     drop(own);
 
-    let status = loop {
-        if let Some(status) = launcher.0.try_wait().expect("wait for the launcher") {
-            break status;
-        }
-        assert!(started.elapsed() < HANG_GUARD, "the launch hung");
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let status = launcher.wait_within_guard(started);
     assert_eq!(status.code(), Some(0), "the run is unharmed");
     assert_no_process_left(&launched);
     runtime.block_on(async {

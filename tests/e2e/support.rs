@@ -302,6 +302,29 @@ impl Drop for Reaped {
     }
 }
 
+impl Reaped {
+    /// Waits for the child to exit; fails the test once [`HANG_GUARD`] has passed since
+    /// `started`.
+    pub fn wait_within_guard(&mut self, started: Instant) -> ExitStatus {
+        loop {
+            if let Some(status) = self.0.try_wait().expect("wait for the launcher") {
+                return status;
+            }
+            assert!(started.elapsed() < HANG_GUARD, "the launch hung");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+/// A tokio runtime for a test's own Zenoh client.
+pub fn runtime() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .expect("a tokio runtime")
+}
+
 /// `flotilla router ARGS` (ARGS with a `--listen` on a free port): the router, the endpoint its
 /// first line names, and the rest of its standard output.
 pub fn start_router(args: &[&str]) -> (Reaped, String, Lines<BufReader<ChildStdout>>) {

@@ -414,6 +414,35 @@ pub(crate) mod tests {
     use crate::examples;
     use std::f64::consts::PI;
 
+    /// One tick of the law as written: ξ[k+1] from `now` = ξ[k] and `old` = ξ[k − d]; while
+    /// `before_delay` (k < d) no link has delivered yet and ξ stays.
+    pub(crate) fn step(
+        graph: &Digraph,
+        law: DelayedLaw,
+        kappa: f64,
+        before_delay: bool,
+        now: &[f64],
+        old: &[f64],
+    ) -> Vec<f64> {
+        (0..graph.agents())
+            .map(|i| {
+                if before_delay {
+                    return now[i];
+                }
+                let own = match law {
+                    DelayedLaw::NeighboursDelayed => now[i],
+                    DelayedLaw::SelfDelayed => old[i],
+                };
+                let input: f64 = graph
+                    .in_neighbours(i)
+                    .iter()
+                    .map(|e| e.weight * (old[e.from] - own))
+                    .sum();
+                now[i] + kappa * input
+            })
+            .collect()
+    }
+
     /// The law run as written, from neighbour lists: links skipped while k < d, then the
     /// recurrence with a history buffer. Returns ξ after `steps` updates.
     pub(crate) fn simulate(
@@ -424,28 +453,10 @@ pub(crate) mod tests {
         initial: &[f64],
         steps: usize,
     ) -> Vec<Vec<f64>> {
-        let n = graph.agents();
         let mut history: Vec<Vec<f64>> = vec![initial.to_vec()];
         for k in 0..steps {
-            let now = &history[k];
-            let next: Vec<f64> = (0..n)
-                .map(|i| {
-                    if k < d {
-                        return now[i];
-                    }
-                    let old = &history[k - d];
-                    let own = match law {
-                        DelayedLaw::NeighboursDelayed => now[i],
-                        DelayedLaw::SelfDelayed => old[i],
-                    };
-                    let input: f64 = graph
-                        .in_neighbours(i)
-                        .iter()
-                        .map(|e| e.weight * (old[e.from] - own))
-                        .sum();
-                    now[i] + kappa * input
-                })
-                .collect();
+            let old = &history[k.saturating_sub(d)];
+            let next = step(graph, law, kappa, k < d, &history[k], old);
             history.push(next);
         }
         history

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
-use crate::delay::tests::simulate;
+use crate::delay::tests::{simulate, step};
 use crate::delay::{DelayAnalysis, DelayedLaw, SelfDelayMargins};
 use crate::double_integrator::DoubleIntegratorAnalysis;
 use crate::equilibrium::{continuous_nu, discrete_nu};
@@ -440,32 +440,13 @@ fn rescaled_log_spreads(
     initial: &[f64],
     ticks: usize,
 ) -> Vec<f64> {
-    let n = g.agents();
     // history[j] = ξ[k − j], j = 0…d.
     let mut history: std::collections::VecDeque<Vec<f64>> =
         std::iter::repeat_n(initial.to_vec(), d + 1).collect();
     let mut log_scale = 0.0;
     let mut out = vec![spread(initial).ln()];
     for k in 0..ticks {
-        let now = &history[0];
-        let old = &history[d];
-        let next: Vec<f64> = (0..n)
-            .map(|i| {
-                if k < d {
-                    return now[i];
-                }
-                let own = match law {
-                    DelayedLaw::NeighboursDelayed => now[i],
-                    DelayedLaw::SelfDelayed => old[i],
-                };
-                let input: f64 = g
-                    .in_neighbours(i)
-                    .iter()
-                    .map(|e| e.weight * (old[e.from] - own))
-                    .sum();
-                now[i] + kappa * input
-            })
-            .collect();
+        let next = step(g, law, kappa, k < d, &history[0], &history[d]);
         history.pop_back();
         history.push_front(next);
         let centre = history[0][0];
