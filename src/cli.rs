@@ -26,6 +26,12 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Recompute a finished run's summary.json and plots from its run.mcap alone and say
+    /// whether they equal the recorded ones (exit 0 equal, 1 not, 2 not a run folder).
+    Replay {
+        /// The run folder.
+        folder: PathBuf,
+    },
     /// Analyse the scenario's graph: spanning tree, roots, ν, predicted equilibrium and rate.
     Topology {
         /// The scenario file.

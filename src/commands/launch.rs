@@ -63,6 +63,11 @@ pub struct LaunchArgs {
     /// process of the run uses (docs/PROTOCOL.md §2).
     #[arg(long, value_name = "ID", value_parser = parse_run_id)]
     pub run_id: Option<wire::keys::RunId>,
+    /// Serve the run live over the Foxglove WebSocket protocol on ADDR (default
+    /// 127.0.0.1:8765; port 0: a free one): open it in Foxglove or Lichtblick with
+    /// docs/foxglove-layout.json.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = launch::live::DEFAULT_LIVE_ADDR)]
+    pub live: Option<std::net::SocketAddr>,
 }
 
 fn parse_run_id(text: &str) -> Result<wire::keys::RunId, String> {
@@ -137,6 +142,12 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
     options.on_external = Some(ExternalHook(Arc::new(print_external_plan)));
     options.lease = args.lease;
     options.run_id = args.run_id.clone();
+    options.live = args.live;
+    options.on_live = Some(launch::live::LiveHook(Arc::new(|addr| {
+        let _ = say!(
+            "live view: ws://{addr} (in Foxglove: Open connection → Foxglove WebSocket; layout docs/foxglove-layout.json)"
+        );
+    })));
     options.security = match (&args.tls_dir, args.secure) {
         (Some(dir), _) => Security::Certificates(dir.clone()),
         (None, true) => Security::Throwaway,

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod certs;
 pub mod launch;
 mod rejoin;
+mod replay;
 pub mod router;
 mod simulate;
 mod supervisor;
@@ -19,6 +20,7 @@ use crate::exit::{Failure, Outcome};
 pub fn run(command: Command) -> Result<Outcome, Failure> {
     match command {
         Command::Simulate { scenario, out } => simulate::run(&scenario, out.as_deref()),
+        Command::Replay { folder } => replay::run(&folder),
         Command::Topology { scenario, json } => topology::run(&scenario, json),
         Command::Validate { scenario } => validate::run(&scenario),
         Command::Agent {

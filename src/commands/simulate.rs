@@ -25,12 +25,11 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     let started = Instant::now();
     let mut collect = Progress {
         inner: Collect::default(),
-        recording: record::Live::Writing(Box::new(folder.recording().or_runtime()?)),
+        recording: record::Live::Writing(Box::new(folder.recording(&scenario).or_runtime()?)),
         started,
         last_print: started,
     };
     let simulated = reference::simulate(&scenario, &mut collect).or_usage()?;
-    collect.recording.finish().or_runtime()?;
     let counters = match &simulated {
         Simulated::Agents(end) => Counters {
             bytes_sent: state_bytes(&scenario, end.counters.sent),
@@ -49,6 +48,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         reference: None,
         end: record::RunEnd::Complete,
     };
+    collect.recording.finish(Some(&run)).or_runtime()?;
     let written = match &simulated {
         Simulated::Agents(_) => folder.write(&run),
         Simulated::Study(outcome) => record::studies::write_study(&folder, &run, outcome),

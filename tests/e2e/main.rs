@@ -22,3 +22,4 @@ mod topologies;
 mod uavs;
 mod wall;
 mod wall_vehicles;
+mod watchers;

@@ -61,15 +61,18 @@ pub fn rows_and_events(dir: &Path) -> (usize, usize) {
     (rows, events(dir).len())
 }
 
-/// `run.mcap` of a run folder is finished, holds the four channels with their JSON schemas, one
-/// telemetry message per row of `telemetry.csv`, one event per line of `events.jsonl`, and
-/// statuses when `statuses` (a launch; `simulate` has none).
+/// `run.mcap` of a run folder is finished, holds every channel with its JSON schema, one
+/// telemetry message (and one transform and scene update) per row of `telemetry.csv`, one event
+/// per line of `events.jsonl`, and statuses when `statuses` (a launch; `simulate` has none).
 pub fn assert_complete_recording(dir: &Path, statuses: bool) {
     let expected: Vec<(String, String, String)> = [
         ("/flotilla/decisions", "flotilla.Decision"),
         ("/flotilla/events", "flotilla.Event"),
+        ("/flotilla/scene", "foxglove.SceneUpdate"),
+        ("/flotilla/states", "flotilla.State"),
         ("/flotilla/status", "flotilla.Status"),
         ("/flotilla/telemetry", "flotilla.Telemetry"),
+        ("/flotilla/transforms", "foxglove.FrameTransforms"),
     ]
     .map(|(t, n)| (t.to_owned(), n.to_owned(), "jsonschema".to_owned()))
     .to_vec();
@@ -78,6 +81,14 @@ pub fn assert_complete_recording(dir: &Path, statuses: bool) {
     let (rows, events) = rows_and_events(dir);
     assert_eq!(counts.get("/flotilla/telemetry"), Some(&rows), "{counts:?}");
     assert_eq!(counts.get("/flotilla/events"), Some(&events), "{counts:?}");
+    // Every record of these runs has a pose (ξ drawn as a point): one transform and one scene
+    // update each.
+    assert_eq!(
+        counts.get("/flotilla/transforms"),
+        Some(&rows),
+        "{counts:?}"
+    );
+    assert_eq!(counts.get("/flotilla/scene"), Some(&rows), "{counts:?}");
     assert_eq!(
         counts.get("/flotilla/status").is_some_and(|n| *n > 0),
         statuses,
@@ -89,13 +100,83 @@ pub fn assert_complete_recording(dir: &Path, statuses: bool) {
     );
 }
 
+/// The distinct (agent, stamp) of every `State` message in `run.mcap`'s states channel, and how
+/// many messages it holds.
+fn recorded_states(dir: &Path) -> (std::collections::BTreeSet<(u64, u64)>, usize) {
+    let bytes = std::fs::read(dir.join("run.mcap")).expect("run.mcap");
+    let mut distinct = std::collections::BTreeSet::new();
+    let mut messages = 0;
+    for message in mcap::MessageStream::new(&bytes)
+        .expect("an MCAP file")
+        .map_while(Result::ok)
+        .filter(|m| m.channel.topic == "/flotilla/states")
+    {
+        let value: serde_json::Value = serde_json::from_slice(&message.data).expect("JSON");
+        let field = |name: &str| value[name].as_u64().expect("an integer");
+        distinct.insert((field("agent"), field("stamp")));
+        messages += 1;
+    }
+    (distinct, messages)
+}
+
+/// `flotilla replay DIR`.
+fn replay(dir: &Path) -> Finished {
+    run(&["replay", dir.to_str().expect("utf-8 path")])
+}
+
 #[test]
-fn a_launch_and_a_simulate_record_every_row_and_event_in_run_mcap() {
-    let scenario = repo("tests/fixtures/launch-kill.toml");
+fn a_launch_and_a_simulate_record_every_row_and_event_in_run_mcap_and_replay_to_their_folders() {
+    let fixture =
+        std::fs::read_to_string(repo("tests/fixtures/launch-kill.toml")).expect("fixture");
+    let scenarios = fresh_dir("recording-scenario");
+    let scenario = write_scenario(
+        &scenarios,
+        "launch-kill-states.toml",
+        &format!("{fixture}\n[record]\nstates = true\n"),
+    );
     let launched = fresh_dir("recording-launch");
     launch(&scenario, &launched, 0);
     assert_complete_recording(&launched, true);
+    let (distinct, messages) = recorded_states(&launched);
+    let sent = summary(&launched)["messages"]["sent"]
+        .as_u64()
+        .expect("messages.sent");
+    assert_eq!(
+        distinct.len() as u64,
+        sent,
+        "every State published is recorded ({messages} messages, replays included)"
+    );
     let simulated = fresh_dir("recording-simulate");
     simulate(&scenario, &simulated, 0);
     assert_complete_recording(&simulated, false);
+
+    for dir in [&launched, &simulated] {
+        let replayed = replay(dir);
+        assert_eq!(replayed.code(), 0, "{replayed:?}");
+        assert!(
+            replayed.stdout.contains("equal what run.mcap recomputes"),
+            "{replayed:?}"
+        );
+    }
+    // One number changed by hand: replay names it and exits 1.
+    let path = launched.join("summary.json");
+    let mut edited = summary(&launched);
+    edited["messages"]["sent"] = serde_json::json!(sent + 1);
+    std::fs::write(&path, serde_json::to_string_pretty(&edited).expect("JSON")).expect("edit");
+    let replayed = replay(&launched);
+    assert_eq!(replayed.code(), 1, "{replayed:?}");
+    assert!(
+        replayed.stdout.contains(&format!(
+            "summary.json messages.sent: recorded {}, recomputed {sent}",
+            sent + 1
+        )),
+        "{replayed:?}"
+    );
+    // A folder that is not a run.
+    let not_a_run = replay(&scenarios);
+    assert_eq!(not_a_run.code(), 2, "{not_a_run:?}");
+    assert!(
+        not_a_run.stderr.contains("not a run folder"),
+        "{not_a_run:?}"
+    );
 }

@@ -100,8 +100,8 @@ impl Io {
         me: AgentId,
         xi_len: usize,
     ) -> Result<Self, TransportError> {
-        let express = PublishOptions { express: true };
-        let batched = PublishOptions { express: false };
+        let express = PublishOptions::EXPRESS;
+        let batched = PublishOptions::BATCHED;
         let snapshot = Arc::new(Mutex::new(Vec::new()));
         let answer = Arc::clone(&snapshot);
         let queryable = transport.declare_queryable(
@@ -221,7 +221,7 @@ impl Io {
                 let key = keys::replay(&self.run, target);
                 let publisher = self
                     .transport
-                    .declare_publisher(&key, PublishOptions { express: true })?;
+                    .declare_publisher(&key, PublishOptions::EXPRESS)?;
                 self.replay_publishers.push((target, publisher));
                 self.replay_publishers.len() - 1
             }

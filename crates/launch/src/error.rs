@@ -94,6 +94,9 @@ pub enum LaunchError {
     /// The launcher's own session failed (subscribing, publishing a command …).
     #[error("the launcher's Zenoh session failed")]
     Transport(#[from] TransportError),
+    /// The live view could not start.
+    #[error(transparent)]
+    Live(#[from] crate::live::LiveError),
     /// A child process could not be started.
     #[error("cannot start {name} ({program}); check that the flotilla executable exists")]
     Spawn {
@@ -235,6 +238,7 @@ impl LaunchError {
                 | LaunchError::SecurityOptions(_)
                 | LaunchError::Certificates(transport::tls::TlsError::Missing { .. })
                 | LaunchError::Folder(record::RecordError::NotEmpty(_))
+                | LaunchError::Live(_)
         )
     }
 }

@@ -30,6 +30,7 @@ pub mod children;
 mod error;
 pub mod external;
 pub mod faults;
+pub mod live;
 mod orchestrate;
 pub mod progress;
 pub mod recorder;
@@ -38,6 +39,7 @@ pub mod run_id;
 mod signals;
 pub mod study;
 pub mod timeline;
+pub mod watch;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -100,6 +102,11 @@ pub struct LaunchOptions {
     /// The run id (`--run-id`; `None`: `<name>-<timestamp>-<suffix>`, [`new_run_id`]). External
     /// agents started by hand are given it.
     pub run_id: Option<wire::keys::RunId>,
+    /// `--live`: serve the recording over the Foxglove WebSocket protocol on this address
+    /// (port 0: a free one); [`LaunchOptions::on_live`] is told the bound address.
+    pub live: Option<std::net::SocketAddr>,
+    /// Told where the live view listens, once it does (the terminal says what to open).
+    pub on_live: Option<live::LiveHook>,
 }
 
 /// How the run's processes authenticate (docs/SECURITY.md).
@@ -150,6 +157,8 @@ impl LaunchOptions {
             security: Security::Plain,
             lease: None,
             run_id: None,
+            live: None,
+            on_live: None,
         }
     }
 }
@@ -238,9 +247,30 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     )
     .await?;
     let mut children = Children::new(&options.executable, &folder.path().join("logs"))?;
-    let recorder = Recorder::start(network.transport(), &run_id, scenario.topology.agents)?;
+    let recorder = Recorder::start(
+        network.transport(),
+        &run_id,
+        scenario.topology.agents,
+        scenario.record.states,
+    )?;
     let state = recorder.shared();
-    recorder::lock(&state).recording = record::Live::Writing(Box::new(folder.recording()?));
+    let mut recording = folder.recording(&scenario)?;
+    recording.add_tap(Box::new(watch::WatchTap::declare(
+        network.transport(),
+        &run_id,
+    )?));
+    let live_view = match options.live {
+        Some(addr) => {
+            let view = live::LiveView::start(addr, run_id.as_str()).await?;
+            if let Some(hook) = &options.on_live {
+                (hook.0)(std::net::SocketAddr::new(addr.ip(), view.port()));
+            }
+            recording.add_tap(Box::new(view.tap()));
+            Some(view)
+        }
+        None => None,
+    };
+    recorder::lock(&state).recording = record::Live::Writing(Box::new(recording));
     let progress = Progress::start(
         options.progress,
         recorder.shared(),
@@ -281,10 +311,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     for event in &events {
         state.recording.write(|r| r.event(event));
     }
-    state
-        .recording
-        .finish()
-        .map_err(|e| LaunchError::Folder(e.into()))?;
+    let mut recording = std::mem::replace(&mut state.recording, record::Live::Closed);
     let counters = sum_counters(&state);
     let wall_seconds = started.elapsed().as_secs_f64();
     let run_seconds = match (state.started, state.finish_seen) {
@@ -318,6 +345,12 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         reference: reference.as_deref(),
         end,
     };
+    recording
+        .finish(Some(&run))
+        .map_err(|e| LaunchError::Folder(e.into()))?;
+    if let Some(view) = live_view {
+        view.stop();
+    }
     // A launched study's folder is rebuilt from every tick's telemetry; an interrupted one
     // keeps the telemetry as it arrived.
     let summary = match (&spiral, end) {

@@ -133,10 +133,9 @@ impl<'a> Orchestrator<'a> {
         children: &'a mut Children,
         recorder: Recorder,
     ) -> Result<Self, LaunchError> {
-        let command = network.transport().declare_publisher(
-            &keys::command(&settings.run_id),
-            PublishOptions { express: true },
-        )?;
+        let command = network
+            .transport()
+            .declare_publisher(&keys::command(&settings.run_id), PublishOptions::EXPRESS)?;
         Ok(Self {
             scenario,
             scenario_file: settings.scenario_file,

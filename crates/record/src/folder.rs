@@ -9,7 +9,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use reference::Sample;
-use scenario::Agents;
+use scenario::{Agents, Scenario};
 
 use crate::fonts;
 use crate::plots;
@@ -74,8 +74,11 @@ impl RunFolder {
     }
 
     /// Starts `run.mcap`, recorded as the run goes.
-    pub fn recording(&self) -> Result<crate::Recording, RecordError> {
-        Ok(crate::Recording::create(&self.dir.join("run.mcap"))?)
+    pub fn recording(&self, scenario: &Scenario) -> Result<crate::Recording, RecordError> {
+        Ok(crate::Recording::create(
+            &self.dir.join("run.mcap"),
+            scenario,
+        )?)
     }
 
     /// Writes the whole folder and returns the summary it wrote.

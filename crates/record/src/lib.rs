@@ -12,6 +12,8 @@ pub mod formation;
 mod instantiations;
 mod plots;
 pub mod recording;
+pub mod replay;
+pub mod scene;
 mod series;
 pub mod studies;
 mod summary;
@@ -23,7 +25,8 @@ pub use bench_plot::{BenchPoint, bench as bench_plot};
 pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
 pub use folder::{RecordError, RunFolder, write_run_folder};
 pub use fonts::ensure_font;
-pub use recording::{Live, Recording, RecordingError, StatusEntry};
+pub use recording::{CHANNELS, Live, Recording, RecordingError, StatusEntry, Tap};
+pub use replay::{ReplayError, Replayed, RunRecord};
 pub use series::Disagreement;
 pub use summary::{
     Check, ConsensusSummary, DEFAULT_TOLERANCE, DelaySummary, ExpectSummary, FaultSummary,

@@ -1,15 +1,22 @@
 //! `run.mcap`: the run recorded as it goes (docs/RUN-FOLDER.md), in [MCAP](https://mcap.dev),
 //! the format Foxglove and Lichtblick open.
 //!
-//! Four channels, each with JSON messages and a JSON schema: [`TELEMETRY`] (every telemetry
-//! record, a row of `telemetry.csv`), [`EVENTS`] (every line of `events.jsonl`), [`STATUS`]
-//! and [`DECISIONS`] (what `launch` received of the agents' and the supervisor's statuses and
-//! the supervisor's decisions). Each message's log time is its simulated time; its publish time
-//! is the wall time since the run's start where the writer knows it, else the simulated time.
+//! The channels ([`CHANNELS`]), each with JSON messages and a JSON schema: [`TELEMETRY`] (every
+//! telemetry record, a row of `telemetry.csv`), [`EVENTS`] (every line of `events.jsonl`),
+//! [`STATUS`] and [`DECISIONS`] (what `launch` received of the agents' and the supervisor's
+//! statuses and the supervisor's decisions), and for each telemetry record its pose as
+//! Foxglove's well-known [`TRANSFORMS`](crate::scene::TRANSFORMS) and
+//! [`SCENE`](crate::scene::SCENE) (`crate::scene`); with `[record] states = true`, every `State`
+//! message `launch` received ([`STATES`]). Each message's log time is its simulated
+//! time; its publish time is the wall time since the run's start where the writer knows it,
+//! else the simulated time. The resolved scenario is attached as `scenario.toml`, and
+//! [`Recording::finish`] adds the rest of what the summary is computed from as the metadata
+//! record `flotilla.run` (`crate::replay`), so that the file alone gives the summary back.
 //!
 //! Messages are written in chunks of at most [`CHUNK_BYTES`] straight to the file, so a process
 //! killed mid-run leaves every finished chunk readable; [`Recording::finish`] writes the summary
-//! and footer that make the file indexed.
+//! and footer that make the file indexed. Every message written is also handed to the
+//! recording's [`Tap`]s (the live view, the watch keys), after it went to the file.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -17,8 +24,11 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use reference::{Event, Sample};
+use scenario::Scenario;
 use serde::Serialize;
 use wire::{Counters, Decision, Phase, Sender, VehicleSample};
+
+use crate::scene::{self, Body};
 
 /// The telemetry channel's topic.
 pub const TELEMETRY: &str = "/flotilla/telemetry";
@@ -28,6 +38,8 @@ pub const EVENTS: &str = "/flotilla/events";
 pub const STATUS: &str = "/flotilla/status";
 /// The decisions channel's topic.
 pub const DECISIONS: &str = "/flotilla/decisions";
+/// The states channel's topic (`[record] states = true`, launch only).
+pub const STATES: &str = "/flotilla/states";
 /// The most bytes of messages held in memory before a chunk goes to the file: what a killed
 /// process can lose at most.
 pub const CHUNK_BYTES: u64 = 64 * 1024;
@@ -36,6 +48,31 @@ const TELEMETRY_SCHEMA: &str = r#"{"title":"flotilla.Telemetry","description":"O
 const EVENT_SCHEMA: &str = r#"{"title":"flotilla.Event","description":"A line of events.jsonl","type":"object","properties":{"time":{"type":"number","description":"simulated time, s"},"tick":{"type":"integer"},"kind":{"type":"string"},"agent":{"type":"integer","minimum":1},"agents":{"type":"integer"},"graph":{"type":"integer"},"index":{"type":"integer"}},"required":["time","tick","kind"]}"#;
 const STATUS_SCHEMA: &str = r#"{"title":"flotilla.Status","description":"A status an agent or the supervisor published","type":"object","properties":{"sender":{"type":"string"},"stamp":{"type":"integer"},"time":{"type":"number"},"phase":{"type":"string","enum":["Ready","Running","Holding","Finished"]},"counters":{"type":"object","properties":{"sent":{"type":"integer"},"received":{"type":"integer"},"dropped":{"type":"integer"},"rejected":{"type":"integer"},"bytes_sent":{"type":"integer"}}},"telemetry_sent":{"type":"integer"}},"required":["sender","stamp","time","phase","counters","telemetry_sent"]}"#;
 const DECISION_SCHEMA: &str = r#"{"title":"flotilla.Decision","description":"A decision of the supervisor's sequencer","type":"object","properties":{"check_stamp":{"type":"integer"},"current":{"type":"integer"},"current_start":{"type":"integer"},"pending":{"type":["array","null"],"items":{"type":"integer"}},"completed":{"type":"integer"}},"required":["check_stamp","current","current_start","pending","completed"]}"#;
+
+const STATE_SCHEMA: &str = r#"{"title":"flotilla.State","description":"A State message an agent published (its information state at a tick)","type":"object","properties":{"agent":{"type":"integer","minimum":1},"stamp":{"type":"integer"},"time":{"type":"number","description":"simulated time, s"},"xi":{"type":"array","items":{"type":"number"}}},"required":["agent","stamp","time","xi"]}"#;
+
+/// Every channel of a recording: topic, schema name, JSON schema.
+pub const CHANNELS: [(&str, &str, &str); 7] = [
+    (TELEMETRY, "flotilla.Telemetry", TELEMETRY_SCHEMA),
+    (EVENTS, "flotilla.Event", EVENT_SCHEMA),
+    (STATUS, "flotilla.Status", STATUS_SCHEMA),
+    (DECISIONS, "flotilla.Decision", DECISION_SCHEMA),
+    (
+        scene::TRANSFORMS,
+        "foxglove.FrameTransforms",
+        scene::TRANSFORMS_SCHEMA,
+    ),
+    (scene::SCENE, "foxglove.SceneUpdate", scene::SCENE_SCHEMA),
+    (STATES, "flotilla.State", STATE_SCHEMA),
+];
+
+/// Whoever follows a recording as it is written: each message once, in the order written,
+/// after it went to the file. It must return at once (it runs inside the recorder).
+pub trait Tap: Send {
+    /// One message: its channel's topic (one of [`CHANNELS`]), log time (simulated, ns) and
+    /// JSON text.
+    fn message(&mut self, topic: &'static str, log_time_ns: u64, json: &[u8]);
+}
 
 /// Why `run.mcap` could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -80,14 +117,16 @@ struct TelemetryEntry<'a> {
     vehicle: Option<&'a VehicleSample>,
 }
 
-/// The channel ids of one recording.
-#[derive(Debug, Clone, Copy)]
-struct Channels {
-    telemetry: u16,
-    events: u16,
-    status: u16,
-    decisions: u16,
-}
+/// The channel ids of one recording, in the order of [`CHANNELS`].
+type Channels = [u16; CHANNELS.len()];
+
+const TELEMETRY_CHANNEL: usize = 0;
+const EVENTS_CHANNEL: usize = 1;
+const STATUS_CHANNEL: usize = 2;
+const DECISIONS_CHANNEL: usize = 3;
+const TRANSFORMS_CHANNEL: usize = 4;
+const SCENE_CHANNEL: usize = 5;
+const STATES_CHANNEL: usize = 6;
 
 /// `run.mcap` being written.
 pub struct Recording {
@@ -95,6 +134,8 @@ pub struct Recording {
     channels: Channels,
     sequence: u32,
     path: PathBuf,
+    body: Body,
+    taps: Vec<Box<dyn Tap>>,
 }
 
 impl std::fmt::Debug for Recording {
@@ -107,17 +148,18 @@ impl std::fmt::Debug for Recording {
 }
 
 impl Recording {
-    /// Creates `path` and declares the channels.
+    /// Creates `path`, declares the channels and attaches the resolved scenario.
     ///
     /// ```
     /// let dir = std::env::temp_dir().join(format!("flotilla-recording-doc-{}", std::process::id()));
     /// std::fs::create_dir_all(&dir).unwrap();
-    /// let recording = record::Recording::create(&dir.join("run.mcap")).unwrap();
-    /// recording.finish().unwrap();
+    /// let scenario = scenario::Scenario::from_toml_str(include_str!("../../../scenarios/consensus-six.toml"), "consensus-six.toml").unwrap();
+    /// let recording = record::Recording::create(&dir.join("run.mcap"), &scenario).unwrap();
+    /// recording.finish(None).unwrap();
     /// assert!(std::fs::metadata(dir.join("run.mcap")).unwrap().len() > 0);
     /// # std::fs::remove_dir_all(&dir).unwrap();
     /// ```
-    pub fn create(path: &Path) -> Result<Self, RecordingError> {
+    pub fn create(path: &Path, scenario: &Scenario) -> Result<Self, RecordingError> {
         let failed = |source| RecordingError {
             path: path.to_path_buf(),
             source,
@@ -130,23 +172,37 @@ impl Recording {
             .library(concat!("flotilla ", env!("CARGO_PKG_VERSION")))
             .create(file)
             .map_err(failed)?;
-        let mut channel = |topic: &str, name: &str, schema: &str| {
-            let schema = writer.add_schema(name, "jsonschema", schema.as_bytes())?;
-            writer.add_channel(schema, topic, "json", &BTreeMap::new())
-        };
-        let channels = Channels {
-            telemetry: channel(TELEMETRY, "flotilla.Telemetry", TELEMETRY_SCHEMA)
-                .map_err(failed)?,
-            events: channel(EVENTS, "flotilla.Event", EVENT_SCHEMA).map_err(failed)?,
-            status: channel(STATUS, "flotilla.Status", STATUS_SCHEMA).map_err(failed)?,
-            decisions: channel(DECISIONS, "flotilla.Decision", DECISION_SCHEMA).map_err(failed)?,
-        };
+        let mut channels: Channels = [0; CHANNELS.len()];
+        for (id, (topic, name, schema)) in channels.iter_mut().zip(CHANNELS) {
+            let schema = writer
+                .add_schema(name, "jsonschema", schema.as_bytes())
+                .map_err(failed)?;
+            *id = writer
+                .add_channel(schema, topic, "json", &BTreeMap::new())
+                .map_err(failed)?;
+        }
+        writer
+            .attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: crate::replay::SCENARIO_ATTACHMENT.to_owned(),
+                media_type: "application/toml".to_owned(),
+                data: std::borrow::Cow::Owned(scenario.to_resolved_toml().into_bytes()),
+            })
+            .map_err(failed)?;
         Ok(Self {
             writer,
             channels,
             sequence: 0,
             path: path.to_path_buf(),
+            body: Body::of(scenario),
+            taps: Vec::new(),
         })
+    }
+
+    /// Hands every message written from now on to `tap` too.
+    pub fn add_tap(&mut self, tap: Box<dyn Tap>) {
+        self.taps.push(tap);
     }
 
     /// Records a telemetry sample; `wall` is the wall time since the run's start, if known.
@@ -162,12 +218,44 @@ impl Recording {
             xi: &sample.xi,
             vehicle: sample.vehicle.as_ref(),
         };
-        self.write(self.channels.telemetry, sample.time, wall, &entry)
+        self.write(TELEMETRY_CHANNEL, sample.time, wall, &entry)?;
+        if let Some(pose) = self.body.pose(sample) {
+            let transforms = scene::transforms(sample, &pose);
+            self.write(TRANSFORMS_CHANNEL, sample.time, wall, &transforms)?;
+            let update = scene::scene(sample, &pose, scene::size(self.body));
+            self.write(SCENE_CHANNEL, sample.time, wall, &update)?;
+        }
+        Ok(())
+    }
+
+    /// Records a `State` message agent `agent` published: its ξ at `stamp`.
+    pub fn state(
+        &mut self,
+        agent: wire::AgentId,
+        stamp: u64,
+        time: f64,
+        xi: &[f64],
+        wall: Option<Duration>,
+    ) -> Result<(), RecordingError> {
+        #[derive(Serialize)]
+        struct StateEntry<'a> {
+            agent: u32,
+            stamp: u64,
+            time: f64,
+            xi: &'a [f64],
+        }
+        let entry = StateEntry {
+            agent: agent.get(),
+            stamp,
+            time,
+            xi,
+        };
+        self.write(STATES_CHANNEL, time, wall, &entry)
     }
 
     /// Records an event (as its line of `events.jsonl`).
     pub fn event(&mut self, event: &Event) -> Result<(), RecordingError> {
-        self.write(self.channels.events, event.time, None, event)
+        self.write(EVENTS_CHANNEL, event.time, None, event)
     }
 
     /// Records a status.
@@ -176,7 +264,7 @@ impl Recording {
         status: &StatusEntry,
         wall: Option<Duration>,
     ) -> Result<(), RecordingError> {
-        self.write(self.channels.status, status.time, wall, status)
+        self.write(STATUS_CHANNEL, status.time, wall, status)
     }
 
     /// Records a decision of the supervisor, taken at simulated time `time`.
@@ -186,21 +274,34 @@ impl Recording {
         time: f64,
         wall: Option<Duration>,
     ) -> Result<(), RecordingError> {
-        self.write(self.channels.decisions, time, wall, decision)
+        self.write(DECISIONS_CHANNEL, time, wall, decision)
     }
 
-    /// Writes the last chunk, the summary and the footer.
-    pub fn finish(mut self) -> Result<(), RecordingError> {
+    /// Writes the run's record (what the summary is computed from besides the messages, when
+    /// the run got that far), the last chunk, the summary and the footer.
+    pub fn finish(mut self, run: Option<&crate::RunData<'_>>) -> Result<(), RecordingError> {
         let path = self.path.clone();
-        self.writer
-            .finish()
-            .map(|_| ())
-            .map_err(|source| RecordingError { path, source })
+        let failed = |source| RecordingError {
+            path: path.clone(),
+            source,
+        };
+        if let Some(run) = run {
+            let record = crate::replay::RunRecord::of(run);
+            let json = serde_json::to_string(&record)
+                .map_err(|e| failed(std::io::Error::other(e).into()))?;
+            self.writer
+                .write_metadata(&mcap::records::Metadata {
+                    name: crate::replay::RUN_METADATA.to_owned(),
+                    metadata: BTreeMap::from([("json".to_owned(), json)]),
+                })
+                .map_err(failed)?;
+        }
+        self.writer.finish().map(|_| ()).map_err(failed)
     }
 
     fn write(
         &mut self,
-        channel: u16,
+        channel: usize,
         time: f64,
         wall: Option<Duration>,
         message: &impl Serialize,
@@ -213,7 +314,7 @@ impl Recording {
             serde_json::to_vec(message).map_err(|e| failed(std::io::Error::other(e).into()))?;
         let log_time = nanoseconds(time);
         let header = mcap::records::MessageHeader {
-            channel_id: channel,
+            channel_id: self.channels[channel],
             sequence: self.sequence,
             log_time,
             publish_time: wall.map_or(log_time, |w| {
@@ -223,7 +324,12 @@ impl Recording {
         self.sequence = self.sequence.wrapping_add(1);
         self.writer
             .write_to_known_channel(&header, &data)
-            .map_err(failed)
+            .map_err(failed)?;
+        let topic = CHANNELS[channel].0;
+        for tap in &mut self.taps {
+            tap.message(topic, log_time, &data);
+        }
+        Ok(())
     }
 }
 
@@ -260,10 +366,11 @@ impl Live {
         }
     }
 
-    /// Finishes the recording: its summary and footer, or the failure that ended it.
-    pub fn finish(&mut self) -> Result<(), RecordingError> {
+    /// Finishes the recording with the run's record: its summary and footer, or the failure
+    /// that ended it.
+    pub fn finish(&mut self, run: Option<&crate::RunData<'_>>) -> Result<(), RecordingError> {
         match std::mem::replace(self, Live::Closed) {
-            Live::Writing(recording) => recording.finish(),
+            Live::Writing(recording) => recording.finish(run),
             Live::Failed(e) => Err(e),
             Live::Closed => Ok(()),
         }
@@ -295,6 +402,14 @@ mod tests {
         }
     }
 
+    fn six() -> Scenario {
+        Scenario::from_toml_str(
+            include_str!("../../../scenarios/consensus-six.toml"),
+            "consensus-six.toml",
+        )
+        .expect("a shipped scenario")
+    }
+
     fn dir(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("flotilla-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
@@ -320,7 +435,7 @@ mod tests {
     fn a_finished_recording_reads_back_with_its_channels_schemas_and_messages() {
         let dir = dir("recording-finished");
         let path = dir.join("run.mcap");
-        let mut recording = Recording::create(&path).expect("create");
+        let mut recording = Recording::create(&path, &six()).expect("create");
         for tick in 0..100 {
             for agent in 1..=3 {
                 recording
@@ -334,7 +449,7 @@ mod tests {
             kind: EventKind::Start { agents: 3 },
         };
         recording.event(&event).expect("event");
-        recording.finish().expect("finish");
+        recording.finish(None).expect("finish");
         let bytes = std::fs::read(&path).expect("read");
         let summary = mcap::Summary::read(&bytes)
             .expect("a summary")
@@ -357,8 +472,11 @@ mod tests {
             [
                 (DECISIONS, "flotilla.Decision"),
                 (EVENTS, "flotilla.Event"),
+                (scene::SCENE, "foxglove.SceneUpdate"),
+                (STATES, "flotilla.State"),
                 (STATUS, "flotilla.Status"),
                 (TELEMETRY, "flotilla.Telemetry"),
+                (scene::TRANSFORMS, "foxglove.FrameTransforms"),
             ]
             .map(|(t, n)| (t.to_owned(), n.to_owned(), "jsonschema".to_owned()))
         );
@@ -378,6 +496,19 @@ mod tests {
             .map(|(_, v)| v)
             .collect();
         assert_eq!(events, [&serde_json::to_value(&event).expect("json")]);
+        let transforms = messages
+            .iter()
+            .filter(|(t, _)| t == scene::TRANSFORMS)
+            .count();
+        assert_eq!(transforms, 300, "a pose for every telemetry record");
+        let attachments: Vec<String> = mcap::read::LinearReader::new(&bytes)
+            .expect("an MCAP file")
+            .filter_map(|r| match r.expect("a record") {
+                mcap::records::Record::Attachment { header, .. } => Some(header.name),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(attachments, [crate::replay::SCENARIO_ATTACHMENT]);
         std::fs::remove_dir_all(&dir).expect("clean up");
     }
 
@@ -385,7 +516,7 @@ mod tests {
     fn a_recording_cut_off_mid_chunk_reads_back_up_to_its_last_whole_chunk() {
         let dir = dir("recording-cut");
         let path = dir.join("run.mcap");
-        let mut recording = Recording::create(&path).expect("create");
+        let mut recording = Recording::create(&path, &six()).expect("create");
         let mut written = 0;
         // Several chunks' worth, then the process "dies": no finish.
         while std::fs::metadata(&path).expect("file").len() < 3 * CHUNK_BYTES {
@@ -396,7 +527,10 @@ mod tests {
         }
         let on_disk = std::fs::read(&path).expect("read");
         drop(recording);
-        let read = read_back(&on_disk);
+        let read: Vec<_> = read_back(&on_disk)
+            .into_iter()
+            .filter(|(t, _)| t == TELEMETRY)
+            .collect();
         assert!(
             read.len() as u64 > written / 2 && (read.len() as u64) < written,
             "{} of {written} messages readable",

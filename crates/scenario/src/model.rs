@@ -386,4 +386,7 @@ pub struct Record {
     /// Keep one telemetry row per agent every this many ticks (≥ 1); which other ticks get a
     /// row is the telemetry rule of docs/PROTOCOL.md §9.1.
     pub every: u64,
+    /// `launch` also records every `State` message its recorder receives in `run.mcap`
+    /// (channel `/flotilla/states`).
+    pub states: bool,
 }

@@ -330,6 +330,7 @@ fn record(r: &Record) -> RawRecord {
         every: given(Count::resolved(
             usize::try_from(r.every).unwrap_or(usize::MAX),
         )),
+        states: r.states.then(|| spanned(true)),
     }
 }
 

@@ -32,12 +32,9 @@ pub async fn run(
     let schedule = Schedule::of(&scenario);
     let ticks = schedule.ticks();
     let mut inbox = inbound::listen(&transport, &run)?;
-    let command =
-        transport.declare_publisher(&keys::command(&run), PublishOptions { express: true })?;
-    let status = transport.declare_publisher(
-        &keys::supervisor_status(&run),
-        PublishOptions { express: true },
-    )?;
+    let command = transport.declare_publisher(&keys::command(&run), PublishOptions::EXPRESS)?;
+    let status =
+        transport.declare_publisher(&keys::supervisor_status(&run), PublishOptions::EXPRESS)?;
     let mut alive = vec![false; n];
     let mut phase: BTreeMap<AgentId, Phase> = BTreeMap::new();
     let mut resumed: BTreeSet<u64> = BTreeSet::new();

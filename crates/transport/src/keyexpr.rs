@@ -4,7 +4,8 @@
 //! [`check_key_expr`] accepts only what Zenoh accepts as a canonical key expression of this
 //! subset, so that a key working with [`MemoryTransport`](crate::MemoryTransport) also works
 //! with [`ZenohTransport`](crate::ZenohTransport). [`intersects`] is Zenoh's intersection for
-//! this subset.
+//! this subset, verbatim chunks included: a chunk that starts with `@` is matched only by the
+//! same chunk, never by `*` or `**`.
 
 /// Why a key expression is refused.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -66,6 +67,8 @@ pub fn check_key_expr(key_expr: &str, concrete: bool) -> Result<(), KeyExprError
 /// assert!(intersects("a/**", "a"));
 /// assert!(intersects("a/**/z", "a/*/y/z"));
 /// assert!(!intersects("a/*", "a/b/c"));
+/// assert!(!intersects("a/**", "a/@v/c"));
+/// assert!(intersects("a/@v/**", "a/@v/c"));
 /// ```
 pub fn intersects(left: &str, right: &str) -> bool {
     let left: Vec<&str> = left.split('/').collect();
@@ -73,19 +76,30 @@ pub fn intersects(left: &str, right: &str) -> bool {
     chunks_intersect(&left, &right)
 }
 
+/// Whether a chunk is verbatim: only the same chunk matches it.
+fn verbatim(chunk: &str) -> bool {
+    chunk.starts_with('@')
+}
+
 fn chunks_intersect(left: &[&str], right: &[&str]) -> bool {
     match (left.split_first(), right.split_first()) {
         (None, None) => true,
         (Some((&"**", left_rest)), _) => {
             chunks_intersect(left_rest, right)
-                || (!right.is_empty() && chunks_intersect(left, &right[1..]))
+                || right
+                    .split_first()
+                    .is_some_and(|(r, _)| !verbatim(r) && chunks_intersect(left, &right[1..]))
         }
         (_, Some((&"**", right_rest))) => {
             chunks_intersect(left, right_rest)
-                || (!left.is_empty() && chunks_intersect(&left[1..], right))
+                || left
+                    .split_first()
+                    .is_some_and(|(l, _)| !verbatim(l) && chunks_intersect(&left[1..], right))
         }
         (Some((l, left_rest)), Some((r, right_rest))) => {
-            (*l == "*" || *r == "*" || l == r) && chunks_intersect(left_rest, right_rest)
+            let chunk_matches =
+                l == r || ((*l == "*" || *r == "*") && !verbatim(l) && !verbatim(r));
+            chunk_matches && chunks_intersect(left_rest, right_rest)
         }
         (None, Some(_)) | (Some(_), None) => false,
     }
@@ -113,6 +127,29 @@ mod tests {
         assert!(intersects("**", "anything/at/all"));
         assert!(intersects("a/**/z", "a/z"));
         assert!(!intersects("a/**/z", "a/b/y"));
+    }
+
+    #[test]
+    fn wildcards_never_match_a_verbatim_chunk() {
+        assert!(!intersects("flotilla/**", "flotilla/r/@members/state/3"));
+        assert!(!intersects("**", "flotilla/r/@members/state/3"));
+        assert!(!intersects(
+            "flotilla/*/*/state/3",
+            "flotilla/r/@members/state/3"
+        ));
+        assert!(intersects(
+            "flotilla/*/@members/state/*",
+            "flotilla/r/@members/state/3"
+        ));
+        assert!(intersects(
+            "flotilla/r/@members/**",
+            "flotilla/r/@members/state/3"
+        ));
+        assert!(!intersects(
+            "flotilla/r/@members/**",
+            "flotilla/r/@other/state/3"
+        ));
+        assert!(intersects("flotilla/**", "flotilla/r/watch/telemetry"));
     }
 
     #[test]
@@ -200,5 +237,21 @@ mod tests {
             // chunks as their non-`**` chunks together (≤ 8), so this brute force is complete.
             prop_assert_eq!(intersects(&a, &b), witness, "{} vs {}", a, b);
         }
+
+        /// The same verdict as Zenoh's own intersection, verbatim chunks included.
+        #[test]
+        fn intersection_agrees_with_zenoh(
+            a in prop::collection::vec(arb_chunk_or_verbatim(), 1..6),
+            b in prop::collection::vec(arb_chunk_or_verbatim(), 1..6),
+        ) {
+            let (a, b) = (a.join("/"), b.join("/"));
+            prop_assume!(check_key_expr(&a, false).is_ok() && check_key_expr(&b, false).is_ok());
+            let zenoh = |k: &str| zenoh::key_expr::OwnedKeyExpr::new(k).expect("a canonical key");
+            prop_assert_eq!(intersects(&a, &b), zenoh(&a).intersects(&zenoh(&b)), "{} vs {}", a, b);
+        }
+    }
+
+    fn arb_chunk_or_verbatim() -> impl Strategy<Value = String> {
+        prop_oneof![arb_chunk(), Just("@v".to_owned()), Just("@w".to_owned())]
     }
 }

@@ -16,10 +16,12 @@
 //!
 //! # Quality of service
 //!
-//! Every publication is reliable with congestion control *block*: a full transmit queue makes
-//! `put` wait rather than drop, so stepped mode never loses a message to congestion. Dropout is
-//! injected by the receiver, never by the transport. [`PublishOptions::express`] sends at once
-//! without batching (lower latency, more packets).
+//! Every publication is reliable. The run's own messages use congestion control *block*
+//! ([`Congestion::Block`], the default): a full transmit queue makes `put` wait rather than
+//! drop, so stepped mode never loses a message to congestion. Dropout is injected by the
+//! receiver, never by the transport. What is published for watchers uses [`Congestion::Drop`]:
+//! a slow watcher loses messages instead of slowing the run. [`PublishOptions::express`] sends
+//! at once without batching (lower latency, more packets).
 //!
 //! Subscriptions deliver into **unbounded** channels: a Zenoh callback pushes each sample and
 //! returns at once, so a slow consumer never blocks Zenoh's receive path (a bounded FIFO would).
@@ -105,11 +107,44 @@ pub struct Reply {
     pub payload: Vec<u8>,
 }
 
-/// How a publisher sends. Reliability (reliable) and congestion control (block) are fixed.
+/// How a publisher sends. Reliability is fixed (reliable).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PublishOptions {
     /// Send each message at once instead of batching it with others (lower latency).
     pub express: bool,
+    /// What a full transmit queue does to a publication.
+    pub congestion: Congestion,
+}
+
+impl PublishOptions {
+    /// Sent at once, blocking when congested: the run's messages that someone waits for.
+    pub const EXPRESS: Self = Self {
+        express: true,
+        congestion: Congestion::Block,
+    };
+    /// Batched, blocking when congested (the default).
+    pub const BATCHED: Self = Self {
+        express: false,
+        congestion: Congestion::Block,
+    };
+    /// Batched, dropped when congested: for watchers.
+    pub const WATCH: Self = Self {
+        express: false,
+        congestion: Congestion::Drop,
+    };
+}
+
+/// What a full transmit queue — here or, through the router, towards any one subscriber —
+/// does to a publication.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Congestion {
+    /// Wait until there is room: nothing is lost, and the slowest subscriber sets the pace.
+    /// Every message the run's processes exchange.
+    #[default]
+    Block,
+    /// Drop the message for whoever cannot take it now: the publisher never waits. What the
+    /// launcher publishes for watchers (`watch/…`).
+    Drop,
 }
 
 /// Answers a query: given the query's key expression, the bytes to reply, or `None` for no

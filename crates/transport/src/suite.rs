@@ -43,7 +43,7 @@ pub async fn publish_subscribe_in_order(fixture: &dyn Fixture) {
         .declare_publisher("test/data/1", PublishOptions::default())
         .expect("publisher");
     let second = b
-        .declare_publisher("test/data/2", PublishOptions { express: true })
+        .declare_publisher("test/data/2", PublishOptions::EXPRESS)
         .expect("publisher");
     // Only the remote subscription exists yet: matching means `b` knows about it.
     for publisher in [&first, &second] {
@@ -155,7 +155,7 @@ pub async fn publication_after_token_is_delivered(fixture: &dyn Fixture) {
         );
         early.put(b"early".to_vec()).expect("put");
         let late = publishing
-            .declare_publisher(&key, PublishOptions { express: true })
+            .declare_publisher(&key, PublishOptions::EXPRESS)
             .expect("publisher");
         late.put(b"late".to_vec()).expect("put");
         // Order is promised per publisher only; these are two publishers.

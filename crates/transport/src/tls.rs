@@ -404,26 +404,27 @@ const RECEIVE: &[&str] = &[
 ];
 
 /// The router's `access_control` section (JSON5) for a run of agents 1…`agents`, whatever the
-/// run id (keys `flotilla/*/…`, docs/PROTOCOL.md §2). Everything not allowed is denied.
+/// run id (keys `flotilla/*/…`, the members' under `flotilla/*/@members/…`, docs/PROTOCOL.md
+/// §2). Everything not allowed is denied.
 ///
 /// | subject (certificate common name) | may put on | may declare |
 /// |---|---|---|
 /// | `agent-i` | `state/i`, `telemetry/i`, `status/i`, `event/i`, `join/i`, `replay/j` (j ≠ i) | token `alive/agent/i`, queryable `query/agent/i` (and reply on it) |
 /// | `supervisor` | `status/supervisor`, `command` | token `alive/supervisor`; it may query `query/agent/*` |
-/// | `launcher` | `command` | — |
+/// | `launcher` | `command`, `watch/**` | — |
 ///
-/// Every subject may subscribe to and watch the liveliness of `flotilla/**`, and receive what
-/// the router forwards there.
+/// Every subject may subscribe to and watch the liveliness of `flotilla/**` and
+/// `flotilla/*/@members/**`, and receive what the router forwards there.
 ///
 /// ```
 /// let acl = transport::tls::access_control(3);
-/// assert!(acl.contains("\"flotilla/*/state/3\"") && acl.contains("\"agent-3\""));
+/// assert!(acl.contains("\"flotilla/*/@members/state/3\"") && acl.contains("\"agent-3\""));
 /// ```
 pub fn access_control(agents: u32) -> String {
     let keys = |kinds: &[&str], i: u32| -> Vec<String> {
         kinds
             .iter()
-            .map(|k| format!("flotilla/*/{k}/{i}"))
+            .map(|k| format!("flotilla/*/@members/{k}/{i}"))
             .collect()
     };
     let mut rules = vec![
@@ -431,21 +432,21 @@ pub fn access_control(agents: u32) -> String {
             id: "listen".into(),
             flow: "ingress",
             messages: LISTEN,
-            keys: vec!["flotilla/**".into()],
+            keys: vec!["flotilla/**".into(), "flotilla/*/@members/**".into()],
         },
         Rule {
             id: "receive".into(),
             flow: "egress",
             messages: RECEIVE,
-            keys: vec!["flotilla/**".into()],
+            keys: vec!["flotilla/**".into(), "flotilla/*/@members/**".into()],
         },
         Rule {
             id: "supervisor-put".into(),
             flow: "ingress",
             messages: &["put"],
             keys: vec![
-                "flotilla/*/status/supervisor".into(),
-                "flotilla/*/command".into(),
+                "flotilla/*/@members/status/supervisor".into(),
+                "flotilla/*/@members/command".into(),
             ],
         },
         Rule {
@@ -458,13 +459,16 @@ pub fn access_control(agents: u32) -> String {
             id: "supervisor-query".into(),
             flow: "ingress",
             messages: &["query"],
-            keys: vec!["flotilla/*/query/agent/*".into()],
+            keys: vec!["flotilla/*/@members/query/agent/*".into()],
         },
         Rule {
             id: "launcher-put".into(),
             flow: "ingress",
             messages: &["put"],
-            keys: vec!["flotilla/*/command".into()],
+            keys: vec![
+                "flotilla/*/@members/command".into(),
+                "flotilla/*/watch/**".into(),
+            ],
         },
     ];
     let mut subjects = vec![
@@ -481,7 +485,7 @@ pub fn access_control(agents: u32) -> String {
         put.extend(
             (1..=agents)
                 .filter(|&j| j != i)
-                .map(|j| format!("flotilla/*/replay/{j}")),
+                .map(|j| format!("flotilla/*/@members/replay/{j}")),
         );
         rules.push(Rule {
             id: format!("agent-{i}-put"),
@@ -499,7 +503,7 @@ pub fn access_control(agents: u32) -> String {
             id: format!("agent-{i}-queryable"),
             flow: "ingress",
             messages: &["declare_queryable", "reply"],
-            keys: vec![format!("flotilla/*/query/agent/{i}")],
+            keys: vec![format!("flotilla/*/@members/query/agent/{i}")],
         });
         subjects.push(format!(
             "{{ id: \"agent-{i}\", cert_common_names: [\"agent-{i}\"] }}"
@@ -588,15 +592,17 @@ mod tests {
         let (router, endpoint) = open_secure_router(&[], &certs, 3).await.expect("router");
         let listener = client(&endpoint, &certs, Identity::Agent(1)).await;
         let intruder = client(&endpoint, &certs, Identity::Agent(2)).await;
-        let mut states = listener.subscribe("flotilla/r/state/*").expect("subscribe");
+        let mut states = listener
+            .subscribe("flotilla/r/@members/state/*")
+            .expect("subscribe");
         let mut alive = listener
             .watch_liveliness("flotilla/r/alive/**")
             .expect("watch");
         let forged = intruder
-            .declare_publisher("flotilla/r/state/3", PublishOptions::default())
+            .declare_publisher("flotilla/r/@members/state/3", PublishOptions::default())
             .expect("publisher");
         let own = intruder
-            .declare_publisher("flotilla/r/state/2", PublishOptions::default())
+            .declare_publisher("flotilla/r/@members/state/2", PublishOptions::default())
             .expect("publisher");
         assert!(own.wait_for_subscribers(GUARD).await.expect("matching"));
         // A forged token first, then the agent's own: only the own one may be seen.
@@ -622,7 +628,7 @@ mod tests {
             .expect("open");
         assert_eq!(
             (first.key.as_str(), first.payload.as_slice()),
-            ("flotilla/r/state/2", &b"own"[..])
+            ("flotilla/r/@members/state/2", &b"own"[..])
         );
         assert!(states.try_recv().is_none());
         listener.close().expect("close");

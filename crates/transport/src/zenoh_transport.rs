@@ -253,7 +253,10 @@ impl Transport for ZenohTransport {
         let publisher = self
             .session
             .declare_publisher(ke)
-            .congestion_control(CongestionControl::Block)
+            .congestion_control(match options.congestion {
+                crate::Congestion::Block => CongestionControl::Block,
+                crate::Congestion::Drop => CongestionControl::Drop,
+            })
             .express(options.express)
             .wait()
             .map_err(|e| TransportError::zenoh(format!("declare a publisher on {key}"), e))?;

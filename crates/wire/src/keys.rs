@@ -1,18 +1,26 @@
 //! Every Zenoh key expression Flotilla uses, under `flotilla/<run-id>/…`, built by functions and
 //! parsed back by [`parse`].
 //!
+//! The messages the run's own processes exchange live under the *verbatim* chunk
+//! [`MEMBERS`] (`@members`): Zenoh's wildcards `*` and `**` never match a chunk that starts
+//! with `@`, so a watcher subscribed to `flotilla/**` never receives them and can never hold
+//! them up (they are published with congestion control *block*). What a watcher may follow is
+//! published under `flotilla/<run>/watch/…` ([`watch`]) with congestion control *drop*.
+//!
 //! | key | published by | carries |
 //! |---|---|---|
-//! | `flotilla/<run>/state/<i>` | agent i | [`Message::State`](crate::Message::State) |
-//! | `flotilla/<run>/telemetry/<i>` | agent i | [`Message::Telemetry`](crate::Message::Telemetry) |
-//! | `flotilla/<run>/status/<i>` | agent i | [`Message::Status`](crate::Message::Status) |
-//! | `flotilla/<run>/status/supervisor` | supervisor | [`Message::Status`](crate::Message::Status) |
-//! | `flotilla/<run>/event/<i>` | agent i | [`Message::Event`](crate::Message::Event) |
-//! | `flotilla/<run>/join/<i>` | agent i | [`Message::Join`](crate::Message::Join) |
-//! | `flotilla/<run>/command` | supervisor, launcher | [`Message::Command`](crate::Message::Command) |
+//! | `flotilla/<run>/@members/state/<i>` | agent i | [`Message::State`](crate::Message::State) |
+//! | `flotilla/<run>/@members/telemetry/<i>` | agent i | [`Message::Telemetry`](crate::Message::Telemetry) |
+//! | `flotilla/<run>/@members/status/<i>` | agent i | [`Message::Status`](crate::Message::Status) |
+//! | `flotilla/<run>/@members/status/supervisor` | supervisor | [`Message::Status`](crate::Message::Status) |
+//! | `flotilla/<run>/@members/event/<i>` | agent i | [`Message::Event`](crate::Message::Event) |
+//! | `flotilla/<run>/@members/join/<i>` | agent i | [`Message::Join`](crate::Message::Join) |
+//! | `flotilla/<run>/@members/command` | supervisor, launcher | [`Message::Command`](crate::Message::Command) |
+//! | `flotilla/<run>/@members/query/agent/<i>` | agent i | queryable, replies are messages of agent i |
+//! | `flotilla/<run>/@members/replay/<i>` | any agent | [`Message::Replay`](crate::Message::Replay) requests to agent i |
 //! | `flotilla/<run>/alive/agent/<i>` | agent i | liveliness token |
 //! | `flotilla/<run>/alive/supervisor` | supervisor | liveliness token |
-//! | `flotilla/<run>/query/agent/<i>` | agent i | queryable, replies are messages of agent i |
+//! | `flotilla/<run>/watch/<channel>` | launcher | the recording's JSON messages, for watchers |
 //!
 //! Agent ids `<i>` are written in decimal, 1-based, without leading zeros.
 
@@ -21,6 +29,12 @@ use crate::message::{MessageKind, Sender};
 
 /// The first chunk of every key.
 pub const ROOT: &str = "flotilla";
+
+/// The verbatim chunk under which the run's own processes talk (see the module's docs).
+pub const MEMBERS: &str = "@members";
+
+/// The chunk under which watchers follow a run.
+pub const WATCH: &str = "watch";
 
 /// The longest run id accepted, in bytes.
 pub const MAX_RUN_ID_BYTES: usize = 128;
@@ -49,6 +63,10 @@ pub enum RunIdError {
         /// Its length in bytes.
         len: usize,
     },
+    /// The run id starts with `@`, which would make it a verbatim chunk that no watcher's
+    /// wildcard matches.
+    #[error("the run id {0:?} starts with `@`; start it with a letter or a digit")]
+    Verbatim(String),
     /// The run id contains a character Zenoh key expressions reserve, a space or a control
     /// character.
     #[error(
@@ -65,13 +83,16 @@ pub enum RunIdError {
 impl RunId {
     /// Checks that `run_id` is non-empty, at most [`MAX_RUN_ID_BYTES`] long, and free of the
     /// characters Zenoh key expressions reserve (`/ * $ # ?`), whitespace and control
-    /// characters.
+    /// characters, and does not start with `@`.
     pub fn new(run_id: &str) -> Result<Self, RunIdError> {
         if run_id.is_empty() {
             return Err(RunIdError::Empty);
         }
         if run_id.len() > MAX_RUN_ID_BYTES {
             return Err(RunIdError::TooLong { len: run_id.len() });
+        }
+        if run_id.starts_with('@') {
+            return Err(RunIdError::Verbatim(run_id.to_owned()));
         }
         let forbidden = |c: char| matches!(c, '/' | '*' | '$' | '#' | '?') || c.is_whitespace();
         if let Some(found) = run_id.chars().find(|&c| forbidden(c) || c.is_control()) {
@@ -212,113 +233,138 @@ impl Key {
     }
 }
 
+/// A members' key: `flotilla/<run>/@members/<rest>`.
 fn key(run: &RunId, rest: &str) -> String {
-    format!("{ROOT}/{run}/{rest}")
+    format!("{ROOT}/{run}/{MEMBERS}/{rest}")
 }
 
-/// `flotilla/<run>/**`: everything of a run (for the recorder or debugging).
+/// A liveliness key: `flotilla/<run>/alive/<rest>` (outside `@members`: a watcher may see who
+/// is alive; liveliness has no congestion to pass on).
+fn alive_key(run: &RunId, rest: &str) -> String {
+    format!("{ROOT}/{run}/alive/{rest}")
+}
+
+/// `flotilla/<run>/@members/**`: every message the run's processes exchange (for debugging).
 pub fn run_all(run: &RunId) -> String {
     key(run, "**")
 }
 
-/// `flotilla/<run>/state/<agent>`: agent `agent`'s `State` messages (written 1-based).
+/// `flotilla/<run>/watch/<channel>`: what the launcher republishes for watchers, with
+/// congestion control *drop* (docs/PROTOCOL.md §7): a JSON message of the recording's
+/// `channel` (`telemetry`, `events`, `status`, `decisions`, `scene`).
+///
+/// ```
+/// let run = wire::keys::RunId::new("r1")?;
+/// assert_eq!(wire::keys::watch(&run, "telemetry"), "flotilla/r1/watch/telemetry");
+/// # Ok::<(), wire::keys::RunIdError>(())
+/// ```
+pub fn watch(run: &RunId, channel: &str) -> String {
+    format!("{ROOT}/{run}/{WATCH}/{channel}")
+}
+
+/// `flotilla/<run>/watch/**`: everything a watcher may follow.
+pub fn watch_all(run: &RunId) -> String {
+    watch(run, "**")
+}
+
+/// `flotilla/<run>/@members/state/<agent>`: agent `agent`'s `State` messages (written 1-based).
 ///
 /// ```
 /// let run = wire::keys::RunId::new("r1")?;
 /// let third = wire::AgentId::new(3).unwrap();
-/// assert_eq!(wire::keys::state(&run, third), "flotilla/r1/state/3");
+/// assert_eq!(wire::keys::state(&run, third), "flotilla/r1/@members/state/3");
 /// # Ok::<(), wire::keys::RunIdError>(())
 /// ```
 pub fn state(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("state/{agent}"))
 }
 
-/// `flotilla/<run>/state/*`: every agent's `State` messages.
+/// `flotilla/<run>/@members/state/*`: every agent's `State` messages.
 pub fn state_all(run: &RunId) -> String {
     key(run, "state/*")
 }
 
-/// `flotilla/<run>/telemetry/<agent>`: agent `agent`'s `Telemetry` messages.
+/// `flotilla/<run>/@members/telemetry/<agent>`: agent `agent`'s `Telemetry` messages.
 pub fn telemetry(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("telemetry/{agent}"))
 }
 
-/// `flotilla/<run>/telemetry/*`: every agent's `Telemetry` messages.
+/// `flotilla/<run>/@members/telemetry/*`: every agent's `Telemetry` messages.
 pub fn telemetry_all(run: &RunId) -> String {
     key(run, "telemetry/*")
 }
 
-/// `flotilla/<run>/status/<agent>`: agent `agent`'s `Status` messages.
+/// `flotilla/<run>/@members/status/<agent>`: agent `agent`'s `Status` messages.
 pub fn status(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("status/{agent}"))
 }
 
-/// `flotilla/<run>/status/supervisor`: the supervisor's `Status` messages.
+/// `flotilla/<run>/@members/status/supervisor`: the supervisor's `Status` messages.
 pub fn supervisor_status(run: &RunId) -> String {
     key(run, "status/supervisor")
 }
 
-/// `flotilla/<run>/status/*`: every status, the agents' and the supervisor's.
+/// `flotilla/<run>/@members/status/*`: every status, the agents' and the supervisor's.
 pub fn status_all(run: &RunId) -> String {
     key(run, "status/*")
 }
 
-/// `flotilla/<run>/event/<agent>`: agent `agent`'s `Event` messages.
+/// `flotilla/<run>/@members/event/<agent>`: agent `agent`'s `Event` messages.
 pub fn event(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("event/{agent}"))
 }
 
-/// `flotilla/<run>/event/*`: every agent's `Event` messages.
+/// `flotilla/<run>/@members/event/*`: every agent's `Event` messages.
 pub fn event_all(run: &RunId) -> String {
     key(run, "event/*")
 }
 
-/// `flotilla/<run>/join/<agent>`: agent `agent`'s `Join` announcements.
+/// `flotilla/<run>/@members/join/<agent>`: agent `agent`'s `Join` announcements.
 pub fn join(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("join/{agent}"))
 }
 
-/// `flotilla/<run>/join/*`: every agent's `Join` announcements.
+/// `flotilla/<run>/@members/join/*`: every agent's `Join` announcements.
 pub fn join_all(run: &RunId) -> String {
     key(run, "join/*")
 }
 
-/// `flotilla/<run>/command`: `Command` messages to all agents.
+/// `flotilla/<run>/@members/command`: `Command` messages to all agents.
 pub fn command(run: &RunId) -> String {
     key(run, "command")
 }
 
 /// `flotilla/<run>/alive/agent/<agent>`: agent `agent`'s liveliness token.
 pub fn agent_alive(run: &RunId, agent: AgentId) -> String {
-    key(run, &format!("alive/agent/{agent}"))
+    alive_key(run, &format!("agent/{agent}"))
 }
 
 /// `flotilla/<run>/alive/agent/*`: every agent's liveliness token.
 pub fn agent_alive_all(run: &RunId) -> String {
-    key(run, "alive/agent/*")
+    alive_key(run, "agent/*")
 }
 
 /// `flotilla/<run>/alive/supervisor`: the supervisor's liveliness token.
 pub fn supervisor_alive(run: &RunId) -> String {
-    key(run, "alive/supervisor")
+    alive_key(run, "supervisor")
 }
 
 /// `flotilla/<run>/alive/**`: every liveliness token of the run.
 pub fn alive_all(run: &RunId) -> String {
-    key(run, "alive/**")
+    alive_key(run, "**")
 }
 
-/// `flotilla/<run>/replay/<agent>`: replay requests to agent `agent` (docs/PROTOCOL.md §9.5).
+/// `flotilla/<run>/@members/replay/<agent>`: replay requests to agent `agent` (docs/PROTOCOL.md §9.5).
 pub fn replay(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("replay/{agent}"))
 }
 
-/// `flotilla/<run>/query/agent/<agent>`: agent `agent`'s queryable.
+/// `flotilla/<run>/@members/query/agent/<agent>`: agent `agent`'s queryable.
 pub fn agent_query(run: &RunId, agent: AgentId) -> String {
     key(run, &format!("query/agent/{agent}"))
 }
 
-/// `flotilla/<run>/query/agent/*`: every agent's queryable (a query reaches them all).
+/// `flotilla/<run>/@members/query/agent/*`: every agent's queryable (a query reaches them all).
 pub fn agent_query_all(run: &RunId) -> String {
     key(run, "query/agent/*")
 }
@@ -342,7 +388,8 @@ fn parse_agent(chunk: &str) -> Option<AgentId> {
 /// let seventh = wire::AgentId::new(7).unwrap();
 /// let key = keys::parse(&keys::agent_alive(&run, seventh)).expect("a key of ours");
 /// assert_eq!((key.run, key.kind), (run, KeyKind::AgentAlive(seventh)));
-/// assert_eq!(keys::parse("flotilla/r1/state/*"), None);
+/// assert_eq!(keys::parse("flotilla/r1/@members/state/*"), None);
+/// assert_eq!(keys::parse("flotilla/r1/state/7"), None);
 /// # Ok::<(), wire::keys::RunIdError>(())
 /// ```
 pub fn parse(key_expr: &str) -> Option<Key> {
@@ -353,17 +400,17 @@ pub fn parse(key_expr: &str) -> Option<Key> {
     let run = RunId::new(chunks.next()?).ok()?;
     let rest: Vec<&str> = chunks.collect();
     let kind = match rest.as_slice() {
-        ["state", a] => KeyKind::State(parse_agent(a)?),
-        ["telemetry", a] => KeyKind::Telemetry(parse_agent(a)?),
-        ["status", "supervisor"] => KeyKind::SupervisorStatus,
-        ["status", a] => KeyKind::Status(parse_agent(a)?),
-        ["event", a] => KeyKind::Event(parse_agent(a)?),
-        ["join", a] => KeyKind::Join(parse_agent(a)?),
-        ["command"] => KeyKind::Command,
+        [MEMBERS, "state", a] => KeyKind::State(parse_agent(a)?),
+        [MEMBERS, "telemetry", a] => KeyKind::Telemetry(parse_agent(a)?),
+        [MEMBERS, "status", "supervisor"] => KeyKind::SupervisorStatus,
+        [MEMBERS, "status", a] => KeyKind::Status(parse_agent(a)?),
+        [MEMBERS, "event", a] => KeyKind::Event(parse_agent(a)?),
+        [MEMBERS, "join", a] => KeyKind::Join(parse_agent(a)?),
+        [MEMBERS, "command"] => KeyKind::Command,
+        [MEMBERS, "query", "agent", a] => KeyKind::AgentQuery(parse_agent(a)?),
+        [MEMBERS, "replay", a] => KeyKind::Replay(parse_agent(a)?),
         ["alive", "agent", a] => KeyKind::AgentAlive(parse_agent(a)?),
         ["alive", "supervisor"] => KeyKind::SupervisorAlive,
-        ["query", "agent", a] => KeyKind::AgentQuery(parse_agent(a)?),
-        ["replay", a] => KeyKind::Replay(parse_agent(a)?),
         _ => return None,
     };
     Some(Key { run, kind })
@@ -413,6 +460,7 @@ mod tests {
         fn valid_run_ids_are_single_clean_chunks(text in "\\PC{0,40}") {
             if let Ok(run) = RunId::new(&text) {
                 prop_assert!(!run.as_str().is_empty());
+                prop_assert!(!run.as_str().starts_with('@'));
                 prop_assert!(!run.as_str().contains(['/', '*', '$', '#', '?']));
             }
         }
@@ -436,6 +484,34 @@ mod tests {
         );
         assert!(RunId::new(&"x".repeat(MAX_RUN_ID_BYTES)).is_ok());
         assert!(RunId::new("consensus-six_2025.01").is_ok());
+        assert_eq!(RunId::new("@x"), Err(RunIdError::Verbatim("@x".to_owned())));
+        assert!(RunId::new("x@y").is_ok());
+    }
+
+    #[test]
+    fn the_members_traffic_is_under_the_verbatim_chunk_and_liveliness_is_not() {
+        let run = RunId::new("r").expect("valid");
+        let one = AgentId::new(1).expect("nonzero");
+        for members in [
+            state(&run, one),
+            telemetry(&run, one),
+            status(&run, one),
+            supervisor_status(&run),
+            event(&run, one),
+            join(&run, one),
+            command(&run),
+            agent_query(&run, one),
+            replay(&run, one),
+        ] {
+            assert!(members.starts_with("flotilla/r/@members/"), "{members}");
+        }
+        for outside in [
+            agent_alive(&run, one),
+            supervisor_alive(&run),
+            watch(&run, "events"),
+        ] {
+            assert!(!outside.contains('@'), "{outside}");
+        }
     }
 
     #[test]
@@ -452,13 +528,16 @@ mod tests {
             agent_query_all(&run),
             run_all(&run),
             "other/r/state/1".to_owned(),
-            "flotilla/r/state/0".to_owned(),
-            "flotilla/r/state/01".to_owned(),
-            "flotilla/r/state/+1".to_owned(),
-            "flotilla/r/state/1/extra".to_owned(),
-            "flotilla/r/state/4294967296".to_owned(),
-            "flotilla/r/unknown/1".to_owned(),
-            "flotilla//state/1".to_owned(),
+            watch(&run, "telemetry"),
+            "flotilla/r/state/1".to_owned(),
+            "flotilla/r/@members/state/0".to_owned(),
+            "flotilla/r/@members/state/01".to_owned(),
+            "flotilla/r/@members/state/+1".to_owned(),
+            "flotilla/r/@members/state/1/extra".to_owned(),
+            "flotilla/r/@members/state/4294967296".to_owned(),
+            "flotilla/r/@members/unknown/1".to_owned(),
+            "flotilla/r/@members/alive/agent/1".to_owned(),
+            "flotilla//@members/state/1".to_owned(),
             "flotilla/r".to_owned(),
             "flotilla".to_owned(),
         ] {

@@ -38,12 +38,19 @@ pub struct Recorder {
 impl Recorder {
     /// Declares the recorder's subscriptions on `transport` (at once, so that they exist before
     /// any child starts) and starts the task that applies what arrives.
+    /// With `states` (`[record] states = true`) it also subscribes to `state/*` and records
+    /// every `State` message.
     pub fn start(
         transport: &dyn Transport,
         run: &RunId,
         agents: usize,
+        states: bool,
     ) -> Result<Self, TransportError> {
         let mut telemetry = transport.subscribe(&keys::telemetry_all(run))?;
+        let mut state_messages = match states {
+            true => Some(transport.subscribe(&keys::state_all(run))?),
+            false => None,
+        };
         let mut status = transport.subscribe(&keys::status_all(run))?;
         let mut events = transport.subscribe(&keys::event_all(run))?;
         let mut commands = transport.subscribe(&keys::command(run))?;
@@ -61,6 +68,7 @@ impl Recorder {
                     Some(s) = status.recv() => Ok(s),
                     Some(s) = events.recv() => Ok(s),
                     Some(s) = commands.recv() => Ok(s),
+                    Some(s) = next_state(&mut state_messages) => Ok(s),
                     Some(a) = alive.recv() => Err(a),
                     else => break,
                 };
@@ -77,7 +85,8 @@ impl Recorder {
                             .try_recv()
                             .or_else(|| status.try_recv())
                             .or_else(|| events.try_recv())
-                            .or_else(|| commands.try_recv());
+                            .or_else(|| commands.try_recv())
+                            .or_else(|| state_messages.as_mut().and_then(|s| s.try_recv()));
                         match next {
                             Some(s) => state.apply_sample(&s.key, &s.payload, now),
                             None => break,
@@ -131,6 +140,15 @@ impl Drop for Recorder {
     }
 }
 
+/// The next `State` message; `None` at once when states are not recorded (which disables the
+/// branch of the select).
+async fn next_state(states: &mut Option<transport::Subscription>) -> Option<transport::Delivery> {
+    match states {
+        Some(s) => s.recv().await,
+        None => None,
+    }
+}
+
 /// Locks the state; a poisoned lock (a panic while holding it) still holds valid data.
 pub fn lock(state: &Mutex<RecordState>) -> MutexGuard<'_, RecordState> {
     state
@@ -162,7 +180,7 @@ mod tests {
         let hub = MemoryHub::new();
         let launcher = hub.session();
         let run = RunId::new("rec").expect("run id");
-        let mut recorder = Recorder::start(&launcher, &run, 1).expect("recorder");
+        let mut recorder = Recorder::start(&launcher, &run, 1, false).expect("recorder");
         let agent = hub.session();
         let _token = agent
             .declare_token(&keys::agent_alive(&run, id(1)))

@@ -410,6 +410,11 @@ impl RecordState {
                     received: now,
                 });
             }
+            (Some(KeyKind::State(a)), Message::State { header, xi }) if known(a) => {
+                let wall = self.wall_since_start(now);
+                self.recording
+                    .write(|r| r.state(a, header.stamp, header.time, &xi, wall));
+            }
             (Some(KeyKind::Command), Message::Command { command, header }) => {
                 self.progress += 1;
                 match command {

@@ -375,4 +375,5 @@ pub(crate) struct RawExpect {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawRecord {
     pub every: Option<S<Count>>,
+    pub states: Option<S<bool>>,
 }

@@ -53,5 +53,8 @@ pub(crate) fn record(raw: Option<&S<RawRecord>>) -> Record {
     let every = raw.and_then(|r| r.get_ref().every.as_ref());
     Record {
         every: every.map_or(1, |v| v.get_ref().get()),
+        states: raw
+            .and_then(|r| r.get_ref().states.as_ref())
+            .is_some_and(|s| *s.get_ref()),
     }
 }

@@ -1,0 +1,402 @@
+//! Reading a run back from `run.mcap` alone: the resolved scenario (attachment
+//! [`SCENARIO_ATTACHMENT`]), every telemetry record and event (their channels), and the rest of
+//! what the summary is computed from ([`RunRecord`], metadata [`RUN_METADATA`], written when
+//! the run ended). `flotilla replay` recomputes the summary and the plots from it and compares
+//! them with the folder's (docs/RUN-FOLDER.md).
+
+use std::collections::BTreeMap;
+
+use reference::{Detection, Event, Sample};
+use serde::{Deserialize, Serialize};
+use wire::AgentTiming;
+use wire::{AgentId, Counters, VehicleSample};
+
+use crate::recording::{EVENTS, TELEMETRY};
+use crate::{RunData, RunEnd, Timings};
+
+/// The name of the attachment that holds the resolved scenario.
+pub const SCENARIO_ATTACHMENT: &str = "scenario.toml";
+/// The name of the metadata record that holds the [`RunRecord`] (as JSON, key `json`).
+pub const RUN_METADATA: &str = "flotilla.run";
+
+/// What a run's summary is computed from besides its telemetry and events.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// How long each kill took to be detected.
+    pub detections: Vec<DetectionRecord>,
+    /// Message counters of the whole run.
+    pub counters: Counters,
+    /// Wall-clock seconds the run took.
+    pub wall_seconds: f64,
+    /// What the run's clocks reported.
+    pub timings: TimingsRecord,
+    /// Whether the summary compares the run with the reference's trajectories (launched wall
+    /// runs that completed): the reference is recomputed from the scenario.
+    pub compared_with_reference: bool,
+    /// The signal that stopped an incomplete run.
+    pub interrupted_by: Option<String>,
+}
+
+/// A [`Detection`] as recorded.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DetectionRecord {
+    /// The killed agent (1-based).
+    pub agent: AgentId,
+    /// The tick of the kill.
+    pub tick: u64,
+    /// Wall seconds from the kill to its detection.
+    pub after_s: f64,
+}
+
+/// [`Timings`] as recorded.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum TimingsRecord {
+    /// `flotilla simulate`.
+    Reference,
+    /// `flotilla launch`: each agent's lives' last reports, and the seconds from `Start` to
+    /// `Finish`.
+    Launched {
+        /// `[i]` for agent i + 1.
+        lives: Vec<Vec<AgentTiming>>,
+        /// Wall seconds from `Start` to `Finish`.
+        run_seconds: f64,
+    },
+}
+
+impl RunRecord {
+    /// The record of a run.
+    pub fn of(run: &RunData<'_>) -> Self {
+        Self {
+            detections: run
+                .detections
+                .iter()
+                .map(|d| DetectionRecord {
+                    agent: d.agent,
+                    tick: d.tick,
+                    after_s: d.after_s,
+                })
+                .collect(),
+            counters: run.counters,
+            wall_seconds: run.wall_seconds,
+            timings: match run.timings {
+                Timings::Reference => TimingsRecord::Reference,
+                Timings::Launched { lives, run_seconds } => TimingsRecord::Launched {
+                    lives: lives.to_vec(),
+                    run_seconds,
+                },
+            },
+            compared_with_reference: run.reference.is_some(),
+            interrupted_by: match run.end {
+                RunEnd::Complete => None,
+                RunEnd::Interrupted { signal } => Some(signal.to_owned()),
+            },
+        }
+    }
+}
+
+/// Why a recording cannot be read back as a run.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// Not a readable MCAP file.
+    #[error("not a readable MCAP file: {0}")]
+    Mcap(#[from] mcap::McapError),
+    /// The scenario attachment is missing or not text.
+    #[error(
+        "the recording holds no `{SCENARIO_ATTACHMENT}` attachment: not a run.mcap of Flotilla"
+    )]
+    NoScenario,
+    /// The run record is missing: the run did not end (the launcher was killed).
+    #[error(
+        "the recording holds no `{RUN_METADATA}` record: the run did not end (was the launcher killed?), so there is no summary to check"
+    )]
+    NoRunRecord,
+    /// A message or the run record is not what its schema says.
+    #[error("a {what} in the recording is malformed: {source}")]
+    Malformed {
+        /// What was being read.
+        what: &'static str,
+        /// The JSON error.
+        #[source]
+        source: serde_json::Error,
+    },
+}
+
+/// A run read back from its recording.
+#[derive(Debug, Clone)]
+pub struct Replayed {
+    /// The resolved scenario, as TOML.
+    pub scenario_toml: String,
+    /// Every telemetry record, in recorded order.
+    pub samples: Vec<Sample>,
+    /// Every event, in recorded order.
+    pub events: Vec<Event>,
+    /// The rest of what the summary is computed from.
+    pub record: RunRecord,
+    /// The kills' detections, as the summary takes them.
+    pub detections: Vec<Detection>,
+}
+
+#[derive(Deserialize)]
+struct TelemetryEntry {
+    time: f64,
+    tick: u64,
+    agent: AgentId,
+    xi: Vec<f64>,
+    #[serde(default)]
+    vehicle: Option<VehicleSample>,
+}
+
+impl Replayed {
+    /// Reads a whole `run.mcap`.
+    pub fn read(bytes: &[u8]) -> Result<Self, ReplayError> {
+        use mcap::records::Record;
+        let mut topics: BTreeMap<u16, String> = BTreeMap::new();
+        let mut scenario_toml = None;
+        let mut record = None;
+        let mut samples = Vec::new();
+        let mut events = Vec::new();
+        let malformed = |what| move |source| ReplayError::Malformed { what, source };
+        for r in mcap::read::ChunkFlattener::new(bytes)? {
+            match r? {
+                Record::Channel(c) => {
+                    topics.insert(c.id, c.topic);
+                }
+                Record::Attachment { header, data, .. } if header.name == SCENARIO_ATTACHMENT => {
+                    scenario_toml = String::from_utf8(data.into_owned()).ok();
+                }
+                Record::Metadata(m) if m.name == RUN_METADATA => {
+                    let json = m.metadata.get("json").ok_or(ReplayError::NoRunRecord)?;
+                    record = Some(
+                        serde_json::from_str::<RunRecord>(json).map_err(malformed("run record"))?,
+                    );
+                }
+                Record::Message { header, data } => {
+                    match topics.get(&header.channel_id).map(String::as_str) {
+                        Some(TELEMETRY) => {
+                            let t: TelemetryEntry = serde_json::from_slice(&data)
+                                .map_err(malformed("telemetry message"))?;
+                            samples.push(Sample {
+                                agent: t.agent,
+                                tick: t.tick,
+                                time: t.time,
+                                xi: t.xi,
+                                vehicle: t.vehicle,
+                            });
+                        }
+                        Some(EVENTS) => {
+                            events.push(
+                                serde_json::from_slice(&data)
+                                    .map_err(malformed("event message"))?,
+                            );
+                        }
+                        _ => {}
+                    }
+                }
+                _ => {}
+            }
+        }
+        let record = record.ok_or(ReplayError::NoRunRecord)?;
+        let detections = record
+            .detections
+            .iter()
+            .map(|d| Detection {
+                agent: d.agent,
+                tick: d.tick,
+                after_s: d.after_s,
+            })
+            .collect();
+        Ok(Self {
+            scenario_toml: scenario_toml.ok_or(ReplayError::NoScenario)?,
+            samples,
+            events,
+            record,
+            detections,
+        })
+    }
+
+    /// How the run ended.
+    pub fn end(&self) -> RunEnd {
+        match self.record.interrupted_by.as_deref() {
+            None => RunEnd::Complete,
+            Some("SIGTERM") => RunEnd::Interrupted { signal: "SIGTERM" },
+            Some("SIGINT") => RunEnd::Interrupted { signal: "SIGINT" },
+            Some(_) => RunEnd::Interrupted { signal: "a signal" },
+        }
+    }
+
+    /// The timings, as the summary takes them.
+    pub fn timings(&self) -> Timings<'_> {
+        match &self.record.timings {
+            TimingsRecord::Reference => Timings::Reference,
+            TimingsRecord::Launched { lives, run_seconds } => Timings::Launched {
+                lives,
+                run_seconds: *run_seconds,
+            },
+        }
+    }
+}
+
+/// Where two JSON documents differ: the path of each differing value (`a.b[2].c`), with the
+/// two values, in document order.
+///
+/// ```
+/// let a = serde_json::json!({"x": 1.0, "y": [1, 2], "z": "s"});
+/// let b = serde_json::json!({"x": 1.5, "y": [1, 2], "z": "s"});
+/// let d = record::replay::json_differences(&a, &b);
+/// assert_eq!(d, vec![("x".to_owned(), "1.0".to_owned(), "1.5".to_owned())]);
+/// ```
+pub fn json_differences(
+    left: &serde_json::Value,
+    right: &serde_json::Value,
+) -> Vec<(String, String, String)> {
+    let mut out = Vec::new();
+    differences(String::new(), left, right, &mut out);
+    out
+}
+
+fn differences(
+    path: String,
+    left: &serde_json::Value,
+    right: &serde_json::Value,
+    out: &mut Vec<(String, String, String)>,
+) {
+    use serde_json::Value;
+    let child = |name: &str| {
+        if path.is_empty() {
+            name.to_owned()
+        } else {
+            format!("{path}.{name}")
+        }
+    };
+    match (left, right) {
+        (Value::Object(a), Value::Object(b)) => {
+            for (key, value) in a {
+                match b.get(key) {
+                    Some(other) => differences(child(key), value, other, out),
+                    None => out.push((child(key), value.to_string(), "absent".to_owned())),
+                }
+            }
+            for (key, value) in b.iter().filter(|(k, _)| !a.contains_key(*k)) {
+                out.push((child(key), "absent".to_owned(), value.to_string()));
+            }
+        }
+        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                differences(format!("{path}[{i}]"), x, y, out);
+            }
+        }
+        (a, b) if a == b => {}
+        (a, b) => out.push((path, a.to_string(), b.to_string())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Recording;
+    use reference::EventKind;
+    use scenario::Scenario;
+
+    #[test]
+    fn a_finished_recording_gives_back_its_scenario_records_and_run_record() {
+        let dir = std::env::temp_dir().join(format!("flotilla-replay-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("a temporary folder");
+        let path = dir.join("run.mcap");
+        let scenario = Scenario::from_toml_str(
+            include_str!("../../../scenarios/consensus-six.toml"),
+            "consensus-six.toml",
+        )
+        .expect("a shipped scenario");
+        let mut recording = Recording::create(&path, &scenario).expect("create");
+        let samples: Vec<Sample> = (0..5)
+            .map(|tick| Sample {
+                agent: AgentId::new(2).expect("nonzero"),
+                tick,
+                time: tick as f64 * 0.1 + 1e-17,
+                xi: vec![1.0 / 3.0 + tick as f64, -0.1],
+                vehicle: None,
+            })
+            .collect();
+        for s in &samples {
+            recording.telemetry(s, None).expect("telemetry");
+        }
+        let events = vec![Event {
+            time: 0.0,
+            tick: 0,
+            kind: EventKind::Start { agents: 6 },
+        }];
+        recording.event(&events[0]).expect("event");
+        let lives = vec![vec![AgentTiming::default()]; 6];
+        let run = RunData {
+            scenario: &scenario,
+            samples: &samples,
+            events: &events,
+            detections: &[],
+            counters: Counters {
+                sent: 7,
+                ..Counters::default()
+            },
+            wall_seconds: 1.5,
+            timings: Timings::Launched {
+                lives: &lives,
+                run_seconds: 1.25,
+            },
+            reference: None,
+            end: RunEnd::Interrupted { signal: "SIGINT" },
+        };
+        recording.finish(Some(&run)).expect("finish");
+        let back = Replayed::read(&std::fs::read(&path).expect("read")).expect("a run");
+        assert_eq!(back.samples, samples, "numbers exactly as recorded");
+        assert_eq!(back.events, events);
+        assert_eq!(back.record, RunRecord::of(&run));
+        assert_eq!(back.end(), RunEnd::Interrupted { signal: "SIGINT" });
+        assert_eq!(
+            Scenario::from_toml_str(&back.scenario_toml, "run.mcap")
+                .expect("the resolved scenario"),
+            scenario
+        );
+        std::fs::remove_dir_all(&dir).expect("clean up");
+    }
+
+    #[test]
+    fn json_differences_name_every_changed_added_and_removed_value() {
+        let a = serde_json::json!({"a": {"b": [1, 2, 3], "c": true}, "d": 1});
+        let b = serde_json::json!({"a": {"b": [1, 5, 3], "c": true}, "e": 1});
+        assert_eq!(
+            json_differences(&a, &b),
+            vec![
+                ("a.b[1]".to_owned(), "2".to_owned(), "5".to_owned()),
+                ("d".to_owned(), "1".to_owned(), "absent".to_owned()),
+                ("e".to_owned(), "absent".to_owned(), "1".to_owned()),
+            ]
+        );
+        assert!(json_differences(&a, &a).is_empty());
+    }
+
+    #[test]
+    fn a_recording_without_its_run_record_or_not_mcap_is_refused() {
+        assert!(matches!(
+            Replayed::read(b"not an mcap file"),
+            Err(ReplayError::Mcap(_))
+        ));
+        let dir = std::env::temp_dir().join(format!("flotilla-replay-cut-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("a temporary folder");
+        let path = dir.join("run.mcap");
+        let scenario = Scenario::from_toml_str(
+            include_str!("../../../scenarios/consensus-six.toml"),
+            "consensus-six.toml",
+        )
+        .expect("a shipped scenario");
+        Recording::create(&path, &scenario)
+            .expect("create")
+            .finish(None)
+            .expect("finish");
+        assert!(matches!(
+            Replayed::read(&std::fs::read(&path).expect("read")),
+            Err(ReplayError::NoRunRecord)
+        ));
+        std::fs::remove_dir_all(&dir).expect("clean up");
+    }
+}
