@@ -180,3 +180,65 @@ fn a_launch_and_a_simulate_record_every_row_and_event_in_run_mcap_and_replay_to_
         "{not_a_run:?}"
     );
 }
+
+/// Unmounts a file system when dropped.
+struct Unmount(std::path::PathBuf);
+
+impl Drop for Unmount {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount").arg(&self.0).status();
+        let _ = std::fs::remove_dir(&self.0);
+    }
+}
+
+#[test]
+fn a_full_disk_stops_the_run_at_once_and_an_unusable_folder_before_it_starts() {
+    let scenario = repo("tests/fixtures/launch-kill.toml");
+    let scenario = scenario.to_str().expect("utf-8 path");
+    // A run folder under a regular file cannot be made: said before anything starts.
+    let file = fresh_dir("recording-not-a-folder");
+    std::fs::write(&file, "a file").expect("write a file");
+    let under_a_file = file.join("run");
+    let refused = run(&[
+        "launch",
+        scenario,
+        "--out",
+        under_a_file.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(refused.code(), 3, "{refused:?}");
+    assert!(
+        refused.stderr.contains(&*file.to_string_lossy()),
+        "{refused:?}"
+    );
+    std::fs::remove_file(&file).expect("clean up");
+
+    // A disk that fills mid-run: a 512 KiB tmpfs (the test machines run as root).
+    let mount = fresh_dir("recording-full-disk");
+    std::fs::create_dir_all(&mount).expect("a mount point");
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=512k", "flotilla-full-disk"])
+        .arg(&mount)
+        .status()
+        .expect("run mount");
+    assert!(mounted.success(), "mounting a tmpfs needs root");
+    let _unmount = Unmount(mount.clone());
+    let out = mount.join("run");
+    let full = run(&[
+        "launch",
+        scenario,
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(full.code(), 3, "{full:?}");
+    assert!(
+        full.stderr.contains("run.mcap") && full.stderr.contains("No space left on device"),
+        "the error names the file and the cause: {full:?}"
+    );
+    assert!(
+        !out.join("summary.json").exists(),
+        "no summary of a run that stopped"
+    );
+    assert_no_process_left(&out);
+}

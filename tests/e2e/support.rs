@@ -15,9 +15,14 @@ use serde_json::Value;
 /// How long any single wait may take before the test fails as hung.
 pub const HANG_GUARD: Duration = Duration::from_secs(240);
 
-/// The binary under test.
+/// The binary under test: this build's, or the one `FLOTILLA_E2E_BINARY` names (to measure
+/// another build with the same tests).
 pub fn flotilla() -> &'static str {
-    env!("CARGO_BIN_EXE_flotilla")
+    static BINARY: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    BINARY.get_or_init(|| {
+        std::env::var("FLOTILLA_E2E_BINARY")
+            .unwrap_or_else(|_| env!("CARGO_BIN_EXE_flotilla").to_owned())
+    })
 }
 
 /// The repository root (scenario files are given relative to it).

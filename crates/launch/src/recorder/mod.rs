@@ -64,11 +64,13 @@ impl Recorder {
                 // the liveliness change that reports its death.
                 let sample = tokio::select! {
                     biased;
+                    // States first: an agent publishes its last state before its last
+                    // telemetry, so once the telemetry is complete every state has been applied.
+                    Some(s) = next_state(&mut state_messages) => Ok(s),
                     Some(s) = telemetry.recv() => Ok(s),
                     Some(s) = status.recv() => Ok(s),
                     Some(s) = events.recv() => Ok(s),
                     Some(s) = commands.recv() => Ok(s),
-                    Some(s) = next_state(&mut state_messages) => Ok(s),
                     Some(a) = alive.recv() => Err(a),
                     else => break,
                 };
@@ -81,12 +83,13 @@ impl Recorder {
                     }
                     // Apply whatever else is already buffered under the same lock.
                     for _ in 0..256 {
-                        let next = telemetry
-                            .try_recv()
+                        let next = state_messages
+                            .as_mut()
+                            .and_then(|s| s.try_recv())
+                            .or_else(|| telemetry.try_recv())
                             .or_else(|| status.try_recv())
                             .or_else(|| events.try_recv())
-                            .or_else(|| commands.try_recv())
-                            .or_else(|| state_messages.as_mut().and_then(|s| s.try_recv()));
+                            .or_else(|| commands.try_recv());
                         match next {
                             Some(s) => state.apply_sample(&s.key, &s.payload, now),
                             None => break,
