@@ -94,6 +94,9 @@ pub enum LaunchError {
     /// The launcher's own session failed (subscribing, publishing a command …).
     #[error("the launcher's Zenoh session failed")]
     Transport(#[from] TransportError),
+    /// The run's processes do not fit on this machine (nothing was started).
+    #[error(transparent)]
+    DoesNotFit(#[from] crate::resources::DoesNotFit),
     /// The live view could not start.
     #[error(transparent)]
     Live(#[from] crate::live::LiveError),
@@ -239,6 +242,7 @@ impl LaunchError {
                 | LaunchError::Certificates(transport::tls::TlsError::Missing { .. })
                 | LaunchError::Folder(record::RecordError::NotEmpty(_))
                 | LaunchError::Live(_)
+                | LaunchError::DoesNotFit(_)
         )
     }
 }

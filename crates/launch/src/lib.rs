@@ -34,6 +34,7 @@ pub mod live;
 mod orchestrate;
 pub mod progress;
 pub mod recorder;
+pub mod resources;
 pub mod router;
 pub mod run_id;
 mod signals;
@@ -216,6 +217,18 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         &options.security,
     )?;
     external::check(&options.scenario, &options.external)?;
+    let local = options
+        .scenario
+        .topology
+        .agents
+        .saturating_sub(options.external.len())
+        + 1;
+    let needs = resources::Needs {
+        processes: local as u64,
+    };
+    if let Some(refused) = resources::Limits::of_this_machine(needs.descriptors()).refuse(needs) {
+        return Err(LaunchError::DoesNotFit(refused));
+    }
     let folder = RunFolder::create(&options.run_folder)?;
     let scenario_file =
         std::path::absolute(folder.path().join("scenario.toml")).map_err(|source| {
