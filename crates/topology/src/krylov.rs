@@ -19,6 +19,14 @@
 //! one is the extreme one and the result is exact (to the Arnoldi tolerance). The certificate
 //! assumes, as every Krylov method does, that the start vector is not deficient in any
 //! eigendirection: it is a fixed pseudo-random vector.
+//!
+//! **Real spectra.** With symmetric links G is similar to a symmetric matrix
+//! ([`Generator::has_real_spectrum`]): every eigenvalue is real, in [−2g, 0]. Then the eigenvalue
+//! nearest zero is also the slowest, and those not found have −λ = |λ| ≥ R: they lie in
+//! [−2g, −R], where |1 + tλ| ≤ max(|1 − tR|, |1 − 2tg|). The rate is settled by the first
+//! converged Ritz value (for a ring, λ₂(L) = 2 − 2cos(2π/n), after 8 or 16 vectors instead of
+//! the O(√n) eigenvalues the disc argument needs), and the factor as soon as
+//! |1 − 2tg| is no larger than the best found.
 
 use nalgebra::{Complex, DMatrix, Schur};
 use rand::{RngExt, SeedableRng};
@@ -58,6 +66,8 @@ pub(crate) struct NearZero {
     radius: f64,
     /// g = max |G_ii|, the Gershgorin radius.
     gershgorin: f64,
+    /// Whether G's spectrum is known to be real ([`Generator::has_real_spectrum`]).
+    real: bool,
 }
 
 /// A quantity known to lie in `lower..=upper`; exact when the two meet.
@@ -82,6 +92,7 @@ impl NearZero {
             eigenvalues,
             radius: f64::INFINITY,
             gershgorin,
+            real: false,
         }
     }
 
@@ -104,9 +115,12 @@ impl NearZero {
             .iter()
             .map(|l| -l.re)
             .fold(f64::INFINITY, f64::min);
-        let unfound = match self.radius.is_finite() {
-            true => self.radius * self.radius / (2.0 * self.gershgorin),
-            false => f64::INFINITY,
+        let unfound = match (self.radius.is_finite(), self.real) {
+            (false, _) => f64::INFINITY,
+            // Real and not found: λ ≤ −R.
+            (true, true) => self.radius,
+            // In the disc and not found: −Re λ ≥ |λ|²/2g ≥ R²/2g.
+            (true, false) => self.radius * self.radius / (2.0 * self.gershgorin),
         };
         match found.is_finite() || unfound.is_finite() {
             true => Some(Bounds {
@@ -129,6 +143,9 @@ impl NearZero {
         let g = self.gershgorin;
         let unfound = if !self.radius.is_finite() {
             f64::NEG_INFINITY
+        } else if self.real {
+            // Real and not found: λ in [−2g, −R], |1 + tλ| largest at an end.
+            (1.0 - t * self.radius).abs().max((1.0 - 2.0 * t * g).abs())
         } else if t * g <= 1.0 {
             (1.0 - t * self.radius * self.radius * (1.0 - t * g) / g)
                 .max(0.0)
@@ -161,6 +178,7 @@ pub(crate) fn near_zero_spectrum(
 ) -> Result<NearZero, AnalysisError> {
     let n = generator.size();
     let gershgorin = generator.largest_diagonal();
+    let real = generator.has_real_spectrum();
     let dim = n.saturating_sub(1);
     if dim == 0 {
         return Ok(NearZero::complete(Vec::new(), gershgorin));
@@ -209,7 +227,7 @@ pub(crate) fn near_zero_spectrum(
             let h = hessenberg.view((0, 0), (steps, steps)).into_owned();
             let residual_scale = if exhausted { 0.0 } else { beta };
             let found = converged_ritz_values(&h, residual_scale, exhausted)?;
-            let near = NearZero::from_ritz(found, exhausted, gershgorin);
+            let near = NearZero::from_ritz(found, exhausted, gershgorin, real);
             if exhausted || steps == max_steps || enough(&near) {
                 return Ok(near);
             }
@@ -220,6 +238,7 @@ pub(crate) fn near_zero_spectrum(
         eigenvalues: Vec::new(),
         radius: 0.0,
         gershgorin,
+        real,
     })
 }
 
@@ -227,12 +246,17 @@ impl NearZero {
     /// From the converged Ritz values θ of G⁻¹ (largest modulus first): λ = 1/θ. Every
     /// eigenvalue of G lies in the disc |λ + g| ≤ g (it holds each Gershgorin disc
     /// |λ + g_i| ≤ g_i); a Ritz value outside it is an artefact of rounding on a badly
-    /// non-normal matrix and is dropped.
-    fn from_ritz(ritz: Vec<Complex<f64>>, exhausted: bool, gershgorin: f64) -> Self {
+    /// non-normal matrix and is dropped. On a `real` spectrum the imaginary part of λ is
+    /// rounding and is dropped too.
+    fn from_ritz(ritz: Vec<Complex<f64>>, exhausted: bool, gershgorin: f64, real: bool) -> Self {
         let centre = Complex::new(gershgorin, 0.0);
         let eigenvalues: Vec<Complex<f64>> = ritz
             .iter()
             .map(|t| t.inv())
+            .map(|l| match real {
+                true => Complex::new(l.re, 0.0),
+                false => l,
+            })
             .filter(|l| (l + centre).norm() <= gershgorin * (1.0 + GERSHGORIN_SLACK))
             .collect();
         let radius = match (exhausted, eigenvalues.last()) {
@@ -244,7 +268,14 @@ impl NearZero {
             eigenvalues,
             radius,
             gershgorin,
+            real,
         }
+    }
+
+    /// Whether G's spectrum is known to be real (then the certificate needs no margin: see the
+    /// module documentation).
+    pub(crate) fn is_real(&self) -> bool {
+        self.real
     }
 }
 
@@ -395,6 +426,7 @@ mod tests {
             eigenvalues: vec![Complex::new(-1.0, 0.0)],
             radius: 1.0,
             gershgorin: 2.0,
+            real: false,
         };
         let rate = near.rate_bounds().unwrap();
         assert_eq!((rate.lower, rate.upper), (0.25, 1.0));
@@ -405,6 +437,49 @@ mod tests {
         assert!((factor.upper - 0.96f64.sqrt()).abs() < 1e-15);
         // tg > 1: only the Gershgorin reach 2tg − 1.
         assert!((near.factor_bounds(1.0).unwrap().upper - 3.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_real_spectrum_needs_no_margin() {
+        // Found λ = −1 only, the others real in [−2g, −1] = [−4, −1].
+        let near = NearZero {
+            eigenvalues: vec![Complex::new(-1.0, 0.0)],
+            radius: 1.0,
+            gershgorin: 2.0,
+            real: true,
+        };
+        let rate = near.rate_bounds().unwrap();
+        assert_eq!((rate.lower, rate.upper), (1.0, 1.0));
+        // t = 0.1: found |1 − 0.1| = 0.9, unfound ≤ max(|1 − 0.1|, |1 − 0.4|) = 0.9.
+        let factor = near.factor_bounds(0.1).unwrap();
+        assert!(factor.is_exact(), "{factor:?}");
+        assert!((factor.upper - 0.9).abs() < 1e-15);
+        // t = 0.6: found 0.4, the far end |1 − 2.4| = 1.4 may be there.
+        let factor = near.factor_bounds(0.6).unwrap();
+        assert!((factor.lower - 0.4).abs() < 1e-15);
+        assert!((factor.upper - 1.4).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_bidirectional_ring_stops_at_its_algebraic_connectivity() {
+        let n = 3000;
+        let g = Digraph::bidirectional_ring(n, 1.0).unwrap();
+        let generator = Generator::continuous(&g);
+        assert!(generator.has_real_spectrum());
+        let near = near_zero_spectrum(&generator, 0, &ring_nu(n), |z| {
+            z.rate_bounds().is_some_and(|b| b.is_exact())
+        })
+        .unwrap();
+        // L's eigenvalues 2 − 2cos(2πk/n); the first check point already settles k = 1.
+        let closed = 2.0 - 2.0 * (2.0 * PI / n as f64).cos();
+        let rate = near.rate_bounds().unwrap();
+        assert!(rate.is_exact());
+        assert!(
+            (rate.upper - closed).abs() < 1e-8 * closed,
+            "{rate:?} vs {closed}"
+        );
+        assert!(near.eigenvalues().len() < 16, "{:?}", near.eigenvalues());
+        assert!(!Generator::continuous(&Digraph::ring(n, 1.0).unwrap()).has_real_spectrum());
     }
 
     #[test]

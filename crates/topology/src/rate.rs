@@ -12,7 +12,10 @@
 //! and other graphs with small separators). Only those eigenvalues set the rate, and a
 //! Gershgorin argument tells whether the ones found include the extreme one: then the result
 //! is [`Certainty::Exact`] (to the Arnoldi tolerance); otherwise it is a rigorous bound, a
-//! lower bound on a rate or an upper bound on a factor, and says so.
+//! lower bound on a rate or an upper bound on a factor, and says so. With symmetric links
+//! (σ_ij = σ_ji, an undirected graph) the spectrum is real and the eigenvalue nearest zero is
+//! the slowest: the first converged Ritz value settles the rate (8 or 16 Krylov vectors for
+//! bidirectional rings of 300 to 30,000 agents, where the disc argument needs O(√n)).
 
 use nalgebra::{Complex, DMatrix, Schur};
 use serde::Serialize;
@@ -38,9 +41,11 @@ pub const DENSE_LIMIT: usize = 256;
 /// Iteration limit for nalgebra's Schur decomposition.
 const SCHUR_MAX_ITERATIONS: usize = 10_000;
 
-/// The sparse continuous spectrum keeps extending its Arnoldi basis until the eigenvalues found
-/// certify the rate with this margin: R² ≥ margin · 2g · min(−Re λ). A margin of 4 also
-/// certifies the forward-Euler factor of every step with hγ·g ≤ 3/4.
+/// The sparse continuous spectrum of a graph with a complex spectrum keeps extending its Arnoldi
+/// basis until the eigenvalues found certify the rate with this margin:
+/// R² ≥ margin · 2g · min(−Re λ). A margin of 4 also certifies the forward-Euler factor of every
+/// step with hγ·g ≤ 3/4. On a real spectrum (symmetric links) the slowest eigenvalue found
+/// certifies the rate, and the factor of every step with hγ(2g + |λ|) ≤ 2.
 const RATE_CERTIFICATE_MARGIN: f64 = 4.0;
 
 /// The eigenvalues of a square matrix through nalgebra's real Schur form.
@@ -68,7 +73,8 @@ pub enum SpectrumMethod {
 #[serde(rename_all = "snake_case")]
 pub enum Certainty {
     /// Computed from the eigenvalue that sets it (dense Schur, or converged Arnoldi Ritz values
-    /// certified by the Gershgorin argument to contain the extreme one).
+    /// certified by the Gershgorin argument, or by a real spectrum, to contain the extreme
+    /// one).
     Exact,
     /// The true value is at least this (a rate).
     LowerBound,
@@ -204,9 +210,13 @@ impl ContinuousSpectrum {
         let generator = Generator::continuous(graph);
         let nu = sparse_left_null_vector(&generator, roots)?;
         let near = near_zero_spectrum(&generator, roots[0], &nu, |z| {
-            z.rate_bounds().is_some_and(|b| {
-                z.radius() * z.radius() / (2.0 * generator.largest_diagonal())
-                    >= RATE_CERTIFICATE_MARGIN * b.upper
+            z.rate_bounds().is_some_and(|b| match z.is_real() {
+                // Every unfound eigenvalue is real and beyond the radius: no margin to gain.
+                true => b.is_exact(),
+                false => {
+                    z.radius() * z.radius() / (2.0 * generator.largest_diagonal())
+                        >= RATE_CERTIFICATE_MARGIN * b.upper
+                }
             })
         })?;
         let mut eigenvalues = vec![zero];
@@ -443,8 +453,11 @@ impl DiscreteSpectrum {
         };
         let generator = Generator::discrete(graph, &totals);
         let nu = sparse_left_null_vector(&generator, roots)?;
-        let near = near_zero_spectrum(&generator, roots[0], &nu, |z| {
-            z.factor_bounds(1.0).is_some_and(|b| b.is_exact())
+        // On a real spectrum more eigenvalues cannot settle the SLEM once the slowest is found:
+        // the bound left, |1 − 2g|, comes from the far end of the spectrum.
+        let near = near_zero_spectrum(&generator, roots[0], &nu, |z| match z.is_real() {
+            true => z.rate_bounds().is_some_and(|b| b.is_exact()),
+            false => z.factor_bounds(1.0).is_some_and(|b| b.is_exact()),
         })?;
         let mut eigenvalues = vec![one];
         let mut others: Vec<Complex<f64>> = near.eigenvalues().iter().map(|l| one + l).collect();

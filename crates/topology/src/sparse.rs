@@ -26,6 +26,8 @@ pub(crate) struct Generator {
     values: Vec<f64>,
     /// G_ii = −Σ_j G_ij (≤ 0).
     diagonal: Vec<f64>,
+    /// Whether every link j → i has a link i → j of the same weight (σ_ij = σ_ji).
+    symmetric_links: bool,
 }
 
 impl Generator {
@@ -57,11 +59,16 @@ impl Generator {
             diagonal.push(-total);
             row_start.push(columns.len());
         }
+        let symmetric_links = graph
+            .edges()
+            .iter()
+            .all(|e| graph.weight(e.to, e.from) == Some(e.weight));
         Self {
             row_start,
             columns,
             values,
             diagonal,
+            symmetric_links,
         }
     }
 
@@ -88,6 +95,14 @@ impl Generator {
     /// |G_ii| (the off-diagonal row sum), so in the disc |λ + g| ≤ g for g = this value.
     pub(crate) fn largest_diagonal(&self) -> f64 {
         self.diagonal.iter().fold(0.0, |m, d| m.max(d.abs()))
+    }
+
+    /// Whether every eigenvalue of G is real. Both generators are G = diag(r)·K with r > 0
+    /// (r = 1 for C, r_i = 1/s_i for D − I) and K_ij = σ_ij off the diagonal, K_ii = −Σ_j σ_ij;
+    /// with symmetric links K is symmetric, and G is similar to the symmetric
+    /// diag(r)^½ K diag(r)^½, so its spectrum is real (and in [−2g, 0] by Gershgorin).
+    pub(crate) fn has_real_spectrum(&self) -> bool {
+        self.symmetric_links
     }
 
     /// y = G x.

@@ -526,3 +526,68 @@ proptest! {
         );
     }
 }
+
+/// A random undirected graph on n in 50..300 agents: a random spanning tree (agent i > 0 hears
+/// a random earlier agent) and a few random chords, each link both ways with one weight in
+/// [0.1, 3]; and random self weights α_ii in [0.1, 3] for D (3.2).
+fn undirected_graph() -> impl Strategy<Value = (Digraph, Vec<f64>)> {
+    (50usize..300, 0usize..40, any::<u64>()).prop_map(|(n, chords, seed)| {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut links: Vec<(usize, usize)> = (1..n).map(|i| (rng.random_range(0..i), i)).collect();
+        for _ in 0..chords {
+            links.push((rng.random_range(0..n), rng.random_range(0..n)));
+        }
+        let mut seen = std::collections::HashSet::new();
+        links.retain(|&(a, b)| a != b && seen.insert((a.min(b), a.max(b))));
+        let edges = links.into_iter().flat_map(|(a, b)| {
+            let weight = rng.random_range(0.1..3.0);
+            [
+                Edge {
+                    from: a,
+                    to: b,
+                    weight,
+                },
+                Edge {
+                    from: b,
+                    to: a,
+                    weight,
+                },
+            ]
+        });
+        let graph = Digraph::new(n, edges.collect::<Vec<_>>()).unwrap();
+        let own = (0..n).map(|_| rng.random_range(0.1..3.0)).collect();
+        (graph, own)
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+
+    /// With symmetric links the sparse path stops at the first converged Ritz value (a real
+    /// spectrum: the eigenvalue nearest zero is the slowest). On undirected graphs of 50–300
+    /// agents its rate is exact and equals the dense one to 1e-8 (relative); the Euler factor
+    /// and the SLEM equal the dense ones to 1e-10 when exact and lie on their side when bounds.
+    #[test]
+    fn the_real_spectrum_path_agrees_with_the_dense_one_on_undirected_graphs(
+        (g, own) in undirected_graph(),
+        h in 0.005..0.5f64,
+    ) {
+        let dense = ContinuousSpectrum::dense(&g).unwrap();
+        let sparse = ContinuousSpectrum::sparse(&g).unwrap();
+        prop_assert_eq!((sparse.zero_count(), dense.zero_count()), (1, 1));
+        let exact = dense.rate(1.0).unwrap();
+        let r = sparse.rate_estimate(1.0).unwrap();
+        prop_assert_eq!(r.certainty, Certainty::Exact);
+        prop_assert!(agrees(r, exact, 1e-8), "rate {:?} vs {}", r, exact);
+        prop_assert!(sparse.nonzero().iter().all(|l| l.im == 0.0));
+        let exact = dense.euler_factor(1.0, h).unwrap();
+        let f = sparse.euler_factor_estimate(1.0, h).unwrap();
+        prop_assert!(agrees(f, exact, 1e-10), "factor {:?} vs {}", f, exact);
+        let dense = DiscreteSpectrum::dense(&g, &own).unwrap();
+        let sparse = DiscreteSpectrum::sparse(&g, &own).unwrap();
+        let exact = dense.slem().unwrap();
+        let s = sparse.slem_estimate().unwrap();
+        prop_assert!(agrees(s, exact, 1e-10), "SLEM {:?} vs {}", s, exact);
+    }
+}
