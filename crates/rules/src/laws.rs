@@ -93,7 +93,6 @@ pub fn build_law(
     if agent.index() >= agents {
         return Err(LawError::NoSuchAgent { agent, agents });
     }
-    let schedule = Schedule::of(scenario);
     let dt = scenario.run.dt;
     match &scenario.agents {
         Agents::Consensus { law, uavs } => match (law, uavs) {
@@ -119,7 +118,14 @@ pub fn build_law(
                 Ok(Box::new(instantiation_agent(v, agent, resumed)?))
             }
         },
-        Agents::Formation(f) => Ok(Box::new(spacecraft_agent(f, agent, resumed, &schedule)?)),
+        // Only formations need the schedule; it is O(N) to build, and the reference builds
+        // every agent's law.
+        Agents::Formation(f) => Ok(Box::new(spacecraft_agent(
+            f,
+            agent,
+            resumed,
+            &Schedule::of(scenario),
+        )?)),
         Agents::Study(study) => match &study.kind {
             StudyKind::Satisficing(s) => {
                 if s.noise.is_some() {
