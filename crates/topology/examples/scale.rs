@@ -1,6 +1,6 @@
 //! Times the whole fixed-graph analysis (spanning tree, ν, predicted equilibrium, rate, sampled
-//! factor) of directed rings of 1,000 and 10,000 agents, for both schemes, and prints the
-//! ratio. Run in release: `cargo run --release -p topology --example scale`.
+//! factor) of directed and bidirectional rings of 1,000 and 10,000 agents, for both schemes, and
+//! prints the ratio. Run in release: `cargo run --release -p topology --example scale`.
 //!
 //! The analysis of graphs above `DENSE_LIMIT` agents is sparse (grounded LU and shift-invert
 //! Arnoldi), so the 10,000-agent ring should take about ten times the 1,000-agent one.
@@ -50,35 +50,50 @@ fn main() {
             report.spectrum_method
         );
     }
-    for (name, scheme) in [
-        ("continuous, γ = 1", Scheme::Continuous { gamma: 1.0 }),
-        ("discrete, α_ii = 1", Scheme::Discrete { self_weight: 1.0 }),
-    ] {
-        let mut times = Vec::new();
-        for n in [1_000usize, 10_000] {
-            let ring = match Digraph::ring(n, 1.0) {
-                Ok(g) => g,
-                Err(e) => panic!("ring of {n}: {e}"),
-            };
-            let (secs, report) = time_analysis(&ring, scheme, 5);
-            // Closed forms: C = −L with L's eigenvalues 1 − e^{2πik/n}, so the rate is
-            // γ(1 − cos 2π/n); D = (I + P)/2 has eigenvalues (1 + e^{2πik/n})/2, SLEM cos(π/n).
-            let theta = 2.0 * std::f64::consts::PI / n as f64;
-            let closed_form = match scheme {
-                Scheme::Continuous { gamma } => gamma * (1.0 - theta.cos()),
-                Scheme::Discrete { .. } => -(theta / 2.0).cos().ln() / DT,
-            };
-            println!(
-                "{name}: ring of {n:>6}: {:>9.3} ms; rate {:.6e} /s ({:?}; closed form {:.6e}), \
-                 {} eigenvalues computed",
-                secs * 1e3,
-                report.convergence_rate.unwrap_or(f64::NAN),
-                report.convergence_rate_certainty,
-                closed_form,
-                report.eigenvalues.len(),
-            );
-            times.push(secs);
+    for (kind, bidirectional) in [("directed", false), ("bidirectional", true)] {
+        for (scheme_name, scheme) in [
+            ("continuous, γ = 1", Scheme::Continuous { gamma: 1.0 }),
+            ("discrete, α_ii = 1", Scheme::Discrete { self_weight: 1.0 }),
+        ] {
+            compare_sizes(&format!("{kind} {scheme_name}"), bidirectional, scheme);
         }
-        println!("{name}: 10,000 / 1,000 = {:.2}", times[1] / times[0]);
     }
+}
+
+/// Times the rings of 1,000 and 10,000 agents and prints their rates against the closed forms.
+fn compare_sizes(name: &str, bidirectional: bool, scheme: Scheme) {
+    let mut times = Vec::new();
+    for n in [1_000usize, 10_000] {
+        let ring = match bidirectional {
+            true => Digraph::bidirectional_ring(n, 1.0),
+            false => Digraph::ring(n, 1.0),
+        };
+        let ring = match ring {
+            Ok(g) => g,
+            Err(e) => panic!("ring of {n}: {e}"),
+        };
+        let (secs, report) = time_analysis(&ring, scheme, 5);
+        // Closed forms, θ = 2π/n. Directed: C = −L with L's eigenvalues 1 − e^{ikθ}, so the
+        // rate is γ(1 − cos θ); D = (I + P)/2 has eigenvalues (1 + e^{ikθ})/2, SLEM cos(θ/2).
+        // Bidirectional: L's eigenvalues 2 − 2cos kθ, rate γ(2 − 2cos θ); D = (I + P + Pᵀ)/3
+        // has eigenvalues (1 + 2cos kθ)/3 ≥ −1/3, SLEM (1 + 2cos θ)/3.
+        let theta = 2.0 * std::f64::consts::PI / n as f64;
+        let closed_form = match (scheme, bidirectional) {
+            (Scheme::Continuous { gamma }, false) => gamma * (1.0 - theta.cos()),
+            (Scheme::Continuous { gamma }, true) => gamma * (2.0 - 2.0 * theta.cos()),
+            (Scheme::Discrete { .. }, false) => -(theta / 2.0).cos().ln() / DT,
+            (Scheme::Discrete { .. }, true) => -((1.0 + 2.0 * theta.cos()) / 3.0).ln() / DT,
+        };
+        println!(
+            "{name}: ring of {n:>6}: {:>9.3} ms; rate {:.6e} /s ({:?}; closed form {:.6e}), \
+             {} eigenvalues computed",
+            secs * 1e3,
+            report.convergence_rate.unwrap_or(f64::NAN),
+            report.convergence_rate_certainty,
+            closed_form,
+            report.eigenvalues.len(),
+        );
+        times.push(secs);
+    }
+    println!("{name}: 10,000 / 1,000 = {:.2}", times[1] / times[0]);
 }
