@@ -107,3 +107,33 @@ fn a_run_too_long_to_hold_is_refused_with_the_limit_named() {
         finished.stderr
     );
 }
+
+#[test]
+fn a_launch_that_cannot_fit_on_this_machine_is_refused_before_anything_starts() {
+    // 100,000 processes of about 17 MiB each: 1.7 TB, more than any machine this runs on.
+    let dir = fresh_dir("does-not-fit");
+    let initial = vec!["0.5"; 100_000].join(", ");
+    let scenario = write_scenario(
+        &dir,
+        "huge.toml",
+        &format!(
+            "name = \"huge\"\n[run]\nduration = 0.01\n[topology]\nkind = \"bidirectional-ring\"\nagents = 100000\n[consensus]\ninitial = [{initial}]\n"
+        ),
+    );
+    let out = dir.join("run");
+    let finished = run(&[
+        "launch",
+        scenario.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(finished.code(), 2, "{finished:?}");
+    assert!(
+        finished.stderr.contains("100001 processes do not fit")
+            && finished.stderr.contains("MemAvailable")
+            && finished.stderr.contains("agents fit"),
+        "{}",
+        finished.stderr
+    );
+    assert!(!out.exists(), "no run folder, no process: nothing started");
+}

@@ -75,8 +75,16 @@ fn a_slow_watcher_on_everything_changes_nothing_in_a_stepped_run() {
         session.close().await.expect("close");
     });
 
-    assert_same_run_files(&alone, &watched_dir);
     let received = received.load(Ordering::Relaxed);
+    let ratio = watched.elapsed.as_secs_f64() / unwatched.elapsed.as_secs_f64();
+    eprintln!(
+        "consensus-six stepped: {:.2} s without a watcher, {:.2} s with one spending {} ms per message ({received} messages received, {} of them not watch keys): {ratio:.2}×",
+        unwatched.elapsed.as_secs_f64(),
+        watched.elapsed.as_secs_f64(),
+        SLOW_WATCHER_WORK.as_millis(),
+        foreign.load(Ordering::Relaxed)
+    );
+    assert_same_run_files(&alone, &watched_dir);
     assert!(
         received > 0,
         "the watcher received what the launcher records"
@@ -85,13 +93,6 @@ fn a_slow_watcher_on_everything_changes_nothing_in_a_stepped_run() {
         foreign.load(Ordering::Relaxed),
         0,
         "a watcher on flotilla/** sees only the watch keys"
-    );
-    let ratio = watched.elapsed.as_secs_f64() / unwatched.elapsed.as_secs_f64();
-    eprintln!(
-        "consensus-six stepped: {:.2} s without a watcher, {:.2} s with one spending {} ms per message ({received} messages received): {ratio:.2}×",
-        unwatched.elapsed.as_secs_f64(),
-        watched.elapsed.as_secs_f64(),
-        SLOW_WATCHER_WORK.as_millis()
     );
 }
 
