@@ -93,6 +93,15 @@ fn two_launches_of_a_formation_are_identical() {
     let (first, _) = launch_and_compare("formation-twice-a", &text, 1);
     let (second, _) = launch_and_compare("formation-twice-b", &text, 1);
     assert_same_run_files(&first, &second);
+    // run.mcap: every spacecraft record also as a Foxglove transform and scene update.
+    let counts = crate::recording::messages_per_topic(&first);
+    let (rows, _) = crate::recording::rows_and_events(&first);
+    assert_eq!(
+        counts.get("/flotilla/transforms"),
+        Some(&rows),
+        "{counts:?}"
+    );
+    assert_eq!(counts.get("/flotilla/scene"), Some(&rows), "{counts:?}");
 }
 
 #[test]

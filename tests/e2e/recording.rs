@@ -61,9 +61,9 @@ pub fn rows_and_events(dir: &Path) -> (usize, usize) {
     (rows, events(dir).len())
 }
 
-/// `run.mcap` of a run folder is finished, holds every channel with its JSON schema, one
-/// telemetry message (and one transform and scene update) per row of `telemetry.csv`, one event
-/// per line of `events.jsonl`, and statuses when `statuses` (a launch; `simulate` has none).
+/// `run.mcap` of a run folder of information-only agents is finished, holds every channel with
+/// its JSON schema, one telemetry message per row of `telemetry.csv`, one event per line of
+/// `events.jsonl`, and statuses when `statuses` (a launch; `simulate` has none).
 pub fn assert_complete_recording(dir: &Path, statuses: bool) {
     let expected: Vec<(String, String, String)> = [
         ("/flotilla/decisions", "flotilla.Decision"),
@@ -81,14 +81,8 @@ pub fn assert_complete_recording(dir: &Path, statuses: bool) {
     let (rows, events) = rows_and_events(dir);
     assert_eq!(counts.get("/flotilla/telemetry"), Some(&rows), "{counts:?}");
     assert_eq!(counts.get("/flotilla/events"), Some(&events), "{counts:?}");
-    // Every record of these runs has a pose (ξ drawn as a point): one transform and one scene
-    // update each.
-    assert_eq!(
-        counts.get("/flotilla/transforms"),
-        Some(&rows),
-        "{counts:?}"
-    );
-    assert_eq!(counts.get("/flotilla/scene"), Some(&rows), "{counts:?}");
+    // Information-only agents have no pose (formation.rs checks a vehicle run's).
+    assert_eq!(counts.get("/flotilla/transforms"), None, "{counts:?}");
     assert_eq!(
         counts.get("/flotilla/status").is_some_and(|n| *n > 0),
         statuses,

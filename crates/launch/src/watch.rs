@@ -3,6 +3,8 @@
 //! *drop*. A watcher that falls behind loses messages; it never holds up the run, whose own
 //! messages live under the verbatim chunk `@members` that no wildcard matches.
 
+use std::time::{Duration, Instant};
+
 use transport::{PublishOptions, Publisher, Transport, TransportError};
 use wire::keys::{self, RunId};
 
@@ -11,38 +13,63 @@ pub fn channel_of(topic: &str) -> &str {
     topic.rsplit('/').next().unwrap_or(topic)
 }
 
-/// Republishes the recording on the watch keys.
+/// How often a watch key asks the router whether anyone subscribes to it: a watcher that
+/// subscribes mid-run is served from then on, at most this much later.
+const MATCHING_CHECK: Duration = Duration::from_millis(250);
+
+/// One watch key's publisher, and whether someone was subscribed when last asked.
+struct WatchKey {
+    topic: &'static str,
+    publisher: Publisher,
+    watched: bool,
+    checked: Option<Instant>,
+}
+
+/// Republishes the recording on the watch keys, while someone subscribes to them.
 pub struct WatchTap {
-    publishers: Vec<(&'static str, Publisher)>,
+    keys: Vec<WatchKey>,
     failures: u64,
 }
 
 impl WatchTap {
     /// Declares one publisher per recording channel.
     pub fn declare(transport: &dyn Transport, run: &RunId) -> Result<Self, TransportError> {
-        let publishers = record::CHANNELS
+        let keys = record::CHANNELS
             .iter()
             .map(|(topic, _, _)| {
                 let key = keys::watch(run, channel_of(topic));
                 transport
                     .declare_publisher(&key, PublishOptions::WATCH)
-                    .map(|p| (*topic, p))
+                    .map(|publisher| WatchKey {
+                        topic,
+                        publisher,
+                        watched: false,
+                        checked: None,
+                    })
             })
             .collect::<Result<_, _>>()?;
-        Ok(Self {
-            publishers,
-            failures: 0,
-        })
+        Ok(Self { keys, failures: 0 })
     }
 }
 
 impl record::Tap for WatchTap {
     fn message(&mut self, topic: &'static str, _log_time_ns: u64, json: &[u8]) {
-        let Some((_, publisher)) = self.publishers.iter().find(|(t, _)| *t == topic) else {
+        let Some(key) = self.keys.iter_mut().find(|k| k.topic == topic) else {
             return;
         };
+        let now = Instant::now();
+        if key
+            .checked
+            .is_none_or(|at| now.duration_since(at) >= MATCHING_CHECK)
+        {
+            key.watched = key.publisher.has_subscribers().unwrap_or(true);
+            key.checked = Some(now);
+        }
+        if !key.watched {
+            return;
+        }
         // A watcher's loss is not the run's: note the first failure, never stop the run.
-        if let Err(e) = publisher.put(json.to_vec()) {
+        if let Err(e) = key.publisher.put(json.to_vec()) {
             if self.failures == 0 {
                 tracing::warn!("publishing for watchers failed (the run goes on): {e}");
             }

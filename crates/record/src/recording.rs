@@ -134,7 +134,7 @@ pub struct Recording {
     channels: Channels,
     sequence: u32,
     path: PathBuf,
-    body: Body,
+    body: Option<Body>,
     taps: Vec<Box<dyn Tap>>,
 }
 
@@ -219,11 +219,15 @@ impl Recording {
             vehicle: sample.vehicle.as_ref(),
         };
         self.write(TELEMETRY_CHANNEL, sample.time, wall, &entry)?;
-        if let Some(pose) = self.body.pose(sample) {
+        if let Some(pose) = self.body.and_then(|b| b.pose(sample)) {
             let transforms = scene::transforms(sample, &pose);
             self.write(TRANSFORMS_CHANNEL, sample.time, wall, &transforms)?;
-            let update = scene::scene(sample, &pose, scene::size(self.body));
-            self.write(SCENE_CHANNEL, sample.time, wall, &update)?;
+            self.write(
+                SCENE_CHANNEL,
+                sample.time,
+                wall,
+                &scene::scene(sample, &pose),
+            )?;
         }
         Ok(())
     }

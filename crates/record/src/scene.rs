@@ -3,14 +3,13 @@
 //! `foxglove.SceneUpdate` (a sphere and a heading arrow for agent i in frame `world`), JSON
 //! encoded with JSON schemas of the fields used (the names are Foxglove's well-known schemas).
 //!
-//! Where a vehicle is, is one rule ([`Body::of`]): a spacecraft (Sec. 4.2) at `r_i` with
+//! Where a vehicle is, is one rule ([`Body::pose`]): a spacecraft (Sec. 4.2) at `r_i` with
 //! attitude `q_i`; a planar vehicle (the UAVs of Sec. 5.2, the robots of Sec. 4.3) at `(x, y, 0)`
-//! heading `ψ`; an agent without a vehicle at its information state `ξ_i` (its first three
-//! components as x, y, z).
+//! heading `ψ`. Information-only agents have no pose.
 
 use reference::Sample;
 use scenario::{Agents, Scenario};
-use serde_json::{Value, json};
+use serde::Serialize;
 
 /// The transforms channel's topic.
 pub const TRANSFORMS: &str = "/flotilla/transforms";
@@ -20,62 +19,53 @@ pub const SCENE: &str = "/flotilla/scene";
 pub(crate) const TRANSFORMS_SCHEMA: &str = r##"{"title":"foxglove.FrameTransforms","type":"object","properties":{"transforms":{"type":"array","items":{"type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"parent_frame_id":{"type":"string"},"child_frame_id":{"type":"string"},"translation":{"$ref":"#/$defs/vector3"},"rotation":{"$ref":"#/$defs/quaternion"}}}}},"$defs":{"vector3":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},"quaternion":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}}}}"##;
 pub(crate) const SCENE_SCHEMA: &str = r#"{"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array","items":{"type":"object"}},"entities":{"type":"array","items":{"type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"frame_locked":{"type":"boolean"},"spheres":{"type":"array","items":{"type":"object"}},"arrows":{"type":"array","items":{"type":"object"}},"texts":{"type":"array","items":{"type":"object"}}}}}}}"#;
 
-/// How a scenario's agents sit in space.
+/// How a scenario's vehicles sit in space.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Body {
     /// A rigid spacecraft: state `[r, v, q (x, y, z, w), ω]` (Sec. 4.2.3).
     Spacecraft,
     /// A vehicle in the plane: state `[x, y, ψ, …]` (UAVs, unicycle robots).
     Planar,
-    /// No vehicle: the information state ξᵢ is drawn as a point.
-    Point,
 }
 
-/// A pose in the `world` frame: position (m, or ξ's units) and attitude quaternion
-/// `[x, y, z, w]`.
+/// A pose in the `world` frame: position (m) and attitude quaternion `[x, y, z, w]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
-    /// Position.
+    /// Position, m.
     pub position: [f64; 3],
     /// Attitude, unit quaternion `[x, y, z, w]`.
     pub orientation: [f64; 4],
 }
 
 impl Body {
-    /// The body of a scenario's agents.
+    /// The body of a scenario's vehicles; `None` for information-only agents, which have no
+    /// place in space.
     ///
     /// ```
     /// let s = scenario::Scenario::from_toml_str(include_str!("../../../scenarios/consensus-six.toml"), "consensus-six.toml").unwrap();
-    /// assert_eq!(record::scene::Body::of(&s), record::scene::Body::Point);
+    /// assert_eq!(record::scene::Body::of(&s), None);
     /// ```
-    pub fn of(scenario: &Scenario) -> Self {
+    pub fn of(scenario: &Scenario) -> Option<Self> {
         match &scenario.agents {
-            Agents::Formation(_) => Body::Spacecraft,
-            Agents::Consensus { uavs: Some(_), .. } | Agents::Study(_) => Body::Planar,
-            Agents::Consensus { uavs: None, .. } => Body::Point,
+            Agents::Formation(_) => Some(Body::Spacecraft),
+            Agents::Consensus { uavs: Some(_), .. } | Agents::Study(_) => Some(Body::Planar),
+            Agents::Consensus { uavs: None, .. } => None,
         }
     }
 
-    /// Where the agent of `sample` is, if its record says (a vehicle record that is too short,
-    /// or not finite, gives `None`).
+    /// Where the vehicle of `sample` is, if its record says (a missing, short or non-finite
+    /// vehicle record gives `None`).
     pub fn pose(self, sample: &Sample) -> Option<Pose> {
-        let state = sample.vehicle.as_ref().map(|v| v.state.as_slice());
+        let state = sample.vehicle.as_ref()?.state.as_slice();
         let pose = match (self, state) {
-            (Body::Spacecraft, Some(&[x, y, z, _, _, _, qx, qy, qz, qw, ..])) => Pose {
+            (Body::Spacecraft, &[x, y, z, _, _, _, qx, qy, qz, qw, ..]) => Pose {
                 position: [x, y, z],
                 orientation: [qx, qy, qz, qw],
             },
-            (Body::Planar, Some(&[x, y, heading, ..])) => Pose {
+            (Body::Planar, &[x, y, heading, ..]) => Pose {
                 position: [x, y, 0.0],
                 orientation: [0.0, 0.0, (heading / 2.0).sin(), (heading / 2.0).cos()],
             },
-            (Body::Point, _) | (_, None) if !sample.xi.is_empty() => {
-                let at = |c: usize| sample.xi.get(c).copied().unwrap_or(0.0);
-                Pose {
-                    position: [at(0), at(1), at(2)],
-                    orientation: [0.0, 0.0, 0.0, 1.0],
-                }
-            }
             _ => return None,
         };
         let finite = pose
@@ -87,62 +77,202 @@ impl Body {
     }
 }
 
-fn stamp(time: f64) -> Value {
-    let nanos = if time.is_finite() && time > 0.0 {
-        (time * 1e9).round() as u64
-    } else {
-        0
-    };
-    json!({ "sec": nanos / 1_000_000_000, "nsec": nanos % 1_000_000_000 })
+#[derive(Serialize)]
+struct Time {
+    sec: u64,
+    nsec: u64,
+}
+
+impl Time {
+    fn of(seconds: f64) -> Self {
+        let nanos = if seconds.is_finite() && seconds > 0.0 {
+            (seconds * 1e9).round() as u64
+        } else {
+            0
+        };
+        Self {
+            sec: nanos / 1_000_000_000,
+            nsec: nanos % 1_000_000_000,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct Vector3 {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+#[derive(Serialize)]
+struct Quaternion {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+#[derive(Serialize)]
+struct Color {
+    r: f64,
+    g: f64,
+    b: f64,
+    a: f64,
+}
+
+#[derive(Serialize)]
+struct Place {
+    position: Vector3,
+    orientation: Quaternion,
+}
+
+impl Place {
+    fn of(pose: &Pose) -> Self {
+        let [x, y, z] = pose.position;
+        let [qx, qy, qz, qw] = pose.orientation;
+        Self {
+            position: Vector3 { x, y, z },
+            orientation: Quaternion {
+                x: qx,
+                y: qy,
+                z: qz,
+                w: qw,
+            },
+        }
+    }
+}
+
+/// `foxglove.FrameTransforms`.
+#[derive(Serialize)]
+pub struct Transforms {
+    transforms: [Transform; 1],
+}
+
+#[derive(Serialize)]
+struct Transform {
+    timestamp: Time,
+    parent_frame_id: &'static str,
+    child_frame_id: String,
+    translation: Vector3,
+    rotation: Quaternion,
+}
+
+/// `foxglove.SceneUpdate`.
+#[derive(Serialize)]
+pub struct SceneUpdate {
+    deletions: [(); 0],
+    entities: [Entity; 1],
+}
+
+#[derive(Serialize)]
+struct Entity {
+    timestamp: Time,
+    frame_id: &'static str,
+    id: String,
+    lifetime: Time,
+    frame_locked: bool,
+    spheres: [Sphere; 1],
+    arrows: [Arrow; 1],
+    texts: [Text; 1],
+}
+
+#[derive(Serialize)]
+struct Sphere {
+    pose: Place,
+    size: Vector3,
+    color: Color,
+}
+
+#[derive(Serialize)]
+struct Arrow {
+    pose: Place,
+    shaft_length: f64,
+    shaft_diameter: f64,
+    head_length: f64,
+    head_diameter: f64,
+    color: Color,
+}
+
+#[derive(Serialize)]
+struct Text {
+    pose: Place,
+    billboard: bool,
+    font_size: f64,
+    scale_invariant: bool,
+    color: Color,
+    text: String,
 }
 
 fn frame(sample: &Sample) -> String {
     format!("agent-{}", sample.agent)
 }
 
-/// The `foxglove.FrameTransforms` of one record: `world` → `agent-<i>`.
-pub fn transforms(sample: &Sample, pose: &Pose) -> Value {
-    let [x, y, z] = pose.position;
-    let [qx, qy, qz, qw] = pose.orientation;
-    json!({ "transforms": [{
-        "timestamp": stamp(sample.time),
-        "parent_frame_id": "world",
-        "child_frame_id": frame(sample),
-        "translation": { "x": x, "y": y, "z": z },
-        "rotation": { "x": qx, "y": qy, "z": qz, "w": qw },
-    }]})
-}
-
-/// The `foxglove.SceneUpdate` of one record: agent i's sphere, heading arrow and label,
-/// replacing the previous ones (same entity id).
-pub fn scene(sample: &Sample, pose: &Pose, size: f64) -> Value {
-    let [x, y, z] = pose.position;
-    let [qx, qy, qz, qw] = pose.orientation;
-    let place = json!({
-        "position": { "x": x, "y": y, "z": z },
-        "orientation": { "x": qx, "y": qy, "z": qz, "w": qw },
-    });
+fn color(sample: &Sample) -> Color {
     let hue = f64::from(sample.agent.get() % 8) / 8.0;
-    let color = json!({ "r": 0.2 + 0.8 * hue, "g": 0.6, "b": 1.0 - 0.8 * hue, "a": 1.0 });
-    json!({ "deletions": [], "entities": [{
-        "timestamp": stamp(sample.time),
-        "frame_id": "world",
-        "id": frame(sample),
-        "lifetime": { "sec": 0, "nsec": 0 },
-        "frame_locked": false,
-        "spheres": [{ "pose": place, "size": { "x": size, "y": size, "z": size }, "color": color }],
-        "arrows": [{ "pose": place, "shaft_length": 1.5 * size, "shaft_diameter": 0.15 * size,
-            "head_length": 0.5 * size, "head_diameter": 0.35 * size, "color": color }],
-        "texts": [{ "pose": place, "billboard": true, "font_size": 14.0, "scale_invariant": true,
-            "color": { "r": 1.0, "g": 1.0, "b": 1.0, "a": 1.0 }, "text": sample.agent.to_string() }],
-    }]})
+    Color {
+        r: 0.2 + 0.8 * hue,
+        g: 0.6,
+        b: 1.0 - 0.8 * hue,
+        a: 1.0,
+    }
 }
 
-/// The size of a drawn agent: 1 m for vehicles, 0.05 of ξ's units for points.
-pub fn size(body: Body) -> f64 {
-    match body {
-        Body::Spacecraft | Body::Planar => 1.0,
-        Body::Point => 0.05,
+/// The `foxglove.FrameTransforms` of one record: `world` → `agent-<i>`.
+pub fn transforms(sample: &Sample, pose: &Pose) -> Transforms {
+    let place = Place::of(pose);
+    Transforms {
+        transforms: [Transform {
+            timestamp: Time::of(sample.time),
+            parent_frame_id: "world",
+            child_frame_id: frame(sample),
+            translation: place.position,
+            rotation: place.orientation,
+        }],
+    }
+}
+
+/// The `foxglove.SceneUpdate` of one record: vehicle i's sphere (1 m), heading arrow and
+/// label, replacing the previous ones (same entity id).
+pub fn scene(sample: &Sample, pose: &Pose) -> SceneUpdate {
+    SceneUpdate {
+        deletions: [],
+        entities: [Entity {
+            timestamp: Time::of(sample.time),
+            frame_id: "world",
+            id: frame(sample),
+            lifetime: Time::of(0.0),
+            frame_locked: false,
+            spheres: [Sphere {
+                pose: Place::of(pose),
+                size: Vector3 {
+                    x: 1.0,
+                    y: 1.0,
+                    z: 1.0,
+                },
+                color: color(sample),
+            }],
+            arrows: [Arrow {
+                pose: Place::of(pose),
+                shaft_length: 1.5,
+                shaft_diameter: 0.15,
+                head_length: 0.5,
+                head_diameter: 0.35,
+                color: color(sample),
+            }],
+            texts: [Text {
+                pose: Place::of(pose),
+                billboard: true,
+                font_size: 14.0,
+                scale_invariant: true,
+                color: Color {
+                    r: 1.0,
+                    g: 1.0,
+                    b: 1.0,
+                    a: 1.0,
+                },
+                text: sample.agent.to_string(),
+            }],
+        }],
     }
 }
 
@@ -151,12 +281,12 @@ mod tests {
     use super::*;
     use wire::{AgentId, VehicleSample};
 
-    fn sample(xi: Vec<f64>, state: Option<Vec<f64>>) -> Sample {
+    fn sample(state: Option<Vec<f64>>) -> Sample {
         Sample {
             agent: AgentId::new(3).expect("nonzero"),
             tick: 10,
             time: 1.25,
-            xi,
+            xi: vec![0.5],
             vehicle: state.map(|state| VehicleSample {
                 state,
                 desired: Vec::new(),
@@ -173,42 +303,40 @@ mod tests {
         let mut spacecraft = vec![1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.6, 0.8];
         spacecraft.extend([0.0; 3]);
         let pose = Body::Spacecraft
-            .pose(&sample(vec![0.0; 12], Some(spacecraft)))
+            .pose(&sample(Some(spacecraft)))
             .expect("a pose");
         assert_eq!(pose.position, [1.0, 2.0, 3.0]);
         assert_eq!(pose.orientation, [0.0, 0.0, 0.6, 0.8]);
         let heading = std::f64::consts::FRAC_PI_2;
         let pose = Body::Planar
-            .pose(&sample(vec![0.5], Some(vec![4.0, -1.0, heading, 2.0])))
+            .pose(&sample(Some(vec![4.0, -1.0, heading, 2.0])))
             .expect("a pose");
         assert_eq!(pose.position, [4.0, -1.0, 0.0]);
         assert!((pose.orientation[2] - (heading / 2.0).sin()).abs() < 1e-15);
-        let pose = Body::Point
-            .pose(&sample(vec![0.25, 0.75], None))
-            .expect("a pose");
-        assert_eq!(pose.position, [0.25, 0.75, 0.0]);
     }
 
     #[test]
-    fn short_or_non_finite_records_have_no_pose() {
+    fn missing_short_or_non_finite_records_have_no_pose() {
+        assert_eq!(Body::Spacecraft.pose(&sample(Some(vec![1.0; 5]))), None);
+        assert_eq!(Body::Planar.pose(&sample(None)), None);
         assert_eq!(
-            Body::Spacecraft.pose(&sample(vec![], Some(vec![1.0; 5]))),
+            Body::Planar.pose(&sample(Some(vec![f64::NAN, 0.0, 0.0]))),
             None
         );
-        assert_eq!(Body::Point.pose(&sample(vec![f64::NAN], None)), None);
-        assert_eq!(Body::Point.pose(&sample(vec![], None)), None);
     }
 
     #[test]
     fn the_messages_name_the_agent_frame_and_time() {
-        let s = sample(vec![0.25, 0.75], None);
-        let pose = Body::Point.pose(&s).expect("a pose");
-        let t = transforms(&s, &pose);
+        let s = sample(Some(vec![0.25, 0.75, 0.0]));
+        let pose = Body::Planar.pose(&s).expect("a pose");
+        let t = serde_json::to_value(transforms(&s, &pose)).expect("JSON");
         assert_eq!(t["transforms"][0]["child_frame_id"], "agent-3");
         assert_eq!(t["transforms"][0]["timestamp"]["sec"], 1);
         assert_eq!(t["transforms"][0]["timestamp"]["nsec"], 250_000_000);
-        let u = scene(&s, &pose, size(Body::Point));
+        let u = serde_json::to_value(scene(&s, &pose)).expect("JSON");
         assert_eq!(u["entities"][0]["id"], "agent-3");
+        assert_eq!(u["entities"][0]["deletions"], serde_json::Value::Null);
+        assert_eq!(u["deletions"], serde_json::json!([]));
         assert_eq!(
             u["entities"][0]["spheres"][0]["pose"]["position"]["y"],
             0.75
