@@ -504,7 +504,7 @@ mod tests {
             .iter()
             .filter(|(t, _)| t == scene::TRANSFORMS)
             .count();
-        assert_eq!(transforms, 300, "a pose for every telemetry record");
+        assert_eq!(transforms, 0, "information-only agents have no pose");
         let attachments: Vec<String> = mcap::read::LinearReader::new(&bytes)
             .expect("an MCAP file")
             .filter_map(|r| match r.expect("a record") {
