@@ -297,17 +297,22 @@ mod tests {
     use reference::EventKind;
     use scenario::Scenario;
 
-    #[test]
-    fn a_finished_recording_gives_back_its_scenario_records_and_run_record() {
-        let dir = std::env::temp_dir().join(format!("flotilla-replay-{}", std::process::id()));
+    /// A fresh folder's `run.mcap` path, and the shipped six-agent scenario.
+    fn fresh(name: &str) -> (std::path::PathBuf, std::path::PathBuf, Scenario) {
+        let dir = std::env::temp_dir().join(format!("flotilla-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("a temporary folder");
-        let path = dir.join("run.mcap");
         let scenario = Scenario::from_toml_str(
             include_str!("../../../scenarios/consensus-six.toml"),
             "consensus-six.toml",
         )
         .expect("a shipped scenario");
+        (dir.join("run.mcap"), dir, scenario)
+    }
+
+    #[test]
+    fn a_finished_recording_gives_back_its_scenario_records_and_run_record() {
+        let (path, dir, scenario) = fresh("replay");
         let mut recording = Recording::create(&path, &scenario).expect("create");
         let samples: Vec<Sample> = (0..5)
             .map(|tick| Sample {
@@ -380,15 +385,7 @@ mod tests {
             Replayed::read(b"not an mcap file"),
             Err(ReplayError::Mcap(_))
         ));
-        let dir = std::env::temp_dir().join(format!("flotilla-replay-cut-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("a temporary folder");
-        let path = dir.join("run.mcap");
-        let scenario = Scenario::from_toml_str(
-            include_str!("../../../scenarios/consensus-six.toml"),
-            "consensus-six.toml",
-        )
-        .expect("a shipped scenario");
+        let (path, dir, scenario) = fresh("replay-cut");
         Recording::create(&path, &scenario)
             .expect("create")
             .finish(None)
