@@ -52,7 +52,7 @@ pub fn run(folder: &Path) -> Result<Outcome, Failure> {
         scenario: &scenario,
         samples: &replayed.samples,
         events: &replayed.events,
-        detections: &replayed.detections,
+        detections: &replayed.record.detections,
         counters: replayed.record.counters,
         wall_seconds: replayed.record.wall_seconds,
         timings: replayed.timings(),

@@ -26,7 +26,7 @@ use std::time::Duration;
 use reference::{Event, Sample};
 use scenario::Scenario;
 use serde::Serialize;
-use wire::{Counters, Decision, Phase, Sender, VehicleSample};
+use wire::{Counters, Decision, Phase, Sender};
 
 use crate::scene::{self, Body};
 
@@ -105,16 +105,6 @@ pub struct StatusEntry {
 
 fn sender_name<S: serde::Serializer>(sender: &Sender, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(&sender.to_string())
-}
-
-#[derive(Serialize)]
-struct TelemetryEntry<'a> {
-    time: f64,
-    tick: u64,
-    agent: u32,
-    xi: &'a [f64],
-    #[serde(skip_serializing_if = "Option::is_none")]
-    vehicle: Option<&'a VehicleSample>,
 }
 
 /// The channel ids of one recording, in the order of [`CHANNELS`].
@@ -211,14 +201,7 @@ impl Recording {
         sample: &Sample,
         wall: Option<Duration>,
     ) -> Result<(), RecordingError> {
-        let entry = TelemetryEntry {
-            time: sample.time,
-            tick: sample.tick,
-            agent: sample.agent.get(),
-            xi: &sample.xi,
-            vehicle: sample.vehicle.as_ref(),
-        };
-        self.write(TELEMETRY_CHANNEL, sample.time, wall, &entry)?;
+        self.write(TELEMETRY_CHANNEL, sample.time, wall, sample)?;
         if let Some(pose) = self.body.and_then(|b| b.pose(sample)) {
             let transforms = scene::transforms(sample, &pose);
             self.write(TRANSFORMS_CHANNEL, sample.time, wall, &transforms)?;

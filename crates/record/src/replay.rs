@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use reference::{Detection, Event, Sample};
 use serde::{Deserialize, Serialize};
 use wire::AgentTiming;
-use wire::{AgentId, Counters, VehicleSample};
+use wire::Counters;
 
 use crate::recording::{EVENTS, TELEMETRY};
 use crate::{RunData, RunEnd, Timings};
@@ -23,7 +23,7 @@ pub const RUN_METADATA: &str = "flotilla.run";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// How long each kill took to be detected.
-    pub detections: Vec<DetectionRecord>,
+    pub detections: Vec<Detection>,
     /// Message counters of the whole run.
     pub counters: Counters,
     /// Wall-clock seconds the run took.
@@ -35,17 +35,6 @@ pub struct RunRecord {
     pub compared_with_reference: bool,
     /// The signal that stopped an incomplete run.
     pub interrupted_by: Option<String>,
-}
-
-/// A [`Detection`] as recorded.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct DetectionRecord {
-    /// The killed agent (1-based).
-    pub agent: AgentId,
-    /// The tick of the kill.
-    pub tick: u64,
-    /// Wall seconds from the kill to its detection.
-    pub after_s: f64,
 }
 
 /// [`Timings`] as recorded.
@@ -67,15 +56,7 @@ impl RunRecord {
     /// The record of a run.
     pub fn of(run: &RunData<'_>) -> Self {
         Self {
-            detections: run
-                .detections
-                .iter()
-                .map(|d| DetectionRecord {
-                    agent: d.agent,
-                    tick: d.tick,
-                    after_s: d.after_s,
-                })
-                .collect(),
+            detections: run.detections.to_vec(),
             counters: run.counters,
             wall_seconds: run.wall_seconds,
             timings: match run.timings {
@@ -132,18 +113,6 @@ pub struct Replayed {
     pub events: Vec<Event>,
     /// The rest of what the summary is computed from.
     pub record: RunRecord,
-    /// The kills' detections, as the summary takes them.
-    pub detections: Vec<Detection>,
-}
-
-#[derive(Deserialize)]
-struct TelemetryEntry {
-    time: f64,
-    tick: u64,
-    agent: AgentId,
-    xi: Vec<f64>,
-    #[serde(default)]
-    vehicle: Option<VehicleSample>,
 }
 
 impl Replayed {
@@ -173,15 +142,10 @@ impl Replayed {
                 Record::Message { header, data } => {
                     match topics.get(&header.channel_id).map(String::as_str) {
                         Some(TELEMETRY) => {
-                            let t: TelemetryEntry = serde_json::from_slice(&data)
-                                .map_err(malformed("telemetry message"))?;
-                            samples.push(Sample {
-                                agent: t.agent,
-                                tick: t.tick,
-                                time: t.time,
-                                xi: t.xi,
-                                vehicle: t.vehicle,
-                            });
+                            samples.push(
+                                serde_json::from_slice(&data)
+                                    .map_err(malformed("telemetry message"))?,
+                            );
                         }
                         Some(EVENTS) => {
                             events.push(
@@ -196,21 +160,11 @@ impl Replayed {
             }
         }
         let record = record.ok_or(ReplayError::NoRunRecord)?;
-        let detections = record
-            .detections
-            .iter()
-            .map(|d| Detection {
-                agent: d.agent,
-                tick: d.tick,
-                after_s: d.after_s,
-            })
-            .collect();
         Ok(Self {
             scenario_toml: scenario_toml.ok_or(ReplayError::NoScenario)?,
             samples,
             events,
             record,
-            detections,
         })
     }
 
@@ -316,7 +270,7 @@ mod tests {
         let mut recording = Recording::create(&path, &scenario).expect("create");
         let samples: Vec<Sample> = (0..5)
             .map(|tick| Sample {
-                agent: AgentId::new(2).expect("nonzero"),
+                agent: wire::AgentId::new(2).expect("nonzero"),
                 tick,
                 time: tick as f64 * 0.1 + 1e-17,
                 xi: vec![1.0 / 3.0 + tick as f64, -0.1],

@@ -9,8 +9,9 @@
 use serde::{Deserialize, Serialize};
 use wire::{AgentId, VehicleSample};
 
-/// One agent's record at one control update (a row of `telemetry.csv`).
-#[derive(Debug, Clone, PartialEq)]
+/// One agent's record at one control update (a row of `telemetry.csv`; as JSON, a message of
+/// `run.mcap`'s telemetry channel).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// The agent.
     pub agent: AgentId,
@@ -21,6 +22,7 @@ pub struct Sample {
     /// The agent's information state ξᵢ.
     pub xi: Vec<f64>,
     /// The vehicle's record, for vehicle scenarios.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle: Option<VehicleSample>,
 }
 
@@ -97,7 +99,7 @@ pub enum EventKind {
 
 /// How long the survivors took to notice a kill: from the kill to the last survivor's report,
 /// in wall seconds (0 in the reference, where everyone knows at once).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Detection {
     /// The killed agent.
     pub agent: AgentId,
