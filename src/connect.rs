@@ -20,11 +20,13 @@ pub fn runtime() -> Result<tokio::runtime::Runtime, Failure> {
 }
 
 /// The runtime of an agent, supervisor or bench peer: multi-thread (Zenoh panics under the
-/// current-thread scheduler) with one worker, since the process runs one loop.
+/// current-thread scheduler) with one worker, since the process runs one loop, and timers only:
+/// these processes do no I/O through tokio (Zenoh runs its own runtimes), so the worker parks
+/// on a condition variable instead of polling an I/O driver on every wake.
 pub fn small_runtime() -> Result<tokio::runtime::Runtime, Failure> {
     tokio::runtime::Builder::new_multi_thread()
         .worker_threads(1)
-        .enable_all()
+        .enable_time()
         .build()
         .context("cannot start the tokio runtime")
         .or_runtime()

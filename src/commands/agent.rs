@@ -54,8 +54,12 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
             }
             scenario::Mode::Stepped => Arc::new(client),
         };
-        let report = agent::run(config, transport)
+        // On the runtime's worker, beside the tasks that forward what Zenoh delivers: a
+        // message then wakes the loop without a second thread switch.
+        let report = tokio::spawn(agent::run(config, transport))
             .await
+            .context("the agent's loop panicked")
+            .or_runtime()?
             .with_context(|| format!("agent {id} failed"))
             .or_runtime()?;
         tracing::info!(agent = id, tick = report.last_tick, "finished");

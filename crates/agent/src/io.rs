@@ -4,13 +4,16 @@
 //! Every inbound frame passes `wire::accept` (decode, version, run id, sender = key, finite
 //! numbers); a refused frame is counted and logged, never applied (docs/PROTOCOL.md §6).
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use tokio::sync::mpsc::{UnboundedReceiver, UnboundedSender, unbounded_channel};
 use tokio::task::JoinHandle;
-use transport::{LivelinessToken, PublishOptions, Publisher, Queryable, Transport, TransportError};
+use transport::{
+    Alive, Delivery, LivelinessToken, PublishOptions, Publisher, Queryable, Subscriber, Transport,
+    TransportError,
+};
 use wire::keys::{self, KeyKind, RunId};
 use wire::{
     AgentEvent, AgentId, AgentTiming, Command, Counters, Expected, Header, Measures, Message,
@@ -53,10 +56,14 @@ pub enum Signal {
     Supervisor(bool),
 }
 
+/// At most this many keys keep their parsed [`Expected`]: the run's own keys are a few per
+/// agent, and a flood of other keys matching a wildcard must not grow the map.
+const EXPECTED_KEYS_KEPT: usize = 4096;
+
 /// Raw inbound items before checking.
 enum Raw {
-    Frame { key: String, payload: Vec<u8> },
-    Alive { key: String, alive: bool },
+    Frame(Delivery),
+    Alive(Alive),
 }
 
 /// The agent's publishers and merged inbound stream.
@@ -64,8 +71,15 @@ pub struct Io {
     transport: Arc<dyn Transport>,
     run: RunId,
     me: AgentId,
-    raw_tx: UnboundedSender<Raw>,
-    raw_rx: UnboundedReceiver<Raw>,
+    /// Every subscription delivers here, straight from the transport's receive path.
+    frames_tx: UnboundedSender<Delivery>,
+    frames_rx: UnboundedReceiver<Delivery>,
+    /// Liveliness changes, forwarded by one task per watch.
+    alive_tx: UnboundedSender<Alive>,
+    alive_rx: UnboundedReceiver<Alive>,
+    subscribers: Vec<Subscriber>,
+    /// What each key a frame arrived on expects of it (the key parsed once, not per frame).
+    expected: HashMap<String, Expected>,
     state: Publisher,
     telemetry: Publisher,
     status: Publisher,
@@ -114,9 +128,13 @@ impl Io {
                     .filter(|b| !b.is_empty())
             }),
         )?;
-        let (raw_tx, raw_rx) = unbounded_channel();
+        let (frames_tx, frames_rx) = unbounded_channel();
+        let (alive_tx, alive_rx) = unbounded_channel();
         let mut io = Self {
-            state: transport.declare_publisher(&keys::state(&run, me), express)?,
+            // States are not express: an idle link sends a lone message at once anyway, and the
+            // router can then put the two states bound for one agent in one batch (measured:
+            // express states made the stepped ring of 10 a third slower, docs/PERFORMANCE.md).
+            state: transport.declare_publisher(&keys::state(&run, me), batched)?,
             telemetry: transport.declare_publisher(&keys::telemetry(&run, me), batched)?,
             status: transport.declare_publisher(&keys::status(&run, me), express)?,
             event: transport.declare_publisher(&keys::event(&run, me), express)?,
@@ -135,8 +153,12 @@ impl Io {
             transport,
             run,
             me,
-            raw_tx,
-            raw_rx,
+            frames_tx,
+            frames_rx,
+            alive_tx,
+            alive_rx,
+            subscribers: Vec::new(),
+            expected: HashMap::new(),
         };
         for key in [
             keys::command(&io.run),
@@ -155,36 +177,19 @@ impl Io {
     }
 
     fn forward_subscription(&mut self, key_expr: &str) -> Result<(), TransportError> {
-        let mut subscription = self.transport.subscribe(key_expr)?;
-        let tx = self.raw_tx.clone();
-        self.forwarders.push(tokio::spawn(async move {
-            while let Some(sample) = subscription.recv().await {
-                if tx
-                    .send(Raw::Frame {
-                        key: sample.key,
-                        payload: sample.payload,
-                    })
-                    .is_err()
-                {
-                    break;
-                }
-            }
-        }));
+        let subscriber = self
+            .transport
+            .subscribe_into(key_expr, self.frames_tx.clone())?;
+        self.subscribers.push(subscriber);
         Ok(())
     }
 
     fn forward_liveliness(&mut self, key_expr: &str) -> Result<(), TransportError> {
         let mut watch = self.transport.watch_liveliness(key_expr)?;
-        let tx = self.raw_tx.clone();
+        let tx = self.alive_tx.clone();
         self.forwarders.push(tokio::spawn(async move {
             while let Some(change) = watch.recv().await {
-                if tx
-                    .send(Raw::Alive {
-                        key: change.key,
-                        alive: change.alive,
-                    })
-                    .is_err()
-                {
+                if tx.send(change).is_err() {
                     break;
                 }
             }
@@ -343,10 +348,13 @@ impl Io {
     pub async fn next(&mut self, timeout: Duration) -> Result<Option<Signal>, ()> {
         let deadline = tokio::time::Instant::now() + timeout;
         loop {
-            let raw = match tokio::time::timeout_at(deadline, self.raw_rx.recv()).await {
-                Err(_) => return Ok(None),
-                Ok(None) => return Err(()),
-                Ok(Some(raw)) => raw,
+            let raw = tokio::select! {
+                frame = self.frames_rx.recv() => frame.map(Raw::Frame),
+                alive = self.alive_rx.recv() => alive.map(Raw::Alive),
+                () = tokio::time::sleep_until(deadline) => return Ok(None),
+            };
+            let Some(raw) = raw else {
+                return Err(());
             };
             if let Some(signal) = self.check(raw) {
                 return Ok(Some(signal));
@@ -356,18 +364,21 @@ impl Io {
 
     /// A signal that is already waiting, without blocking.
     pub fn try_next(&mut self) -> Option<Signal> {
-        while let Ok(raw) = self.raw_rx.try_recv() {
+        loop {
+            let raw = match self.frames_rx.try_recv() {
+                Ok(frame) => Raw::Frame(frame),
+                Err(_) => Raw::Alive(self.alive_rx.try_recv().ok()?),
+            };
             if let Some(signal) = self.check(raw) {
                 return Some(signal);
             }
         }
-        None
     }
 
     /// Turns a raw item into a signal, or counts it as rejected / ignores our own echoes.
     fn check(&mut self, raw: Raw) -> Option<Signal> {
         let (key, payload) = match raw {
-            Raw::Alive { key, alive } => {
+            Raw::Alive(Alive { key, alive }) => {
                 return match keys::parse(&key).map(|k| k.kind) {
                     Some(KeyKind::AgentAlive(a)) if !alive && a != self.me => {
                         Some(Signal::AgentDied(a))
@@ -376,9 +387,17 @@ impl Io {
                     _ => None,
                 };
             }
-            Raw::Frame { key, payload } => (key, payload),
+            Raw::Frame(Delivery { key, payload }) => (key, payload),
         };
-        let message = match wire::accept(&payload, &Expected::for_key(&self.run, &key)) {
+        if !self.expected.contains_key(&key) && self.expected.len() < EXPECTED_KEYS_KEPT {
+            self.expected
+                .insert(key.clone(), Expected::for_key(&self.run, &key));
+        }
+        let accepted = match self.expected.get(&key) {
+            Some(expected) => wire::accept(&payload, expected),
+            None => wire::accept(&payload, &Expected::for_key(&self.run, &key)),
+        };
+        let message = match accepted {
             Ok(message) => message,
             Err(e) => {
                 self.counters.rejected += 1;
@@ -419,6 +438,7 @@ impl Io {
         for forwarder in &self.forwarders {
             forwarder.abort();
         }
+        drop(self.subscribers);
         drop(self.token);
         self.transport.close()
     }

@@ -39,6 +39,24 @@ const FINE_SLEEP_NS: u64 = 2_000_000;
 /// every this many updates made.
 const STATUS_EVERY_UPDATES: u64 = 10;
 
+/// What a waiting agent names in its warning or error: written only if it is shown, since
+/// every wait of every tick would format it.
+struct AwaitedState<'a> {
+    sender: AgentId,
+    stamp: u64,
+    purpose: &'a str,
+}
+
+impl std::fmt::Display for AwaitedState<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "agent {}'s state of tick {} ({})",
+            self.sender, self.stamp, self.purpose
+        )
+    }
+}
+
 /// How a run ended for this agent.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AgentReport {
@@ -420,7 +438,11 @@ impl TickLoop {
                 Ok(()) => return Ok(()),
                 Err(waiting) => waiting,
             };
-            let awaited = format!("agent {sender}'s state of tick {stamp} ({what})");
+            let awaited = AwaitedState {
+                sender,
+                stamp,
+                purpose: what,
+            };
             self.wait_once(k, &awaited, started, &mut warned).await?;
         }
     }
@@ -494,7 +516,7 @@ impl TickLoop {
         let started = std::time::Instant::now();
         let mut warned = false;
         while !done(self) {
-            self.wait_once(k, what, started, &mut warned).await?;
+            self.wait_once(k, &what, started, &mut warned).await?;
         }
         Ok(())
     }
@@ -503,7 +525,7 @@ impl TickLoop {
     async fn wait_once(
         &mut self,
         k: u64,
-        what: &str,
+        what: &(dyn std::fmt::Display + Sync),
         started: std::time::Instant,
         warned: &mut bool,
     ) -> Result<(), AgentError> {

@@ -34,6 +34,10 @@ pub const EXIT_GRACE: Duration = Duration::from_secs(30);
 /// How long the supervisor gets to send `Finish` once every agent has finished, before the
 /// launcher sends it itself.
 const SUPERVISOR_FINISH_GRACE: Duration = Duration::from_secs(10);
+/// At most this many agent processes are started and not yet connected (their liveliness
+/// token not yet seen) at any time: a thousand processes opening their sessions at once on two
+/// cores would queue at the router and time out, so the launch starts them in a rolling window.
+pub const STARTING_AT_ONCE: usize = 32;
 
 /// The settings of one launch that every child is started with.
 #[derive(Debug, Clone)]
@@ -214,14 +218,32 @@ impl<'a> Orchestrator<'a> {
         Ok(())
     }
 
-    /// Starts the supervisor, then agents 1…N but the external ones; then says how to start
-    /// those and waits for their tokens.
+    /// Starts the supervisor, then agents 1…N but the external ones, at most
+    /// [`STARTING_AT_ONCE`] of them started and not yet connected at any time; then says how to
+    /// start the external ones and waits for their tokens.
     pub async fn start_processes(&mut self) -> Result<(), LaunchError> {
         self.spawn_supervisor(false)?;
+        let mut connecting: Vec<AgentId> = Vec::new();
         for id in AgentId::all(self.scenario.topology.agents) {
-            if !self.external.contains(&id) {
-                self.spawn_agent(id, None)?;
+            if self.external.contains(&id) {
+                continue;
             }
+            if connecting.len() >= STARTING_AT_ONCE {
+                self.wait_for("agents to connect before more start", |state| {
+                    connecting.retain(|&a| !state.agent(a).is_some_and(|r| r.alive));
+                    if connecting.len() < STARTING_AT_ONCE {
+                        Ok(())
+                    } else {
+                        Err(format!(
+                            "{} agents started and not yet connected",
+                            connecting.len()
+                        ))
+                    }
+                })
+                .await?;
+            }
+            self.spawn_agent(id, None)?;
+            connecting.push(id);
         }
         if self.external.is_empty() {
             return Ok(());

@@ -113,6 +113,35 @@ impl Subscription {
     }
 }
 
+/// A subscription that delivers into a channel its caller owns
+/// ([`Transport::subscribe_into`](crate::Transport::subscribe_into)); undeclared when dropped.
+pub struct Subscriber {
+    key_expr: String,
+    _guard: Guard,
+}
+
+impl Subscriber {
+    pub(crate) fn new(key_expr: String, guard: Guard) -> Self {
+        Self {
+            key_expr,
+            _guard: guard,
+        }
+    }
+
+    /// The key expression subscribed to.
+    pub fn key_expr(&self) -> &str {
+        &self.key_expr
+    }
+}
+
+impl std::fmt::Debug for Subscriber {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Subscriber")
+            .field("key_expr", &self.key_expr)
+            .finish()
+    }
+}
+
 impl std::fmt::Debug for Subscription {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Subscription")

@@ -9,13 +9,12 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use tokio::sync::mpsc::{WeakUnboundedSender, unbounded_channel};
-use tokio::task::JoinHandle;
+use tokio::sync::mpsc::{UnboundedSender, WeakUnboundedSender};
 
 use crate::keyexpr::intersects;
 use crate::{
     BoxFuture, Delivery, LivelinessToken, LivelinessWatch, PublishOptions, Publisher, QueryHandler,
-    Queryable, Reply, Subscription, Transport, TransportError,
+    Queryable, Reply, Subscriber, Transport, TransportError,
 };
 
 /// One subscription of the wrapper: its key expression and where its deliveries go.
@@ -84,15 +83,6 @@ impl Injector {
     }
 }
 
-/// Ends the forwarding task (and so the wrapped subscription) when the subscription is dropped.
-struct AbortOnDrop(JoinHandle<()>);
-
-impl Drop for AbortOnDrop {
-    fn drop(&mut self) {
-        self.0.abort();
-    }
-}
-
 impl Transport for Injecting {
     fn declare_publisher(
         &self,
@@ -102,30 +92,23 @@ impl Transport for Injecting {
         self.inner.declare_publisher(key, options)
     }
 
-    /// Subscribes through the wrapped transport and forwards what arrives, so that injected
-    /// deliveries join the same stream. Needs a tokio runtime.
-    fn subscribe(&self, key_expr: &str) -> Result<Subscription, TransportError> {
-        let mut inner = self.inner.subscribe(key_expr)?;
-        let (sender, receiver) = unbounded_channel();
+    /// Subscribes through the wrapped transport into `inbox`, where injected deliveries join
+    /// what arrives.
+    fn subscribe_into(
+        &self,
+        key_expr: &str,
+        inbox: UnboundedSender<Delivery>,
+    ) -> Result<Subscriber, TransportError> {
+        let tap = Tap {
+            key_expr: key_expr.to_owned(),
+            sender: inbox.downgrade(),
+        };
+        let inner = self.inner.subscribe_into(key_expr, inbox)?;
         self.taps
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .push(Tap {
-                key_expr: key_expr.to_owned(),
-                sender: sender.downgrade(),
-            });
-        let task = tokio::spawn(async move {
-            while let Some(delivery) = inner.recv().await {
-                if sender.send(delivery).is_err() {
-                    break;
-                }
-            }
-        });
-        Ok(Subscription::new(
-            key_expr.to_owned(),
-            receiver,
-            Box::new(AbortOnDrop(task)),
-        ))
+            .push(tap);
+        Ok(inner)
     }
 
     fn declare_token(&self, key: &str) -> Result<LivelinessToken, TransportError> {

@@ -9,6 +9,7 @@
 //! |---|---|---|
 //! | publish | [`Transport::declare_publisher`] → [`Publisher::put`] | — |
 //! | subscribe | [`Transport::subscribe`] | [`Subscription::recv`] → [`Delivery`] |
+//! | subscribe into a shared channel | [`Transport::subscribe_into`] → [`Subscriber`] | the caller's channel |
 //! | announce "I am alive" | [`Transport::declare_token`] (gone on drop, close or death) | — |
 //! | watch who is alive | [`Transport::watch_liveliness`] (current tokens first) | [`LivelinessWatch::recv`] → [`Alive`] |
 //! | answer queries | [`Transport::declare_queryable`] | — |
@@ -21,7 +22,9 @@
 //! drop, so stepped mode never loses a message to congestion. Dropout is injected by the
 //! receiver, never by the transport. What is published for watchers uses [`Congestion::Drop`]:
 //! a slow watcher loses messages instead of slowing the run. [`PublishOptions::express`] sends
-//! at once without batching (lower latency, more packets).
+//! each message in a batch of its own; without it a message goes out at once when the link is
+//! idle and shares a batch with those written meanwhile when it is not (the client and router
+//! configurations here never hold a batch back waiting for more: `batching/time_limit` 0).
 //!
 //! Subscriptions deliver into **unbounded** channels: a Zenoh callback pushes each sample and
 //! returns at once, so a slow consumer never blocks Zenoh's receive path (a bounded FIFO would).
@@ -61,7 +64,11 @@ use std::future::Future;
 use std::pin::Pin;
 use std::time::Duration;
 
-pub use handles::{LivelinessToken, LivelinessWatch, Publisher, Queryable, Subscription};
+use tokio::sync::mpsc::UnboundedSender;
+
+pub use handles::{
+    LivelinessToken, LivelinessWatch, Publisher, Queryable, Subscriber, Subscription,
+};
 pub use inject::{Injecting, Injector};
 pub use keyexpr::{KeyExprError, check_key_expr, intersects};
 pub use memory::{MemoryHub, MemoryTransport};
@@ -213,9 +220,27 @@ pub trait Transport: Send + Sync {
         options: PublishOptions,
     ) -> Result<Publisher, TransportError>;
 
-    /// Subscribes to the key expression `key_expr` (wildcards `*` and `**` allowed).
-    /// Publications of this same session are delivered too.
-    fn subscribe(&self, key_expr: &str) -> Result<Subscription, TransportError>;
+    /// Subscribes to the key expression `key_expr` (wildcards `*` and `**` allowed), delivering
+    /// every sample into `inbox` from the transport's receive path, without a task between:
+    /// several subscriptions may share one inbox, so that one consumer waits on one channel.
+    /// Publications of this same session are delivered too. Dropping the returned handle
+    /// undeclares the subscription.
+    fn subscribe_into(
+        &self,
+        key_expr: &str,
+        inbox: UnboundedSender<Delivery>,
+    ) -> Result<Subscriber, TransportError>;
+
+    /// Subscribes to `key_expr` with a channel of its own ([`Transport::subscribe_into`]).
+    fn subscribe(&self, key_expr: &str) -> Result<Subscription, TransportError> {
+        let (inbox, receiver) = tokio::sync::mpsc::unbounded_channel();
+        let subscriber = self.subscribe_into(key_expr, inbox)?;
+        Ok(Subscription::new(
+            key_expr.to_owned(),
+            receiver,
+            Box::new(subscriber),
+        ))
+    }
 
     /// Declares a liveliness token on the concrete key `key`; it vanishes when the returned
     /// handle is dropped, the session closes, or the process dies.

@@ -19,13 +19,13 @@ use crate::handles::{Guard, PublishBackend};
 use crate::keyexpr::{check_key_expr, intersects};
 use crate::{
     Alive, BoxFuture, Delivery, LivelinessToken, LivelinessWatch, PublishOptions, Publisher,
-    QueryHandler, Queryable, Reply, Subscription, Transport, TransportError,
+    QueryHandler, Queryable, Reply, Subscriber, Transport, TransportError,
 };
 
 type SessionId = u64;
 type EntryId = u64;
 
-struct Subscriber {
+struct SubscriberEntry {
     session: SessionId,
     key_expr: String,
     sender: UnboundedSender<Delivery>,
@@ -52,7 +52,7 @@ struct Answerer {
 struct HubState {
     next_id: u64,
     live_sessions: HashSet<SessionId>,
-    subscribers: BTreeMap<EntryId, Subscriber>,
+    subscribers: BTreeMap<EntryId, SubscriberEntry>,
     watchers: BTreeMap<EntryId, Watcher>,
     tokens: BTreeMap<EntryId, Token>,
     answerers: BTreeMap<EntryId, Answerer>,
@@ -276,24 +276,26 @@ impl Transport for MemoryTransport {
         Ok(Publisher::new(key.to_owned(), Box::new(backend)))
     }
 
-    fn subscribe(&self, key_expr: &str) -> Result<Subscription, TransportError> {
+    fn subscribe_into(
+        &self,
+        key_expr: &str,
+        sender: UnboundedSender<Delivery>,
+    ) -> Result<Subscriber, TransportError> {
         check(key_expr, false)?;
-        let (sender, receiver) = unbounded_channel();
         let mut state = lock(&self.state);
         state.require_live(self.session)?;
         let id = state.next_id();
         state.subscribers.insert(
             id,
-            Subscriber {
+            SubscriberEntry {
                 session: self.session,
                 key_expr: key_expr.to_owned(),
                 sender,
             },
         );
         drop(state);
-        Ok(Subscription::new(
+        Ok(Subscriber::new(
             key_expr.to_owned(),
-            receiver,
             self.registration(Entry::Subscriber, id),
         ))
     }

@@ -9,7 +9,7 @@
 use std::path::Path;
 use std::time::Duration;
 
-use tokio::sync::mpsc::unbounded_channel;
+use tokio::sync::mpsc::{UnboundedSender, unbounded_channel};
 use zenoh::Wait;
 use zenoh::key_expr::KeyExpr;
 use zenoh::qos::CongestionControl;
@@ -20,11 +20,14 @@ use crate::handles::PublishBackend;
 use crate::keyexpr::check_key_expr;
 use crate::{
     Alive, BoxFuture, Delivery, LivelinessToken, LivelinessWatch, PublishOptions, Publisher,
-    QueryHandler, Queryable, Reply, Subscription, Transport, TransportError,
+    QueryHandler, Queryable, Reply, Subscriber, Transport, TransportError,
 };
 
 /// How long [`ZenohTransport::client`] waits for the router before giving up.
-pub const DEFAULT_CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
+pub const DEFAULT_CONNECT_TIMEOUT: Duration = Duration::from_secs(120);
+
+/// How long (ms) a transmit queue may hold a batch back while more is being written to it.
+const BATCHING_TIME_LIMIT: &str = "transport/link/tx/queue/batching/time_limit";
 
 /// A Zenoh session behind the [`Transport`] trait.
 ///
@@ -144,6 +147,7 @@ pub fn client_config(
     };
     insert(&mut config, "connect/timeout_ms", &timeout_ms)?;
     insert(&mut config, "connect/exit_on_failure", "true")?;
+    insert(&mut config, BATCHING_TIME_LIMIT, "0")?;
     insert(
         &mut config,
         "connect/retry",
@@ -202,6 +206,7 @@ pub fn router_config(listen: &[String]) -> Result<zenoh::Config, TransportError>
     insert(&mut config, "scouting/delay", "0")?;
     insert(&mut config, "transport/unicast/accept_pending", "1024")?;
     insert(&mut config, "transport/unicast/max_sessions", "4096")?;
+    insert(&mut config, BATCHING_TIME_LIMIT, "0")?;
     Ok(config)
 }
 
@@ -267,16 +272,19 @@ impl Transport for ZenohTransport {
         Ok(Publisher::new(key.to_owned(), Box::new(backend)))
     }
 
-    fn subscribe(&self, key_expr_text: &str) -> Result<Subscription, TransportError> {
+    fn subscribe_into(
+        &self,
+        key_expr_text: &str,
+        inbox: UnboundedSender<Delivery>,
+    ) -> Result<Subscriber, TransportError> {
         let ke = key_expr(key_expr_text, false)?;
         self.require_open()?;
-        let (sender, receiver) = unbounded_channel();
         let subscriber = self
             .session
             .declare_subscriber(ke)
             .callback(move |sample: zenoh::sample::Sample| {
                 if sample.kind() == SampleKind::Put {
-                    let _ = sender.send(Delivery {
+                    let _ = inbox.send(Delivery {
                         key: sample.key_expr().as_str().to_owned(),
                         payload: sample.payload().to_bytes().into_owned(),
                     });
@@ -284,9 +292,8 @@ impl Transport for ZenohTransport {
             })
             .wait()
             .map_err(|e| TransportError::zenoh(format!("subscribe to {key_expr_text}"), e))?;
-        Ok(Subscription::new(
+        Ok(Subscriber::new(
             key_expr_text.to_owned(),
-            receiver,
             Box::new(subscriber),
         ))
     }

@@ -29,6 +29,10 @@ pub struct BenchArgs {
     /// Rounds (ticks) per stepped ring.
     #[arg(long, default_value_t = 2000)]
     pub ticks: u64,
+    /// Runs of each stepped ring, Flotilla's and the baseline's in turn; the table gives the
+    /// median of each (a 2-core machine varies by about ten per cent from run to run).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
     /// Agents of the wall ring (20 Hz) whose CPU is compared.
     #[arg(long, default_value_t = 100)]
     pub wall_agents: u32,
@@ -130,6 +134,30 @@ fn state_frame_bytes(name: &str, agents: u32) -> usize {
     .len()
 }
 
+/// One stepped ring size: the medians of its runs, every run's rate, and the processes of the
+/// last run of each side.
+struct Stepped {
+    agents: u32,
+    flotilla_per_s: f64,
+    baseline_per_s: f64,
+    flotilla_runs: Vec<f64>,
+    baseline_runs: Vec<f64>,
+    payload_bytes: usize,
+    flotilla: Launched,
+    base: runs::Baseline,
+}
+
+/// The median of `values` (the mean of the middle two for an even count; NaN when empty).
+fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    match sorted.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => sorted[n / 2],
+        n => (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0,
+    }
+}
+
 /// Progress on stderr: the bench takes minutes.
 fn progress(what: &str) {
     eprintln!("bench: {what}");
@@ -163,36 +191,51 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
     let mut stepped = Vec::new();
     let mut rows = Vec::new();
     for &n in &args.agents {
-        let name = format!("ring-{n}");
-        progress(&format!(
-            "stepped ring of {n}, {} ticks: Flotilla",
-            args.ticks
-        ));
-        let flotilla = runs::launch(
-            dir,
-            &name,
-            Some(&ring_scenario(&name, n, args.ticks, false)),
-        )?;
-        let per_s = flotilla
-            .number(&["timing", "ticks_per_second"])
-            .context("summary.json has no timing.ticks_per_second")?;
-        progress(&format!("stepped ring of {n}: bare Zenoh"));
-        let payload_bytes = state_frame_bytes(&name, n);
-        let base_dir = dir.join(format!("baseline-{n}"));
-        std::fs::create_dir_all(&base_dir)?;
-        let base = runs::baseline(
-            &base_dir,
-            BaselineRing {
-                agents: n,
-                rounds: args.ticks,
-                payload_bytes,
-                period_ms: None,
-            },
-        )?;
+        // The run id is in every frame: size the baseline's payload by a run's own name.
+        let payload_bytes = state_frame_bytes(&format!("ring-{n}-1"), n);
+        let mut flotilla_rates = Vec::new();
+        let mut baseline_rates = Vec::new();
+        let mut last = None;
+        for run in 1..=args.repeat {
+            let name = format!("ring-{n}-{run}");
+            progress(&format!(
+                "stepped ring of {n}, {} ticks, run {run} of {}: Flotilla",
+                args.ticks, args.repeat
+            ));
+            let flotilla = runs::launch(
+                dir,
+                &name,
+                Some(&ring_scenario(&name, n, args.ticks, false)),
+            )?;
+            flotilla_rates.push(
+                flotilla
+                    .number(&["timing", "ticks_per_second"])
+                    .context("summary.json has no timing.ticks_per_second")?,
+            );
+            progress(&format!("stepped ring of {n}, run {run}: bare Zenoh"));
+            let base_dir = dir.join(format!("baseline-{n}-{run}"));
+            std::fs::create_dir_all(&base_dir)?;
+            let base = runs::baseline(
+                &base_dir,
+                BaselineRing {
+                    agents: n,
+                    rounds: args.ticks,
+                    payload_bytes,
+                    period_ms: None,
+                },
+            )?;
+            baseline_rates.push(base.rounds_per_s);
+            last = Some((flotilla, base));
+        }
+        let Some((flotilla, base)) = last else {
+            anyhow::bail!("no stepped run was made");
+        };
+        let per_s = median(&flotilla_rates);
+        let base_per_s = median(&baseline_rates);
         rows.push(row(
             &format!("stepped ring, {} ticks, N = {n} [ticks/s]", args.ticks),
             per_s,
-            base.rounds_per_s,
+            base_per_s,
         ));
         rows.push(row(
             &format!("  N = {n}: start-up and teardown [s]"),
@@ -205,11 +248,25 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
             base.peers.median_rss_mib,
         ));
         rows.push(row(
+            &format!("  N = {n}: of which anonymous (the process's own), median [MiB]"),
+            flotilla.agents.median_anon_mib,
+            base.peers.median_anon_mib,
+        ));
+        rows.push(row(
             &format!("  N = {n}: threads per process, most"),
             flotilla.agents.max_threads as f64,
             base.peers.max_threads as f64,
         ));
-        stepped.push((n, per_s, base.rounds_per_s, payload_bytes, flotilla, base));
+        stepped.push(Stepped {
+            agents: n,
+            flotilla_per_s: per_s,
+            baseline_per_s: base_per_s,
+            flotilla_runs: flotilla_rates,
+            baseline_runs: baseline_rates,
+            payload_bytes,
+            flotilla,
+            base,
+        });
     }
     let n = args.wall_agents;
     let ticks = (args.wall_seconds * 20.0).round() as u64;
@@ -360,7 +417,7 @@ fn write_outputs(
     dir: &Path,
     args: &BenchArgs,
     rows: &[Row],
-    stepped: &[(u32, f64, f64, usize, Launched, runs::Baseline)],
+    stepped: &[Stepped],
     wall: (&Launched, &runs::Baseline, f64, f64),
     memory: (&Launched, &Launched),
     detected_s: f64,
@@ -376,10 +433,13 @@ fn write_outputs(
     let report = json!({
         "machine": machine,
         "ticks": args.ticks,
-        "stepped": stepped.iter().map(|(n, f, b, bytes, fl, base)| json!({
-            "agents": n, "payload_bytes": bytes,
-            "flotilla_ticks_per_s": finite(*f), "baseline_rounds_per_s": finite(*b), "ratio": finite(f / b),
-            "flotilla_agent": fl.agents, "baseline_peer": base.peers,
+        "repeat": args.repeat,
+        "stepped": stepped.iter().map(|s| json!({
+            "agents": s.agents, "payload_bytes": s.payload_bytes,
+            "flotilla_ticks_per_s": finite(s.flotilla_per_s), "baseline_rounds_per_s": finite(s.baseline_per_s),
+            "ratio": finite(s.flotilla_per_s / s.baseline_per_s),
+            "flotilla_runs_ticks_per_s": s.flotilla_runs, "baseline_runs_rounds_per_s": s.baseline_runs,
+            "flotilla_agent": s.flotilla.agents, "baseline_peer": s.base.peers,
         })).collect::<Vec<_>>(),
         "wall": {
             "agents": args.wall_agents, "seconds": args.wall_seconds,
@@ -402,10 +462,10 @@ fn write_outputs(
         .with_context(|| format!("cannot write {}", path.display()))?;
     let points: Vec<record::BenchPoint> = stepped
         .iter()
-        .map(|(n, f, b, ..)| record::BenchPoint {
-            agents: *n,
-            flotilla_per_s: *f,
-            baseline_per_s: *b,
+        .map(|s| record::BenchPoint {
+            agents: s.agents,
+            flotilla_per_s: s.flotilla_per_s,
+            baseline_per_s: s.baseline_per_s,
         })
         .collect();
     if let Err(e) = record::bench_plot(
@@ -422,6 +482,14 @@ fn write_outputs(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_median_is_the_middle_value_or_the_mean_of_the_middle_two() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&[7.0]), 7.0);
+        assert!(median(&[]).is_nan());
+    }
 
     #[test]
     fn the_generated_rings_are_valid_scenarios_of_the_size_and_clock_asked() {

@@ -22,6 +22,10 @@ pub struct Footprint {
     pub peak_rss_mib: f64,
     /// The median over processes of each one's largest resident set, MiB.
     pub median_rss_mib: f64,
+    /// The median over processes of each one's largest anonymous resident memory (`RssAnon`:
+    /// heap, stacks — what each process adds; the rest of the resident set is the binary's and
+    /// the libraries' pages, which every process of the run shares), MiB.
+    pub median_anon_mib: f64,
     /// The most threads any of them had.
     pub max_threads: u64,
 }
@@ -39,7 +43,7 @@ pub enum Watch {
 /// Samples `/proc` on a thread until stopped.
 pub struct Sampler {
     stop: Arc<AtomicBool>,
-    thread: JoinHandle<BTreeMap<u32, (u64, u64)>>,
+    thread: JoinHandle<BTreeMap<u32, Status>>,
 }
 
 impl Sampler {
@@ -48,12 +52,16 @@ impl Sampler {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = stop.clone();
         let thread = std::thread::spawn(move || {
-            let mut peaks: BTreeMap<u32, (u64, u64)> = BTreeMap::new();
+            let mut peaks: BTreeMap<u32, Status> = BTreeMap::new();
             while !flag.load(Ordering::Relaxed) {
                 for pid in watched(&watch) {
-                    if let Some((rss_kib, threads)) = status_of(pid) {
+                    if let Some(now) = status_of(pid) {
                         let peak = peaks.entry(pid).or_default();
-                        *peak = (peak.0.max(rss_kib), peak.1.max(threads));
+                        *peak = Status {
+                            rss_kib: peak.rss_kib.max(now.rss_kib),
+                            anon_kib: peak.anon_kib.max(now.anon_kib),
+                            threads: peak.threads.max(now.threads),
+                        };
                     }
                 }
                 std::thread::sleep(SAMPLE_EVERY);
@@ -67,13 +75,19 @@ impl Sampler {
     pub fn finish(self) -> Footprint {
         self.stop.store(true, Ordering::Relaxed);
         let peaks = self.thread.join().unwrap_or_default();
-        let mut rss: Vec<f64> = peaks.values().map(|&(k, _)| k as f64 / 1024.0).collect();
-        rss.sort_by(f64::total_cmp);
+        let sorted_mib = |kib: fn(&Status) -> u64| {
+            let mut mib: Vec<f64> = peaks.values().map(|s| kib(s) as f64 / 1024.0).collect();
+            mib.sort_by(f64::total_cmp);
+            mib
+        };
+        let rss = sorted_mib(|s| s.rss_kib);
+        let anon = sorted_mib(|s| s.anon_kib);
         Footprint {
             processes: peaks.len(),
             peak_rss_mib: rss.last().copied().unwrap_or(0.0),
             median_rss_mib: rss.get(rss.len() / 2).copied().unwrap_or(0.0),
-            max_threads: peaks.values().map(|&(_, t)| t).max().unwrap_or(0),
+            median_anon_mib: anon.get(anon.len() / 2).copied().unwrap_or(0.0),
+            max_threads: peaks.values().map(|s| s.threads).max().unwrap_or(0),
         }
     }
 }
@@ -107,8 +121,19 @@ fn first_argument(pid: u32) -> Option<String> {
     Some(String::from_utf8_lossy(arg).into_owned())
 }
 
-/// `(VmRSS in KiB, Threads)` from `/proc/<pid>/status`.
-fn status_of(pid: u32) -> Option<(u64, u64)> {
+/// One sample of `/proc/<pid>/status`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Status {
+    /// `VmRSS`, KiB.
+    rss_kib: u64,
+    /// `RssAnon`, KiB.
+    anon_kib: u64,
+    /// `Threads`.
+    threads: u64,
+}
+
+/// `VmRSS`, `RssAnon` and `Threads` from `/proc/<pid>/status`.
+fn status_of(pid: u32) -> Option<Status> {
     let status =
         std::fs::read_to_string(Path::new("/proc").join(pid.to_string()).join("status")).ok()?;
     let field = |name: &str| {
@@ -117,7 +142,11 @@ fn status_of(pid: u32) -> Option<(u64, u64)> {
             .find_map(|l| l.strip_prefix(name))
             .and_then(|rest| rest.split_whitespace().next()?.parse::<u64>().ok())
     };
-    Some((field("VmRSS:")?, field("Threads:")?))
+    Some(Status {
+        rss_kib: field("VmRSS:")?,
+        anon_kib: field("RssAnon:")?,
+        threads: field("Threads:")?,
+    })
 }
 
 /// CPU seconds (user + system) of every child of this process that has been waited for, and
