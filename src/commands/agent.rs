@@ -48,7 +48,13 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
         .await?;
         let transport: Arc<dyn Transport> = match config.scenario.run.mode {
             scenario::Mode::Wall => {
-                super::rejoin::returning_neighbours_rejoin(Arc::new(client), &config.run_id, agent)
+                let watched = rules::Graphs::of(&config.scenario).watched_by(agent);
+                super::rejoin::returning_neighbours_rejoin(
+                    Arc::new(client),
+                    &config.run_id,
+                    agent,
+                    &watched,
+                )
                     .context("cannot watch the other agents' liveliness")
                     .or_runtime()?
             }

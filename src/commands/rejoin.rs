@@ -9,19 +9,36 @@
 use std::collections::BTreeSet;
 use std::sync::Arc;
 
-use transport::{Injecting, Transport, TransportError};
+use rules::Watched;
+use transport::{Injecting, Injector, LivelinessWatch, Transport, TransportError};
 use wire::keys::{self, KeyKind, RunId};
 use wire::{AgentId, Header, Message, Sender};
 
-/// Wraps `inner` so that returning neighbours rejoin agent `me` (needs a tokio runtime).
+/// Wraps `inner` so that returning neighbours among the agents `me` watches (the watch rule,
+/// `rules::Watched`) rejoin agent `me` (needs a tokio runtime).
 pub fn returning_neighbours_rejoin(
     inner: Arc<dyn Transport>,
     run: &RunId,
     me: AgentId,
+    watched: &Watched,
 ) -> Result<Arc<dyn Transport>, TransportError> {
-    let mut watch = inner.watch_liveliness(&keys::agent_alive_all(run))?;
+    let keys_watched = match watched {
+        Watched::Every => vec![keys::agent_alive_all(run)],
+        Watched::Only(agents) => agents.iter().map(|&a| keys::agent_alive(run, a)).collect(),
+    };
+    let watches = keys_watched
+        .iter()
+        .map(|key| inner.watch_liveliness(key))
+        .collect::<Result<Vec<_>, _>>()?;
     let (wrapped, injector) = Injecting::new(inner);
-    let run = run.clone();
+    for watch in watches {
+        rejoin_when_back(watch, injector.clone(), run.clone(), me);
+    }
+    Ok(Arc::new(wrapped))
+}
+
+/// Hands agent `me` a `Join` of every agent whose token on `watch` comes back after it vanished.
+fn rejoin_when_back(mut watch: LivelinessWatch, injector: Injector, run: RunId, me: AgentId) {
     tokio::spawn(async move {
         let mut lost = BTreeSet::new();
         while let Some(change) = watch.recv().await {
@@ -45,5 +62,4 @@ pub fn returning_neighbours_rejoin(
             }
         }
     });
-    Ok(Arc::new(wrapped))
 }

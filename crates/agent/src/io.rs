@@ -14,6 +14,7 @@ use transport::{
     Alive, Delivery, LivelinessToken, PublishOptions, Publisher, Queryable, Subscriber, Transport,
     TransportError,
 };
+use rules::Watched;
 use wire::keys::{self, KeyKind, RunId};
 use wire::{
     AgentEvent, AgentId, AgentTiming, Command, Counters, Expected, Header, Measures, Message,
@@ -105,14 +106,16 @@ pub struct Io {
 
 impl Io {
     /// Declares this agent's publishers, its queryable and its subscriptions to the command
-    /// key, every `join/*`, its own `replay/<me>`, liveliness of every agent and of the
-    /// supervisor. The liveliness token comes later ([`Io::announce`]), once everything the
-    /// others rely on is declared (PROTOCOL §7, "Declaration order").
+    /// key, every `join/*`, its own `replay/<me>`, the liveliness of the agents it watches
+    /// (`rules::Watched`) and of the supervisor. The liveliness token comes later
+    /// ([`Io::announce`]), once everything the others rely on is declared (PROTOCOL §7,
+    /// "Declaration order").
     pub fn open(
         transport: Arc<dyn Transport>,
         run: RunId,
         me: AgentId,
         xi_len: usize,
+        watched: &Watched,
     ) -> Result<Self, TransportError> {
         let express = PublishOptions::EXPRESS;
         let batched = PublishOptions::BATCHED;
@@ -167,10 +170,16 @@ impl Io {
         ] {
             io.forward_subscription(&key)?;
         }
-        for key in [
-            keys::agent_alive_all(&io.run),
-            keys::supervisor_alive(&io.run),
-        ] {
+        let mut alive_keys = match watched {
+            Watched::Every => vec![keys::agent_alive_all(&io.run)],
+            Watched::Only(agents) => agents
+                .iter()
+                .filter(|&&agent| agent != me)
+                .map(|&agent| keys::agent_alive(&io.run, agent))
+                .collect(),
+        };
+        alive_keys.push(keys::supervisor_alive(&io.run));
+        for key in alive_keys {
             io.forward_liveliness(&key)?;
         }
         Ok(io)

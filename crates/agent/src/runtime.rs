@@ -23,7 +23,14 @@ pub async fn run(
     let resumed = config.resume.as_ref().map(rules::Resume::resumed);
     let law = rules::build_law(&scenario, config.agent, resumed)?;
     let state_len = law.state().len();
-    let io = Io::open(transport, config.run_id.clone(), config.agent, state_len)?;
+    let watched = rules::Graphs::of(&scenario).watched_by(config.agent);
+    let io = Io::open(
+        transport,
+        config.run_id.clone(),
+        config.agent,
+        state_len,
+        &watched,
+    )?;
     let pace = match scenario.run.mode {
         Mode::Stepped => Pace::Stepped,
         Mode::Wall => Pace::Wall(WallClock::of(&scenario)),

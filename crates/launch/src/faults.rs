@@ -174,12 +174,13 @@ impl Orchestrator<'_> {
             tick,
             killed: std::time::Instant::now(),
             mark,
+            watchers: rules::Graphs::of(&self.scenario).watchers_of(id),
         };
         self.children.kill(Role::Agent(id));
         self.timeline.fault(tick, EventKind::Kill { agent: id });
         let last_report = self
             .wait_for(
-                &format!("every survivor to detect the loss of agent {id}"),
+                &format!("every surviving watcher to detect the loss of agent {id}"),
                 |s| {
                     if s.agent(id).is_some_and(|a| a.alive) {
                         return Err(format!("agent {id}'s liveliness token is still there"));

@@ -19,6 +19,7 @@ use scenario::{Mode, Scenario};
 use tokio::time::Instant;
 use transport::{PublishOptions, Publisher, Transport};
 use wire::keys::{self, RunId};
+use rules::Watched;
 use wire::{AgentEvent, AgentId, Command, Header, Message, Sender};
 
 use crate::children::{ChildExit, Children, Role};
@@ -85,7 +86,7 @@ pub struct Orchestrator<'a> {
 }
 
 /// A kill whose detection by every survivor is awaited.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub(crate) struct PendingDetection {
     /// The killed agent.
     pub agent: AgentId,
@@ -95,15 +96,23 @@ pub(crate) struct PendingDetection {
     pub killed: std::time::Instant,
     /// Reports before this index predate the kill.
     pub mark: usize,
+    /// Who watches the killed agent (the watch rule, `rules::Watched`): the survivors among
+    /// them must report.
+    pub watchers: Watched,
 }
 
 impl PendingDetection {
-    /// When every agent on the roster reported the loss: the last report's arrival; otherwise
-    /// who has not reported yet.
+    /// When every agent on the roster that watches the killed one reported the loss: the last
+    /// report's arrival; otherwise who has not reported yet.
     pub(crate) fn settled(&self, s: &RecordState) -> Result<std::time::Instant, String> {
         let mut last = self.killed;
         let mut missing = Vec::new();
-        for survivor in s.roster.live_ids() {
+        for survivor in s
+            .roster
+            .live_ids()
+            .into_iter()
+            .filter(|&a| self.watchers.contains(a))
+        {
             let report = s.reports_since(self.mark).iter().find(|r| {
                 r.reporter == survivor
                     && r.event
@@ -517,6 +526,7 @@ impl<'a> Orchestrator<'a> {
                     tick,
                     killed,
                     mark,
+                    watchers: rules::Graphs::of(&self.scenario).watchers_of(id),
                 });
             }
             Role::Supervisor if state.roster.supervisor => {
@@ -538,7 +548,7 @@ impl<'a> Orchestrator<'a> {
         self.pending_detections
             .retain(|pending| match pending.settled(&state) {
                 Ok(last) => {
-                    settled.push((*pending, last));
+                    settled.push((pending.clone(), last));
                     false
                 }
                 Err(_) => true,
@@ -800,6 +810,7 @@ mod tests {
             tick: 4,
             killed: std::time::Instant::now(),
             mark: state.reports.len(),
+            watchers: Watched::Every,
         };
         state.roster.set_live(id(3), false);
         // The report before the mark (an earlier life's loss) does not count.

@@ -84,6 +84,72 @@ impl Graphs {
     }
 }
 
+/// **The watch rule**: whose liveliness an agent watches, that is whose death it notices and
+/// reports (`NeighbourLost`, docs/PROTOCOL.md §9.4) — the deaths that can change what it hears.
+///
+/// With `heal = "bypass"` a death anywhere along a chain of dead agents can link a new sender to
+/// an agent, so every agent watches every other. Without healing a death only removes the dead
+/// agent's links, so an agent watches its possible senders (in any graph of the set) and nobody
+/// else: with N agents each then knows a few tokens instead of N, which is what lets a
+/// thousand processes start (every token an agent knows costs it a match against all the
+/// others in Zenoh's resource tree).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Watched {
+    /// Every agent.
+    Every,
+    /// Only these agents, in order.
+    Only(Vec<AgentId>),
+}
+
+impl Watched {
+    /// Whether `agent` is among the watched.
+    pub fn contains(&self, agent: AgentId) -> bool {
+        match self {
+            Watched::Every => true,
+            Watched::Only(agents) => agents.contains(&agent),
+        }
+    }
+}
+
+impl Graphs {
+    /// Whose liveliness `me` watches (the watch rule, [`Watched`]).
+    ///
+    /// ```
+    /// use rules::{Graphs, Watched};
+    /// use wire::AgentId;
+    /// let text = "name = \"ring\"\n[run]\nduration = 1.0\n[topology]\nkind = \"bidirectional-ring\"\nagents = 5\nheal = \"none\"\n[consensus]\ninitial = [1, 2, 3, 4, 5]\n";
+    /// let scenario = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
+    /// let me = AgentId::new(1).unwrap();
+    /// let watched = Graphs::of(&scenario).watched_by(me);
+    /// assert_eq!(watched, Watched::Only(vec![AgentId::new(2).unwrap(), AgentId::new(5).unwrap()]));
+    /// ```
+    pub fn watched_by(&self, me: AgentId) -> Watched {
+        match self.heal {
+            Heal::Bypass => Watched::Every,
+            Heal::None => Watched::Only(self.possible_senders(me, &[])),
+        }
+    }
+
+    /// The agents that watch `agent` (the inverse of [`Graphs::watched_by`]): whose reports of
+    /// its death make its detection complete.
+    pub fn watchers_of(&self, agent: AgentId) -> Watched {
+        match self.heal {
+            Heal::Bypass => Watched::Every,
+            Heal::None => Watched::Only(
+                AgentId::all(self.agents())
+                    .filter(|&receiver| {
+                        self.graphs.iter().any(|g| {
+                            g.in_neighbours(receiver.index())
+                                .iter()
+                                .any(|e| e.from == agent.index())
+                        })
+                    })
+                    .collect(),
+            ),
+        }
+    }
+}
+
 /// The graph in force, rebuilt only when the scheduled graph or the dead change.
 #[derive(Debug, Clone, Default)]
 pub struct GraphCache {
@@ -110,5 +176,51 @@ impl GraphCache {
                 (graph, switched)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ring_of(agents: usize, kind: &str, heal: &str) -> Graphs {
+        let initial: Vec<String> = (1..=agents).map(|i| i.to_string()).collect();
+        let text = format!(
+            "name = \"g\"\n[run]\nduration = 1.0\n[topology]\nkind = \"{kind}\"\nagents = {agents}\nheal = \"{heal}\"\n[consensus]\ninitial = [{}]\n",
+            initial.join(", ")
+        );
+        Graphs::of(&Scenario::from_toml_str(&text, "g.toml").expect("valid"))
+    }
+
+    #[test]
+    fn without_healing_the_watchers_of_an_agent_are_exactly_those_that_watch_it() {
+        for kind in ["bidirectional-ring", "ring", "star", "line", "complete"] {
+            let graphs = ring_of(7, kind, "none");
+            for agent in AgentId::all(7) {
+                let Watched::Only(watchers) = graphs.watchers_of(agent) else {
+                    panic!("no healing watches only some agents");
+                };
+                for other in AgentId::all(7) {
+                    assert_eq!(
+                        watchers.contains(&other),
+                        graphs.watched_by(other).contains(agent),
+                        "{kind}: {other} watching {agent}"
+                    );
+                }
+            }
+        }
+        let ring = ring_of(1000, "bidirectional-ring", "none");
+        let one = AgentId::new(1).expect("nonzero");
+        let both = |a, b| Watched::Only(vec![AgentId::new(a).unwrap(), AgentId::new(b).unwrap()]);
+        assert_eq!(ring.watched_by(one), both(2, 1000));
+        assert_eq!(ring.watchers_of(one), both(2, 1000));
+    }
+
+    #[test]
+    fn with_healing_every_agent_watches_every_other() {
+        let graphs = ring_of(5, "bidirectional-ring", "bypass");
+        let one = AgentId::new(1).expect("nonzero");
+        assert_eq!(graphs.watched_by(one), Watched::Every);
+        assert_eq!(graphs.watchers_of(one), Watched::Every);
     }
 }

@@ -22,7 +22,7 @@ mod resume;
 mod schedule;
 mod wall;
 
-pub use graphs::{GraphCache, Graphs, healed};
+pub use graphs::{GraphCache, Graphs, Watched, healed};
 pub use laws::{LawError, Resumed, build_law, state_len};
 pub use reception::{Gathered, Inbox, Lookup, Receiver, Waiting, longest_delay_ticks};
 pub use resume::Resume;
