@@ -55,8 +55,8 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
                     agent,
                     &watched,
                 )
-                    .context("cannot watch the other agents' liveliness")
-                    .or_runtime()?
+                .context("cannot watch the other agents' liveliness")
+                .or_runtime()?
             }
             scenario::Mode::Stepped => Arc::new(client),
         };

@@ -110,7 +110,7 @@ fn a_run_too_long_to_hold_is_refused_with_the_limit_named() {
 
 #[test]
 fn a_launch_that_cannot_fit_on_this_machine_is_refused_before_anything_starts() {
-    // 100,000 processes of about 17 MiB each: 1.7 TB, more than any machine this runs on.
+    // 100,000 processes of about 4 MiB each: 400 GB, more than any machine this runs on.
     let dir = fresh_dir("does-not-fit");
     let initial = vec!["0.5"; 100_000].join(", ");
     let scenario = write_scenario(

@@ -8,13 +8,13 @@ use std::collections::{BTreeSet, HashMap};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use rules::Watched;
 use tokio::sync::mpsc::{UnboundedReceiver, UnboundedSender, unbounded_channel};
 use tokio::task::JoinHandle;
 use transport::{
     Alive, Delivery, LivelinessToken, PublishOptions, Publisher, Queryable, Subscriber, Transport,
     TransportError,
 };
-use rules::Watched;
 use wire::keys::{self, KeyKind, RunId};
 use wire::{
     AgentEvent, AgentId, AgentTiming, Command, Counters, Expected, Header, Measures, Message,

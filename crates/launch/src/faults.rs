@@ -7,7 +7,7 @@
 //!
 //! | fault | the launcher does | and waits until |
 //! |---|---|---|
-//! | kill x | SIGKILL x | x's token is gone and every live agent reported `NeighbourLost { x }` (the time to the last report is `detected_after_s`) |
+//! | kill x | SIGKILL x | x's token is gone and every live agent that watches x (`rules::Graphs::watchers_of`) reported `NeighbourLost { x }` (the time to the last report is `detected_after_s`) |
 //! | restart x | writes x's resume file, starts `flotilla agent --resume FILE` | x holds at k and every other live agent reported `NeighbourJoined { x }` |
 //! | kill-supervisor | SIGKILL the supervisor | its token is gone |
 //! | restart-supervisor | starts `flotilla supervisor --recover` | its token is back |

@@ -15,11 +15,11 @@ use std::time::Duration;
 
 use record::RunEnd;
 use reference::{Detection, Event, EventKind};
+use rules::Watched;
 use scenario::{Mode, Scenario};
 use tokio::time::Instant;
 use transport::{PublishOptions, Publisher, Transport};
 use wire::keys::{self, RunId};
-use rules::Watched;
 use wire::{AgentEvent, AgentId, Command, Header, Message, Sender};
 
 use crate::children::{ChildExit, Children, Role};

@@ -24,7 +24,7 @@ use crate::{
 };
 
 /// How long [`ZenohTransport::client`] waits for the router before giving up.
-pub const DEFAULT_CONNECT_TIMEOUT: Duration = Duration::from_secs(120);
+pub const DEFAULT_CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// How long (ms) a transmit queue may hold a batch back while more is being written to it.
 const BATCHING_TIME_LIMIT: &str = "transport/link/tx/queue/batching/time_limit";
