@@ -174,7 +174,7 @@ impl Orchestrator<'_> {
             tick,
             killed: std::time::Instant::now(),
             mark,
-            watchers: rules::Graphs::of(&self.scenario).watchers_of(id),
+            watchers: rules::Graphs::of(self.scenario).watchers_of(id),
         };
         self.children.kill(Role::Agent(id));
         self.timeline.fault(tick, EventKind::Kill { agent: id });

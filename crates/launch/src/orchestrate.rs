@@ -526,7 +526,7 @@ impl<'a> Orchestrator<'a> {
                     tick,
                     killed,
                     mark,
-                    watchers: rules::Graphs::of(&self.scenario).watchers_of(id),
+                    watchers: rules::Graphs::of(self.scenario).watchers_of(id),
                 });
             }
             Role::Supervisor if state.roster.supervisor => {
