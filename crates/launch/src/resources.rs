@@ -91,7 +91,8 @@ impl Limits {
     /// assert!(machine.refuse(Needs { processes: 1_001 }).is_none());
     /// let refused = machine.refuse(Needs { processes: 100_001 }).unwrap();
     /// assert_eq!(refused.limit, "MemAvailable");
-    /// assert!(refused.largest_agents < 1_500);
+    /// // (24 GiB - 256 MiB for the launcher) / 4 MiB = 6,080 processes, the supervisor one of them.
+    /// assert_eq!(refused.largest_agents, 6_079);
     /// ```
     pub fn refuse(&self, needs: Needs) -> Option<DoesNotFit> {
         let largest = |have: u64, base: u64, each: u64| have.saturating_sub(base) / each;
