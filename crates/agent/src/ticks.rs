@@ -36,7 +36,7 @@ const STALL_AFTER: Duration = Duration::from_secs(300);
 /// wait in their channels meanwhile).
 const FINE_SLEEP_NS: u64 = 2_000_000;
 /// A wall-mode agent without supervisor checks publishes its status (counters and timing)
-/// every this many updates made.
+/// every this many updates made, agent i after updates i, i + this, … .
 const STATUS_EVERY_UPDATES: u64 = 10;
 
 /// What a waiting agent names in its warning or error: written only if it is shown, since
@@ -498,9 +498,11 @@ impl TickLoop {
         let done = self.timing.updates_done();
         if matches!(self.pace, Pace::Wall(_))
             && self.schedule.checks().is_none()
-            && done.is_multiple_of(STATUS_EVERY_UPDATES)
+            && (done + self.me().index() as u64).is_multiple_of(STATUS_EVERY_UPDATES)
         {
             // Keeps the launcher's counters and timing current, so that a killed agent's count.
+            // Agents take turns (offset by their index), so that a thousand of them do not all
+            // build and send their timing report at the same update.
             self.status(k, Phase::Running)?;
         }
         Ok(())
