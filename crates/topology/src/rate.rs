@@ -55,7 +55,17 @@ pub fn complex_eigenvalues(matrix: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, A
     }
     let schur = Schur::try_new(matrix.clone(), f64::EPSILON, SCHUR_MAX_ITERATIONS)
         .ok_or(AnalysisError::EigenvaluesDidNotConverge { n: matrix.nrows() })?;
-    Ok(schur.complex_eigenvalues().iter().copied().collect())
+    // A 2×2 block of a double real eigenvalue (the double zero of the double integrator's
+    // consensus motion, say) can have a discriminant that rounds to just below zero, and the
+    // Schur form then gives the pair a NaN imaginary part: the pair is real.
+    Ok(schur
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| match z.im.is_nan() && z.re.is_finite() {
+            true => Complex::new(z.re, 0.0),
+            false => *z,
+        })
+        .collect())
 }
 
 /// How a spectrum was computed.
