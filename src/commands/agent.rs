@@ -31,12 +31,7 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
         )));
     };
     let resume = resume.map(read_resume).transpose()?;
-    let config = AgentConfig {
-        scenario,
-        agent,
-        run_id,
-        resume,
-    };
+    let config = AgentConfig::new(scenario, agent, run_id, resume);
     connect::small_runtime()?.block_on(async {
         let client = connect::client(
             &process.router,
@@ -48,7 +43,7 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
         .await?;
         let transport: Arc<dyn Transport> = match config.scenario.run.mode {
             scenario::Mode::Wall => {
-                let watched = rules::Graphs::of(&config.scenario).watched_by(agent);
+                let watched = config.watched();
                 super::rejoin::returning_neighbours_rejoin(
                     Arc::new(client),
                     &config.run_id,

@@ -22,11 +22,8 @@ pub fn returning_neighbours_rejoin(
     me: AgentId,
     watched: &Watched,
 ) -> Result<Arc<dyn Transport>, TransportError> {
-    let keys_watched = match watched {
-        Watched::Every => vec![keys::agent_alive_all(run)],
-        Watched::Only(agents) => agents.iter().map(|&a| keys::agent_alive(run, a)).collect(),
-    };
-    let watches = keys_watched
+    let watches = watched
+        .liveliness_keys(run, me)
         .iter()
         .map(|key| inner.watch_liveliness(key))
         .collect::<Result<Vec<_>, _>>()?;

@@ -2,12 +2,12 @@
 
 use std::sync::Arc;
 
-use rules::Resume;
+use rules::{Graphs, Resume, Watched};
 use scenario::Scenario;
 use wire::AgentId;
 use wire::keys::RunId;
 
-/// The configuration of one agent process.
+/// The configuration of one agent process, with the scenario's graphs worked out once.
 #[derive(Debug, Clone)]
 pub struct AgentConfig {
     /// The resolved scenario (every agent reads the same file).
@@ -18,4 +18,35 @@ pub struct AgentConfig {
     pub run_id: RunId,
     /// Set when the agent is restarted after a kill (`--resume FILE`).
     pub resume: Option<Resume>,
+    /// The scenario's graphs ([`Graphs::of`]).
+    graphs: Arc<Graphs>,
+}
+
+impl AgentConfig {
+    /// Agent `agent` of run `run_id` on `scenario`, resuming from `resume` if given.
+    pub fn new(
+        scenario: Arc<Scenario>,
+        agent: AgentId,
+        run_id: RunId,
+        resume: Option<Resume>,
+    ) -> Self {
+        let graphs = Arc::new(Graphs::of(&scenario));
+        Self {
+            scenario,
+            agent,
+            run_id,
+            resume,
+            graphs,
+        }
+    }
+
+    /// The scenario's graphs.
+    pub fn graphs(&self) -> &Arc<Graphs> {
+        &self.graphs
+    }
+
+    /// Whose liveliness this agent watches (the watch rule, [`Graphs::watched_by`]).
+    pub fn watched(&self) -> Watched {
+        self.graphs.watched_by(self.agent)
+    }
 }

@@ -170,14 +170,7 @@ impl Io {
         ] {
             io.forward_subscription(&key)?;
         }
-        let mut alive_keys = match watched {
-            Watched::Every => vec![keys::agent_alive_all(&io.run)],
-            Watched::Only(agents) => agents
-                .iter()
-                .filter(|&&agent| agent != me)
-                .map(|&agent| keys::agent_alive(&io.run, agent))
-                .collect(),
-        };
+        let mut alive_keys = watched.liveliness_keys(&io.run, me);
         alive_keys.push(keys::supervisor_alive(&io.run));
         for key in alive_keys {
             io.forward_liveliness(&key)?;

@@ -23,7 +23,7 @@ pub async fn run(
     let resumed = config.resume.as_ref().map(rules::Resume::resumed);
     let law = rules::build_law(&scenario, config.agent, resumed)?;
     let state_len = law.state().len();
-    let watched = rules::Graphs::of(&scenario).watched_by(config.agent);
+    let watched = config.watched();
     let io = Io::open(
         transport,
         config.run_id.clone(),

@@ -11,6 +11,7 @@
 //! same rule for both, from `rules`. This loop moves messages and keeps time.
 
 use std::collections::{BTreeSet, VecDeque};
+use std::sync::Arc;
 use std::time::Duration;
 
 use control::law::{Law, Step};
@@ -81,7 +82,7 @@ pub(crate) struct TickLoop {
     law: Box<dyn Law>,
     pace: Pace,
     schedule: Schedule,
-    graphs: Graphs,
+    graphs: Arc<Graphs>,
     cache: GraphCache,
     mailbox: Mailbox,
     io: Io,
@@ -130,7 +131,7 @@ impl TickLoop {
         Self {
             window: longest_delay + schedule.longest_period_ticks(),
             schedule,
-            graphs: Graphs::of(scenario),
+            graphs: Arc::clone(cfg.graphs()),
             cache: GraphCache::default(),
             longest_delay,
             cfg,

@@ -30,8 +30,9 @@ use tokio::time::Instant;
 use wire::{AgentEvent, AgentId, Command};
 
 use crate::children::Role;
+use crate::detection::PendingDetection;
 use crate::error::LaunchError;
-use crate::orchestrate::{Orchestrator, PendingDetection};
+use crate::orchestrate::Orchestrator;
 
 /// Whether the agents hold while a fault is applied.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

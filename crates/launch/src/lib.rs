@@ -27,6 +27,7 @@
 //! every child's PID) and the resume file of each restart (`agent-3-resume-<tick>.json`).
 
 pub mod children;
+mod detection;
 mod error;
 pub mod external;
 pub mod faults;
@@ -38,7 +39,10 @@ pub mod resources;
 pub mod router;
 pub mod run_id;
 mod signals;
+pub mod start_window;
 pub mod study;
+#[cfg(test)]
+mod test_frames;
 pub mod timeline;
 pub mod watch;
 

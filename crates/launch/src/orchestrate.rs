@@ -15,7 +15,6 @@ use std::time::Duration;
 
 use record::RunEnd;
 use reference::{Detection, Event, EventKind};
-use rules::Watched;
 use scenario::{Mode, Scenario};
 use tokio::time::Instant;
 use transport::{PublishOptions, Publisher, Transport};
@@ -23,10 +22,12 @@ use wire::keys::{self, RunId};
 use wire::{AgentEvent, AgentId, Command, Header, Message, Sender};
 
 use crate::children::{ChildExit, Children, Role};
+use crate::detection::PendingDetection;
 use crate::error::LaunchError;
 use crate::external::{ExternalHook, ExternalPlan};
 use crate::recorder::{RecordState, Recorder};
 use crate::router::Network;
+use crate::start_window::{STARTING_AT_ONCE, StartWindow};
 use crate::timeline::Timeline;
 
 /// How long children get to exit by themselves after `Finish`.
@@ -35,10 +36,6 @@ pub const EXIT_GRACE: Duration = Duration::from_secs(30);
 /// How long the supervisor gets to send `Finish` once every agent has finished, before the
 /// launcher sends it itself.
 const SUPERVISOR_FINISH_GRACE: Duration = Duration::from_secs(10);
-/// At most this many agent processes are started and not yet connected (their liveliness
-/// token not yet seen) at any time: a thousand processes opening their sessions at once on two
-/// cores would queue at the router and time out, so the launch starts them in a rolling window.
-pub const STARTING_AT_ONCE: usize = 32;
 
 /// The settings of one launch that every child is started with.
 #[derive(Debug, Clone)]
@@ -83,58 +80,6 @@ pub struct Orchestrator<'a> {
     /// Per external agent (by index): lost and not back.
     lost: Vec<bool>,
     lease: Option<Duration>,
-}
-
-/// A kill whose detection by every survivor is awaited.
-#[derive(Debug, Clone)]
-pub(crate) struct PendingDetection {
-    /// The killed agent.
-    pub agent: AgentId,
-    /// The tick of its `kill` event.
-    pub tick: u64,
-    /// When it was killed.
-    pub killed: std::time::Instant,
-    /// Reports before this index predate the kill.
-    pub mark: usize,
-    /// Who watches the killed agent (the watch rule, `rules::Watched`): the survivors among
-    /// them must report.
-    pub watchers: Watched,
-}
-
-impl PendingDetection {
-    /// When every agent on the roster that watches the killed one reported the loss: the last
-    /// report's arrival; otherwise who has not reported yet.
-    pub(crate) fn settled(&self, s: &RecordState) -> Result<std::time::Instant, String> {
-        let mut last = self.killed;
-        let mut missing = Vec::new();
-        for survivor in s
-            .roster
-            .live_ids()
-            .into_iter()
-            .filter(|&a| self.watchers.contains(a))
-        {
-            let report = s.reports_since(self.mark).iter().find(|r| {
-                r.reporter == survivor
-                    && r.event
-                        == AgentEvent::NeighbourLost {
-                            agent: self.agent.get(),
-                        }
-            });
-            match report {
-                Some(r) => last = last.max(r.received),
-                None => missing.push(survivor.to_string()),
-            }
-        }
-        if missing.is_empty() {
-            Ok(last)
-        } else {
-            Err(format!(
-                "no NeighbourLost {{ agent: {} }} yet from agents {}",
-                self.agent,
-                missing.join(", ")
-            ))
-        }
-    }
 }
 
 impl<'a> Orchestrator<'a> {
@@ -232,27 +177,19 @@ impl<'a> Orchestrator<'a> {
     /// start the external ones and waits for their tokens.
     pub async fn start_processes(&mut self) -> Result<(), LaunchError> {
         self.spawn_supervisor(false)?;
-        let mut connecting: Vec<AgentId> = Vec::new();
+        let mut window = StartWindow::new(STARTING_AT_ONCE);
         for id in AgentId::all(self.scenario.topology.agents) {
             if self.external.contains(&id) {
                 continue;
             }
-            if connecting.len() >= STARTING_AT_ONCE {
+            if window.is_full() {
                 self.wait_for("agents to connect before more start", |state| {
-                    connecting.retain(|&a| !state.agent(a).is_some_and(|r| r.alive));
-                    if connecting.len() < STARTING_AT_ONCE {
-                        Ok(())
-                    } else {
-                        Err(format!(
-                            "{} agents started and not yet connected",
-                            connecting.len()
-                        ))
-                    }
+                    window.room_after(|a| state.agent(a).is_some_and(|r| r.alive))
                 })
                 .await?;
             }
             self.spawn_agent(id, None)?;
-            connecting.push(id);
+            window.started(id);
         }
         if self.external.is_empty() {
             return Ok(());
@@ -709,61 +646,8 @@ fn end_of_run(s: &RecordState) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn id(n: u32) -> wire::AgentId {
-        wire::AgentId::new(n).expect("agent ids start at 1")
-    }
-    use wire::{Counters, Measures, Phase};
-
-    fn run() -> RunId {
-        RunId::new("orch").expect("run id")
-    }
-
-    fn status(state: &mut RecordState, agent: u32, phase: Phase, stamp: u64, telemetry: u64) {
-        let agent = id(agent);
-        let frame = wire::encode(&Message::Status {
-            header: Header::new("orch", Sender::Agent(agent.get()), stamp, 0.0),
-            phase,
-            pattern: None,
-            measures: Measures::default(),
-            counters: Counters::default(),
-            telemetry_sent: telemetry,
-            decision: None,
-            timing: None,
-        });
-        state.apply_sample(
-            &keys::status(&run(), agent),
-            &frame,
-            std::time::Instant::now(),
-        );
-    }
-
-    fn telemetry(state: &mut RecordState, agent: u32, stamp: u64) {
-        let agent = id(agent);
-        let frame = wire::encode(&Message::Telemetry {
-            header: Header::new("orch", Sender::Agent(agent.get()), stamp, 0.0),
-            xi: vec![0.0],
-            vehicle: None,
-        });
-        state.apply_sample(
-            &keys::telemetry(&run(), agent),
-            &frame,
-            std::time::Instant::now(),
-        );
-    }
-
-    fn event(state: &mut RecordState, reporter: u32, event: AgentEvent) {
-        let reporter = id(reporter);
-        let frame = wire::encode(&Message::Event {
-            header: Header::new("orch", Sender::Agent(reporter.get()), 0, 0.0),
-            event,
-        });
-        state.apply_sample(
-            &keys::event(&run(), reporter),
-            &frame,
-            std::time::Instant::now(),
-        );
-    }
+    use crate::test_frames::{id, run, status, telemetry};
+    use wire::Phase;
 
     #[test]
     fn the_run_ends_when_every_live_agent_finished_with_all_its_telemetry() {
@@ -799,28 +683,5 @@ mod tests {
         assert!(end_of_run(&state).is_err());
         status(&mut state, 1, Phase::Finished, 9, 0);
         assert_eq!(end_of_run(&state), Ok(()));
-    }
-
-    #[test]
-    fn a_detection_needs_every_survivor_and_only_reports_after_the_kill() {
-        let mut state = RecordState::new(run(), 3);
-        event(&mut state, 1, AgentEvent::NeighbourLost { agent: 3 });
-        let pending = PendingDetection {
-            agent: id(3),
-            tick: 4,
-            killed: std::time::Instant::now(),
-            mark: state.reports.len(),
-            watchers: Watched::Every,
-        };
-        state.roster.set_live(id(3), false);
-        // The report before the mark (an earlier life's loss) does not count.
-        let missing = pending.settled(&state).expect_err("nobody reported yet");
-        assert!(missing.contains("agents 1, 2"), "{missing}");
-        event(&mut state, 2, AgentEvent::NeighbourLost { agent: 3 });
-        event(&mut state, 1, AgentEvent::NeighbourJoined { agent: 3 });
-        assert!(pending.settled(&state).is_err());
-        event(&mut state, 1, AgentEvent::NeighbourLost { agent: 3 });
-        let last = pending.settled(&state).expect("both reported");
-        assert!(last >= pending.killed);
     }
 }

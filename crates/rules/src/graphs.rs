@@ -10,6 +10,7 @@ use std::sync::Arc;
 use scenario::{Heal, Scenario};
 use topology::Digraph;
 use wire::AgentId;
+use wire::keys::{self, RunId};
 
 /// **The heal rule**: `graph` with the agents marked in `dead` removed and, with
 /// [`Heal::Bypass`], bypassed.
@@ -107,6 +108,29 @@ impl Watched {
         match self {
             Watched::Every => true,
             Watched::Only(agents) => agents.contains(&agent),
+        }
+    }
+
+    /// The liveliness keys of run `run` that agent `me` subscribes to for these agents (one
+    /// wildcard for [`Watched::Every`], one key per other agent otherwise).
+    ///
+    /// ```
+    /// use rules::Watched;
+    /// use wire::AgentId;
+    /// use wire::keys::RunId;
+    /// let run = RunId::new("r").unwrap();
+    /// let [one, two] = [1, 2].map(|i| AgentId::new(i).unwrap());
+    /// assert_eq!(Watched::Only(vec![one, two]).liveliness_keys(&run, one).len(), 1);
+    /// assert_eq!(Watched::Every.liveliness_keys(&run, one).len(), 1);
+    /// ```
+    pub fn liveliness_keys(&self, run: &RunId, me: AgentId) -> Vec<String> {
+        match self {
+            Watched::Every => vec![keys::agent_alive_all(run)],
+            Watched::Only(agents) => agents
+                .iter()
+                .filter(|&&agent| agent != me)
+                .map(|&agent| keys::agent_alive(run, agent))
+                .collect(),
         }
     }
 }

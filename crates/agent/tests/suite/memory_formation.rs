@@ -148,12 +148,7 @@ async fn distributed(scenario: Scenario) -> Vec<Sample> {
         .unwrap();
     let spawn_agent = |i: AgentId, resume: Option<Resume>| {
         let t = Arc::new(hub.session());
-        let cfg = AgentConfig {
-            scenario: scenario.clone(),
-            agent: i,
-            run_id: run.clone(),
-            resume,
-        };
+        let cfg = AgentConfig::new(scenario.clone(), i, run.clone(), resume);
         let handle: Arc<dyn Transport> = t.clone();
         (t, tokio::spawn(agent::run(cfg, handle)))
     };

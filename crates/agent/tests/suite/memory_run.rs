@@ -33,12 +33,7 @@ async fn run_distributed(scenario: Scenario) -> Vec<Vec<f64>> {
     let mut agents = Vec::new();
     for i in wire::AgentId::all(scenario.topology.agents) {
         let t: Arc<dyn Transport> = Arc::new(hub.session());
-        let cfg = AgentConfig {
-            scenario: scenario.clone(),
-            agent: i,
-            run_id: run_id.clone(),
-            resume: None,
-        };
+        let cfg = AgentConfig::new(scenario.clone(), i, run_id.clone(), None);
         agents.push(tokio::spawn(agent::run(cfg, t)));
     }
     let mut finals = Vec::new();

@@ -73,12 +73,7 @@ async fn hostile_messages_are_rejected_counted_and_never_applied() {
     let mut agents = Vec::new();
     for i in wire::AgentId::all(3) {
         let t: Arc<dyn Transport> = Arc::new(hub.session());
-        let cfg = AgentConfig {
-            scenario: scenario.clone(),
-            agent: i,
-            run_id: run.clone(),
-            resume: None,
-        };
+        let cfg = AgentConfig::new(scenario.clone(), i, run.clone(), None);
         agents.push(tokio::spawn(agent::run(cfg, t)));
     }
     // Once every agent is subscribed (its token is up), publish the hostile frames, then start.
