@@ -36,7 +36,8 @@ pub struct LaunchArgs {
     #[arg(long, value_enum, default_value_t = ProgressArg::Auto)]
     pub progress: ProgressArg,
     /// Where the embedded router listens (repeatable), e.g. tcp/192.168.1.10:0 for agents on
-    /// other hosts (port 0: a free one). Default: a free port of 127.0.0.1.
+    /// other hosts (port 0: a free one). Default: a Unix socket, `zenoh.sock` in the run folder
+    /// (TLS on a free port of 127.0.0.1 in a secure run).
     #[arg(long = "listen", value_name = "ENDPOINT", conflicts_with = "router")]
     pub listen: Vec<String>,
     /// Agents started elsewhere, e.g. 4-6 or 4,5,6: the launcher prints the `flotilla agent`

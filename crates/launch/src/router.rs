@@ -1,5 +1,6 @@
-//! The launcher's place in the Zenoh star (docs/PROTOCOL.md §1): an embedded router on a free
-//! loopback port, or existing routers given with `--router`.
+//! The launcher's place in the Zenoh star (docs/PROTOCOL.md §1): an embedded router on a Unix
+//! socket in the run folder (on `--listen` endpoints, or TLS on a free loopback port, if asked),
+//! or existing routers given with `--router`.
 //!
 //! With the embedded router the launcher's recorder uses the router's own session (no second
 //! connection, and it sees every publication as the router forwards it). With `--router` the
@@ -8,6 +9,7 @@
 
 use std::path::Path;
 
+use transport::router::local_socket_endpoint;
 use transport::tls::{Identity, TlsDir, TlsError, make_certificates, secure_client_config};
 use transport::zenoh_transport::DEFAULT_CONNECT_TIMEOUT;
 use transport::{
@@ -28,7 +30,8 @@ pub struct Network {
 
 impl Network {
     /// Opens the run's network. Without `routers`, starts a router inside this process,
-    /// listening on `listen` (empty: a free port of 127.0.0.1); with them, connects to those
+    /// listening on `listen` (empty: `<run_folder>/zenoh.sock`, or TLS on a free port of 127.0.0.1
+    /// in a secure run); with them, connects to those
     /// routers as a client (configured by `zenoh_config` if given, whose `connect/endpoints`
     /// the routers replace). With `security`, over TLS only: [`Security::Throwaway`] makes the
     /// run's certificates in `<run_folder>/tls` for agents 1…`agents` first.
@@ -71,6 +74,14 @@ impl Network {
             let options = RouterOptions {
                 tls: tls.clone().map(|tls| (tls, agents)),
                 lease,
+            };
+            // Every process of a plain run without `--listen` is on this host: a Unix socket.
+            let local;
+            let listen = if listen.is_empty() && tls.is_none() {
+                local = [local_socket_endpoint(run_folder)];
+                &local[..]
+            } else {
+                listen
             };
             let opened = match open_router_with_options(listen, &options).await {
                 Ok(opened) => opened,
@@ -254,12 +265,16 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn embedded_router_serves_clients_and_its_own_session() {
-        let network = Network::open(&[], &[], None, &Security::Plain, Path::new("."), 1, None)
+        let folder = std::env::temp_dir().join(format!("flotilla-network-{}", std::process::id()));
+        std::fs::create_dir_all(&folder).expect("run folder");
+        let network = Network::open(&[], &[], None, &Security::Plain, &folder, 1, None)
             .await
             .expect("router");
         assert!(network.is_embedded());
         let endpoint = network.endpoints()[0].clone();
-        assert!(endpoint.starts_with("tcp/127.0.0.1:"), "{endpoint}");
+        let socket = folder.join(transport::router::LOCAL_SOCKET_NAME);
+        assert_eq!(endpoint, format!("unixsock-stream/{}", socket.display()));
+        assert!(socket.exists());
         let mut subscription = network
             .transport()
             .subscribe("flotilla/test/**")
@@ -282,6 +297,11 @@ mod tests {
         assert_eq!(sample.payload, b"hello");
         client.close().expect("close client");
         network.close();
+        assert!(
+            !socket.exists(),
+            "the router removes its socket when it closes"
+        );
+        std::fs::remove_dir(&folder).expect("nothing left in the run folder");
     }
 
     #[tokio::test(flavor = "multi_thread")]

@@ -8,6 +8,8 @@
 //! next attempt takes a new port.
 
 use std::net::{TcpListener, ToSocketAddrs};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use zenoh::Wait;
 
@@ -20,6 +22,12 @@ pub const DEFAULT_LISTEN: &str = "tcp/127.0.0.1:0";
 
 /// The default listen endpoint of a secure router: TLS on loopback, a free port.
 pub const DEFAULT_TLS_LISTEN: &str = "tls/127.0.0.1:0";
+
+/// The file name of the Unix socket a router listens on for the clients of its host.
+pub const LOCAL_SOCKET_NAME: &str = "zenoh.sock";
+
+/// The longest path a Unix socket address holds: `sun_path` is 108 bytes, the last a NUL.
+const MAX_SOCKET_PATH_BYTES: usize = 107;
 
 /// How many times a port-0 listen is retried with a fresh port.
 const PORT_ATTEMPTS: usize = 8;
@@ -184,6 +192,34 @@ async fn open_router_with(
     Err(last_error.unwrap_or(TransportError::Closed))
 }
 
+/// The Unix-socket endpoint (`unixsock-stream/PATH`) for a router's clients on this host:
+/// `<dir>/zenoh.sock` when that absolute path fits a socket address (107 bytes, UTF-8), else a
+/// file named after this process in the temporary folder. Zenoh removes the socket when the
+/// router closes. Over a Unix socket the stepped ring runs a few per cent faster than over TCP
+/// loopback (docs/PERFORMANCE.md, "Unix sockets").
+///
+/// ```
+/// let endpoint = transport::router::local_socket_endpoint(std::path::Path::new("/tmp/run"));
+/// assert_eq!(endpoint, "unixsock-stream//tmp/run/zenoh.sock");
+/// ```
+pub fn local_socket_endpoint(dir: &Path) -> String {
+    static FALLBACKS: AtomicU64 = AtomicU64::new(0);
+    let in_dir = std::path::absolute(dir)
+        .unwrap_or_else(|_| dir.to_path_buf())
+        .join(LOCAL_SOCKET_NAME);
+    let fits = |path: &PathBuf| {
+        path.to_str()
+            .is_some_and(|p| p.len() <= MAX_SOCKET_PATH_BYTES)
+    };
+    let path = if fits(&in_dir) {
+        in_dir
+    } else {
+        let n = FALLBACKS.fetch_add(1, Ordering::Relaxed);
+        std::env::temp_dir().join(format!("flotilla-{}-{n}.sock", std::process::id()))
+    };
+    format!("unixsock-stream/{}", path.display())
+}
+
 /// For `tcp/ADDR:0[?…][#…]` (or `tls/…`), the `ADDR:0` part.
 fn port_zero_address(endpoint: &str) -> Option<&str> {
     let rest = endpoint
@@ -227,6 +263,24 @@ mod tests {
         assert_eq!(port_zero_address("tcp/127.0.0.1:10"), None);
         assert_eq!(port_zero_address("udp/127.0.0.1:0"), None);
         assert_eq!(port_zero_address("tls/127.0.0.1:0"), Some("127.0.0.1:0"));
+    }
+
+    #[test]
+    fn a_local_socket_path_always_fits_a_socket_address() {
+        let short = local_socket_endpoint(Path::new("/tmp/a-run"));
+        assert_eq!(short, "unixsock-stream//tmp/a-run/zenoh.sock");
+        let deep = format!("/tmp/{}", "d".repeat(120));
+        let fallback = local_socket_endpoint(Path::new(&deep));
+        let path = fallback
+            .strip_prefix("unixsock-stream/")
+            .expect("a Unix endpoint");
+        assert!(path.len() <= MAX_SOCKET_PATH_BYTES, "{path}");
+        assert!(!path.contains(&deep), "{path}");
+        assert_ne!(fallback, local_socket_endpoint(Path::new(&deep)), "unique");
+        assert!(
+            fallback.parse::<zenoh::config::EndPoint>().is_ok(),
+            "{fallback} is a Zenoh endpoint"
+        );
     }
 
     #[test]

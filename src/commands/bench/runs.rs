@@ -114,8 +114,10 @@ pub fn baseline(dir: &Path, ring: BaselineRing) -> anyhow::Result<Baseline> {
     let exe = std::env::current_exe().context("cannot find the flotilla binary")?;
     let cpu_before = children_cpu_seconds()?;
     let started = Instant::now();
+    // Where the embedded router of `flotilla launch` listens too: a Unix socket in the run folder.
+    let socket = transport::router::local_socket_endpoint(dir);
     let mut router = Command::new(&exe)
-        .args(["router", "--listen", "tcp/127.0.0.1:0"])
+        .args(["router", "--listen", &socket])
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
@@ -130,6 +132,11 @@ pub fn baseline(dir: &Path, ring: BaselineRing) -> anyhow::Result<Baseline> {
     };
     let result = peers(&exe, dir, &endpoint, ring);
     reap(&mut router);
+    // Killed, the router leaves its socket (and Zenoh's lock file beside it) behind.
+    if let Some(path) = socket.strip_prefix("unixsock-stream/") {
+        let _ = std::fs::remove_file(path);
+        let _ = std::fs::remove_file(format!("{path}.lock"));
+    }
     let (rounds_per_s, start_s, peers) = result?;
     Ok(Baseline {
         rounds_per_s,
