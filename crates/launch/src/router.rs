@@ -75,15 +75,23 @@ impl Network {
                 tls: tls.clone().map(|tls| (tls, agents)),
                 lease,
             };
-            // Every process of a plain run without `--listen` is on this host: a Unix socket.
-            let local;
-            let listen = if listen.is_empty() && tls.is_none() {
-                local = [local_socket_endpoint(run_folder)];
-                &local[..]
-            } else {
-                listen
-            };
-            let opened = match open_router_with_options(listen, &options).await {
+            // Every process of a plain run without `--listen` is on this host: a Unix socket,
+            // or TCP loopback where the run folder cannot hold one (some network filesystems).
+            let local_socket =
+                (listen.is_empty() && tls.is_none()).then(|| [local_socket_endpoint(run_folder)]);
+            let mut opened = open_router_with_options(
+                local_socket.as_ref().map_or(listen, |l| &l[..]),
+                &options,
+            )
+            .await;
+            if let (Some(socket), Err(e)) = (&local_socket, &opened) {
+                tracing::warn!(
+                    "cannot listen on {}: {e}; on TCP loopback instead",
+                    socket[0]
+                );
+                opened = open_router_with_options(listen, &options).await;
+            }
+            let opened = match opened {
                 Ok(opened) => opened,
                 Err(TlsError::Config(e)) if tls.is_none() => return Err(LaunchError::Router(e)),
                 Err(e) => return Err(LaunchError::Certificates(e)),
@@ -302,6 +310,17 @@ mod tests {
             "the router removes its socket when it closes"
         );
         std::fs::remove_dir(&folder).expect("nothing left in the run folder");
+    }
+
+    #[tokio::test(flavor = "multi_thread")]
+    async fn without_room_for_a_socket_the_router_listens_on_tcp_loopback() {
+        let nowhere = Path::new("/nonexistent/flotilla-run");
+        let network = Network::open(&[], &[], None, &Security::Plain, nowhere, 1, None)
+            .await
+            .expect("router");
+        let endpoint = network.endpoints()[0].clone();
+        assert!(endpoint.starts_with("tcp/127.0.0.1:"), "{endpoint}");
+        network.close();
     }
 
     #[tokio::test(flavor = "multi_thread")]
