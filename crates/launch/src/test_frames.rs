@@ -16,7 +16,7 @@ pub fn run() -> RunId {
 
 pub fn status(state: &mut RecordState, agent: u32, phase: Phase, stamp: u64, telemetry: u64) {
     let agent = id(agent);
-    let frame = wire::encode(&Message::Status {
+    let message = Message::Status {
         header: Header::new("orch", Sender::Agent(agent.get()), stamp, 0.0),
         phase,
         pattern: None,
@@ -25,37 +25,30 @@ pub fn status(state: &mut RecordState, agent: u32, phase: Phase, stamp: u64, tel
         telemetry_sent: telemetry,
         decision: None,
         timing: None,
-    });
-    state.apply_sample(
-        &keys::status(&run(), agent),
-        &frame,
-        std::time::Instant::now(),
-    );
+    };
+    deliver(state, &keys::status(&run(), agent), &message);
 }
 
 pub fn telemetry(state: &mut RecordState, agent: u32, stamp: u64) {
     let agent = id(agent);
-    let frame = wire::encode(&Message::Telemetry {
+    let message = Message::Telemetry {
         header: Header::new("orch", Sender::Agent(agent.get()), stamp, 0.0),
         xi: vec![0.0],
         vehicle: None,
-    });
-    state.apply_sample(
-        &keys::telemetry(&run(), agent),
-        &frame,
-        std::time::Instant::now(),
-    );
+    };
+    deliver(state, &keys::telemetry(&run(), agent), &message);
 }
 
 pub fn event(state: &mut RecordState, reporter: u32, event: AgentEvent) {
     let reporter = id(reporter);
-    let frame = wire::encode(&Message::Event {
+    let message = Message::Event {
         header: Header::new("orch", Sender::Agent(reporter.get()), 0, 0.0),
         event,
-    });
-    state.apply_sample(
-        &keys::event(&run(), reporter),
-        &frame,
-        std::time::Instant::now(),
-    );
+    };
+    deliver(state, &keys::event(&run(), reporter), &message);
+}
+
+/// `message` encoded and applied on `key`, as the recorder applies a received sample.
+fn deliver(state: &mut RecordState, key: &str, message: &Message) {
+    state.apply_sample(key, &wire::encode(message), std::time::Instant::now());
 }
