@@ -77,20 +77,18 @@ impl Network {
             };
             // Every process of a plain run without `--listen` is on this host: a Unix socket,
             // or TCP loopback where the run folder cannot hold one (some network filesystems).
-            let local_socket =
-                (listen.is_empty() && tls.is_none()).then(|| [local_socket_endpoint(run_folder)]);
-            let mut opened = open_router_with_options(
-                local_socket.as_ref().map_or(listen, |l| &l[..]),
-                &options,
-            )
-            .await;
-            if let (Some(socket), Err(e)) = (&local_socket, &opened) {
-                tracing::warn!(
-                    "cannot listen on {}: {e}; on TCP loopback instead",
-                    socket[0]
-                );
-                opened = open_router_with_options(listen, &options).await;
-            }
+            let opened = if listen.is_empty() && tls.is_none() {
+                let socket = local_socket_endpoint(run_folder);
+                match open_router_with_options(std::slice::from_ref(&socket), &options).await {
+                    Err(e) => {
+                        tracing::warn!("cannot listen on {socket}: {e}; on TCP loopback instead");
+                        open_router_with_options(listen, &options).await
+                    }
+                    opened => opened,
+                }
+            } else {
+                open_router_with_options(listen, &options).await
+            };
             let opened = match opened {
                 Ok(opened) => opened,
                 Err(TlsError::Config(e)) if tls.is_none() => return Err(LaunchError::Router(e)),

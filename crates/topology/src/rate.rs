@@ -61,9 +61,12 @@ pub fn complex_eigenvalues(matrix: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, A
     Ok(schur
         .complex_eigenvalues()
         .iter()
-        .map(|z| match z.im.is_nan() && z.re.is_finite() {
-            true => Complex::new(z.re, 0.0),
-            false => *z,
+        .map(|z| {
+            if z.im.is_nan() && z.re.is_finite() {
+                Complex::new(z.re, 0.0)
+            } else {
+                *z
+            }
         })
         .collect())
 }
