@@ -41,7 +41,7 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
             process.lease,
         )
         .await?;
-        let transport: Arc<dyn Transport> = match config.scenario.run.mode {
+        let transport: Arc<dyn Transport> = match config.scenario().run.mode {
             scenario::Mode::Wall => {
                 let watched = config.watched();
                 super::rejoin::returning_neighbours_rejoin(

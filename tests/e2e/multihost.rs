@@ -128,7 +128,8 @@ impl Lab {
         command
             .args(["netns", "exec", &self.ns(host), flotilla()])
             .args(args)
-            .env("FLOTILLA_LOG", "info,zenoh=warn")
+            // Zenoh's transport at debug: a session opened or closed (and why) is a line.
+            .env("FLOTILLA_LOG", "info,zenoh=warn,zenoh_transport=debug")
             .env("NO_COLOR", "1");
         command
     }
@@ -220,6 +221,26 @@ fn wait_for_every_line(lines: &mpsc::Receiver<String>, needles: &[&str], seen: &
     }
 }
 
+/// Where external agent `id`'s stderr goes: beside the run folder (whose files are compared
+/// with `simulate`'s).
+fn external_log(out: &Path, id: u32) -> std::path::PathBuf {
+    let mut name = out.as_os_str().to_owned();
+    name.push(format!("-external-agent-{id}.log"));
+    name.into()
+}
+
+/// Every external agent's log, to show with a failure.
+fn external_logs(out: &Path) -> String {
+    (3..=6)
+        .map(|id| {
+            let path = external_log(out, id);
+            let text = std::fs::read_to_string(&path).unwrap_or_else(|e| format!("({e})"));
+            format!("--- {}:\n{text}", path.display())
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// A launch in a with `--external 3-6`: agents 1 and 2 are the launcher's, 3 and 4 run in b,
 /// 5 and 6 in c, each started with the command the launcher printed.
 struct MultiHostRun {
@@ -280,11 +301,13 @@ impl MultiHostRun {
             );
             let id: u32 = words[2].parse().expect("agent --id N");
             let host = if id <= 4 { Host::B } else { Host::C };
+            let log =
+                std::fs::File::create(external_log(out, id)).expect("an external agent's log");
             let child = lab
                 .flotilla(host, &words)
                 .stdin(Stdio::null())
                 .stdout(Stdio::null())
-                .stderr(Stdio::null())
+                .stderr(log)
                 .spawn()
                 .expect("start an external agent");
             agents.push((id, Reaped(child)));
@@ -321,7 +344,12 @@ impl MultiHostRun {
                 );
                 std::thread::sleep(Duration::from_millis(20));
             };
-            assert_eq!(exit.code(), Some(0), "external agent {id}: {exit}");
+            assert_eq!(
+                exit.code(),
+                Some(0),
+                "external agent {id}: {exit}\n{}",
+                external_logs(out)
+            );
         }
         assert_no_process_left(out);
         (status.code().expect("an exit code"), self.seen)
@@ -429,7 +457,9 @@ fn a_partition_in_wall_mode_is_declared_healed_and_reconverges() {
         !events
             .iter()
             .any(|e| e["kind"] == "lost" && ![3, 4].contains(&e["agent"].as_u64().unwrap_or(0))),
-        "only b's agents are lost: {events:#?}"
+        "only b's agents are lost: {events:#?}\nthe launcher's output:\n{}\n{}",
+        seen.join("\n"),
+        external_logs(&launched)
     );
 
     // Both sides kept running: a's agents published all through the partition, and b's came

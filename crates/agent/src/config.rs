@@ -10,8 +10,9 @@ use wire::keys::RunId;
 /// The configuration of one agent process, with the scenario's graphs worked out once.
 #[derive(Debug, Clone)]
 pub struct AgentConfig {
-    /// The resolved scenario (every agent reads the same file).
-    pub scenario: Arc<Scenario>,
+    /// The resolved scenario (every agent reads the same file); private, as `graphs` are
+    /// worked out from it.
+    scenario: Arc<Scenario>,
     /// This agent.
     pub agent: AgentId,
     /// The run this agent belongs to.
@@ -38,6 +39,11 @@ impl AgentConfig {
             resume,
             graphs,
         }
+    }
+
+    /// The resolved scenario.
+    pub fn scenario(&self) -> &Arc<Scenario> {
+        &self.scenario
     }
 
     /// The scenario's graphs.

@@ -19,7 +19,7 @@ pub async fn run(
     config: AgentConfig,
     transport: Arc<dyn Transport>,
 ) -> Result<AgentReport, AgentError> {
-    let scenario = Arc::clone(&config.scenario);
+    let scenario = Arc::clone(config.scenario());
     let resumed = config.resume.as_ref().map(rules::Resume::resumed);
     let law = rules::build_law(&scenario, config.agent, resumed)?;
     let state_len = law.state().len();

@@ -114,7 +114,7 @@ pub(crate) struct TickLoop {
 
 impl TickLoop {
     pub(crate) fn new(cfg: AgentConfig, law: Box<dyn Law>, io: Io, pace: Pace) -> Self {
-        let scenario = &cfg.scenario;
+        let scenario = cfg.scenario();
         let life_start = cfg.resume.as_ref().map_or(0, |r| r.tick);
         let mut mailbox = Mailbox::new(scenario.topology.agents);
         if let Some(resume) = &cfg.resume {
@@ -423,9 +423,9 @@ impl TickLoop {
             let (graph, _) = self.cache.at(&self.graphs, k, &self.mailbox.dead());
             let receiver = Receiver {
                 me: self.me(),
-                seed: self.cfg.scenario.run.seed,
+                seed: self.cfg.scenario().run.seed,
                 dt: self.schedule.dt(),
-                links: &self.cfg.scenario.links,
+                links: &self.cfg.scenario().links,
                 schedule: &self.schedule,
             };
             let in_links = graph.in_neighbours(self.me().index());

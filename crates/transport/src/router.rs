@@ -220,6 +220,18 @@ pub fn local_socket_endpoint(dir: &Path) -> String {
     format!("unixsock-stream/{}", path.display())
 }
 
+/// The socket file of a `unixsock-stream/PATH` endpoint; `None` for any other endpoint.
+///
+/// ```
+/// use std::path::Path;
+/// use transport::router::socket_path;
+/// assert_eq!(socket_path("unixsock-stream//tmp/run/zenoh.sock"), Some(Path::new("/tmp/run/zenoh.sock")));
+/// assert_eq!(socket_path("tcp/127.0.0.1:7447"), None);
+/// ```
+pub fn socket_path(endpoint: &str) -> Option<&Path> {
+    endpoint.strip_prefix("unixsock-stream/").map(Path::new)
+}
+
 /// For `tcp/ADDR:0[?…][#…]` (or `tls/…`), the `ADDR:0` part.
 fn port_zero_address(endpoint: &str) -> Option<&str> {
     let rest = endpoint
@@ -271,8 +283,8 @@ mod tests {
         assert_eq!(short, "unixsock-stream//tmp/a-run/zenoh.sock");
         let deep = format!("/tmp/{}", "d".repeat(120));
         let fallback = local_socket_endpoint(Path::new(&deep));
-        let path = fallback
-            .strip_prefix("unixsock-stream/")
+        let path = socket_path(&fallback)
+            .and_then(Path::to_str)
             .expect("a Unix endpoint");
         assert!(path.len() <= MAX_SOCKET_PATH_BYTES, "{path}");
         assert!(!path.contains(&deep), "{path}");

@@ -133,9 +133,11 @@ pub fn baseline(dir: &Path, ring: BaselineRing) -> anyhow::Result<Baseline> {
     let result = peers(&exe, dir, &endpoint, ring);
     reap(&mut router);
     // Killed, the router leaves its socket (and Zenoh's lock file beside it) behind.
-    if let Some(path) = socket.strip_prefix("unixsock-stream/") {
+    if let Some(path) = transport::router::socket_path(&socket) {
         let _ = std::fs::remove_file(path);
-        let _ = std::fs::remove_file(format!("{path}.lock"));
+        let mut lock = path.as_os_str().to_owned();
+        lock.push(".lock");
+        let _ = std::fs::remove_file(lock);
     }
     let (rounds_per_s, start_s, peers) = result?;
     Ok(Baseline {
