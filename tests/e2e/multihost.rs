@@ -3,7 +3,8 @@
 //! with external agents — joined by two veth pairs, with addresses only on those veth interfaces
 //! inside those namespaces (10.91.1.0/24 between a and b, 10.91.2.0/24 between a and c; c reaches
 //! the router's 10.91.1.1 through a). The launcher prints the `flotilla agent` command of each
-//! external agent; the test runs exactly those commands in the other namespaces.
+//! external agent; the test runs exactly those commands in the other namespaces, keeps each one's
+//! stderr beside the run folder (Zenoh's transport at debug level) and shows them with a failure.
 //!
 //! Needs root and `ip` (iproute2); elsewhere each test says why it is skipped and passes. Every
 //! namespace is deleted, and every process in it killed, when the test ends (however it ends);

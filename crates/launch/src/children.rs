@@ -19,7 +19,7 @@
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{ExitStatus, Stdio};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use serde::Serialize;
 use tokio::process::{ChildStdin, Command};
@@ -60,11 +60,29 @@ pub struct ChildExit {
     pub life: u32,
     /// How it ended (an error if it could not be waited for).
     pub status: Result<ExitStatus, String>,
-    /// Whether the launcher asked for it (a SIGKILL of the fault schedule or of the clean-up).
-    pub expected: bool,
+    /// Whether the launcher had a hand in it.
+    pub ending: Ending,
+}
+
+/// Whether a child's life ended by the launcher's hand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Ending {
+    /// On its own, or by someone else's hand.
+    Unasked,
+    /// By the launcher's SIGKILL (of the fault schedule or of the clean-up): how long after the
+    /// request the signal went out, and how long after it the child had been reaped.
+    Killed {
+        signalled_after: Duration,
+        reaped_after: Duration,
+    },
 }
 
 impl ChildExit {
+    /// Whether the launcher asked for this exit (it killed the child).
+    pub fn expected(&self) -> bool {
+        matches!(self.ending, Ending::Killed { .. })
+    }
+
     /// The exit status as text ("exit code 1", "signal 9" …).
     pub fn status_text(&self) -> String {
         match &self.status {
@@ -114,9 +132,18 @@ struct Entry {
     log: PathBuf,
     /// The write end of the child's stdin: dropping it tells a `--exit-with-parent` child to go.
     stdin: Option<ChildStdin>,
-    /// Sending (or dropping) asks the watcher to SIGKILL the child.
-    kill: Option<oneshot::Sender<()>>,
+    /// Sending the request's instant (or dropping it) asks the watcher to SIGKILL the child.
+    kill: Option<oneshot::Sender<Instant>>,
     running: bool,
+}
+
+impl Entry {
+    /// Asks the child's watcher to SIGKILL it (once; later requests do nothing).
+    fn request_kill(&mut self) {
+        if let Some(kill) = self.kill.take() {
+            let _ = kill.send(Instant::now());
+        }
+    }
 }
 
 /// Every child of a launch. Kills the ones still running when dropped.
@@ -217,24 +244,31 @@ impl Children {
         })?;
         let pid = child.id();
         let stdin = child.stdin.take();
-        let (kill_tx, kill_rx) = oneshot::channel::<()>();
+        let (kill_tx, kill_rx) = oneshot::channel::<Instant>();
         let exits = self.exits_tx.clone();
         tokio::spawn(async move {
-            let (status, expected) = tokio::select! {
-                status = child.wait() => (status, false),
+            let (status, ending) = tokio::select! {
+                status = child.wait() => (status, Ending::Unasked),
                 // A kill request, or the launcher dropping its handle: SIGKILL, then reap.
-                _ = kill_rx => {
+                requested = kill_rx => {
+                    let requested = requested.unwrap_or_else(|_| Instant::now());
+                    let signalled_after = requested.elapsed();
                     if let Err(e) = child.start_kill() {
                         tracing::debug!("SIGKILL of a child that already ended: {e}");
                     }
-                    (child.wait().await, true)
+                    let status = child.wait().await;
+                    let ending = Ending::Killed {
+                        signalled_after,
+                        reaped_after: requested.elapsed(),
+                    };
+                    (status, ending)
                 }
             };
             let _ = exits.send(ChildExit {
                 role,
                 life,
                 status: status.map_err(|e| e.to_string()),
-                expected,
+                ending,
             });
         });
         tracing::info!(
@@ -320,9 +354,7 @@ impl Children {
             .iter_mut()
             .filter(|e| e.role == role && e.running)
         {
-            if let Some(kill) = entry.kill.take() {
-                let _ = kill.send(());
-            }
+            entry.request_kill();
         }
     }
 
@@ -346,8 +378,19 @@ impl Children {
             entry.running = false;
             entry.stdin = None;
             entry.kill = None;
-            let how = exit.status_text();
-            if exit.expected || exit.success() {
+            let how = match exit.ending {
+                Ending::Unasked => exit.status_text(),
+                Ending::Killed {
+                    signalled_after,
+                    reaped_after,
+                } => format!(
+                    "{}; the signal went out {:.2} ms after the request, the child was reaped after {:.2} ms",
+                    exit.status_text(),
+                    signalled_after.as_secs_f64() * 1e3,
+                    reaped_after.as_secs_f64() * 1e3
+                ),
+            };
+            if exit.expected() || exit.success() {
                 tracing::info!("{} ended ({how})", entry.name);
             } else {
                 tracing::warn!("{} ended ({how}); see {}", entry.name, entry.log.display());
@@ -372,9 +415,7 @@ impl Children {
     /// SIGKILLs every child still running and reaps them (waiting at most `timeout`).
     pub async fn kill_all(&mut self, timeout: Duration) {
         for entry in self.entries.iter_mut().filter(|e| e.running) {
-            if let Some(kill) = entry.kill.take() {
-                let _ = kill.send(());
-            }
+            entry.request_kill();
         }
         let (_, left) = self.wait_all(timeout).await;
         if !left.is_empty() {
@@ -435,7 +476,7 @@ mod tests {
             .await
             .expect("exit");
         assert_eq!(exit.role, Role::Agent(AgentId::from_index(0)));
-        assert!(!exit.expected);
+        assert_eq!(exit.ending, Ending::Unasked);
         assert_eq!(exit.status_text(), "exit code 3");
         let log = std::fs::read_to_string(dir.join("agent-1.log")).expect("log");
         assert!(log.contains("hello") && log.contains("oops"), "{log}");
@@ -459,7 +500,15 @@ mod tests {
         let exit = tokio::time::timeout(GUARD, children.next_exit())
             .await
             .expect("exit");
-        assert!(exit.expected);
+        assert!(exit.expected());
+        let Ending::Killed {
+            signalled_after,
+            reaped_after,
+        } = exit.ending
+        else {
+            panic!("killed by the launcher: {exit:?}");
+        };
+        assert!(signalled_after <= reaped_after, "{exit:?}");
         assert_eq!(exit.status_text(), "killed by signal 9");
         assert!(!alive(first));
         children

@@ -404,7 +404,7 @@ impl<'a> Orchestrator<'a> {
     /// `Finish`, an agent after receiving it), and its exit can be reaped before the `Finish`
     /// it sent reaches the recorder: the exit code, not the order of arrival, says it is fine.
     fn on_exit(&mut self, exit: &ChildExit, during: &str) -> Result<(), LaunchError> {
-        if exit.expected || exit.success() {
+        if exit.expected() || exit.success() {
             return Ok(());
         }
         if exit.signal().is_some() && exit.life == self.children.current_life(exit.role) {
@@ -505,8 +505,24 @@ impl<'a> Orchestrator<'a> {
         last_report: std::time::Instant,
     ) {
         let after_s = last_report.saturating_duration_since(killed).as_secs_f64();
+        // Where the time went: the router drops the victim's token when its session ends (the
+        // recorder notes when it sees that), the survivors report after they see it too.
+        let token_gone = self
+            .recorder
+            .lock()
+            .agent(agent)
+            .and_then(|a| a.life().lost_at)
+            .map_or_else(
+                || "unseen".to_owned(),
+                |at| {
+                    format!(
+                        "after {:.4} s",
+                        at.saturating_duration_since(killed).as_secs_f64()
+                    )
+                },
+            );
         tracing::info!(
-            "the loss of agent {agent} was detected by every survivor after {after_s:.4} s"
+            "the loss of agent {agent} was detected by every survivor after {after_s:.4} s (the launcher saw its token vanish {token_gone})"
         );
         self.timeline.detection(tick, agent, after_s);
     }
@@ -589,7 +605,7 @@ impl<'a> Orchestrator<'a> {
                 logs: self.children.log_dir().to_path_buf(),
             });
         }
-        if let Some(failed) = exits.iter().find(|e| !e.expected && !e.success()) {
+        if let Some(failed) = exits.iter().find(|e| !e.expected() && !e.success()) {
             return Err(LaunchError::ChildFailed {
                 name: failed.role.name(),
                 status: failed.status_text(),
