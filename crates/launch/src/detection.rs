@@ -22,11 +22,21 @@ pub(crate) struct PendingDetection {
     pub watchers: Watched,
 }
 
+/// A settled detection: the reports of every surviving watcher.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Detected {
+    /// When the last report reached the recorder.
+    pub last_report: std::time::Instant,
+    /// Each reporter and its tick when it saw the loss.
+    pub seen_at: Vec<(AgentId, u64)>,
+}
+
 impl PendingDetection {
     /// When every agent on the roster that watches the killed one reported the loss: the last
-    /// report's arrival; otherwise who has not reported yet.
-    pub(crate) fn settled(&self, s: &RecordState) -> Result<std::time::Instant, String> {
+    /// report's arrival and every reporter's tick; otherwise who has not reported yet.
+    pub(crate) fn settled(&self, s: &RecordState) -> Result<Detected, String> {
         let mut last = self.killed;
+        let mut seen_at = Vec::new();
         let mut missing = Vec::new();
         for survivor in s
             .roster
@@ -42,12 +52,18 @@ impl PendingDetection {
                         }
             });
             match report {
-                Some(r) => last = last.max(r.received),
+                Some(r) => {
+                    last = last.max(r.received);
+                    seen_at.push((survivor, r.stamp));
+                }
                 None => missing.push(survivor.to_string()),
             }
         }
         if missing.is_empty() {
-            Ok(last)
+            Ok(Detected {
+                last_report: last,
+                seen_at,
+            })
         } else {
             Err(format!(
                 "no NeighbourLost {{ agent: {} }} yet from agents {}",
@@ -82,7 +98,9 @@ mod tests {
         event(&mut state, 1, AgentEvent::NeighbourJoined { agent: 3 });
         assert!(pending.settled(&state).is_err());
         event(&mut state, 1, AgentEvent::NeighbourLost { agent: 3 });
-        let last = pending.settled(&state).expect("both reported");
-        assert!(last >= pending.killed);
+        let detected = pending.settled(&state).expect("both reported");
+        assert!(detected.last_report >= pending.killed);
+        // `event` stamps its reports 0.
+        assert_eq!(detected.seen_at, [(id(1), 0), (id(2), 0)]);
     }
 }

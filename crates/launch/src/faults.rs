@@ -179,7 +179,7 @@ impl Orchestrator<'_> {
         };
         self.children.kill(Role::Agent(id));
         self.timeline.fault(tick, EventKind::Kill { agent: id });
-        let last_report = self
+        let detected = self
             .wait_for(
                 &format!("every surviving watcher to detect the loss of agent {id}"),
                 |s| {
@@ -190,7 +190,7 @@ impl Orchestrator<'_> {
                 },
             )
             .await?;
-        self.record_detection(tick, id, pending.killed, last_report);
+        self.record_detection(tick, id, pending.killed, &detected);
         Ok(())
     }
 

@@ -22,7 +22,7 @@ use wire::keys::{self, RunId};
 use wire::{AgentEvent, AgentId, Command, Header, Message, Sender};
 
 use crate::children::{ChildExit, Children, Role};
-use crate::detection::PendingDetection;
+use crate::detection::{Detected, PendingDetection};
 use crate::error::LaunchError;
 use crate::external::{ExternalHook, ExternalPlan};
 use crate::recorder::{RecordState, Recorder};
@@ -484,15 +484,15 @@ impl<'a> Orchestrator<'a> {
         let mut settled = Vec::new();
         self.pending_detections
             .retain(|pending| match pending.settled(&state) {
-                Ok(last) => {
-                    settled.push((pending.clone(), last));
+                Ok(detected) => {
+                    settled.push((pending.clone(), detected));
                     false
                 }
                 Err(_) => true,
             });
         drop(state);
-        for (pending, last) in settled {
-            self.record_detection(pending.tick, pending.agent, pending.killed, last);
+        for (pending, detected) in settled {
+            self.record_detection(pending.tick, pending.agent, pending.killed, &detected);
         }
     }
 
@@ -502,9 +502,12 @@ impl<'a> Orchestrator<'a> {
         tick: u64,
         agent: AgentId,
         killed: std::time::Instant,
-        last_report: std::time::Instant,
+        detected: &Detected,
     ) {
-        let after_s = last_report.saturating_duration_since(killed).as_secs_f64();
+        let after_s = detected
+            .last_report
+            .saturating_duration_since(killed)
+            .as_secs_f64();
         // Where the time went: the router drops the victim's token when its session ends (the
         // recorder notes when it sees that), the survivors report after they see it too.
         let token_gone = self
@@ -521,8 +524,14 @@ impl<'a> Orchestrator<'a> {
                     )
                 },
             );
+        let seen_at: Vec<String> = detected
+            .seen_at
+            .iter()
+            .map(|(reporter, stamp)| format!("{reporter} at tick {stamp}"))
+            .collect();
         tracing::info!(
-            "the loss of agent {agent} was detected by every survivor after {after_s:.4} s (the launcher saw its token vanish {token_gone})"
+            "the loss of agent {agent} at tick {tick} was detected by every survivor after {after_s:.4} s (the launcher saw its token vanish {token_gone}; seen by {})",
+            seen_at.join(", ")
         );
         self.timeline.detection(tick, agent, after_s);
     }

@@ -139,6 +139,8 @@ pub struct Report {
     pub reporter: AgentId,
     /// What it saw.
     pub event: AgentEvent,
+    /// The reporter's tick when it saw it.
+    pub stamp: u64,
     /// When it reached the recorder.
     pub received: Instant,
 }
@@ -402,11 +404,12 @@ impl RecordState {
                 self.record_status(&header, status, now);
                 self.supervisor_status = Some(status);
             }
-            (Some(KeyKind::Event(a)), Message::Event { event, .. }) if known(a) => {
+            (Some(KeyKind::Event(a)), Message::Event { header, event }) if known(a) => {
                 self.progress += 1;
                 self.reports.push(Report {
                     reporter: a,
                     event,
+                    stamp: header.stamp,
                     received: now,
                 });
             }
