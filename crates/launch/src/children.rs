@@ -13,8 +13,8 @@
 //!   SIGKILL to every child still running.
 //!
 //! A watcher task per child owns its `tokio::process::Child`, reaps it, and reports its exit on
-//! one channel. `<run>/logs/pids.json` lists the launcher's and every child's PID (rewritten at
-//! each spawn), so that tests can check that no process is left.
+//! one channel. `<run>/logs/pids.json` lists the launcher's and every child's PID (rewritten
+//! after each spawn, on a thread of its own), so that tests can check that no process is left.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -153,6 +153,58 @@ pub struct Children {
     entries: Vec<Entry>,
     exits_tx: mpsc::UnboundedSender<ChildExit>,
     exits_rx: mpsc::UnboundedReceiver<ChildExit>,
+    pid_file: PidFileWriter,
+}
+
+/// Replaces `<logs>/pids.json` on a thread of its own, atomically (a temporary file renamed
+/// over it) and in order, the newest text last. Not on the launcher's loop: replacing a file
+/// frees the old one's blocks, which on a filesystem mounted with `discard` waits for the disk
+/// (ext4 here: about a millisecond, over 100 ms on a loaded host), at every spawn.
+struct PidFileWriter {
+    texts: Option<std::sync::mpsc::Sender<String>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl PidFileWriter {
+    fn start(path: PathBuf) -> std::io::Result<Self> {
+        let (texts, received) = std::sync::mpsc::channel::<String>();
+        let thread = std::thread::Builder::new()
+            .name("pid-file".into())
+            .spawn(move || {
+                let temporary = path.with_extension("json.tmp");
+                while let Ok(mut text) = received.recv() {
+                    // Only the newest list matters.
+                    while let Ok(newer) = received.try_recv() {
+                        text = newer;
+                    }
+                    if let Err(e) = std::fs::write(&temporary, text)
+                        .and_then(|()| std::fs::rename(&temporary, &path))
+                    {
+                        tracing::warn!("cannot write {}: {e}", path.display());
+                    }
+                }
+            })?;
+        Ok(Self {
+            texts: Some(texts),
+            thread: Some(thread),
+        })
+    }
+
+    fn replace(&self, text: String) {
+        if let Some(texts) = &self.texts {
+            let _ = texts.send(text);
+        }
+    }
+}
+
+impl Drop for PidFileWriter {
+    /// Waits until the newest text is written.
+    fn drop(&mut self) {
+        self.texts = None;
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -176,12 +228,20 @@ impl Children {
             source,
         })?;
         let (exits_tx, exits_rx) = mpsc::unbounded_channel();
+        let pid_file_path = log_dir.join("pids.json");
+        let pid_file =
+            PidFileWriter::start(pid_file_path.clone()).map_err(|source| LaunchError::Io {
+                action: "start the writer of",
+                path: pid_file_path,
+                source,
+            })?;
         Ok(Self {
             program: program.to_path_buf(),
             log_dir: log_dir.to_path_buf(),
             entries: Vec::new(),
             exits_tx,
             exits_rx,
+            pid_file,
         })
     }
 
@@ -294,7 +354,7 @@ impl Children {
         })
     }
 
-    /// Writes `<logs>/pids.json` (atomically: a temporary file renamed over it).
+    /// Has `<logs>/pids.json` rewritten with every child so far ([`PidFileWriter`]).
     fn write_pid_file(&self) -> Result<(), LaunchError> {
         let file = PidFile {
             launcher: std::process::id(),
@@ -307,19 +367,12 @@ impl Children {
                 })
                 .collect(),
         };
-        let path = self.log_dir.join("pids.json");
-        let temporary = self.log_dir.join("pids.json.tmp");
         let text = serde_json::to_string_pretty(&file).map_err(|e| LaunchError::Serialise {
             what: "pids.json",
             reason: e.to_string(),
         })?;
-        std::fs::write(&temporary, text + "\n")
-            .and_then(|()| std::fs::rename(&temporary, &path))
-            .map_err(|source| LaunchError::Io {
-                action: "write",
-                path,
-                source,
-            })
+        self.pid_file.replace(text + "\n");
+        Ok(())
     }
 
     /// The number of `role`'s latest life (0 if it never started).
@@ -480,12 +533,14 @@ mod tests {
         assert_eq!(exit.status_text(), "exit code 3");
         let log = std::fs::read_to_string(dir.join("agent-1.log")).expect("log");
         assert!(log.contains("hello") && log.contains("oops"), "{log}");
+        assert!(!children.is_running(Role::Agent(AgentId::from_index(0))));
+        // Dropped, the children have their pid file written.
+        drop(children);
         let pids: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("pids.json")).expect("pids"))
                 .expect("json");
         assert_eq!(pids["children"][0]["name"], "agent-1");
         assert_eq!(pids["launcher"], std::process::id());
-        assert!(!children.is_running(Role::Agent(AgentId::from_index(0))));
     }
 
     #[tokio::test(flavor = "multi_thread")]
