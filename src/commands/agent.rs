@@ -63,7 +63,16 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
             .or_runtime()?
             .with_context(|| format!("agent {id} failed"))
             .or_runtime()?;
-        tracing::info!(agent = id, tick = report.last_tick, "finished");
+        match report.ending {
+            agent::Ending::Finish => {
+                tracing::info!(agent = id, tick = report.last_tick, "finished")
+            }
+            agent::Ending::SupervisorGone => tracing::warn!(
+                agent = id,
+                tick = report.last_tick,
+                "finished without hearing Finish: the run's supervisor is gone"
+            ),
+        }
         Ok(Outcome::Done)
     })
 }

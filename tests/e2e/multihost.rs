@@ -341,7 +341,9 @@ impl MultiHostRun {
                 }
                 assert!(
                     started.elapsed() < HANG_GUARD,
-                    "external agent {id} still runs after the launch ended"
+                    "external agent {id} still runs after the launch ended\n{}\n--- the launcher:\n{}",
+                    external_logs(out),
+                    self.seen.join("\n")
                 );
                 std::thread::sleep(Duration::from_millis(20));
             };

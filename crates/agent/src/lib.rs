@@ -24,4 +24,4 @@ pub use clock::origin_now;
 pub use config::AgentConfig;
 pub use error::AgentError;
 pub use runtime::run;
-pub use ticks::AgentReport;
+pub use ticks::{AgentReport, Ending};

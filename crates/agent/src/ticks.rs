@@ -14,6 +14,8 @@ use std::collections::{BTreeSet, VecDeque};
 use std::sync::Arc;
 use std::time::Duration;
 
+use tokio::time::Instant;
+
 use control::law::{Law, Step};
 use rules::{
     Gathered, GraphCache, Graphs, Receiver, Schedule, UpdateVerdict, Waiting, WallClock,
@@ -32,6 +34,11 @@ use crate::timing::TimingRecorder;
 const WARN_AFTER: Duration = Duration::from_secs(10);
 /// After this long without progress a waiting agent gives up with [`AgentError::Stalled`].
 const STALL_AFTER: Duration = Duration::from_secs(300);
+/// A finished agent stops waiting for `Finish` once the supervisor's token has stayed away this
+/// long during the wait (docs/PROTOCOL.md §9.11): the run ended while it was cut off. Three
+/// times the launcher's own wait before it sends `Finish` for a silent supervisor (10 s), so
+/// a run whose supervisor is down sends `Finish` well before.
+const FINISH_WITHOUT_SUPERVISOR: Duration = Duration::from_secs(30);
 /// Tokio's timers fire on whole milliseconds; the last stretch before a tick is slept with the
 /// operating system's timer, which keeps ticks within tens of microseconds (inbound messages
 /// wait in their channels meanwhile).
@@ -65,6 +72,48 @@ pub struct AgentReport {
     pub final_xi: Vec<f64>,
     /// The last tick reached.
     pub last_tick: u64,
+    /// How the wait after the last tick ended.
+    pub ending: Ending,
+}
+
+/// How a finished agent's wait for `Finish` ended (docs/PROTOCOL.md §9.3, §9.11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ending {
+    /// `Finish` arrived.
+    Finish,
+    /// The supervisor's token stayed away for [`FINISH_WITHOUT_SUPERVISOR`] of the wait: the
+    /// run ended without this agent hearing it (cut off when `Finish` went out).
+    SupervisorGone,
+}
+
+/// What the agent believes of the supervisor's liveliness token.
+#[derive(Debug, Clone, Copy)]
+enum SupervisorToken {
+    Up,
+    Gone { since: Instant },
+}
+
+impl SupervisorToken {
+    fn is_up(self) -> bool {
+        matches!(self, SupervisorToken::Up)
+    }
+
+    /// Up or gone now; a token already gone stays gone since it went.
+    fn set(self, up: bool, now: Instant) -> Self {
+        match (up, self) {
+            (true, _) => SupervisorToken::Up,
+            (false, gone @ SupervisorToken::Gone { .. }) => gone,
+            (false, SupervisorToken::Up) => SupervisorToken::Gone { since: now },
+        }
+    }
+
+    /// How long the token has been gone at `now`, counting from `from` at the earliest.
+    fn gone_for(self, from: Instant, now: Instant) -> Duration {
+        match self {
+            SupervisorToken::Up => Duration::ZERO,
+            SupervisorToken::Gone { since } => now.saturating_duration_since(since.max(from)),
+        }
+    }
 }
 
 /// Which clock paces the ticks (module doc).
@@ -101,8 +150,8 @@ pub(crate) struct TickLoop {
     longest_delay: u64,
     /// Formation agents: the supervisor's latest decision.
     decision: Option<Decision>,
-    /// Whether the supervisor's liveliness token is believed up.
-    supervisor_up: bool,
+    /// Whether the supervisor's liveliness token is believed up, and since when it is gone.
+    supervisor: SupervisorToken,
     timing: TimingRecorder,
     /// Nanoseconds waited for messages in the current tick.
     waited_ns: u64,
@@ -146,7 +195,7 @@ impl TickLoop {
             resumed: BTreeSet::new(),
             finish: false,
             decision,
-            supervisor_up: true,
+            supervisor: SupervisorToken::Up,
             timing: TimingRecorder::new(),
             waited_ns: 0,
             last_update: None,
@@ -248,13 +297,38 @@ impl TickLoop {
             k += 1;
         }
         self.status(ticks, Phase::Finished)?;
-        self.wait_until(ticks, "the Finish command", |s| s.finish)
-            .await?;
+        let ending = self.await_finish(ticks).await?;
         let report = AgentReport {
             final_xi: self.law.snapshot(self.pattern_at(ticks)).xi,
             last_tick: ticks,
+            ending,
         };
         Ok((report, self.io))
+    }
+
+    /// After the last tick: `Finish` (docs/PROTOCOL.md §9.3), or — the supervisor's token gone
+    /// for [`FINISH_WITHOUT_SUPERVISOR`] of the wait — the end without it (§9.11).
+    async fn await_finish(&mut self, ticks: u64) -> Result<Ending, AgentError> {
+        let what = "the Finish command";
+        let started = Instant::now();
+        let mut warned = false;
+        while !self.finish {
+            let gone_for = self.supervisor.gone_for(started, Instant::now());
+            let Some(left) = FINISH_WITHOUT_SUPERVISOR
+                .checked_sub(gone_for)
+                .filter(|l| !l.is_zero())
+            else {
+                tracing::warn!(
+                    agent = %self.me(),
+                    "the supervisor's token has been gone for {} s of the wait for Finish: the run ended without this agent hearing it (cut off from the router?); ending",
+                    gone_for.as_secs()
+                );
+                return Ok(Ending::SupervisorGone);
+            };
+            self.wait_once(ticks, &what, started, &mut warned, left.min(WARN_AFTER))
+                .await?;
+        }
+        Ok(Ending::Finish)
     }
 
     /// Until the first tick: the supervisor's `Start`, or — restarted — the rejoin (stepped:
@@ -364,7 +438,9 @@ impl TickLoop {
             .await?;
         if self.schedule.checks().is_some() {
             // The supervisor is up or down as the fault schedule says (its token may lag).
-            self.supervisor_up = self.schedule.supervisor_alive_at(k);
+            self.supervisor = self
+                .supervisor
+                .set(self.schedule.supervisor_alive_at(k), Instant::now());
         }
         Ok(())
     }
@@ -406,7 +482,7 @@ impl TickLoop {
     async fn await_decision(&mut self, k: u64, check: u64) -> Result<(), AgentError> {
         let what = format!("the supervisor's decision of check tick {check}");
         self.wait_until(k, &what, move |s| {
-            !s.supervisor_up || s.decision.is_some_and(|d| d.check_stamp >= check)
+            !s.supervisor.is_up() || s.decision.is_some_and(|d| d.check_stamp >= check)
         })
         .await
     }
@@ -414,7 +490,7 @@ impl TickLoop {
     /// The values this agent hears at tick `k` by the reception rule, into `self.gathered`:
     /// stepped, waiting for whatever has not arrived; wall, the latest arrived.
     async fn hear(&mut self, k: u64, what: &str) -> Result<(), AgentError> {
-        let started = std::time::Instant::now();
+        let started = Instant::now();
         let mut warned = false;
         loop {
             while let Some(signal) = self.io.try_next() {
@@ -444,7 +520,8 @@ impl TickLoop {
                 stamp,
                 purpose: what,
             };
-            self.wait_once(k, &awaited, started, &mut warned).await?;
+            self.wait_once(k, &awaited, started, &mut warned, WARN_AFTER)
+                .await?;
         }
     }
 
@@ -516,24 +593,27 @@ impl TickLoop {
         what: &str,
         done: impl Fn(&mut Self) -> bool,
     ) -> Result<(), AgentError> {
-        let started = std::time::Instant::now();
+        let started = Instant::now();
         let mut warned = false;
         while !done(self) {
-            self.wait_once(k, &what, started, &mut warned).await?;
+            self.wait_once(k, &what, started, &mut warned, WARN_AFTER)
+                .await?;
         }
         Ok(())
     }
 
-    /// Waits for one signal and applies it, warning and finally failing if nothing comes.
+    /// Waits at most `timeout` for one signal and applies it, warning once the wait since
+    /// `started` passes [`WARN_AFTER`] and failing at [`STALL_AFTER`].
     async fn wait_once(
         &mut self,
         k: u64,
         what: &(dyn std::fmt::Display + Sync),
-        started: std::time::Instant,
+        started: Instant,
         warned: &mut bool,
+        timeout: Duration,
     ) -> Result<(), AgentError> {
         let before = monotonic_ns();
-        let next = self.io.next(WARN_AFTER).await;
+        let next = self.io.next(timeout).await;
         self.waited_ns += monotonic_ns().saturating_sub(before);
         match next {
             Ok(Some(signal)) => self.apply(k, signal),
@@ -546,7 +626,7 @@ impl TickLoop {
                         secs: waited.as_secs(),
                     });
                 }
-                if !*warned {
+                if !*warned && waited >= WARN_AFTER {
                     tracing::warn!(
                         agent = %self.me(),
                         tick = k,
@@ -611,7 +691,7 @@ impl TickLoop {
                 }
             }
             Signal::Command(Command::Pattern { .. }) => {}
-            Signal::Supervisor(up) => self.supervisor_up = up,
+            Signal::Supervisor(up) => self.supervisor = self.supervisor.set(up, Instant::now()),
             Signal::Replay { from_stamp } => self.replay(from_stamp)?,
         }
         Ok(())
@@ -674,5 +754,30 @@ impl TickLoop {
                 .republish_state(*stamp, self.schedule.time(*stamp), xi)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gone_supervisor_token_counts_from_when_it_went_or_the_wait_began() {
+        let t0 = Instant::now();
+        let s = |secs| t0 + Duration::from_secs(secs);
+        let gone = SupervisorToken::Up.set(false, s(10));
+        assert!(!gone.is_up());
+        // Gone again later: still gone since 10 s.
+        let gone = gone.set(false, s(20));
+        assert_eq!(gone.gone_for(t0, s(25)), Duration::from_secs(15));
+        // A wait that began after the token went counts from its own start.
+        assert_eq!(gone.gone_for(s(22), s(25)), Duration::from_secs(3));
+        let up = gone.set(true, s(26));
+        assert!(up.is_up());
+        assert_eq!(up.gone_for(t0, s(30)), Duration::ZERO);
+        assert_eq!(
+            up.set(false, s(31)).gone_for(t0, s(40)),
+            Duration::from_secs(9)
+        );
     }
 }
