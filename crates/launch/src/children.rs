@@ -28,6 +28,11 @@ use tokio::sync::{mpsc, oneshot};
 use crate::error::LaunchError;
 use wire::AgentId;
 
+/// A child still running this long after its SIGKILL has its threads logged
+/// ([`crate::lingering`]): a process normally ends within milliseconds, and one that does not
+/// sits in an uninterruptible sleep the log then names.
+const LINGER_REPORTED_AFTER: Duration = Duration::from_millis(200);
+
 /// Zenoh's internal runtimes for a child process: one worker that every other runtime hands
 /// over to (Zenoh reads `ZENOH_RUNTIME`, RON, once; the default starts five runtimes).
 pub const SMALL_ZENOH_RUNTIME: &str = "(app:(worker_threads:1),rx:(handover:app),tx:(handover:app),acc:(handover:app),net:(handover:app))";
@@ -306,17 +311,30 @@ impl Children {
         let stdin = child.stdin.take();
         let (kill_tx, kill_rx) = oneshot::channel::<Instant>();
         let exits = self.exits_tx.clone();
+        let watched = name.clone();
         tokio::spawn(async move {
             let (status, ending) = tokio::select! {
                 status = child.wait() => (status, Ending::Unasked),
                 // A kill request, or the launcher dropping its handle: SIGKILL, then reap.
                 requested = kill_rx => {
                     let requested = requested.unwrap_or_else(|_| Instant::now());
-                    let signalled_after = requested.elapsed();
                     if let Err(e) = child.start_kill() {
                         tracing::debug!("SIGKILL of a child that already ended: {e}");
                     }
-                    let status = child.wait().await;
+                    let signalled_after = requested.elapsed();
+                    let status = match tokio::time::timeout(LINGER_REPORTED_AFTER, child.wait()).await {
+                        Ok(status) => status,
+                        Err(_) => {
+                            if let Some(pid) = pid {
+                                tracing::warn!(
+                                    "{watched} still runs {} ms after its SIGKILL; its threads (tid, name, state, kernel wait):\n{}",
+                                    LINGER_REPORTED_AFTER.as_millis(),
+                                    crate::lingering::threads_of(pid)
+                                );
+                            }
+                            child.wait().await
+                        }
+                    };
                     let ending = Ending::Killed {
                         signalled_after,
                         reaped_after: requested.elapsed(),

@@ -31,6 +31,7 @@ mod detection;
 mod error;
 pub mod external;
 pub mod faults;
+pub mod lingering;
 pub mod live;
 mod orchestrate;
 pub mod progress;
