@@ -93,7 +93,7 @@ impl RunFolder {
         run: &RunData<'_>,
         extend: impl FnOnce(&mut Summary, &Path),
     ) -> Result<Summary, RecordError> {
-        self.write_text("scenario.toml", &run.scenario.to_resolved_toml())?;
+        self.write_text_unless_there("scenario.toml", &run.scenario.to_resolved_toml())?;
         let mut events = String::new();
         for e in run.events {
             events.push_str(&serde_json::to_string(e)?);
@@ -125,6 +125,17 @@ impl RunFolder {
     fn write_text(&self, name: &str, text: &str) -> Result<(), RecordError> {
         let path = self.dir.join(name);
         fs::write(&path, text).map_err(|source| RecordError::Io { path, source })
+    }
+
+    /// [`RunFolder::write_text`], unless the file already holds `text` (a launch writes its
+    /// resolved scenario at the start, for its children). Rewriting a file truncates it, and
+    /// ext4 then writes it back when it is closed, waiting on a busy disk: a launcher's loop
+    /// was seen stalled 0.4 s there.
+    fn write_text_unless_there(&self, name: &str, text: &str) -> Result<(), RecordError> {
+        match fs::read(self.dir.join(name)) {
+            Ok(there) if there == text.as_bytes() => Ok(()),
+            _ => self.write_text(name, text),
+        }
     }
 
     fn write_telemetry(&self, samples: &[&Sample], names: Vec<String>) -> Result<(), RecordError> {
@@ -253,4 +264,37 @@ fn format_number(x: f64) -> String {
 pub fn write_run_folder(dir: &Path, run: &RunData<'_>) -> Result<Summary, RecordError> {
     let folder = RunFolder::create(dir)?;
     folder.write(run)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_that_already_holds_the_text_is_not_rewritten() {
+        let dir = std::env::temp_dir().join(format!("flotilla-folder-once-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        let folder = RunFolder::create(&dir).unwrap();
+        let path = dir.join("scenario.toml");
+        fs::write(&path, "name = \"a\"\n").unwrap();
+        // Dated a day back: a rewrite now would show.
+        let before = std::time::SystemTime::now() - std::time::Duration::from_secs(86_400);
+        fs::File::options()
+            .write(true)
+            .open(&path)
+            .unwrap()
+            .set_modified(before)
+            .unwrap();
+        let modified = || fs::metadata(&path).unwrap().modified().unwrap();
+        folder
+            .write_text_unless_there("scenario.toml", "name = \"a\"\n")
+            .unwrap();
+        assert_eq!(modified(), before, "rewritten although unchanged");
+        folder
+            .write_text_unless_there("scenario.toml", "name = \"b\"\n")
+            .unwrap();
+        assert_eq!(fs::read_to_string(&path).unwrap(), "name = \"b\"\n");
+        assert_ne!(modified(), before);
+        fs::remove_dir_all(&dir).unwrap();
+    }
 }
