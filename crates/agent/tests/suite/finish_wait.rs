@@ -7,23 +7,10 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use agent::{AgentConfig, Ending};
-use scenario::Scenario;
 use tokio::time::Instant;
 use transport::{MemoryHub, PublishOptions, Transport};
 use wire::keys::{self, RunId};
 use wire::{AgentId, Command, Header, Message, Phase, RunOrigin, Sender};
-
-const SCENARIO: &str = r#"
-name = "finish-wait"
-[run]
-dt = 0.01
-duration = 1.0
-[topology]
-kind = "bidirectional-ring"
-agents = 3
-[consensus]
-initial = [0.0, 0.5, 1.0]
-"#;
 
 type Agents = Vec<tokio::task::JoinHandle<Result<agent::AgentReport, agent::AgentError>>>;
 
@@ -37,7 +24,7 @@ async fn run_to_the_last_tick(
     transport::LivelinessToken,
     Agents,
 ) {
-    let scenario = Arc::new(Scenario::from_toml_str(SCENARIO, "finish-wait.toml").unwrap());
+    let scenario = Arc::new(crate::ring_of_three("finish-wait", 1.0));
     let supervisor = hub.session();
     let token = supervisor
         .declare_token(&keys::supervisor_alive(run))

@@ -7,23 +7,10 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use agent::AgentConfig;
-use scenario::Scenario;
 use supervisor::SupervisorConfig;
 use transport::{MemoryHub, PublishOptions, Transport};
 use wire::keys::{self, RunId};
 use wire::{Header, Message, Phase, Sender};
-
-const SCENARIO: &str = r#"
-name = "hostile"
-[run]
-dt = 0.01
-duration = 20.0
-[topology]
-kind = "bidirectional-ring"
-agents = 3
-[consensus]
-initial = [0.0, 0.5, 1.0]
-"#;
 
 fn state(run: &str, sender: u32, stamp: u64, xi: Vec<f64>) -> Vec<u8> {
     wire::encode(&Message::State {
@@ -57,7 +44,7 @@ fn hostile_frames() -> Vec<(&'static str, Vec<u8>)> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn hostile_messages_are_rejected_counted_and_never_applied() {
-    let scenario = Arc::new(Scenario::from_toml_str(SCENARIO, "hostile.toml").unwrap());
+    let scenario = Arc::new(crate::ring_of_three("hostile", 20.0));
     let expected =
         reference::simulate_agents(&scenario, &mut reference::Collect::default()).unwrap();
     let hub = MemoryHub::new();
