@@ -316,16 +316,20 @@ impl Transport for ZenohTransport {
         let ke = key_expr(key_expr_text, false)?;
         self.require_open()?;
         let (sender, receiver) = unbounded_channel();
+        let changes = std::sync::Mutex::new(LivelinessChanges::default());
         let subscriber = self
             .session
             .liveliness()
             .declare_subscriber(ke)
             .history(true)
             .callback(move |sample: zenoh::sample::Sample| {
-                let _ = sender.send(Alive {
-                    key: sample.key_expr().as_str().to_owned(),
-                    alive: sample.kind() == SampleKind::Put,
-                });
+                let change = changes
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner)
+                    .of(sample.key_expr().as_str(), sample.kind() == SampleKind::Put);
+                if let Some(change) = change {
+                    let _ = sender.send(change);
+                }
             })
             .wait()
             .map_err(|e| {
@@ -407,5 +411,53 @@ impl Transport for ZenohTransport {
             .close()
             .wait()
             .map_err(|e| TransportError::zenoh("close the session", e))
+    }
+}
+
+/// What a liveliness watch reports: a key's appearance or disappearance, each once. Zenoh can
+/// deliver a token's put (or delete) twice — the history and the live declaration of the same
+/// token, or an undeclaration looped back by a router (eclipse-zenoh/zenoh#1274, #1438) — and
+/// [`Transport::watch_liveliness`] promises changes.
+#[derive(Debug, Default)]
+struct LivelinessChanges {
+    alive: std::collections::HashSet<String>,
+}
+
+impl LivelinessChanges {
+    /// The change that `key` being `alive` makes, or `None` if the watch already says so.
+    fn of(&mut self, key: &str, alive: bool) -> Option<Alive> {
+        let changed = if alive {
+            self.alive.insert(key.to_owned())
+        } else {
+            self.alive.remove(key)
+        };
+        changed.then(|| Alive {
+            key: key.to_owned(),
+            alive,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_repeated_put_or_delete_is_not_a_change() {
+        let mut changes = LivelinessChanges::default();
+        let alive = |key: &str, alive| {
+            Some(Alive {
+                key: key.to_owned(),
+                alive,
+            })
+        };
+        assert_eq!(changes.of("a", true), alive("a", true));
+        assert_eq!(changes.of("a", true), None);
+        assert_eq!(changes.of("b", true), alive("b", true));
+        assert_eq!(changes.of("a", false), alive("a", false));
+        assert_eq!(changes.of("a", false), None);
+        // A key never reported alive has not disappeared either.
+        assert_eq!(changes.of("c", false), None);
+        assert_eq!(changes.of("a", true), alive("a", true));
     }
 }
