@@ -247,8 +247,8 @@ pub trait Transport: Send + Sync {
     fn declare_token(&self, key: &str) -> Result<LivelinessToken, TransportError>;
 
     /// Watches the liveliness tokens matching `key_expr`: first an `alive: true` for every
-    /// token existing now, then every change. A key's reports alternate — never alive (or
-    /// gone) twice in a row, and gone only after alive.
+    /// token existing now, then every change. A key's reports alternate: never alive (or
+    /// gone) twice in a row.
     fn watch_liveliness(&self, key_expr: &str) -> Result<LivelinessWatch, TransportError>;
 
     /// Declares a queryable on the concrete key `key`, answering with `handler`'s bytes; the

@@ -417,21 +417,20 @@ impl Transport for ZenohTransport {
 /// What a liveliness watch reports: a key's appearance or disappearance, each once. Zenoh can
 /// deliver a token's put (or delete) twice — the history and the live declaration of the same
 /// token, or an undeclaration looped back by a router (eclipse-zenoh/zenoh#1274, #1438) — and
-/// [`Transport::watch_liveliness`] promises changes.
+/// [`Transport::watch_liveliness`] promises changes. A delete of a key never reported alive is
+/// passed on: Zenoh can deliver a token's end without its start (a token killed as the watch
+/// began), and a death must not be lost.
 #[derive(Debug, Default)]
 struct LivelinessChanges {
-    alive: std::collections::HashSet<String>,
+    /// Whether each key reported is alive now.
+    reported: std::collections::HashMap<String, bool>,
 }
 
 impl LivelinessChanges {
     /// The change that `key` being `alive` makes, or `None` if the watch already says so.
     fn of(&mut self, key: &str, alive: bool) -> Option<Alive> {
-        let changed = if alive {
-            self.alive.insert(key.to_owned())
-        } else {
-            self.alive.remove(key)
-        };
-        changed.then(|| Alive {
+        let before = self.reported.insert(key.to_owned(), alive);
+        (before != Some(alive)).then(|| Alive {
             key: key.to_owned(),
             alive,
         })
@@ -456,7 +455,8 @@ mod tests {
         assert_eq!(changes.of("b", true), alive("b", true));
         assert_eq!(changes.of("a", false), alive("a", false));
         assert_eq!(changes.of("a", false), None);
-        // A key never reported alive has not disappeared either.
+        // A key's end without its start is a change, once.
+        assert_eq!(changes.of("c", false), alive("c", false));
         assert_eq!(changes.of("c", false), None);
         assert_eq!(changes.of("a", true), alive("a", true));
     }
