@@ -58,10 +58,16 @@ mod tests {
 
     #[test]
     fn every_thread_of_this_process_gets_a_line_with_its_state() {
+        let (started_tx, started) = std::sync::mpsc::channel();
         let worker = std::thread::Builder::new()
             .name("lingering-probe".into())
-            .spawn(|| std::thread::park_timeout(std::time::Duration::from_secs(5)))
+            .spawn(move || {
+                // The thread names itself as it starts: only then is its line complete.
+                started_tx.send(()).unwrap();
+                std::thread::park_timeout(std::time::Duration::from_secs(5));
+            })
             .unwrap();
+        started.recv().unwrap();
         let text = threads_of(std::process::id());
         let line = text
             .lines()
