@@ -18,8 +18,9 @@ fn quick_formation_with(extra: &str) -> String {
 }
 
 /// Launches `text`, simulates it, and checks both recorded the same: the telemetry files are
-/// byte-identical (every recorded state, to the last bit) and so are the counters.
-fn launch_and_compare(name: &str, text: &str, code: i32) -> (std::path::PathBuf, Value) {
+/// byte-identical (every recorded state, to the last bit) and so are the counters. Returns the
+/// test's folder (removed when the test passes), the launch's run folder in it and its summary.
+fn launch_and_compare(name: &str, text: &str, code: i32) -> (RunDir, std::path::PathBuf, Value) {
     let dir = fresh_dir(name);
     let file = write_scenario(&dir, &format!("{name}.toml"), text);
     let (launched, simulated) = (dir.join("launch"), dir.join("simulate"));
@@ -30,7 +31,7 @@ fn launch_and_compare(name: &str, text: &str, code: i32) -> (std::path::PathBuf,
     let (a, b) = (summary(&launched), summary(&simulated));
     assert_eq!(a["messages"]["sent"], b["messages"]["sent"]);
     assert_eq!(a["messages"]["received"], b["messages"]["received"]);
-    (launched, a)
+    (dir, launched, a)
 }
 
 /// One agent's spacecraft state (the 13 `state_*` columns) at one tick, from telemetry.csv.
@@ -90,8 +91,8 @@ fn two_launches_of_a_formation_are_identical() {
     // One minute of the maneuver: too short to complete a pattern, so the [expect] checks fail
     // (exit 1) — in both runs alike.
     let text = quick_formation_with("").replace("duration = 240.0", "duration = 60.0");
-    let (first, _) = launch_and_compare("formation-twice-a", &text, 1);
-    let (second, _) = launch_and_compare("formation-twice-b", &text, 1);
+    let (_first_dir, first, _) = launch_and_compare("formation-twice-a", &text, 1);
+    let (_second_dir, second, _) = launch_and_compare("formation-twice-b", &text, 1);
     assert_same_run_files(&first, &second);
     // run.mcap: every spacecraft record also as a Foxglove transform and scene update.
     let counts = crate::recording::messages_per_topic(&first);
@@ -107,7 +108,7 @@ fn two_launches_of_a_formation_are_identical() {
 #[test]
 fn the_eight_others_complete_every_pattern_when_a_daughter_is_killed_mid_maneuver() {
     let text = quick_formation_with("[[fault]]\nkind = \"kill\"\nagent = 4\nat = 60.3\n");
-    let (out, s) = launch_and_compare("formation-kill", &text, 0);
+    let (_dir, out, s) = launch_and_compare("formation-kill", &text, 0);
     assert_eq!(s["agents_alive"], 8);
     assert_eq!(s["formation"]["patterns_completed"], 2);
     let detected = s["faults"][0]["detected_after_s"]
@@ -122,7 +123,7 @@ fn a_restarted_daughter_rejoins_where_its_spacecraft_was_and_completes() {
     let text = quick_formation_with(
         "[[fault]]\nkind = \"kill\"\nagent = 4\nat = 20.3\n\n[[fault]]\nkind = \"restart\"\nagent = 4\nat = 40.2\n",
     );
-    let (out, s) = launch_and_compare("formation-restart", &text, 0);
+    let (_dir, out, s) = launch_and_compare("formation-restart", &text, 0);
     assert_eq!(s["agents_alive"], 9);
     assert_eq!(s["formation"]["patterns_completed"], 2);
     // The flight computer's crash does not move the spacecraft: its state when it rejoins is
@@ -141,7 +142,7 @@ fn a_killed_supervisor_leaves_the_pattern_held_and_a_restarted_one_resumes_the_s
     let text = quick_formation_with(&format!(
         "[[fault]]\nkind = \"kill-supervisor\"\nat = {kill:?}\n\n[[fault]]\nkind = \"restart-supervisor\"\nat = {restart:?}\n"
     ));
-    let (out, s) = launch_and_compare("formation-supervisor", &text, 0);
+    let (_dir, out, s) = launch_and_compare("formation-supervisor", &text, 0);
     assert_eq!(s["formation"]["patterns_completed"], 2);
     assert_every_pattern_once_in_order(&out);
     for (kind, index, time) in pattern_events(&out) {

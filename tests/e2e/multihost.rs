@@ -222,12 +222,10 @@ fn wait_for_every_line(lines: &mpsc::Receiver<String>, needles: &[&str], seen: &
     }
 }
 
-/// Where external agent `id`'s stderr goes: beside the run folder (whose files are compared
-/// with `simulate`'s).
+/// Where external agent `id`'s stderr goes: beside the run folder `out` (whose files are
+/// compared with `simulate`'s), in the test's folder that holds it.
 fn external_log(out: &Path, id: u32) -> std::path::PathBuf {
-    let mut name = out.as_os_str().to_owned();
-    name.push(format!("-external-agent-{id}.log"));
-    name.into()
+    out.with_file_name(format!("external-agent-{id}.log"))
 }
 
 /// Every external agent's log, to show with a failure.
@@ -363,7 +361,8 @@ impl MultiHostRun {
 fn a_stepped_run_across_three_network_stacks_equals_simulate() {
     let Some(lab) = Lab::create() else { return };
     let scenario = repo("tests/fixtures/launch-hostile.toml");
-    let launched = fresh_dir("multihost-stepped");
+    let folder = fresh_dir("multihost-stepped");
+    let launched = folder.join("run");
     let simulated = fresh_dir("multihost-stepped-simulate");
     let run = MultiHostRun::start(&lab, &scenario, &launched, &["--progress", "none"]);
     let (code, seen) = run.finish(&launched);
@@ -377,7 +376,8 @@ fn a_stepped_run_across_three_network_stacks_equals_simulate() {
 fn a_wall_run_across_three_network_stacks_converges() {
     let Some(lab) = Lab::create() else { return };
     let scenario = repo("scenarios/consensus-ring-wall.toml");
-    let launched = fresh_dir("multihost-wall");
+    let folder = fresh_dir("multihost-wall");
+    let launched = folder.join("run");
     let run = MultiHostRun::start(&lab, &scenario, &launched, &["--progress", "none"]);
     let (code, seen) = run.finish(&launched);
     assert_eq!(code, 0, "{}", seen.join("\n"));
@@ -400,7 +400,8 @@ fn a_wall_run_across_three_network_stacks_converges() {
 fn a_partition_in_wall_mode_is_declared_healed_and_reconverges() {
     let Some(lab) = Lab::create() else { return };
     let scenario = repo("tests/fixtures/multihost-partition-wall.toml");
-    let launched = fresh_dir("multihost-partition");
+    let folder = fresh_dir("multihost-partition");
+    let launched = folder.join("run");
     let mut run = MultiHostRun::start(
         &lab,
         &scenario,
@@ -561,7 +562,8 @@ fn telemetry_rows(dir: &Path) -> Vec<(u32, f64, f64)> {
 fn a_partition_in_stepped_mode_holds_the_barrier_until_the_lease_then_runs_without_them() {
     let Some(lab) = Lab::create() else { return };
     let scenario = repo("tests/fixtures/multihost-partition-stepped.toml");
-    let launched = fresh_dir("multihost-partition-stepped");
+    let folder = fresh_dir("multihost-partition-stepped");
+    let launched = folder.join("run");
     let mut run = MultiHostRun::start(
         &lab,
         &scenario,

@@ -215,7 +215,7 @@ fn a_full_disk_stops_the_run_at_once_and_an_unusable_folder_before_it_starts() {
         .status()
         .expect("run mount");
     assert!(mounted.success(), "mounting a tmpfs needs root");
-    let _unmount = Unmount(mount.clone());
+    let _unmount = Unmount(mount.to_path_buf());
     let out = mount.join("run");
     let full = run(&[
         "launch",

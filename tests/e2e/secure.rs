@@ -7,7 +7,7 @@
 //! The in-process counterparts (the same router configuration, no `flotilla` processes) are the
 //! tests of `crates/transport/src/tls.rs`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -21,7 +21,7 @@ use wire::{AgentId, Header, Message, Sender};
 const QUICK: Option<Duration> = Some(Duration::from_secs(2));
 
 /// `flotilla certs make` of a fresh folder for `agents` agents.
-fn make_certs(name: &str, agents: u32) -> PathBuf {
+fn make_certs(name: &str, agents: u32) -> RunDir {
     let dir = fresh_dir(name);
     let made = run(&[
         "certs",

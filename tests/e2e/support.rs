@@ -31,7 +31,7 @@ pub fn repo(path: &str) -> PathBuf {
 }
 
 /// A run folder path that does not exist yet, unique to this test and process.
-pub fn fresh_dir(name: &str) -> PathBuf {
+pub fn fresh_dir(name: &str) -> RunDir {
     let base = Path::new(env!("CARGO_TARGET_TMPDIR")).join("launch-tests");
     std::fs::create_dir_all(&base).expect("create the test base folder");
     let nanos = std::time::SystemTime::now()
@@ -39,7 +39,45 @@ pub fn fresh_dir(name: &str) -> PathBuf {
         .map_or(0, |d| d.subsec_nanos());
     let dir = base.join(format!("{name}-{}-{nanos:08x}", std::process::id()));
     assert!(!dir.exists(), "{} exists already", dir.display());
-    dir
+    RunDir(dir)
+}
+
+/// A test's run folder: deleted when the test passes, kept (with its logs and recording) when
+/// it fails, so that a suite run does not leave a gigabyte of folders behind but a failure can
+/// still be read.
+#[derive(Debug)]
+pub struct RunDir(PathBuf);
+
+impl std::ops::Deref for RunDir {
+    type Target = Path;
+
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for RunDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for RunDir {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+impl Drop for RunDir {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("the failed test's run folder is kept: {}", self.0.display());
+        } else if let Err(e) = std::fs::remove_dir_all(&self.0)
+            && e.kind() != std::io::ErrorKind::NotFound
+        {
+            eprintln!("cannot remove the run folder {}: {e}", self.0.display());
+        }
+    }
 }
 
 /// What a finished `flotilla` process left.

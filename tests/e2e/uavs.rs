@@ -31,7 +31,7 @@ fn column(header: &[String], name: &str) -> usize {
         .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
 }
 
-fn launch_and_simulate(name: &str, file: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+fn launch_and_simulate(name: &str, file: &str) -> (RunDir, RunDir) {
     let scenario = repo(file);
     let simulated = fresh_dir(&format!("{name}-simulate"));
     simulate(&scenario, &simulated, 0);

@@ -510,14 +510,12 @@ impl Drop for Children {
 mod tests {
     use super::*;
 
-    fn temp_dir(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!(
-            "flotilla-launch-children-{name}-{}-{:x}",
-            std::process::id(),
-            rand::random::<u32>()
-        ));
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        dir
+    /// A folder for the children's logs, removed at the end of the test.
+    fn temp_dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("flotilla-launch-children-{name}-"))
+            .tempdir()
+            .expect("temp dir")
     }
 
     fn alive(pid: u32) -> bool {
@@ -535,8 +533,9 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn output_goes_to_the_log_and_the_exit_is_reported() {
-        let dir = temp_dir("log");
-        let mut children = Children::new(Path::new("/bin/sh"), &dir).expect("children");
+        let temp = temp_dir("log");
+        let dir = temp.path();
+        let mut children = Children::new(Path::new("/bin/sh"), dir).expect("children");
         children
             .spawn(
                 Role::Agent(AgentId::from_index(0)),
@@ -563,8 +562,9 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn kill_is_expected_and_lives_get_their_own_logs() {
-        let dir = temp_dir("kill");
-        let mut children = Children::new(Path::new("/bin/sh"), &dir).expect("children");
+        let temp = temp_dir("kill");
+        let dir = temp.path();
+        let mut children = Children::new(Path::new("/bin/sh"), dir).expect("children");
         let first = children
             .spawn(Role::Supervisor, &["-c".into(), "sleep 60".into()])
             .expect("spawn");
@@ -597,8 +597,9 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn closing_stdin_and_dropping_kill_every_child() {
-        let dir = temp_dir("drop");
-        let mut children = Children::new(Path::new("/bin/sh"), &dir).expect("children");
+        let temp = temp_dir("drop");
+        let dir = temp.path();
+        let mut children = Children::new(Path::new("/bin/sh"), dir).expect("children");
         // `cat` ends at end-of-file on stdin: what `--exit-with-parent` does.
         let reader = children
             .spawn(
