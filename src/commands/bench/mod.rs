@@ -253,6 +253,11 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
             base.peers.median_anon_mib,
         ));
         rows.push(row(
+            &format!("  N = {n}: proportional share (PSS) per process at its peak, median [MiB]"),
+            flotilla.agents.median_pss_mib,
+            base.peers.median_pss_mib,
+        ));
+        rows.push(row(
             &format!("  N = {n}: threads per process, most"),
             flotilla.agents.max_threads as f64,
             base.peers.max_threads as f64,

@@ -1,6 +1,6 @@
-//! What the bench measures of processes, from `/proc`: resident memory and threads of the
-//! processes a run starts (sampled while they live), and the CPU time of the children this
-//! process has waited for.
+//! What the bench measures of processes, from `/proc`: resident memory, proportional share and
+//! threads of the processes a run starts (sampled while they live), and the CPU time of the
+//! children this process has waited for.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -26,6 +26,11 @@ pub struct Footprint {
     /// heap, stacks — what each process adds; the rest of the resident set is the binary's and
     /// the libraries' pages, which every process of the run shares), MiB.
     pub median_anon_mib: f64,
+    /// The median over processes of each one's proportional set size when its resident set was
+    /// largest (`Pss` of `smaps_rollup`: its own pages plus, of each page it shares with k
+    /// processes, 1/k — what the process costs the machine's memory, which its resident set
+    /// does not say), MiB.
+    pub median_pss_mib: f64,
     /// The most threads any of them had.
     pub max_threads: u64,
 }
@@ -43,7 +48,15 @@ pub enum Watch {
 /// Samples `/proc` on a thread until stopped.
 pub struct Sampler {
     stop: Arc<AtomicBool>,
-    thread: JoinHandle<BTreeMap<u32, Status>>,
+    thread: JoinHandle<BTreeMap<u32, Peaks>>,
+}
+
+/// What the sampler keeps of one process: the largest of each status field, and the
+/// proportional set size at the sample where the resident set was largest.
+#[derive(Debug, Default)]
+struct Peaks {
+    status: Status,
+    pss_at_peak_kib: Option<u64>,
 }
 
 impl Sampler {
@@ -52,15 +65,22 @@ impl Sampler {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = stop.clone();
         let thread = std::thread::spawn(move || {
-            let mut peaks: BTreeMap<u32, Status> = BTreeMap::new();
+            let mut peaks: BTreeMap<u32, Peaks> = BTreeMap::new();
             while !flag.load(Ordering::Relaxed) {
                 for pid in watched(&watch) {
                     if let Some(now) = status_of(pid) {
-                        let peak = peaks.entry(pid).or_default();
-                        *peak = Status {
-                            rss_kib: peak.rss_kib.max(now.rss_kib),
-                            anon_kib: peak.anon_kib.max(now.anon_kib),
-                            threads: peak.threads.max(now.threads),
+                        let seen = peaks.entry(pid).or_default();
+                        // `smaps_rollup` walks the page tables: read only when the resident
+                        // set grows, which after the start is seldom.
+                        if now.rss_kib > seen.status.rss_kib
+                            && let Some(pss) = pss_kib_of(pid)
+                        {
+                            seen.pss_at_peak_kib = Some(pss);
+                        }
+                        seen.status = Status {
+                            rss_kib: seen.status.rss_kib.max(now.rss_kib),
+                            anon_kib: seen.status.anon_kib.max(now.anon_kib),
+                            threads: seen.status.threads.max(now.threads),
                         };
                     }
                 }
@@ -75,20 +95,34 @@ impl Sampler {
     pub fn finish(self) -> Footprint {
         self.stop.store(true, Ordering::Relaxed);
         let peaks = self.thread.join().unwrap_or_default();
-        let sorted_mib = |kib: fn(&Status) -> u64| {
-            let mut mib: Vec<f64> = peaks.values().map(|s| kib(s) as f64 / 1024.0).collect();
-            mib.sort_by(f64::total_cmp);
-            mib
-        };
-        let rss = sorted_mib(|s| s.rss_kib);
-        let anon = sorted_mib(|s| s.anon_kib);
-        Footprint {
-            processes: peaks.len(),
-            peak_rss_mib: rss.last().copied().unwrap_or(0.0),
-            median_rss_mib: rss.get(rss.len() / 2).copied().unwrap_or(0.0),
-            median_anon_mib: anon.get(anon.len() / 2).copied().unwrap_or(0.0),
-            max_threads: peaks.values().map(|s| s.threads).max().unwrap_or(0),
-        }
+        summarise(&peaks)
+    }
+}
+
+/// The footprint of what the sampler kept: medians over processes, and the largest.
+fn summarise(peaks: &BTreeMap<u32, Peaks>) -> Footprint {
+    let sorted_mib = |kib: &dyn Fn(&Peaks) -> u64| {
+        let mut mib: Vec<f64> = peaks.values().map(|p| kib(p) as f64 / 1024.0).collect();
+        mib.sort_by(f64::total_cmp);
+        mib
+    };
+    let median_of = |mib: &[f64]| mib.get(mib.len() / 2).copied().unwrap_or(0.0);
+    let rss = sorted_mib(&|p| p.status.rss_kib);
+    let anon = sorted_mib(&|p| p.status.anon_kib);
+    // Of the processes whose share could be read (one that ended between its status and its
+    // `smaps_rollup` has none).
+    let mut pss: Vec<f64> = peaks
+        .values()
+        .filter_map(|p| Some(p.pss_at_peak_kib? as f64 / 1024.0))
+        .collect();
+    pss.sort_by(f64::total_cmp);
+    Footprint {
+        processes: peaks.len(),
+        peak_rss_mib: rss.last().copied().unwrap_or(0.0),
+        median_rss_mib: median_of(&rss),
+        median_anon_mib: median_of(&anon),
+        median_pss_mib: median_of(&pss),
+        max_threads: peaks.values().map(|p| p.status.threads).max().unwrap_or(0),
     }
 }
 
@@ -149,6 +183,20 @@ fn status_of(pid: u32) -> Option<Status> {
     })
 }
 
+/// `Pss` of `/proc/<pid>/smaps_rollup`, KiB.
+fn pss_kib_of(pid: u32) -> Option<u64> {
+    let rollup = std::fs::read_to_string(
+        Path::new("/proc")
+            .join(pid.to_string())
+            .join("smaps_rollup"),
+    )
+    .ok()?;
+    rollup
+        .lines()
+        .find_map(|l| l.strip_prefix("Pss:"))
+        .and_then(|rest| rest.split_whitespace().next()?.parse().ok())
+}
+
 /// CPU seconds (user + system) of every child of this process that has been waited for, and
 /// of their waited-for descendants (`cutime + cstime` of `/proc/self/stat`).
 pub fn children_cpu_seconds() -> anyhow::Result<f64> {
@@ -175,4 +223,55 @@ pub fn reap(child: &mut Child) {
         let _ = child.kill();
     }
     let _ = child.wait();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn this_process_has_a_proportional_share_within_its_resident_set() {
+        let me = std::process::id();
+        let status = status_of(me).expect("/proc/self/status");
+        let pss = pss_kib_of(me).expect("/proc/self/smaps_rollup");
+        assert!(pss > 0, "{pss}");
+        // A proportional share counts each private page once and each shared page in part;
+        // the resident set counts every page in full (the two reads are moments apart, so
+        // allow the heap a little growth in between).
+        assert!(
+            pss <= status.rss_kib + 1024,
+            "pss {pss} KiB, rss {} KiB",
+            status.rss_kib
+        );
+        assert!(
+            pss >= status.anon_kib / 2,
+            "pss {pss} KiB, anon {} KiB",
+            status.anon_kib
+        );
+    }
+
+    #[test]
+    fn the_footprint_is_the_median_process_and_its_share_at_its_peak() {
+        let process = |rss_kib: u64, anon_kib: u64, threads: u64, pss_kib: Option<u64>| Peaks {
+            status: Status {
+                rss_kib,
+                anon_kib,
+                threads,
+            },
+            pss_at_peak_kib: pss_kib,
+        };
+        let peaks = BTreeMap::from([
+            (10, process(16 * 1024, 1024, 5, Some(3 * 1024))),
+            (11, process(17 * 1024, 2048, 6, Some(4 * 1024))),
+            (12, process(20 * 1024, 3072, 4, None)),
+        ]);
+        let footprint = summarise(&peaks);
+        assert_eq!(footprint.processes, 3);
+        assert_eq!(footprint.peak_rss_mib, 20.0);
+        assert_eq!(footprint.median_rss_mib, 17.0);
+        assert_eq!(footprint.median_anon_mib, 2.0);
+        // Shares of 3 and 4 MiB, the third never read; of two, the upper.
+        assert_eq!(footprint.median_pss_mib, 4.0);
+        assert_eq!(footprint.max_threads, 6);
+    }
 }
