@@ -168,32 +168,28 @@ struct Status {
 
 /// `VmRSS`, `RssAnon` and `Threads` from `/proc/<pid>/status`.
 fn status_of(pid: u32) -> Option<Status> {
-    let status =
-        std::fs::read_to_string(Path::new("/proc").join(pid.to_string()).join("status")).ok()?;
-    let field = |name: &str| {
-        status
-            .lines()
-            .find_map(|l| l.strip_prefix(name))
-            .and_then(|rest| rest.split_whitespace().next()?.parse::<u64>().ok())
-    };
+    let status = proc_file(pid, "status")?;
     Some(Status {
-        rss_kib: field("VmRSS:")?,
-        anon_kib: field("RssAnon:")?,
-        threads: field("Threads:")?,
+        rss_kib: field(&status, "VmRSS:")?,
+        anon_kib: field(&status, "RssAnon:")?,
+        threads: field(&status, "Threads:")?,
     })
 }
 
 /// `Pss` of `/proc/<pid>/smaps_rollup`, KiB.
 fn pss_kib_of(pid: u32) -> Option<u64> {
-    let rollup = std::fs::read_to_string(
-        Path::new("/proc")
-            .join(pid.to_string())
-            .join("smaps_rollup"),
-    )
-    .ok()?;
-    rollup
-        .lines()
-        .find_map(|l| l.strip_prefix("Pss:"))
+    field(&proc_file(pid, "smaps_rollup")?, "Pss:")
+}
+
+/// `/proc/<pid>/<name>`, if the process still exists.
+fn proc_file(pid: u32, name: &str) -> Option<String> {
+    std::fs::read_to_string(Path::new("/proc").join(pid.to_string()).join(name)).ok()
+}
+
+/// The number after `name` on its line of a `/proc` file of `Name: value [kB]` lines.
+fn field(text: &str, name: &str) -> Option<u64> {
+    text.lines()
+        .find_map(|l| l.strip_prefix(name))
         .and_then(|rest| rest.split_whitespace().next()?.parse().ok())
 }
 
