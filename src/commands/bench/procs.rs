@@ -101,21 +101,20 @@ impl Sampler {
 
 /// The footprint of what the sampler kept: medians over processes, and the largest.
 fn summarise(peaks: &BTreeMap<u32, Peaks>) -> Footprint {
-    let sorted_mib = |kib: &dyn Fn(&Peaks) -> u64| {
-        let mut mib: Vec<f64> = peaks.values().map(|p| kib(p) as f64 / 1024.0).collect();
+    // Sorted, of the processes that have the figure (a process that ended between its status
+    // and its `smaps_rollup` has no share).
+    let sorted_mib = |kib: &dyn Fn(&Peaks) -> Option<u64>| {
+        let mut mib: Vec<f64> = peaks
+            .values()
+            .filter_map(|p| Some(kib(p)? as f64 / 1024.0))
+            .collect();
         mib.sort_by(f64::total_cmp);
         mib
     };
     let median_of = |mib: &[f64]| mib.get(mib.len() / 2).copied().unwrap_or(0.0);
-    let rss = sorted_mib(&|p| p.status.rss_kib);
-    let anon = sorted_mib(&|p| p.status.anon_kib);
-    // Of the processes whose share could be read (one that ended between its status and its
-    // `smaps_rollup` has none).
-    let mut pss: Vec<f64> = peaks
-        .values()
-        .filter_map(|p| Some(p.pss_at_peak_kib? as f64 / 1024.0))
-        .collect();
-    pss.sort_by(f64::total_cmp);
+    let rss = sorted_mib(&|p| Some(p.status.rss_kib));
+    let anon = sorted_mib(&|p| Some(p.status.anon_kib));
+    let pss = sorted_mib(&|p| p.pss_at_peak_kib);
     Footprint {
         processes: peaks.len(),
         peak_rss_mib: rss.last().copied().unwrap_or(0.0),
