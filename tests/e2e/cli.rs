@@ -137,3 +137,27 @@ fn a_launch_that_cannot_fit_on_this_machine_is_refused_before_anything_starts() 
     );
     assert!(!out.exists(), "no run folder, no process: nothing started");
 }
+
+/// `build.rs` links the executable at a fixed address on Linux unless `FLOTILLA_PIE=1` was set
+/// at build time: the ELF header's type is `ET_EXEC` (2), not `ET_DYN` (3, position-independent).
+#[cfg(target_os = "linux")]
+#[test]
+fn the_executable_is_linked_at_a_fixed_address_unless_built_with_flotilla_pie() {
+    let mut header = [0_u8; 18];
+    std::fs::File::open(env!("CARGO_BIN_EXE_flotilla"))
+        .and_then(|mut file| file.read_exact(&mut header))
+        .expect("the ELF header of this build's executable");
+    assert_eq!(&header[..4], b"\x7fELF", "not an ELF file");
+    let elf_type = u16::from_le_bytes([header[16], header[17]]);
+    let expected = if option_env!("FLOTILLA_PIE") == Some("1") {
+        3
+    } else {
+        2
+    };
+    assert_eq!(
+        elf_type,
+        expected,
+        "ELF type of {}",
+        env!("CARGO_BIN_EXE_flotilla")
+    );
+}
