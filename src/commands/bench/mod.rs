@@ -18,6 +18,7 @@ use serde_json::json;
 
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
 use crate::out::say;
+use procs::{FINE_SAMPLING, ROUTINE_SAMPLING};
 use runs::{BaselineRing, Launched};
 
 /// The options of `flotilla bench`.
@@ -206,6 +207,7 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
                 dir,
                 &name,
                 Some(&ring_scenario(&name, n, args.ticks, false)),
+                ROUTINE_SAMPLING,
             )?;
             flotilla_rates.push(
                 flotilla
@@ -280,7 +282,12 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
         args.wall_seconds
     ));
     let name = format!("wall-ring-{n}");
-    let wall = runs::launch(dir, &name, Some(&ring_scenario(&name, n, ticks, true)))?;
+    let wall = runs::launch(
+        dir,
+        &name,
+        Some(&ring_scenario(&name, n, ticks, true)),
+        ROUTINE_SAMPLING,
+    )?;
     progress(&format!("wall ring of {n} at 20 Hz: bare Zenoh"));
     let base_dir = dir.join(format!("baseline-wall-{n}"));
     std::fs::create_dir_all(&base_dir)?;
@@ -310,15 +317,18 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
         f64::NAN,
     ));
     progress("agent memory after 1,000 ticks and after the long run (N = 2)");
+    // The short run may end within a tenth of a second: both are sampled finely, alike.
     let short = runs::launch(
         dir,
         "memory-short",
         Some(&ring_scenario("memory-short", 2, 1000, false)),
+        FINE_SAMPLING,
     )?;
     let long = runs::launch(
         dir,
         "memory-long",
         Some(&ring_scenario("memory-long", 2, args.long_ticks, false)),
+        FINE_SAMPLING,
     )?;
     rows.push(row(
         "agent resident memory, peak: 1,000 ticks [MiB]",
@@ -338,7 +348,7 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
         "{}[[fault]]\nat = 0.5\nkind = \"kill\"\nagent = 3\n",
         ring_scenario("kill", 10, 100, false)
     );
-    let kill = runs::launch(dir, "kill", Some(&kill_text))?;
+    let kill = runs::launch(dir, "kill", Some(&kill_text), ROUTINE_SAMPLING)?;
     let detected = kill
         .summary
         .get("faults")
@@ -352,7 +362,7 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
         None
     } else {
         progress("the default scenario (nine spacecraft, stepped, 1200 s)");
-        let run = runs::launch(dir, "default", None)?;
+        let run = runs::launch(dir, "default", None, ROUTINE_SAMPLING)?;
         let bytes = run
             .number(&["bytes_per_agent_per_second"])
             .unwrap_or(f64::NAN);

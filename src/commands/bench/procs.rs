@@ -10,17 +10,22 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-/// How often the sampler looks at the processes.
-const SAMPLE_EVERY: Duration = Duration::from_millis(100);
+/// How often the sampler looks at the processes of a run that lasts seconds or more.
+pub const ROUTINE_SAMPLING: Duration = Duration::from_millis(100);
+
+/// How often it looks at the few processes of a run that may last a tenth of a second (a
+/// 1,000-tick ring of two), so that it sees them at all and close to their end.
+pub const FINE_SAMPLING: Duration = Duration::from_millis(5);
 
 /// The largest resident set and thread count seen per process, and which processes were seen.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct Footprint {
-    /// Processes sampled at least once.
+    /// Processes sampled at least once; with none, every figure below is NaN.
     pub processes: usize,
-    /// The largest resident set of any of them, MiB.
+    /// The largest resident set of any of them (its `VmHWM`, the kernel's own peak, which
+    /// counts growth between samples too), MiB.
     pub peak_rss_mib: f64,
-    /// The median over processes of each one's largest resident set, MiB.
+    /// The median over processes of each one's peak resident set (`VmHWM`), MiB.
     pub median_rss_mib: f64,
     /// The median over processes of each one's largest anonymous resident memory (`RssAnon`:
     /// heap, stacks — what each process adds; the rest of the resident set is the binary's and
@@ -60,8 +65,8 @@ struct Peaks {
 }
 
 impl Sampler {
-    /// Starts sampling `watch` every 100 ms.
-    pub fn start(watch: Watch) -> Self {
+    /// Starts sampling `watch` every `every` ([`ROUTINE_SAMPLING`], [`FINE_SAMPLING`]).
+    pub fn start(watch: Watch, every: Duration) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = stop.clone();
         let thread = std::thread::spawn(move || {
@@ -79,12 +84,13 @@ impl Sampler {
                         }
                         seen.status = Status {
                             rss_kib: seen.status.rss_kib.max(now.rss_kib),
+                            peak_rss_kib: seen.status.peak_rss_kib.max(now.peak_rss_kib),
                             anon_kib: seen.status.anon_kib.max(now.anon_kib),
                             threads: seen.status.threads.max(now.threads),
                         };
                     }
                 }
-                std::thread::sleep(SAMPLE_EVERY);
+                std::thread::sleep(every);
             }
             peaks
         });
@@ -111,13 +117,13 @@ fn summarise(peaks: &BTreeMap<u32, Peaks>) -> Footprint {
         mib.sort_by(f64::total_cmp);
         mib
     };
-    let median_of = |mib: &[f64]| mib.get(mib.len() / 2).copied().unwrap_or(0.0);
-    let rss = sorted_mib(&|p| Some(p.status.rss_kib));
+    let median_of = |mib: &[f64]| mib.get(mib.len() / 2).copied().unwrap_or(f64::NAN);
+    let rss = sorted_mib(&|p| Some(p.status.peak_rss_kib));
     let anon = sorted_mib(&|p| Some(p.status.anon_kib));
     let pss = sorted_mib(&|p| p.pss_at_peak_kib);
     Footprint {
         processes: peaks.len(),
-        peak_rss_mib: rss.last().copied().unwrap_or(0.0),
+        peak_rss_mib: rss.last().copied().unwrap_or(f64::NAN),
         median_rss_mib: median_of(&rss),
         median_anon_mib: median_of(&anon),
         median_pss_mib: median_of(&pss),
@@ -159,17 +165,20 @@ fn first_argument(pid: u32) -> Option<String> {
 struct Status {
     /// `VmRSS`, KiB.
     rss_kib: u64,
+    /// `VmHWM`: the largest `VmRSS` the process has had, KiB.
+    peak_rss_kib: u64,
     /// `RssAnon`, KiB.
     anon_kib: u64,
     /// `Threads`.
     threads: u64,
 }
 
-/// `VmRSS`, `RssAnon` and `Threads` from `/proc/<pid>/status`.
+/// `VmRSS`, `VmHWM`, `RssAnon` and `Threads` from `/proc/<pid>/status`.
 fn status_of(pid: u32) -> Option<Status> {
     let status = proc_file(pid, "status")?;
     Some(Status {
         rss_kib: field(&status, "VmRSS:")?,
+        peak_rss_kib: field(&status, "VmHWM:")?,
         anon_kib: field(&status, "RssAnon:")?,
         threads: field(&status, "Threads:")?,
     })
@@ -249,7 +258,9 @@ mod tests {
     fn the_footprint_is_the_median_process_and_its_share_at_its_peak() {
         let process = |rss_kib: u64, anon_kib: u64, threads: u64, pss_kib: Option<u64>| Peaks {
             status: Status {
-                rss_kib,
+                // A sample that missed the peak: the kernel's peak is what counts.
+                rss_kib: rss_kib - 512,
+                peak_rss_kib: rss_kib,
                 anon_kib,
                 threads,
             },
@@ -268,5 +279,19 @@ mod tests {
         // Shares of 3 and 4 MiB, the third never read; of two, the upper.
         assert_eq!(footprint.median_pss_mib, 4.0);
         assert_eq!(footprint.max_threads, 6);
+    }
+
+    #[test]
+    fn a_run_whose_processes_were_never_sampled_has_no_figures_not_zeros() {
+        let footprint = summarise(&BTreeMap::new());
+        assert_eq!(footprint.processes, 0);
+        for figure in [
+            footprint.peak_rss_mib,
+            footprint.median_rss_mib,
+            footprint.median_anon_mib,
+            footprint.median_pss_mib,
+        ] {
+            assert!(figure.is_nan(), "{footprint:?}");
+        }
     }
 }

@@ -4,12 +4,12 @@
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use serde_json::Value;
 
-use super::procs::{Footprint, Sampler, Watch, children_cpu_seconds, reap};
+use super::procs::{Footprint, ROUTINE_SAMPLING, Sampler, Watch, children_cpu_seconds, reap};
 
 /// What a `flotilla launch` of one scenario measured.
 #[derive(Debug, Clone)]
@@ -33,8 +33,14 @@ impl Launched {
     }
 }
 
-/// Runs `flotilla launch` on `scenario` (TOML text; `None`: the built-in default) in `dir/name`.
-pub fn launch(dir: &Path, name: &str, scenario: Option<&str>) -> anyhow::Result<Launched> {
+/// Runs `flotilla launch` on `scenario` (TOML text; `None`: the built-in default) in `dir/name`,
+/// sampling its agents every `sampling`.
+pub fn launch(
+    dir: &Path,
+    name: &str,
+    scenario: Option<&str>,
+    sampling: Duration,
+) -> anyhow::Result<Launched> {
     let exe = std::env::current_exe().context("cannot find the flotilla binary")?;
     let out = dir.join(name);
     let mut command = Command::new(exe);
@@ -57,10 +63,13 @@ pub fn launch(dir: &Path, name: &str, scenario: Option<&str>) -> anyhow::Result<
     let cpu_before = children_cpu_seconds()?;
     let started = Instant::now();
     let mut child = command.spawn().context("cannot start flotilla launch")?;
-    let sampler = Sampler::start(Watch::ChildrenRunning {
-        parent: child.id(),
-        subcommand: "agent".into(),
-    });
+    let sampler = Sampler::start(
+        Watch::ChildrenRunning {
+            parent: child.id(),
+            subcommand: "agent".into(),
+        },
+        sampling,
+    );
     let status = child.wait().context("cannot wait for flotilla launch")?;
     let elapsed_s = started.elapsed().as_secs_f64();
     let agents = sampler.finish();
@@ -197,7 +206,10 @@ fn peers(
             }
         }
     }
-    let sampler = Sampler::start(Watch::Pids(children.iter().map(|c| c.id()).collect()));
+    let sampler = Sampler::start(
+        Watch::Pids(children.iter().map(|c| c.id()).collect()),
+        ROUTINE_SAMPLING,
+    );
     let mut slowest_run = 0.0f64;
     let mut failure = None;
     for child in &mut children {
