@@ -245,7 +245,7 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
             base.start_s,
         ));
         rows.push(row(
-            &format!("  N = {n}: resident memory per process, median [MiB]"),
+            &format!("  N = {n}: peak resident memory (VmHWM) per process, median [MiB]"),
             flotilla.agents.median_rss_mib,
             base.peers.median_rss_mib,
         ));
