@@ -1,4 +1,5 @@
-//! Links the `flotilla` executable at a fixed address (not position-independent) on Linux.
+//! Links the `flotilla` executable at a fixed address (not position-independent) on Linux with
+//! glibc (the musl targets link statically, `-static-pie`, and are left as they are).
 //!
 //! The dynamic loader relocates a position-independent executable at every start: it writes
 //! the load address into each pointer of the executable's relocated read-only data (vtables,
@@ -13,9 +14,11 @@
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=FLOTILLA_PIE");
-    let linux = std::env::var("CARGO_CFG_TARGET_OS").is_ok_and(|os| os == "linux");
-    let position_independent = std::env::var("FLOTILLA_PIE").is_ok_and(|v| v == "1");
-    if linux && !position_independent {
+    let env_is = |key: &str, value: &str| std::env::var(key).is_ok_and(|v| v == value);
+    let linux_glibc =
+        env_is("CARGO_CFG_TARGET_OS", "linux") && env_is("CARGO_CFG_TARGET_ENV", "gnu");
+    let position_independent = env_is("FLOTILLA_PIE", "1");
+    if linux_glibc && !position_independent {
         println!("cargo:rustc-link-arg-bins=-no-pie");
     }
 }

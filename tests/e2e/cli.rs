@@ -138,9 +138,10 @@ fn a_launch_that_cannot_fit_on_this_machine_is_refused_before_anything_starts() 
     assert!(!out.exists(), "no run folder, no process: nothing started");
 }
 
-/// `build.rs` links the executable at a fixed address on Linux unless `FLOTILLA_PIE=1` was set
-/// at build time: the ELF header's type is `ET_EXEC` (2), not `ET_DYN` (3, position-independent).
-#[cfg(target_os = "linux")]
+/// `build.rs` links the executable at a fixed address on Linux with glibc unless `FLOTILLA_PIE=1`
+/// was set at build time: the ELF header's type is `ET_EXEC` (2), not `ET_DYN` (3,
+/// position-independent).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
 #[test]
 fn the_executable_is_linked_at_a_fixed_address_unless_built_with_flotilla_pie() {
     let mut header = [0_u8; 18];
