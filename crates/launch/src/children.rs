@@ -37,6 +37,16 @@ const LINGER_REPORTED_AFTER: Duration = Duration::from_millis(200);
 /// over to (Zenoh reads `ZENOH_RUNTIME`, RON, once; the default starts five runtimes).
 pub const SMALL_ZENOH_RUNTIME: &str = "(app:(worker_threads:1),rx:(handover:app),tx:(handover:app),acc:(handover:app),net:(handover:app))";
 
+/// What `launch` puts into a child's environment unless its own environment sets it.
+pub const CHILD_ENVIRONMENT: [(&str, &str); 2] = [
+    ("ZENOH_RUNTIME", SMALL_ZENOH_RUNTIME),
+    // No backtraces in library errors. Zenoh makes an `anyhow` error at every closed link,
+    // which, under `RUST_BACKTRACE=1`, walked the whole stack through the unwind tables at each
+    // process's end (about 1 MiB more of the executable mapped, measured). Panics still print
+    // theirs.
+    ("RUST_LIB_BACKTRACE", "0"),
+];
+
 /// What a child process is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Role {
@@ -277,8 +287,8 @@ impl Children {
     }
 
     /// Starts `program args…` as `role`; its output goes to `<logs>/<name>.log`. Returns its
-    /// PID. Unless the launcher's own environment sets `ZENOH_RUNTIME`, the child's Zenoh runs
-    /// on one worker thread ([`SMALL_ZENOH_RUNTIME`]).
+    /// PID. Its environment has [`CHILD_ENVIRONMENT`] where the launcher's own does not set
+    /// those keys: Zenoh on one worker thread, no backtraces in library errors.
     pub fn spawn(&mut self, role: Role, args: &[String]) -> Result<u32, LaunchError> {
         let life = self.entries.iter().filter(|e| e.role == role).count() as u32 + 1;
         let name = Self::life_name(role, life);
@@ -297,8 +307,10 @@ impl Children {
             .stdout(stdout)
             .stderr(stderr)
             .kill_on_drop(true);
-        if std::env::var_os("ZENOH_RUNTIME").is_none() {
-            command.env("ZENOH_RUNTIME", SMALL_ZENOH_RUNTIME);
+        for (key, value) in CHILD_ENVIRONMENT {
+            if std::env::var_os(key).is_none() {
+                command.env(key, value);
+            }
         }
         #[cfg(unix)]
         command.process_group(0);

@@ -521,6 +521,12 @@ mod tests {
     }
 
     #[test]
+    fn the_hot_text_profile_runs_the_bench_s_own_stepped_ring() {
+        let profiled = include_str!("../../../tools/hot-text/bench-ring.toml");
+        assert_eq!(profiled, ring_scenario("bench-ring", 4, 200, false));
+    }
+
+    #[test]
     fn the_baseline_payload_is_the_size_of_a_ring_agents_state_frame() {
         let bytes = state_frame_bytes("ring-10", 10);
         let frame = wire::encode(&wire::Message::State {
