@@ -7,10 +7,10 @@ of `flotilla launch`, each agent under Valgrind's callgrind and started as the l
 start it (the launcher's environment for children, its Unix-socket router,
 `--exit-with-parent`), and lists the functions of the `flotilla` executable that any of them
 executed. Then native passes: the executable is linked with the list, the scenarios (and a
-50-agent ring) are launched natively under `perf record -e page-faults`, and the functions at
-which the launched processes (agents and supervisor) still took a page fault outside the list
-are put before it, until none are or the passes are done. Last it links the release build with
-the final list.
+50-agent ring) are launched natively under `perf record -e page-faults`, and each pass moves to
+the end of the first scenario's block what the bench's rings faulted at outside it and what any
+launched process (agents and supervisor) faulted at outside the list, until a pass moves none or
+the passes are done. Last it links the release build with the final list.
 
 build.rs gives the file to the linker (`--symbol-ordering-file`), which places those functions
 first in `.text`: the pages an agent maps are then the pages it runs (tools/hot-text/README.md,
@@ -173,7 +173,8 @@ def read(path):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("scenarios", nargs="*", default=DEFAULT)
+    p.add_argument("scenarios", nargs="*", default=DEFAULT,
+                   help="the first one's agents' functions go first (default: %(default)s)")
     p.add_argument("--out", default=ORDER)
     p.add_argument("--native-passes", type=int, default=3,
                    help="native launches under perf after the callgrind profile, each adding the "
