@@ -6,6 +6,7 @@ mod commands;
 mod connect;
 mod exit;
 mod load;
+mod maths;
 mod out;
 
 use std::process::ExitCode;

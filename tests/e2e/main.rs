@@ -10,6 +10,7 @@ mod faults;
 mod flood;
 mod formation;
 mod hostile;
+mod linking;
 mod multihost;
 mod recording;
 mod router;

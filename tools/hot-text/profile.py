@@ -6,11 +6,11 @@ agents in both clocks, headed by the bench's stepped ring) with every agent as a
 of `flotilla launch`, each agent under Valgrind's callgrind and started as the launcher would
 start it (the launcher's environment for children, its Unix-socket router,
 `--exit-with-parent`), and lists the functions of the `flotilla` executable that any of them
-executed. Then native passes: the executable is linked with the list, the scenarios (and a
-50-agent ring) are launched natively under `perf record -e page-faults`, and each pass moves to
-the end of the first scenario's block what the bench's rings faulted at outside it and what any
-launched process (agents and supervisor) faulted at outside the list, until a pass moves none or
-the passes are done. Last it links the release build with the final list.
+executed. Then native passes: the executable is linked with the list, the scenarios (and the
+large rings of NATIVE_ONLY) are launched natively under `perf record -e page-faults`, and each
+pass moves to the end of the first scenario's block what the bench's rings faulted at outside
+it and what any launched process (agents and supervisor) faulted at outside the list, until a
+pass moves none or the passes are done. Last it links the release build with the final list.
 
 build.rs gives the file to the linker (`--symbol-ordering-file`), which places those functions
 first in `.text`: the pages an agent maps are then the pages it runs (tools/hot-text/README.md,
@@ -43,9 +43,14 @@ DEFAULT = [
 ]
 
 
-# Launched natively only (too many processes for callgrind): a ring large enough for the code
+# Launched natively only (too many processes for callgrind): the bench's rings of 100, stepped
+# and wall (a unit test keeps both equal to the bench's own), and a 50-agent ring, for the code
 # paths of large rings (sorting more than a few dozen neighbours or agents, say).
-NATIVE_ONLY = ["scenarios/bench/ring-50.toml"]
+NATIVE_ONLY = [
+    "tools/hot-text/bench-ring-100.toml",
+    "tools/hot-text/bench-wall-100.toml",
+    "scenarios/bench/ring-50.toml",
+]
 
 
 def child_environment():
@@ -176,7 +181,7 @@ def main():
     p.add_argument("scenarios", nargs="*", default=DEFAULT,
                    help="the first one's agents' functions go first (default: %(default)s)")
     p.add_argument("--out", default=ORDER)
-    p.add_argument("--native-passes", type=int, default=3,
+    p.add_argument("--native-passes", type=int, default=4,
                    help="native launches under perf after the callgrind profile, each adding the "
                         "functions at which the children still faulted outside the list")
     p.add_argument("--native-scenarios", nargs="*", default=NATIVE_ONLY,
