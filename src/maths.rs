@@ -14,8 +14,8 @@
 //!   longer maps the 0.6 MiB of it that it touched (docs/PERFORMANCE.md, "Processes and memory").
 //!
 //! The list is every function of `libm.so.6` that the build imported (`nm -D --undefined-only`
-//! of the executable against `libm.so.6`'s symbols); a dependency that calls another one brings
-//! `libm.so` back, which the end-to-end test `agents_map_no_system_maths_library` reports.
+//! of the executable against its symbols); a dependency that calls another one brings `libm.so`
+//! back, which the end-to-end test `a_flotilla_process_maps_no_system_maths_library` reports.
 //! Only on Linux with glibc, where that is measured; elsewhere the platform's library stays.
 
 #![cfg(all(target_os = "linux", target_env = "gnu"))]
