@@ -9,9 +9,9 @@
 //! `/proc` and `getrlimit`.
 
 /// Memory one more agent or supervisor process takes from `MemAvailable`: measured 2.0–2.1 MiB
-/// (the 1,000-agent wall ring took 2,039–2,081 MiB, the launcher's 124–131 MiB included;
+/// (the 1,000-agent wall ring took 2,039–2,118 MiB, the launcher's 124–131 MiB included;
 /// 2.7 MiB with a position-independent executable, docs/PERFORMANCE.md), rounded up with room.
-/// Not the resident set of one process (about 7.5 MiB), most of which is the binary's pages,
+/// Not the resident set of one process (about 7 MiB), most of which is the binary's pages,
 /// shared by every process of the run.
 pub const MEMORY_PER_PROCESS: u64 = 4 * 1024 * 1024;
 /// Threads of one child process: 5 measured (one tokio worker, Zenoh's runtimes handed over),
