@@ -40,7 +40,7 @@ pub fn run(folder: &Path) -> Result<Outcome, Failure> {
         )));
     }
     let reference = if replayed.record.compared_with_reference {
-        let mut collect = reference::Collect::default();
+        let mut collect = rundata::Collect::default();
         reference::simulate(&scenario, &mut collect)
             .context("the reference run the summary compares with")
             .or_runtime()?;

@@ -4,7 +4,8 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use record::{RunData, Summary};
-use reference::{Collect, Observer, Outcome as Simulated, Sample};
+use reference::Outcome as Simulated;
+use rundata::{Collect, Observer, Sample};
 use scenario::Scenario;
 use wire::{AgentId, Counters, Header, Message, Sender};
 
@@ -97,11 +98,11 @@ impl Observer for Progress {
         self.recording.write(|r| r.telemetry(sample, None));
         self.inner.sample(sample);
     }
-    fn event(&mut self, event: &reference::Event) {
+    fn event(&mut self, event: &rundata::Event) {
         self.recording.write(|r| r.event(event));
         self.inner.event(event);
     }
-    fn detection(&mut self, detection: &reference::Detection) {
+    fn detection(&mut self, detection: &rundata::Detection) {
         self.inner.detection(detection);
     }
     fn progress(&mut self, tick: u64, total: u64) {

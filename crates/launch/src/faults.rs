@@ -23,8 +23,8 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use reference::EventKind;
 use rules::{Resume, Schedule};
+use rundata::EventKind;
 use scenario::FaultKind;
 use tokio::time::Instant;
 use wire::{AgentEvent, AgentId, Command};

@@ -342,7 +342,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     // reference run after the signal).
     let reference = match (scenario.run.mode, end) {
         (Mode::Wall, RunEnd::Complete) => {
-            let mut collect = reference::Collect::default();
+            let mut collect = rundata::Collect::default();
             reference::simulate(&scenario, &mut collect).map_err(LaunchError::Reference)?;
             Some(collect.samples)
         }

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use record::RunEnd;
-use reference::{Detection, Event, EventKind};
+use rundata::{Detection, Event, EventKind};
 use scenario::{Mode, Scenario};
 use tokio::time::Instant;
 use transport::{PublishOptions, Publisher, Transport};

@@ -6,8 +6,8 @@
 
 use reference::studies::StudyOutcome;
 use reference::studies::rebuild::{completion_tick, rebuild};
-use reference::{Event, EventKind, Sample};
 use rules::Schedule;
+use rundata::{Event, EventKind, Sample};
 use scenario::{SatisficingStudy, Scenario};
 
 use crate::error::LaunchError;

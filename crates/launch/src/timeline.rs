@@ -6,7 +6,7 @@
 //! As in the reference, a switch is an event at the first tick k < K of a segment whose graph
 //! differs from the previous one; at one tick, fault events come before the switch.
 
-use reference::{Detection, Event, EventKind};
+use rundata::{Detection, Event, EventKind};
 use scenario::Scenario;
 use wire::AgentId;
 
@@ -188,7 +188,7 @@ impl Timeline {
 mod tests {
     use super::*;
 
-    use reference::Collect;
+    use rundata::Collect;
 
     fn load(text: &str) -> Scenario {
         Scenario::from_toml_str(text, "timeline-test.toml").expect("valid scenario")

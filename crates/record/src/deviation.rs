@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use reference::Sample;
+use rundata::Sample;
 use scenario::{Agents, Scenario, StudyKind};
 use serde::Serialize;
 use wire::AgentId;
@@ -78,7 +78,7 @@ fn distance(what: Compared, a: &Sample, b: &Sample) -> Option<f64> {
 /// ```
 /// # let text = "name = \"d\"\n[run]\nduration = 1.0\n[consensus]\ninitial = [0.0, 1.0]\n";
 /// let scenario = scenario::Scenario::from_toml_str(text, "d.toml").unwrap();
-/// let sample = |agent: usize, tick: u64, x: f64| reference::Sample {
+/// let sample = |agent: usize, tick: u64, x: f64| rundata::Sample {
 ///     agent: wire::AgentId::from_index(agent), tick, time: tick as f64 * 0.01, xi: vec![x], vehicle: None,
 /// };
 /// let reference = [sample(0, 0, 0.0), sample(1, 0, 1.0), sample(0, 5, 0.5)];

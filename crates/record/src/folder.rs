@@ -8,7 +8,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use reference::Sample;
+use rundata::Sample;
 use scenario::{Agents, Scenario};
 
 use crate::fonts;

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use reference::Sample;
+use rundata::Sample;
 use scenario::VirtualStructure;
 
 use crate::studies::plot_kit::{Line, Panel, color, time_panels};

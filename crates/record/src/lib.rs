@@ -1,6 +1,6 @@
 //! The run folder (docs/RUN-FOLDER.md): `scenario.toml`, `summary.json`, `events.jsonl`,
 //! `telemetry.csv`, `plots/*.png` and `run.mcap` (recorded as the run goes), written for the reference simulator and for distributed
-//! runs alike from the same data model ([`reference::Sample`], [`reference::Event`]).
+//! runs alike from the same data model ([`rundata::Sample`], [`rundata::Event`]).
 //!
 //! This crate does file I/O and drawing; it knows nothing of tokio or Zenoh.
 
@@ -26,7 +26,7 @@ pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
 pub use folder::{RecordError, RunFolder, write_run_folder};
 pub use fonts::ensure_font;
 pub use recording::{CHANNELS, Live, Recording, RecordingError, StatusEntry, Tap};
-pub use replay::{ReplayError, Replayed, RunRecord};
+pub use replay::{ReplayError, Replayed, run_record};
 pub use series::Disagreement;
 pub use summary::{
     Check, ConsensusSummary, DEFAULT_TOLERANCE, DelaySummary, ExpectSummary, FaultSummary,

@@ -9,7 +9,7 @@ use wire::AgentId;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use reference::{Event, EventKind, Sample};
+use rundata::{Event, EventKind, Sample};
 
 use crate::fonts::FAMILY;
 use crate::series::Disagreement;

@@ -23,7 +23,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use reference::{Event, Sample};
+use rundata::{Event, Sample};
 use scenario::Scenario;
 use serde::Serialize;
 use wire::{Counters, Decision, Phase, Sender};
@@ -273,7 +273,7 @@ impl Recording {
             source,
         };
         if let Some(run) = run {
-            let record = crate::replay::RunRecord::of(run);
+            let record = crate::replay::run_record(run);
             let json = serde_json::to_string(&record)
                 .map_err(|e| failed(std::io::Error::other(e).into()))?;
             self.writer
@@ -376,7 +376,7 @@ fn nanoseconds(seconds: f64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use reference::EventKind;
+    use rundata::EventKind;
     use wire::AgentId;
 
     fn sample(agent: u32, tick: u64) -> Sample {

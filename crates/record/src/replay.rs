@@ -6,10 +6,7 @@
 
 use std::collections::BTreeMap;
 
-use reference::{Detection, Event, Sample};
-use serde::{Deserialize, Serialize};
-use wire::AgentTiming;
-use wire::Counters;
+use rundata::{Event, RunRecord, Sample, TimingsRecord};
 
 use crate::recording::{EVENTS, TELEMETRY};
 use crate::{RunData, RunEnd, Timings};
@@ -19,59 +16,24 @@ pub const SCENARIO_ATTACHMENT: &str = "scenario.toml";
 /// The name of the metadata record that holds the [`RunRecord`] (as JSON, key `json`).
 pub const RUN_METADATA: &str = "flotilla.run";
 
-/// What a run's summary is computed from besides its telemetry and events.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// How long each kill took to be detected.
-    pub detections: Vec<Detection>,
-    /// Message counters of the whole run.
-    pub counters: Counters,
-    /// Wall-clock seconds the run took.
-    pub wall_seconds: f64,
-    /// What the run's clocks reported.
-    pub timings: TimingsRecord,
-    /// Whether the summary compares the run with the reference's trajectories (launched wall
-    /// runs that completed): the reference is recomputed from the scenario.
-    pub compared_with_reference: bool,
-    /// The signal that stopped an incomplete run.
-    pub interrupted_by: Option<String>,
-}
-
-/// [`Timings`] as recorded.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum TimingsRecord {
-    /// `flotilla simulate`.
-    Reference,
-    /// `flotilla launch`: each agent's lives' last reports, and the seconds from `Start` to
-    /// `Finish`.
-    Launched {
-        /// `[i]` for agent i + 1.
-        lives: Vec<Vec<AgentTiming>>,
-        /// Wall seconds from `Start` to `Finish`.
-        run_seconds: f64,
-    },
-}
-
-impl RunRecord {
-    /// The record of a run.
-    pub fn of(run: &RunData<'_>) -> Self {
-        Self {
-            detections: run.detections.to_vec(),
-            counters: run.counters,
-            wall_seconds: run.wall_seconds,
-            timings: match run.timings {
-                Timings::Reference => TimingsRecord::Reference,
-                Timings::Launched { lives, run_seconds } => TimingsRecord::Launched {
-                    lives: lives.to_vec(),
-                    run_seconds,
-                },
+/// The record of a run, for its recording.
+pub fn run_record(run: &RunData<'_>) -> RunRecord {
+    RunRecord {
+        detections: run.detections.to_vec(),
+        counters: run.counters,
+        wall_seconds: run.wall_seconds,
+        timings: match run.timings {
+            Timings::Reference => TimingsRecord::Reference,
+            Timings::Launched { lives, run_seconds } => TimingsRecord::Launched {
+                lives: lives.to_vec(),
+                run_seconds,
             },
-            compared_with_reference: run.reference.is_some(),
-            interrupted_by: match run.end {
-                RunEnd::Complete => None,
-                RunEnd::Interrupted { signal } => Some(signal.to_owned()),
-            },
-        }
+        },
+        compared_with_reference: run.reference.is_some(),
+        interrupted_by: match run.end {
+            RunEnd::Complete => None,
+            RunEnd::Interrupted { signal } => Some(signal.to_owned()),
+        },
     }
 }
 
@@ -248,8 +210,9 @@ fn differences(
 mod tests {
     use super::*;
     use crate::Recording;
-    use reference::EventKind;
+    use rundata::EventKind;
     use scenario::Scenario;
+    use wire::{AgentTiming, Counters};
 
     /// A fresh folder's `run.mcap` path, and the shipped six-agent scenario.
     fn fresh(name: &str) -> (std::path::PathBuf, std::path::PathBuf, Scenario) {
@@ -308,7 +271,7 @@ mod tests {
         let back = Replayed::read(&std::fs::read(&path).expect("read")).expect("a run");
         assert_eq!(back.samples, samples, "numbers exactly as recorded");
         assert_eq!(back.events, events);
-        assert_eq!(back.record, RunRecord::of(&run));
+        assert_eq!(back.record, run_record(&run));
         assert_eq!(back.end(), RunEnd::Interrupted { signal: "SIGINT" });
         assert_eq!(
             Scenario::from_toml_str(&back.scenario_toml, "run.mcap")

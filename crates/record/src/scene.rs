@@ -7,7 +7,7 @@
 //! attitude `q_i`; a planar vehicle (the UAVs of Sec. 5.2, the robots of Sec. 4.3) at `(x, y, 0)`
 //! heading `ψ`. Information-only agents have no pose.
 
-use reference::Sample;
+use rundata::Sample;
 use scenario::{Agents, Scenario};
 use serde::Serialize;
 

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use control::consensus::disagreement;
-use reference::Sample;
+use rundata::Sample;
 
 /// The disagreement max_{i,j} ‖ξ_i − ξ_j‖_∞ among the agents recorded at each tick.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -1,7 +1,7 @@
 //! `summary.json`: what a run did, in numbers, with its `[expect]` checks (docs/RUN-FOLDER.md).
 
-use reference::claims::Claim;
-use reference::{Detection, Event, EventKind, Sample};
+use rundata::Claim;
+use rundata::{Detection, Event, EventKind, Sample};
 use scenario::{Agents, Mode, Scenario};
 use serde::Serialize;
 use wire::{AgentId, Counters};

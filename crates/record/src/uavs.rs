@@ -8,7 +8,7 @@
 use std::path::Path;
 use wire::AgentId;
 
-use reference::Sample;
+use rundata::Sample;
 use scenario::{Scenario, UavTrail};
 use serde::Serialize;
 

@@ -6,7 +6,8 @@
 
 use std::time::Instant;
 
-use reference::{Event, Observer, Sample, simulate_agents};
+use reference::simulate_agents;
+use rundata::{Event, Observer, Sample};
 use scenario::Scenario;
 
 /// Counts what the run produces without storing it.

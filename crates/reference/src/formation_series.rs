@@ -8,11 +8,11 @@
 
 use std::collections::BTreeMap;
 
-use crate::output::Sample;
 use control::attitude::aligned_distance;
 use control::formation::average_coordination_error;
 use control::spacecraft::SpacecraftState;
 use control::virtual_structure::CoordinationVector;
+use rundata::Sample;
 use scenario::{Mode, Scenario};
 
 /// One agent at one instant, decoded.

@@ -13,17 +13,16 @@
 mod agents;
 pub mod claims;
 pub mod formation_series;
-mod output;
 mod prediction;
 pub mod studies;
 
 pub use agents::{AgentsOutcome, PatternSpan, simulate_agents};
-pub use output::{Collect, Detection, Event, EventKind, Observer, Sample};
 pub use prediction::{
     DelayMargins, DelayPrediction, Prediction, predicted_delay, predicted_final, predicted_rate,
     predicted_sampled_rate,
 };
 
+use rundata::Observer;
 use scenario::{Agents, Scenario};
 
 /// Why the reference could not run a scenario.
@@ -60,7 +59,7 @@ pub enum Outcome {
 /// ```
 /// let text = "name = \"s\"\n[run]\nduration = 1.0\n[consensus]\ninitial = [0.0, 1.0]\n";
 /// let scenario = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
-/// let outcome = reference::simulate(&scenario, &mut reference::Collect::default()).unwrap();
+/// let outcome = reference::simulate(&scenario, &mut rundata::Collect::default()).unwrap();
 /// assert!(matches!(outcome, reference::Outcome::Agents(_)));
 /// ```
 pub fn simulate(

@@ -6,8 +6,8 @@
 use std::sync::Arc;
 
 use agent::AgentConfig;
-use reference::{Collect, Sample};
 use rules::Resume;
+use rundata::{Collect, Sample};
 use scenario::FaultKind;
 use scenario::Scenario;
 use supervisor::SupervisorConfig;

@@ -45,7 +45,7 @@ async fn run_distributed(scenario: Scenario) -> Vec<Vec<f64>> {
 }
 
 fn reference(scenario: &Scenario) -> Vec<Vec<f64>> {
-    reference::simulate_agents(scenario, &mut reference::Collect::default())
+    reference::simulate_agents(scenario, &mut rundata::Collect::default())
         .unwrap()
         .final_xi
 }

@@ -45,8 +45,7 @@ fn hostile_frames() -> Vec<(&'static str, Vec<u8>)> {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn hostile_messages_are_rejected_counted_and_never_applied() {
     let scenario = Arc::new(crate::ring_of_three("hostile", 20.0));
-    let expected =
-        reference::simulate_agents(&scenario, &mut reference::Collect::default()).unwrap();
+    let expected = reference::simulate_agents(&scenario, &mut rundata::Collect::default()).unwrap();
     let hub = MemoryHub::new();
     let run = RunId::new("hostile-run").unwrap();
 

@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use reference::Sample;
+use rundata::Sample;
 use transport::Alive;
 use wire::keys::{self, KeyKind, RunId};
 use wire::{AgentEvent, AgentId, Command, Counters, Expected, Message, Phase, RunOrigin};

@@ -11,7 +11,7 @@ pub use reference::formation_series::{AgentPoint, Snapshot, agent_series, integr
 
 use control::spacecraft::STATE_COMPONENT_NAMES;
 use control::virtual_structure::XI_COMPONENT_NAMES;
-use reference::{EventKind, Sample};
+use rundata::{EventKind, Sample};
 use scenario::{Formation, Scenario};
 use serde::Serialize;
 use wire::AgentId;
@@ -300,7 +300,7 @@ pub(crate) fn draw(dir: &std::path::Path, run: &RunData<'_>, formation: &Formati
 #[cfg(test)]
 mod tests {
     use super::*;
-    use reference::Collect;
+    use rundata::Collect;
 
     /// A small formation that completes its two patterns: three spacecraft, a turn then an
     /// expansion, with its self-checks.

@@ -7,7 +7,7 @@ use std::path::Path;
 use wire::AgentId;
 
 use plotters::style::RGBColor;
-use reference::EventKind;
+use rundata::EventKind;
 use scenario::Formation;
 
 use super::RELATIVE_QUANTITIES;

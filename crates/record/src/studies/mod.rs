@@ -310,7 +310,7 @@ pub fn report_lines(summary: &Summary) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use reference::Collect;
+    use rundata::Collect;
 
     fn write(text: &str, name: &str) -> (serde_json::Value, std::path::PathBuf) {
         let scenario = Scenario::from_toml_str(text, "t.toml").unwrap();

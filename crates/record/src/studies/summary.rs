@@ -2,8 +2,9 @@
 //! beside them, its claims as checked on the run, and which plot draws which figure.
 
 use reference::studies::{
-    CaseKind, CaseMetrics, Claim, SatisficingMetrics, StudyOutcome, SweepOutcome, TrackingOutcome,
+    CaseKind, CaseMetrics, SatisficingMetrics, StudyOutcome, SweepOutcome, TrackingOutcome,
 };
+use rundata::Claim;
 use scenario::{Study, StudyKind};
 use serde::Serialize;
 

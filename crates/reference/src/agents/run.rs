@@ -14,7 +14,7 @@ use wire::{AgentId, Counters, Measures};
 
 use super::history::History;
 use crate::ReferenceError;
-use crate::output::{Detection, Event, EventKind, Observer, Sample};
+use rundata::{Detection, Event, EventKind, Observer, Sample};
 
 /// One pattern of the sequence as the run went.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,7 +61,7 @@ pub struct AgentsOutcome {
 /// # initial = [[0.0], [1.0]]
 /// # "#;
 /// let scenario = scenario::Scenario::from_toml_str(text, "two.toml").unwrap();
-/// let mut out = reference::Collect::default();
+/// let mut out = rundata::Collect::default();
 /// let end = reference::simulate_agents(&scenario, &mut out).unwrap();
 /// assert!((end.final_xi[0][0] - 0.5).abs() < 1e-9);
 /// ```

@@ -16,8 +16,8 @@ use scenario::{ClaimCheck, ClaimId, FormationCase, Scenario};
 
 use super::Claim;
 use crate::formation_series::{Snapshot, agent_series, integral, snapshots};
-use crate::output::{Collect, Event, EventKind, Sample};
 use crate::{ReferenceError, simulate_agents};
+use rundata::{Collect, Event, EventKind, Sample};
 
 /// "Much larger" (Fig. 4.7, case 2 against case 1): at least this factor, the project's choice.
 const MUCH_LARGER: f64 = 1.5;

@@ -7,7 +7,7 @@
 use scenario::{Agents, ClaimCheck, ClaimId, ConsensusLaw, Scenario, VirtualStructure};
 
 use super::Claim;
-use crate::output::Sample;
+use rundata::Sample;
 
 /// A response has reached its goal once |r̃_Fx| stays within this fraction of |r̃₀| (the
 /// project's choice).

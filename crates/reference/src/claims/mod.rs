@@ -13,16 +13,15 @@
 //! the verdict, and the verdict the scenario expects; a claim that does not come out as expected
 //! is a failed `claim:<id>` check of the run.
 
-mod claim;
 pub mod formation;
 pub mod instantiations;
 
-pub use claim::{Claim, ClaimNumber};
+use rundata::Claim;
 
 use scenario::{ClaimCheck, ClaimSubject, Scenario};
 
 use crate::ReferenceError;
-use crate::output::{Event, Sample};
+use rundata::{Event, Sample};
 
 /// The claims `scenario` lists in `[claims]`, checked on its run (`samples`, `events`), each
 /// with the verdict the file expects.

@@ -23,7 +23,7 @@ pub mod satisficing;
 mod tracking;
 pub mod uav;
 
-pub use crate::claims::Claim;
+use rundata::Claim;
 pub use satisficing::{
     RobotMetrics, RobotRecord, SatisficingMetrics, SatisficingOutcome, SpiralRecord,
 };
@@ -34,7 +34,7 @@ pub use tracking::{
 use rules::Schedule;
 use scenario::{Scenario, Study, StudyKind};
 
-use crate::output::{Event, EventKind, Observer, Sample};
+use rundata::{Event, EventKind, Observer, Sample};
 
 /// Why a study could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -76,7 +76,7 @@ impl StudyOutcome {
 /// let text = "name = \"s\"\n[run]\ndt = 0.05\nduration = 2.0\n[study.satisficing]\n";
 /// let scenario = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
 /// let study = scenario.agents.study().unwrap();
-/// let mut out = reference::Collect::default();
+/// let mut out = rundata::Collect::default();
 /// let outcome = reference::studies::simulate_study(&scenario, study, &mut out).unwrap();
 /// let reference::studies::StudyOutcome::Satisficing(s) = outcome else { unreachable!() };
 /// assert!((s.metrics.initial_measure - 0.1).abs() < 1e-12);

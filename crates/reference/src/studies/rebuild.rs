@@ -7,7 +7,7 @@ use scenario::{SatisficingStudy, Scenario};
 use wire::AgentId;
 
 use super::satisficing::{SatisficingOutcome, SpiralRecord, claims, metrics, record};
-use crate::output::Sample;
+use rundata::Sample;
 
 /// Why recorded robot states do not make a spiral run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -163,8 +163,8 @@ pub fn completion_tick(study: &SatisficingStudy, records: &[SpiralRecord]) -> Op
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::Collect;
     use crate::studies::{StudyOutcome, simulate_study};
+    use rundata::Collect;
 
     fn spiral(every: u64) -> (Scenario, SatisficingStudy) {
         let text = format!(

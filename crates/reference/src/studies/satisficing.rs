@@ -16,7 +16,7 @@ use serde::Serialize;
 use wire::{AgentId, VehicleSample};
 
 use super::{Claim, Recorder, StudyError};
-use crate::output::{EventKind, Sample};
+use rundata::{EventKind, Sample};
 
 /// One robot at one update.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -422,7 +422,7 @@ pub(super) fn claims(m: &SatisficingMetrics) -> Vec<Claim> {
             .iter_mut()
             .find(|c| c.id.ends_with("stays-below-upper-bound"))
         {
-            c.numbers.push(crate::claims::ClaimNumber {
+            c.numbers.push(rundata::ClaimNumber {
                 name: "largest true F (of the true poses) once the measured F < F_U".to_string(),
                 value: after_true,
             });

@@ -19,7 +19,7 @@ use serde::Serialize;
 use wire::{AgentId, VehicleSample};
 
 use super::Claim;
-use crate::output::Sample;
+use rundata::Sample;
 
 /// Whether a case commands velocities or forces.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

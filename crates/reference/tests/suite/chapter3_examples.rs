@@ -1,7 +1,8 @@
 //! The dissertation's chapter-3 worked examples, run through the reference simulator from the
 //! shipped scenario files.
 
-use reference::{Collect, simulate_agents};
+use reference::simulate_agents;
+use rundata::Collect;
 use scenario::Scenario;
 
 fn load(name: &str) -> Scenario {

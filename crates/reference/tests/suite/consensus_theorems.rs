@@ -3,7 +3,8 @@
 //! disagreement goes to zero (Thm 3.3.2), and then every agent ends at νᵀξ(0) (Lemma 3.3.2).
 
 use proptest::prelude::*;
-use reference::{Collect, simulate_agents};
+use reference::simulate_agents;
+use rundata::Collect;
 use scenario::Scenario;
 use topology::{ContinuousSpectrum, Digraph, Edge};
 

@@ -6,7 +6,8 @@
 //! for both the law the agents run by default (own value now) and the self-delayed one.
 
 use proptest::prelude::*;
-use reference::{Collect, predicted_delay, simulate_agents};
+use reference::{predicted_delay, simulate_agents};
+use rundata::Collect;
 use scenario::Scenario;
 
 /// A digraph on 2–5 agents with a spanning tree: the line 1 → 2 → … → N (weights in [0.2, 2])

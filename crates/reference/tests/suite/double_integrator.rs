@@ -2,7 +2,8 @@
 //! above its γ threshold positions and rates agree, at the rate the sampled law's spectrum
 //! predicts; below it they drift apart.
 
-use reference::{Collect, simulate_agents};
+use reference::simulate_agents;
+use rundata::Collect;
 use scenario::Scenario;
 
 fn load(name: &str) -> Scenario {

@@ -5,8 +5,8 @@
 //! states (the discontinuous law's tracking not held through the loop), and the Figs. 5.17/5.18
 //! switching claim rests on the backstepping cases' own series.
 
-use reference::Collect;
 use reference::studies::{CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
+use rundata::Collect;
 use scenario::{RobotPlant, Scenario, StudyKind};
 
 fn load(name: &str) -> Scenario {

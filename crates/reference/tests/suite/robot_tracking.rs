@@ -2,8 +2,8 @@
 //! noise, and both under nonsmooth backstepping) and `robot-tracking-reduced.toml`
 //! (|ω^c| ≤ 1.45 rad/s), run by the reference.
 
-use reference::Collect;
 use reference::studies::{CaseKind, CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
+use rundata::Collect;
 use scenario::{RobotStudy, Scenario, StudyKind};
 
 fn load(name: &str) -> Scenario {

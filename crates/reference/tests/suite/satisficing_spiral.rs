@@ -4,8 +4,8 @@
 use control::satisficing::{ClassK, ControlWeight, SatisficingPoint};
 use control::unicycle::off_axis_velocity;
 use nalgebra::{Matrix2, Vector2};
-use reference::Collect;
 use reference::studies::{SatisficingOutcome, SpiralRecord, StudyOutcome, simulate_study};
+use rundata::Collect;
 use scenario::{SatisficingStudy, Scenario, StudyKind};
 
 fn load(name: &str) -> Scenario {

@@ -4,8 +4,8 @@
 //! states, and the same file without the noise holds every claim (so what is not held is the
 //! noise's doing).
 
-use reference::Collect;
 use reference::studies::{SatisficingOutcome, StudyOutcome, simulate_study};
+use rundata::Collect;
 use scenario::{Scenario, StudyKind};
 
 fn load() -> Scenario {

@@ -6,7 +6,7 @@
 
 use crate::spacecraft_support::*;
 use control::virtual_structure::CoordinationVector;
-use reference::EventKind;
+use rundata::EventKind;
 
 fn with_faults(faults: &str) -> Run {
     let text = format!("{}\n{faults}", text("spacecraft-nine.toml"));
@@ -38,7 +38,7 @@ fn a_restarted_spacecraft_resumes_its_state_and_its_xi_where_they_were() {
     );
     // fault ticks off the telemetry grid ([record] every = 5): they are recorded anyway
     let (kill, restart) = (1003, 1502);
-    let four: Vec<&reference::Sample> = r
+    let four: Vec<&rundata::Sample> = r
         .out
         .samples
         .iter()

@@ -8,7 +8,8 @@ use control::attitude::aligned_distance;
 use control::formation::average_coordination_error;
 use control::spacecraft::SpacecraftState;
 use control::virtual_structure::CoordinationVector;
-use reference::{AgentsOutcome, Collect, Sample, simulate_agents};
+use reference::{AgentsOutcome, simulate_agents};
+use rundata::{Collect, Sample};
 use scenario::Scenario;
 
 /// Reads `scenarios/<file>`.

@@ -2,8 +2,8 @@
 //! saturation controller of Lemma 5.2.3 and the clipped-Kanayama baseline on one reference.
 
 use control::uav::TrackingError;
-use reference::Collect;
 use reference::studies::{CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
+use rundata::Collect;
 use scenario::{Scenario, StudyKind, UavController, UavStudy};
 
 fn load(name: &str) -> Scenario {

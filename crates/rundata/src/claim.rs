@@ -38,7 +38,7 @@ impl Claim {
     /// A claim decided by `holds`, with an optional measured value and limit.
     ///
     /// ```
-    /// let c = reference::claims::Claim::new("x", "F ≤ F_U (Lemma 4.3.1)", 0.19 <= 0.2, Some(0.19), Some(0.2));
+    /// let c = rundata::Claim::new("x", "F ≤ F_U (Lemma 4.3.1)", 0.19 <= 0.2, Some(0.19), Some(0.2));
     /// assert!(c.holds && c.value == Some(0.19));
     /// ```
     pub fn new(
@@ -62,7 +62,7 @@ impl Claim {
     /// The same claim with the numbers its verdict rests on.
     ///
     /// ```
-    /// let c = reference::claims::Claim::new("x", "a < b", true, None, None)
+    /// let c = rundata::Claim::new("x", "a < b", true, None, None)
     ///     .with_numbers([("a", 1.0), ("b", 2.0)]);
     /// assert_eq!(c.numbers[1].name, "b");
     /// ```
