@@ -42,9 +42,9 @@ pub struct Graphs {
 
 impl Graphs {
     /// The graphs of `scenario`.
-    pub fn of(scenario: &Scenario) -> Self {
+    pub fn of<L>(scenario: &Scenario<L>) -> Self {
         Self {
-            graphs: scenario.topology.graphs.clone(),
+            graphs: scenario.topology.graphs().to_vec(),
             schedule: scenario.topology.schedule(&scenario.run),
             heal: scenario.topology.heal,
         }
@@ -142,7 +142,7 @@ impl Graphs {
     /// use rules::{Graphs, Watched};
     /// use wire::AgentId;
     /// let text = "name = \"ring\"\n[run]\nduration = 1.0\n[topology]\nkind = \"bidirectional-ring\"\nagents = 5\nheal = \"none\"\n[consensus]\ninitial = [1, 2, 3, 4, 5]\n";
-    /// let scenario = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
+    /// let scenario = laws::Scenario::from_toml_str(text, "s.toml").unwrap();
     /// let me = AgentId::new(1).unwrap();
     /// let watched = Graphs::of(&scenario).watched_by(me);
     /// assert_eq!(watched, Watched::Only(vec![AgentId::new(2).unwrap(), AgentId::new(5).unwrap()]));
@@ -213,7 +213,7 @@ mod tests {
             "name = \"g\"\n[run]\nduration = 1.0\n[topology]\nkind = \"{kind}\"\nagents = {agents}\nheal = \"{heal}\"\n[consensus]\ninitial = [{}]\n",
             initial.join(", ")
         );
-        Graphs::of(&Scenario::from_toml_str(&text, "g.toml").expect("valid"))
+        Graphs::of(&laws::Scenario::from_toml_str(&text, "g.toml").expect("valid"))
     }
 
     #[test]

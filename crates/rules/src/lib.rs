@@ -10,21 +10,18 @@
 //! | the graph in force at tick k, healed around the dead | [`Graphs`], [`healed`] |
 //! | which neighbour values an update hears (§9.1) | [`Receiver::gather`] over an [`Inbox`] |
 //! | how a restarted agent resumes | [`Resume`] |
-//! | which law each agent runs | [`build_law`] |
 //! | when a wall-mode tick is due, which updates are late or missed (§9.6) | [`WallClock`] |
 //!
 //! Pure: no I/O, no clock, no runtime.
 
 mod graphs;
-mod laws;
 mod reception;
 mod resume;
 mod schedule;
 mod wall;
 
 pub use graphs::{GraphCache, Graphs, Watched, healed};
-pub use laws::{LawError, Resumed, build_law, state_len};
 pub use reception::{Gathered, Inbox, Lookup, Receiver, Waiting, longest_delay_ticks};
-pub use resume::Resume;
+pub use resume::{Resume, Resumed};
 pub use schedule::{Checks, Schedule, TimedFault};
 pub use wall::{LATE_AFTER_PERIOD_SHARE, UpdateVerdict, WallClock};

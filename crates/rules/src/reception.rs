@@ -138,8 +138,8 @@ impl Receiver<'_> {
     ///     fn lookup(&self, _: AgentId, _: u64) -> Lookup<'_> { Lookup::Ready(&[0.5]) }
     /// }
     /// # let text = "name = \"s\"\n[run]\nduration = 1.0\n[consensus]\ninitial = [0.0, 1.0]\n";
-    /// let scenario = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
-    /// let graph = &scenario.topology.graphs[0];
+    /// let scenario = laws::Scenario::from_toml_str(text, "s.toml").unwrap();
+    /// let graph = &scenario.topology.graphs()[0];
     /// let me = AgentId::from_index(0);
     /// let schedule = rules::Schedule::of(&scenario);
     /// let receiver = Receiver { me, seed: 0, dt: 0.01, links: &scenario.links, schedule: &schedule };
@@ -194,10 +194,10 @@ impl Receiver<'_> {
 /// much history a replay or a rejoin can need.
 pub fn longest_delay_ticks(links: &Links, dt: f64) -> u64 {
     links
-        .overrides
+        .overrides()
         .iter()
         .map(|(_, m)| m.max_delay_ticks(dt))
-        .chain([links.default.max_delay_ticks(dt)])
+        .chain([links.default_model().max_delay_ticks(dt)])
         .max()
         .unwrap_or(0)
 }
@@ -205,7 +205,7 @@ pub fn longest_delay_ticks(links: &Links, dt: f64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use scenario::Scenario;
+    use laws::Scenario;
 
     /// Values `10·sender + stamp`, with `dead` senders, and `pending` stamps from `pending_from`.
     struct Fake {

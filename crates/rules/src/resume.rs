@@ -8,6 +8,15 @@
 use serde::{Deserialize, Serialize};
 use wire::{AgentId, Decision, RunOrigin};
 
+/// An agent's last recorded state, from which a restarted agent resumes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resumed<'a> {
+    /// ξᵢ as recorded.
+    pub xi: &'a [f64],
+    /// The vehicle's physical state as recorded, for vehicle agents.
+    pub vehicle_state: Option<&'a [f64]>,
+}
+
 /// How a restarted agent resumes (module doc).
 ///
 /// ```
@@ -45,7 +54,7 @@ pub struct Resume {
 }
 
 impl Resume {
-    /// The last recorded state, for [`crate::build_law`].
+    /// The last recorded state, from which the agent's law is built again (`laws::build_law`).
     pub fn resumed(&self) -> crate::Resumed<'_> {
         crate::Resumed {
             xi: &self.xi,

@@ -8,7 +8,8 @@
 //! the staggered start times and 0.4–0.6 s sample times of Sec. 4.2.4, made reproducible. A
 //! fault at `at` seconds happens at tick round(at/dt) (docs/PROTOCOL.md §9.1, §9.4).
 
-use scenario::{Agents, FaultKind, Scenario, StudyKind};
+pub use scenario::Checks;
+use scenario::{FaultKind, LawSet, Scenario};
 use wire::AgentId;
 
 /// A fault resolved to its tick.
@@ -20,16 +21,6 @@ pub struct TimedFault {
     pub at_secs: f64,
     /// What happens.
     pub kind: FaultKind,
-}
-
-/// The supervisor's rhythm (docs/PROTOCOL.md §9.7): it checks at every `every`-th tick, and a
-/// decision taken at check tick c takes effect at c + `lookahead`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Checks {
-    /// C, ticks between checks, ≥ 1.
-    pub every: u64,
-    /// L, ticks from a decision to its effect, ≥ 1.
-    pub lookahead: u64,
 }
 
 /// The schedule of a run in ticks (module doc).
@@ -50,7 +41,7 @@ impl Schedule {
     ///
     /// ```
     /// # let text = "name = \"s\"\n[run]\ndt = 0.1\nduration = 2.0\n[timing]\nperiods = [0.1, 0.3]\nstart_offsets = [0.0, 0.2]\n[consensus]\ninitial = [0.0, 1.0]\n[[fault]]\nkind = \"kill\"\nagent = 1\nat = 0.5\n";
-    /// let scenario = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
+    /// let scenario = laws::Scenario::from_toml_str(text, "s.toml").unwrap();
     /// let schedule = rules::Schedule::of(&scenario);
     /// let second = wire::AgentId::from_index(1);
     /// assert_eq!(schedule.ticks(), 20);
@@ -59,44 +50,34 @@ impl Schedule {
     /// assert!((schedule.step_secs(second) - 0.3).abs() < 1e-12);
     /// assert!(schedule.is_fault_tick(5));
     /// ```
-    pub fn of(scenario: &Scenario) -> Self {
-        let dt = scenario.run.dt;
+    pub fn of<L: LawSet>(scenario: &Scenario<L>) -> Self {
+        let dt = scenario.run.dt();
         let to_ticks = |secs: f64| (secs / dt).round().max(0.0) as u64;
         let mut faults: Vec<TimedFault> = scenario
             .faults
             .iter()
             .map(|f| TimedFault {
-                tick: to_ticks(f.at),
-                at_secs: f.at,
-                kind: f.kind,
+                tick: to_ticks(f.at()),
+                at_secs: f.at(),
+                kind: f.kind(),
             })
             .collect();
         faults.sort_by_key(|f| f.tick);
-        let (checks, telemetry_every_tick) = match &scenario.agents {
-            Agents::Formation(f) => (
-                Some(Checks {
-                    every: f.sequencer.check_every_ticks.max(1),
-                    lookahead: f.sequencer.lookahead_ticks.max(1),
-                }),
-                false,
-            ),
-            // A launched spiral rebuilds the study's figures from every tick's telemetry.
-            Agents::Study(s) => (None, matches!(s.kind, StudyKind::Satisficing(_))),
-            Agents::Consensus { .. } => (None, false),
-        };
+        let (checks, telemetry_every_tick) =
+            (scenario.law.checks(), scenario.law.telemetry_every_tick());
         Self {
             dt,
             ticks: scenario.run.ticks(),
-            every: scenario.record.every.max(1),
+            every: scenario.record.every().max(1),
             period_ticks: scenario
                 .timing
-                .periods_secs
+                .periods_secs()
                 .iter()
                 .map(|&p| to_ticks(p).max(1))
                 .collect(),
             offset_ticks: scenario
                 .timing
-                .start_offsets_secs
+                .start_offsets_secs()
                 .iter()
                 .map(|&o| to_ticks(o))
                 .collect(),
@@ -150,7 +131,7 @@ impl Schedule {
     ///
     /// ```
     /// # let text = "name = \"s\"\n[run]\ndt = 0.1\nduration = 2.0\n[timing]\nperiods = [0.1, 0.3]\nstart_offsets = [0.0, 0.2]\n[consensus]\ninitial = [0.0, 1.0]\n";
-    /// let s = rules::Schedule::of(&scenario::Scenario::from_toml_str(text, "s.toml").unwrap());
+    /// let s = rules::Schedule::of(&laws::Scenario::from_toml_str(text, "s.toml").unwrap());
     /// let second = wire::AgentId::from_index(1); // updates at 2, 5, 8, …
     /// let published: Vec<u64> = (0..10).filter(|&k| s.publishes_state_at(second, k, 0)).collect();
     /// assert_eq!(published, [0, 3, 6, 9]);
@@ -165,7 +146,7 @@ impl Schedule {
     ///
     /// ```
     /// # let text = "name = \"s\"\n[run]\ndt = 0.1\nduration = 2.0\n[timing]\nperiods = [0.1, 0.3]\nstart_offsets = [0.0, 0.2]\n[consensus]\ninitial = [0.0, 1.0]\n";
-    /// let s = rules::Schedule::of(&scenario::Scenario::from_toml_str(text, "s.toml").unwrap());
+    /// let s = rules::Schedule::of(&laws::Scenario::from_toml_str(text, "s.toml").unwrap());
     /// let second = wire::AgentId::from_index(1);
     /// assert_eq!(s.publication_for(second, 2, 0), Some(0));
     /// assert_eq!(s.publication_for(second, 5, 0), Some(3));
@@ -257,7 +238,7 @@ impl Schedule {
     ///
     /// ```
     /// # let text = "name = \"s\"\n[run]\ndt = 0.05\nduration = 10.0\n[record]\nevery = 10\n[consensus]\ninitial = [0.0, 1.0]\n[[fault]]\nkind = \"kill\"\nagent = 1\nat = 5.05\n";
-    /// let s = rules::Schedule::of(&scenario::Scenario::from_toml_str(text, "s.toml").unwrap());
+    /// let s = rules::Schedule::of(&laws::Scenario::from_toml_str(text, "s.toml").unwrap());
     /// assert!(s.records_at(100, 0) && s.records_at(101, 0) && s.records_at(200, 0));
     /// assert!(!s.records_at(102, 0));
     /// assert!(s.records_at(150, 150)); // a rejoin tick

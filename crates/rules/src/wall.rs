@@ -42,12 +42,12 @@ impl WallClock {
     ///
     /// ```
     /// # let text = "name = \"w\"\n[run]\nmode = \"wall\"\ndt = 0.1\nduration = 2.0\ntime_scale = 4.0\n[consensus]\ninitial = [0.0, 1.0]\n";
-    /// let clock = rules::WallClock::of(&scenario::Scenario::from_toml_str(text, "w.toml").unwrap());
+    /// let clock = rules::WallClock::of(&laws::Scenario::from_toml_str(text, "w.toml").unwrap());
     /// assert_eq!(clock.due_ns(4), 100_000_000); // 4 ticks of 25 ms
     /// assert_eq!(clock.tick_at(99_999_999), 3);
     /// ```
-    pub fn of(scenario: &Scenario) -> Self {
-        Self::new(scenario.run.dt / scenario.run.time_scale)
+    pub fn of<L>(scenario: &Scenario<L>) -> Self {
+        Self::new(scenario.run.dt() / scenario.run.time_scale())
     }
 
     /// A grid of ticks `tick_wall_secs` wall seconds long.

@@ -1,10 +1,19 @@
 //! `[claims]`: which of the dissertation's statements about a passage a scenario checks on its
 //! run, and the verdict the scenario says the run gives (`held` or `not_held`).
 //!
-//! The catalogue is [`ClaimId`]; what each claim measures, and how, is
-//! `reference::claims`. A claim listed under the verdict the run does not give makes the run's
+//! The catalogue is [`ClaimId`]; what each claim measures, and how, is the module of the law
+//! whose runs it is about (`laws`). A claim listed under the verdict the run does not give makes the run's
 //! `claim:<id>` check fail (exit 1): a scenario states honestly where the run agrees with the
 //! text and where it does not, and a change of either is noticed.
+
+use std::ops::Range;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::at::At;
+use crate::error::{ScenarioError, Source};
+use crate::law_set::LawSet;
 
 /// One case of Sec. 4.2.4, from the saturation and formation-feedback settings of a formation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -250,4 +259,90 @@ pub struct ClaimCheck {
     pub id: ClaimId,
     /// `true` for `held`, `false` for `not_held`.
     pub held: bool,
+}
+
+impl ClaimId {
+    /// Why the claim cannot be checked on a scenario whose agents are not its subject.
+    pub fn needs_its_subject(self) -> String {
+        let (about, needs) = match self.subject() {
+            ClaimSubject::Formation => ("spacecraft in formation", "[vehicle]"),
+            ClaimSubject::Instantiations => (
+                "instantiations of the coordination vector on their own",
+                "[virtual_structure]",
+            ),
+        };
+        format!(
+            "claim {:?} ({}) is about {about}: it needs {needs}",
+            self.key(),
+            self.passage()
+        )
+    }
+}
+
+/// `[claims]`: the dissertation's claims the run checks, listed under the verdict the scenario
+/// says the run gives.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Claims {
+    /// The claims the run upholds (keys such as "fig-4.6-synchronised").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held: Option<At<Vec<At<String>>>>,
+    /// The claims the run does not uphold, stated honestly.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub not_held: Option<At<Vec<At<String>>>>,
+    #[serde(skip)]
+    checks: Vec<ClaimCheck>,
+}
+
+impl Claims {
+    /// Every claim listed, in the order the file lists them, with its expected verdict.
+    pub fn checks(&self) -> &[ClaimCheck] {
+        &self.checks
+    }
+
+    /// Checks every key: known, listed once, and checkable by `law`; `span` is where
+    /// `[claims]` is written.
+    pub(crate) fn resolve<L: LawSet>(
+        mut self,
+        span: Option<Range<usize>>,
+        law: &L,
+        src: &Source,
+    ) -> Result<Self, ScenarioError> {
+        let Some(span) = span else {
+            return Ok(self);
+        };
+        if let Some(why) = law.refuses_claims() {
+            return Err(src.error(span, why));
+        }
+        let mut checks: Vec<ClaimCheck> = Vec::new();
+        for (list, held) in [(&self.held, true), (&self.not_held, false)] {
+            for key in list.iter().flat_map(|l| l.iter()) {
+                let id = ClaimId::parse(key).ok_or_else(|| {
+                    let known: Vec<&str> = ClaimId::ALL.iter().map(|c| c.key()).collect();
+                    src.error(
+                        key.span(),
+                        format!(
+                            "unknown claim {:?}: expected one of {}",
+                            &**key,
+                            known.join(", ")
+                        ),
+                    )
+                })?;
+                if checks.iter().any(|c| c.id == id) {
+                    return Err(src.error(
+                        key.span(),
+                        format!(
+                            "claim {:?} is listed twice: list each claim once, under `held` or `not_held`",
+                            id.key()
+                        ),
+                    ));
+                }
+                law.check_claim(id)
+                    .map_err(|why| src.error(key.span(), why))?;
+                checks.push(ClaimCheck { id, held });
+            }
+        }
+        self.checks = checks;
+        Ok(self)
+    }
 }

@@ -2,7 +2,8 @@
 //!
 //! A value that breaks a rule is an [`Invalid`]: what is wrong with it, without its key. The
 //! [`Source`] names the key from the value's place in the document and adds what the key
-//! means ([`crate::meaning`]), so every such message reads `key = value problem: expected …`.
+//! means (the first sentence of its doc comment, from the scenario's JSON Schema,
+//! [`crate::schema`]), so every such message reads `key = value problem: expected …`.
 
 use std::fmt;
 use std::ops::Range;
@@ -27,20 +28,35 @@ pub struct ScenarioError {
 }
 
 /// The text being parsed and its name: turns byte spans into [`ScenarioError`]s.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Source<'a> {
+#[derive(Clone, Copy)]
+pub struct Source<'a> {
     file: &'a str,
     text: &'a str,
+    /// The JSON Schema of the file's keys, where their meanings are read from.
+    schema: fn() -> serde_json::Value,
+}
+
+impl std::fmt::Debug for Source<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Source")
+            .field("file", &self.file)
+            .finish_non_exhaustive()
+    }
 }
 
 impl<'a> Source<'a> {
-    /// A source named `file` with contents `text`.
-    pub(crate) fn new(file: &'a str, text: &'a str) -> Self {
-        Self { file, text }
+    /// A source named `file` with contents `text`, whose keys `schema` describes.
+    pub(crate) fn new(file: &'a str, text: &'a str, schema: fn() -> serde_json::Value) -> Self {
+        Self { file, text, schema }
+    }
+
+    /// What the key at the dotted `path` means, phrased to follow "expected".
+    fn meaning(&self, path: &str) -> Option<String> {
+        crate::schema::meaning(&(self.schema)(), path)
     }
 
     /// The 1-based (line, column) of byte offset `offset`, clamped to the text.
-    pub(crate) fn line_column(&self, offset: usize) -> (usize, usize) {
+    pub fn line_column(&self, offset: usize) -> (usize, usize) {
         let mut offset = offset.min(self.text.len());
         while !self.text.is_char_boundary(offset) {
             offset -= 1;
@@ -53,7 +69,7 @@ impl<'a> Source<'a> {
     }
 
     /// An error at the start of `span`.
-    pub(crate) fn error(&self, span: Range<usize>, message: impl Into<String>) -> ScenarioError {
+    pub fn error(&self, span: Range<usize>, message: impl Into<String>) -> ScenarioError {
         let (line, column) = self.line_column(span.start);
         ScenarioError {
             file: self.file.to_string(),
@@ -66,17 +82,44 @@ impl<'a> Source<'a> {
     /// The error for a TOML syntax or schema error reported by the `toml` crate, with its
     /// message reworded for people who write scenario files; a value refused by its type
     /// ([`crate::value`]) is completed like [`Source::invalid`].
-    pub(crate) fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
+    pub fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
         let span = e.span().unwrap_or(0..0);
-        match Invalid::decode(e.message()) {
-            Some(invalid) => self.invalid(span, &invalid),
-            None => self.error(span, reword(e.message())),
+        if let Some(invalid) = Invalid::decode(e.message()) {
+            return self.invalid(span, &invalid);
         }
+        if let Some(key) = missing_key(e.message()) {
+            return self.missing(span, key);
+        }
+        self.error(span, reword(e.message()))
+    }
+
+    /// The error for a required `key` missing from the table at `span`: `missing key `k` in
+    /// [table]: give …` (or `missing table [table.k]` when it is a table), with what it means.
+    fn missing(&self, span: Range<usize>, key: &str) -> ScenarioError {
+        let place = Place::of(self.text, &span);
+        let table = place.keys();
+        let path = if table.is_empty() {
+            key.to_string()
+        } else {
+            format!("{table}.{key}")
+        };
+        let schema = (self.schema)();
+        let mut m = if crate::schema::is_table(&schema, &path) {
+            format!("missing table [{path}]")
+        } else if table.is_empty() {
+            format!("missing key `{key}`")
+        } else {
+            format!("missing key `{key}` in [{table}]")
+        };
+        if let Some(meaning) = crate::schema::meaning(&schema, &path) {
+            m.push_str(&format!(": give {meaning}"));
+        }
+        self.error(span, m)
     }
 
     /// The error for the value at `span`: `key = value problem: expected …`, the key found
     /// from where the value is in the document.
-    pub(crate) fn invalid(&self, span: Range<usize>, invalid: &Invalid) -> ScenarioError {
+    pub fn invalid(&self, span: Range<usize>, invalid: &Invalid) -> ScenarioError {
         let place = Place::of(self.text, &span);
         let mut m = invalid.name.clone().unwrap_or_else(|| place.label());
         if let Some(shown) = &invalid.shown {
@@ -87,8 +130,8 @@ impl<'a> Source<'a> {
             m.push(' ');
             m.push_str(&invalid.problem);
         }
-        let meaning = crate::meaning::of(&place.keys());
-        match (&invalid.expected, meaning) {
+        let meaning = self.meaning(&place.keys());
+        match (&invalid.expected, meaning.as_deref()) {
             (Expected::Nothing, _) => {}
             (Expected::Meaning(_), Some(meaning)) => m.push_str(&format!(": expected {meaning}")),
             (Expected::Meaning(fallback), None) if !fallback.is_empty() => {
@@ -107,7 +150,7 @@ impl<'a> Source<'a> {
 /// A value that breaks a rule: what is wrong with it, to be completed with its key by
 /// [`Source::invalid`]. Travels through serde (whose errors are text) as its `Display`.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Invalid {
+pub struct Invalid {
     /// A name that replaces the key (`edge weight` for the third entry of an edge).
     name: Option<String>,
     /// The value as it reads in the message, after `key = `; none for a problem of shape.
@@ -120,7 +163,7 @@ pub(crate) struct Invalid {
 
 /// What an [`Invalid`]'s message says was expected.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Expected {
+enum Expected {
     /// Nothing: the problem says it all.
     Nothing,
     /// What the key means, or else this text (if not empty).
@@ -135,7 +178,7 @@ const SEPARATOR: char = '\u{1f}';
 
 impl Invalid {
     /// `key = {shown} {problem}`.
-    pub(crate) fn value(shown: impl fmt::Display, problem: impl Into<String>) -> Self {
+    pub fn value(shown: impl fmt::Display, problem: impl Into<String>) -> Self {
         Self {
             name: None,
             shown: Some(shown.to_string()),
@@ -145,7 +188,7 @@ impl Invalid {
     }
 
     /// `key {problem}`: the value has the wrong shape.
-    pub(crate) fn shape(problem: impl Into<String>) -> Self {
+    pub fn shape(problem: impl Into<String>) -> Self {
         Self {
             shown: None,
             ..Self::value("", problem)
@@ -153,7 +196,7 @@ impl Invalid {
     }
 
     /// Followed by `: expected` what the key means, or else `fallback`.
-    pub(crate) fn expecting(self, fallback: &str) -> Self {
+    pub fn expecting(self, fallback: &str) -> Self {
         Self {
             expected: Expected::Meaning(fallback.to_string()),
             ..self
@@ -161,7 +204,7 @@ impl Invalid {
     }
 
     /// Followed by `: expected {n}` and what the key means.
-    pub(crate) fn counting(self, n: usize) -> Self {
+    pub fn counting(self, n: usize) -> Self {
         Self {
             expected: Expected::Count(n),
             ..self
@@ -169,7 +212,7 @@ impl Invalid {
     }
 
     /// Named `name` instead of by its key.
-    pub(crate) fn named(self, name: &'static str) -> Self {
+    pub fn named(self, name: &'static str) -> Self {
         Self {
             name: Some(name.to_string()),
             ..self
@@ -318,6 +361,11 @@ fn found(value: &toml::Spanned<DeValue>, span: &Range<usize>, place: &mut Place)
     }
 }
 
+/// The key of serde's "missing field `key`" message.
+fn missing_key(message: &str) -> Option<&str> {
+    message.strip_prefix("missing field `")?.strip_suffix('`')
+}
+
 /// Rewords serde's messages into the vocabulary of a TOML file (keys, numbers, lists).
 fn reword(message: &str) -> String {
     let mut m = message.trim_end().to_string();
@@ -362,10 +410,25 @@ fn reword(message: &str) -> String {
 mod tests {
     use super::*;
 
+    /// The meanings the tests look up, in the shape of a scenario's schema.
+    fn schema() -> serde_json::Value {
+        let doc = |d: &str| serde_json::json!({ "description": d });
+        serde_json::json!({
+            "properties": {
+                "run": { "properties": { "dt": doc("The seconds of simulated time per tick.") } },
+                "topology": { "properties": {
+                    "adjacency": doc("A weight σ_ij (0 = no link): the adjacency matrix."),
+                    "switching": { "properties": { "dwell": doc("A dwell time in seconds.") } }
+                } },
+                "uavs": { "properties": { "initial_errors": doc("The error coordinates (x_e, y_e, ψ_e) of each UAV at t = 0.") } }
+            }
+        })
+    }
+
     #[test]
     fn offsets_map_to_one_based_lines_and_character_columns() {
         let text = "a = 1\nσ = 2.5\n\nlast";
-        let s = Source::new("f.toml", text);
+        let s = Source::new("f.toml", text, schema);
         assert_eq!(s.line_column(0), (1, 1));
         assert_eq!(s.line_column(4), (1, 5));
         assert_eq!(s.line_column(6), (2, 1));
@@ -377,7 +440,7 @@ mod tests {
 
     #[test]
     fn errors_display_as_file_line_column_message() {
-        let s = Source::new("dir/x.toml", "[links]\ndropout = 1.5\n");
+        let s = Source::new("dir/x.toml", "[links]\ndropout = 1.5\n", schema);
         let e = s.error(
             18..21,
             "dropout = 1.5 is outside [0, 1]: expected a probability",
@@ -398,7 +461,7 @@ mod tests {
 
         let text = "[run]\ndt = -2\n[topology]\nadjacency = [[0, 1], [-1, 0]]\n\
                     switching = { dwell = [1, 2] }\n[uavs]\ninitial_errors = [[1, 2, 3], [4, 5]]\n";
-        let src = Source::new("f.toml", text);
+        let src = Source::new("f.toml", text, schema);
         let at = |needle: &str| {
             let start = text.find(needle).unwrap();
             start..start + needle.len()

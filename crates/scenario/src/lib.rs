@@ -1,42 +1,32 @@
-//! The Flotilla scenario file: schema, defaults and validation with precise errors.
+//! The Flotilla scenario file: the run-level sections, the values that check themselves, the
+//! errors that point at `file:line:column`, and the machinery every law's section uses.
 //!
 //! [`Scenario::from_toml_str`] turns the text of a scenario file into a validated
-//! [`Scenario`] (every default filled in, graphs built, agent ids 0-based), or a
-//! [`ScenarioError`] that names the file, line and column and says what was expected.
-//! [`Scenario::to_resolved_toml`] writes the resolved scenario back in the same schema.
-//! The keys are documented in `docs/SCENARIOS.md`.
+//! [`Scenario`] (every default filled in, graphs built), or a [`ScenarioError`] that names the
+//! file, line and column and says what was expected; [`Scenario::to_resolved_toml`] writes it
+//! back in the same schema, and [`Scenario::json_schema`] describes that schema for editors.
+//! What the agents run is a law's, read through [`LawSet`] (the `laws` crate registers them).
 //!
 //! Pure: this crate parses text and never opens files; the binary reads them.
 
+mod at;
+pub mod check;
 mod claims;
-mod double_integrator_model;
+mod document;
 mod error;
-mod formation_model;
-mod formula;
-mod meaning;
-mod model;
-mod raw;
-mod resolve;
-mod study_model;
-mod uav_trail_model;
+mod law_set;
+mod schema;
+mod sections;
 mod value;
-mod virtual_structure_model;
-mod write;
 
-pub use claims::{ClaimCheck, ClaimId, ClaimSubject, FormationCase};
-pub use double_integrator_model::DoubleIntegrator;
-pub use error::ScenarioError;
-pub use formation_model::{Formation, FormationExpect, VehicleModel};
-pub use formula::{Formula, FormulaError};
-pub use model::{
-    Agents, Consensus, ConsensusLaw, Expect, Fault, FaultKind, Heal, Links, Mode, Record, Run,
-    Scenario, Scheme, Timing, Topology,
+pub use at::At;
+pub use claims::{ClaimCheck, ClaimId, ClaimSubject, Claims, FormationCase};
+pub use document::{MAX_SCENARIO_BYTES, Scenario};
+pub use error::{Invalid, ScenarioError, Source};
+pub use law_set::{Checks, LawSet, LawTables, Measures};
+pub use schema::properties_of;
+pub use sections::*;
+pub use value::{
+    AboveHalf, Checked, Count, EdgeWeight, Finite, Fixed, Fraction, Given, NoMore, NonNegative,
+    Number, NumberOr, Numbers, OneOrList, OpenUnit, Positive, Probability, WholeNumber,
 };
-pub use resolve::{DEFAULT_DT, MAX_TELEMETRY_ROWS, MAX_TICKS};
-pub use study_model::{
-    InitialPose, KanayamaTuning, PathSpec, ReferencePath, RobotCase, RobotLaw, RobotPlant,
-    RobotStudy, SatisficingStudy, Study, StudyKind, Sweep, UavCase, UavController, UavPlant,
-    UavStudy,
-};
-pub use uav_trail_model::UavTrail;
-pub use virtual_structure_model::VirtualStructure;

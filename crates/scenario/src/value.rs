@@ -6,13 +6,14 @@
 //! `Deserialize` returned (as `#[serde(try_from)]` does) is given the span of the whole list
 //! instead. The error is an [`Invalid`], which [`crate::error::Source`] completes with the
 //! value's key and what the key means. Checks that need other keys (N, dt, the duration, a
-//! bound given elsewhere) stay in `crate::resolve::check`, which builds the same [`Invalid`].
+//! bound given elsewhere) are the section's `validate`, through `crate::check`, which builds the
+//! same [`Invalid`].
 //!
 //! The shapes [`OneOrList`] and [`NumberOr`] read a key that may be written in more than one
 //! form, told apart by the TOML type of the value. (`#[serde(untagged)]` and `serde_with` first
 //! buffer the value in serde's `Content`, which loses toml's spans and the inner errors, such as
 //! `unknown key `mx`` inside a delay table.) Every type also serializes, as written, for the
-//! resolved TOML.
+//! resolved TOML, and describes itself in the scenario's JSON Schema (`crate::schema`).
 
 use std::fmt;
 use std::marker::PhantomData;
@@ -21,23 +22,25 @@ use serde::de::value::{MapAccessDeserializer, SeqAccessDeserializer};
 use serde::de::{self, Deserializer, IntoDeserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
+
+use crate::at::At;
 use crate::error::Invalid;
-use crate::raw::S;
 
 /// A number type whose values obey a rule.
-pub(crate) trait Checked: Sized {
+pub trait Checked: Sized {
     /// `x` as this type, or why it is not one.
     fn check(x: f64) -> Result<Self, Invalid>;
 }
 
 /// A checked number's value.
-pub(crate) trait Number: Copy {
+pub trait Number: Copy {
     /// The number.
     fn value(self) -> f64;
 }
 
 /// The number of an optional key.
-pub(crate) trait Given {
+pub trait Given {
     /// The number, if the key is given.
     fn value(&self) -> Option<f64>;
     /// The number, or `default` when the key is absent.
@@ -46,15 +49,21 @@ pub(crate) trait Given {
     }
 }
 
-impl<N: Number> Given for Option<S<N>> {
+impl<N: Number> Given for Option<N> {
     fn value(&self) -> Option<f64> {
-        self.as_ref().map(|v| v.get_ref().value())
+        self.map(Number::value)
     }
 }
 
-impl<N: Number> Given for Option<&S<N>> {
+impl<N: Number> Given for Option<&At<N>> {
     fn value(&self) -> Option<f64> {
-        self.map(|v| v.get_ref().value())
+        self.map(|v| (**v).value())
+    }
+}
+
+impl<N: Number> Given for Option<At<N>> {
+    fn value(&self) -> Option<f64> {
+        self.as_ref().map(|v| (**v).value())
     }
 }
 
@@ -89,22 +98,31 @@ fn rule(x: f64, holds: bool, problem: &str) -> Result<f64, Invalid> {
 }
 
 macro_rules! checked_number {
-    ($(#[$doc:meta])* $name:ident, |$x:ident| $check:expr) => {
+    ($(#[$doc:meta])* $name:ident, $schema:tt, |$x:ident| $check:expr) => {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
         #[serde(transparent)]
-        pub(crate) struct $name(f64);
+        pub struct $name(f64);
 
         impl $name {
             /// The number.
-            pub(crate) fn get(self) -> f64 {
+            pub fn get(self) -> f64 {
                 self.0
             }
 
-            /// A value of a resolved [`crate::Scenario`], which holds only values that passed
-            /// this type's rule when they were read (for writing the resolved TOML).
-            pub(crate) fn resolved(x: f64) -> Self {
+            /// A value the code vouches for (a default, or one derived from checked values);
+            /// values read from a file pass [`Checked::check`].
+            pub const fn known(x: f64) -> Self {
                 Self(x)
+            }
+        }
+
+        impl JsonSchema for $name {
+            fn schema_name() -> std::borrow::Cow<'static, str> {
+                stringify!($name).into()
+            }
+            fn json_schema(_: &mut SchemaGenerator) -> Schema {
+                json_schema!($schema)
             }
         }
 
@@ -131,36 +149,43 @@ macro_rules! checked_number {
 checked_number!(
     /// Any finite number.
     Finite,
+    { "type": "number" },
     |x| rule(x, true, "")
 );
 checked_number!(
     /// A finite number > 0.
     Positive,
+    { "type": "number", "exclusiveMinimum": 0 },
     |x| rule(x, x > 0.0, "must be > 0")
 );
 checked_number!(
     /// A finite number ≥ 0.
     NonNegative,
+    { "type": "number", "minimum": 0 },
     |x| rule(x, x >= 0.0, "is negative")
 );
 checked_number!(
     /// A number in (0, 1).
     OpenUnit,
+    { "type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1 },
     |x| rule(x, x > 0.0 && x < 1.0, "must be in (0, 1)")
 );
 checked_number!(
     /// A number in [0, 1).
     Fraction,
+    { "type": "number", "minimum": 0, "exclusiveMaximum": 1 },
     |x| rule(x, (0.0..1.0).contains(&x), "must be in [0, 1)")
 );
 checked_number!(
     /// A number > 1/2 (the CLF constants k₁ of Theorem 5.2.2 and k of (5.55)).
     AboveHalf,
+    { "type": "number", "exclusiveMinimum": 0.5 },
     |x| rule(x, x > 0.5, "must be > 0.5")
 );
 checked_number!(
     /// A probability in [0, 1].
     Probability,
+    { "type": "number", "minimum": 0, "maximum": 1 },
     |x| if (0.0..=1.0).contains(&x) {
         Ok(x)
     } else {
@@ -170,6 +195,7 @@ checked_number!(
 checked_number!(
     /// The weight of an edge `[from, to, weight]`: finite and > 0 (a missing edge is no link).
     EdgeWeight,
+    { "type": "number", "exclusiveMinimum": 0 },
     |x| if !x.is_finite() {
         Err(Invalid::value(x, "is not a finite number").expecting("a weight > 0").named("edge weight"))
     } else if x > 0.0 {
@@ -179,23 +205,48 @@ checked_number!(
     }
 );
 
+/// Zero, the default of the kinds of number that allow it.
+macro_rules! zero_default {
+    ($($name:ident),*) => {$(
+        impl Default for $name {
+            fn default() -> Self {
+                Self(0.0)
+            }
+        }
+    )*};
+}
+zero_default!(Finite, NonNegative, Fraction, Probability);
+
 /// A whole number in `MIN…MAX`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(transparent)]
-pub(crate) struct WholeNumber<const MIN: i64, const MAX: i64>(i64);
+pub struct WholeNumber<const MIN: i64, const MAX: i64>(i64);
 
 /// A whole number ≥ 1.
-pub(crate) type Count = WholeNumber<1, { i64::MAX }>;
+pub type Count = WholeNumber<1, { i64::MAX }>;
 
 impl<const MIN: i64, const MAX: i64> WholeNumber<MIN, MAX> {
     /// The number; ≥ 0 for the counts this crate reads (`MIN` ≥ 0).
-    pub(crate) fn get(self) -> u64 {
+    pub fn get(self) -> u64 {
         self.0.unsigned_abs()
     }
 
-    /// A count of a resolved [`crate::Scenario`] (see [`Finite::resolved`]).
-    pub(crate) fn resolved(k: usize) -> Self {
+    /// A count the code vouches for (see [`Finite::known`]).
+    pub fn known(k: usize) -> Self {
         Self(i64::try_from(k).unwrap_or(i64::MAX))
+    }
+}
+
+impl<const MIN: i64, const MAX: i64> JsonSchema for WholeNumber<MIN, MAX> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        format!("WholeNumber{MIN}to{MAX}").into()
+    }
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        let mut schema = json_schema!({ "type": "integer", "minimum": MIN });
+        if MAX < i64::MAX {
+            schema.insert("maximum".into(), MAX.into());
+        }
+        schema
     }
 }
 
@@ -228,7 +279,7 @@ impl<'de, const MIN: i64, const MAX: i64> Deserialize<'de> for WholeNumber<MIN, 
 
 /// Exactly `N` values `[a, b, …]`, each checked by `T`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Fixed<T, const N: usize>([T; N]);
+pub struct Fixed<T, const N: usize>([T; N]);
 
 impl<T: Serialize, const N: usize> Serialize for Fixed<T, N> {
     fn serialize<Z: serde::Serializer>(&self, serializer: Z) -> Result<Z::Ok, Z::Error> {
@@ -237,29 +288,42 @@ impl<T: Serialize, const N: usize> Serialize for Fixed<T, N> {
 }
 
 /// Exactly `N` finite numbers.
-pub(crate) type Numbers<const N: usize> = Fixed<Finite, N>;
+pub type Numbers<const N: usize> = Fixed<Finite, N>;
 
 impl<T: Copy, const N: usize> Fixed<T, N> {
     /// The values.
-    pub(crate) fn items(&self) -> [T; N] {
+    pub fn items(&self) -> [T; N] {
         self.0
     }
 
-    /// Values of a resolved [`crate::Scenario`] (see [`Finite::resolved`]).
-    pub(crate) fn resolved(items: [T; N]) -> Self {
+    /// Values the code vouches for (see [`Finite::known`]).
+    pub fn known(items: [T; N]) -> Self {
         Self(items)
+    }
+}
+
+impl<T: JsonSchema, const N: usize> JsonSchema for Fixed<T, N> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        format!("{}x{N}", T::schema_name()).into()
+    }
+    fn inline_schema() -> bool {
+        true
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let item = generator.subschema_for::<T>();
+        json_schema!({ "type": "array", "items": item, "minItems": N, "maxItems": N })
     }
 }
 
 impl<const N: usize> Numbers<N> {
     /// The numbers.
-    pub(crate) fn get(&self) -> [f64; N] {
+    pub fn get(&self) -> [f64; N] {
         self.0.map(Finite::get)
     }
 
-    /// Numbers of a resolved [`crate::Scenario`] (see [`Finite::resolved`]).
-    pub(crate) fn of(xs: [f64; N]) -> Self {
-        Self(xs.map(Finite::resolved))
+    /// Numbers the code vouches for (see [`Finite::known`]).
+    pub fn of(xs: [f64; N]) -> Self {
+        Self(xs.map(Finite::known))
     }
 }
 
@@ -292,13 +356,36 @@ impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Fixed<T, N> 
 /// One value for all, or a list of them: `periods = 0.1` or `periods = [0.1, 0.2]`, a matrix
 /// `x`, `[a, b, c]` or rows, an attitude `{ … }` or `[{ … }, …]`. A TOML list is the list form;
 /// any other value (a number, a string, a table) is the single form.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
-pub(crate) enum OneOrList<T> {
+pub enum OneOrList<T> {
     /// A single value.
     One(T),
     /// A list, each entry with its span.
-    List(Vec<S<T>>),
+    List(Vec<At<T>>),
+}
+
+impl<T: JsonSchema> JsonSchema for OneOrList<T> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        format!("OneOrList{}", T::schema_name()).into()
+    }
+    fn inline_schema() -> bool {
+        true
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let one = generator.subschema_for::<T>();
+        json_schema!({ "anyOf": [one.clone(), { "type": "array", "items": one }] })
+    }
+}
+
+impl<T> OneOrList<T> {
+    /// Every value: the one, or each of the list.
+    pub fn values(&self) -> Vec<&T> {
+        match self {
+            OneOrList::One(x) => vec![x],
+            OneOrList::List(list) => list.iter().map(|x| &**x).collect(),
+        }
+    }
 }
 
 impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrList<T> {
@@ -309,13 +396,27 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrList<T> {
 
 /// A number, or another form: `delay = 0.1` or `delay = { min, max }`, `sigma = 1.5` or
 /// `sigma = "square"`. A TOML integer or float is the number form.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
-pub(crate) enum NumberOr<N, T> {
+pub enum NumberOr<N, T> {
     /// A number.
     Number(N),
     /// The other form.
     Other(T),
+}
+
+impl<N: JsonSchema, T: JsonSchema> JsonSchema for NumberOr<N, T> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        format!("{}Or{}", N::schema_name(), T::schema_name()).into()
+    }
+    fn inline_schema() -> bool {
+        true
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let number = generator.subschema_for::<N>();
+        let other = generator.subschema_for::<T>();
+        json_schema!({ "anyOf": [number, other] })
+    }
 }
 
 impl<'de, N: Deserialize<'de>, T: Deserialize<'de>> Deserialize<'de> for NumberOr<N, T> {
@@ -390,8 +491,8 @@ impl<'de, V: Shape<'de>> Visitor<'de> for ShapeVisitor<V> {
 }
 
 /// No fourth entry in an edge `[from, to, weight]` (reading one is the error).
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct NoMore;
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NoMore;
 
 impl<'de> Deserialize<'de> for NoMore {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
@@ -412,11 +513,11 @@ mod tests {
 
     #[derive(Debug, Deserialize)]
     struct Doc {
-        one: Option<S<Positive>>,
-        list: Option<Vec<S<NonNegative>>>,
-        shape: Option<S<OneOrList<Positive>>>,
-        row: Option<S<Numbers<3>>>,
-        count: Option<S<Count>>,
+        one: Option<At<Positive>>,
+        list: Option<Vec<At<NonNegative>>>,
+        shape: Option<At<OneOrList<Positive>>>,
+        row: Option<At<Numbers<3>>>,
+        count: Option<At<Count>>,
     }
 
     /// The span toml gives an error for `text`, and the error's first words.
@@ -439,11 +540,11 @@ mod tests {
     fn good_values_read_as_their_numbers() {
         let text = "one = 2\nlist = [0]\nshape = [1.5, 2]\nrow = [1, 2, 3]\ncount = 4";
         let d: Doc = toml::from_str(text).unwrap();
-        assert_eq!(d.list.unwrap()[0].get_ref().get(), 0.0);
-        assert_eq!(d.one.unwrap().get_ref().get(), 2.0);
+        assert_eq!(d.list.unwrap()[0].get(), 0.0);
+        assert_eq!(d.one.unwrap().get(), 2.0);
         assert!(matches!(d.shape.unwrap().into_inner(), OneOrList::List(l) if l.len() == 2));
-        assert_eq!(d.row.unwrap().get_ref().get(), [1.0, 2.0, 3.0]);
-        assert_eq!(d.count.unwrap().get_ref().get(), 4);
+        assert_eq!(d.row.unwrap().get(), [1.0, 2.0, 3.0]);
+        assert_eq!(d.count.unwrap().get(), 4);
     }
 
     #[test]

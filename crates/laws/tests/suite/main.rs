@@ -1,0 +1,6 @@
+//! The scenario file, read by the registered laws: every valid fixture parses and round-trips,
+//! every invalid one fails where and how it says; the resolved-TOML round trip (proptest); every
+//! shipped scenario.
+
+mod fixtures;
+mod roundtrip;

@@ -1,0 +1,17 @@
+//! The run-level sections of a scenario file, each one serde type that is both what the file
+//! says and, resolved, what the run uses.
+
+mod expect;
+pub(crate) mod faults;
+mod graph;
+mod links;
+mod run;
+mod timing;
+mod topology;
+
+pub use expect::{Expect, Record};
+pub use faults::{Fault, FaultKind, FaultName};
+pub use links::{DelayRange, DelayValue, LinkOverride, Links};
+pub use run::{DEFAULT_DT, MAX_TELEMETRY_ROWS, MAX_TICKS, Mode, Run};
+pub use timing::Timing;
+pub use topology::{Edge, Graph, GraphKind, Heal, Matrix, SwitchMode, SwitchingRule, Topology};

@@ -1,9 +1,0 @@
-//! The scenario crate's integration tests, one binary: the fixtures (every valid file parses
-//! and round-trips, every invalid one fails where and how it says), the resolved-TOML round
-//! trip (proptest), semantics, every shipped scenario, and `[uavs]`.
-
-mod fixtures;
-mod roundtrip;
-mod semantics;
-mod shipped;
-mod uavs;
