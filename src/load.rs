@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use scenario::Scenario;
+use laws::Scenario;
 
 use crate::exit::{Failure, UsageContext};
 

@@ -24,7 +24,7 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
     let run_id = RunId::new(&process.run_id)
         .context("bad --run-id")
         .or_usage()?;
-    let n = scenario.topology.agents;
+    let n = scenario.topology.agents();
     let Some(agent) = AgentId::new(id).filter(|a| a.index() < n) else {
         return Err(Failure::Usage(anyhow::anyhow!(
             "--id {id} is outside 1…{n}: the scenario has {n} agents"

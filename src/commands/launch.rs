@@ -89,8 +89,8 @@ const DEFAULT_SCENARIO_NAME: &str = "built-in scenarios/spacecraft-nine.toml";
 /// The built-in default scenario: the nine-spacecraft formation, compiled into the binary.
 const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/spacecraft-nine.toml");
 
-fn default_scenario() -> Result<scenario::Scenario, Failure> {
-    scenario::Scenario::from_toml_str(DEFAULT_SCENARIO, DEFAULT_SCENARIO_NAME)
+fn default_scenario() -> Result<laws::Scenario, Failure> {
+    laws::Scenario::from_toml_str(DEFAULT_SCENARIO, DEFAULT_SCENARIO_NAME)
         .context("the built-in default scenario is invalid")
         .or_runtime()
 }

@@ -8,8 +8,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow};
+use laws::Scenario;
 use record::{Replayed, RunData, RunFolder};
-use scenario::{Agents, Scenario};
 
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
 use crate::out::say;
@@ -33,11 +33,8 @@ pub fn run(folder: &Path) -> Result<Outcome, Failure> {
     let scenario = Scenario::from_toml_str(&replayed.scenario_toml, &mcap.display().to_string())
         .context("the scenario recorded in run.mcap does not parse")
         .or_usage()?;
-    if let Agents::Study(_) = scenario.agents {
-        return Err(Failure::Usage(anyhow!(
-            "{} is a [study] run: its summary comes from the study's own computation, not from the recorded messages alone, so replay cannot check it",
-            folder.display()
-        )));
+    if let Some(why) = scenario.law.spec().unreplayable() {
+        return Err(Failure::Usage(anyhow!("{}: {why}", folder.display())));
     }
     let reference = if replayed.record.compared_with_reference {
         let mut collect = rundata::Collect::default();
@@ -58,6 +55,8 @@ pub fn run(folder: &Path) -> Result<Outcome, Failure> {
         timings: replayed.timings(),
         reference: reference.as_deref(),
         end: replayed.end(),
+        alone: None,
+        simulate: &reference::collect,
     };
     let scratch = scratch_folder();
     let _ = std::fs::remove_dir_all(&scratch);

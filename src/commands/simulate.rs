@@ -3,10 +3,10 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use laws::Scenario;
 use record::{RunData, Summary};
 use reference::Outcome as Simulated;
 use rundata::{Collect, Observer, Sample};
-use scenario::Scenario;
 use wire::{AgentId, Counters, Header, Message, Sender};
 
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
@@ -36,7 +36,11 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
             bytes_sent: state_bytes(&scenario, end.counters.sent),
             ..end.counters
         },
-        Simulated::Study(_) => Counters::default(),
+        Simulated::Alone(_) => Counters::default(),
+    };
+    let alone = match &simulated {
+        Simulated::Agents(_) => None,
+        Simulated::Alone(report) => Some(&**report),
     };
     let run = RunData {
         scenario: &scenario,
@@ -48,13 +52,11 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         timings: record::Timings::Reference,
         reference: None,
         end: record::RunEnd::Complete,
+        alone,
+        simulate: &reference::collect,
     };
     collect.recording.finish(Some(&run)).or_runtime()?;
-    let written = match &simulated {
-        Simulated::Agents(_) => folder.write(&run),
-        Simulated::Study(outcome) => record::studies::write_study(&folder, &run, outcome),
-    };
-    let summary = written.or_runtime()?;
+    let summary = folder.write(&run).or_runtime()?;
     print_summary(&summary, &dir)?;
     Ok(Outcome::from_checks(summary.expect.passed))
 }
@@ -64,7 +66,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
 /// (`<name>-<timestamp>-<hex>`), agent ids 1…N and stamps 0…K−1 (postcard varints: their
 /// length grows with the value), the mean taken over agents and stamps.
 fn state_bytes(scenario: &Scenario, sent: u64) -> u64 {
-    let p = rules::state_len(scenario).unwrap_or(0);
+    let p = laws::state_len(scenario).unwrap_or(0);
     let run_id = launch::run_id::run_id_from_parts(&scenario.name, "20260101T000000Z", 0)
         .map_or_else(|_| scenario.name.clone(), |r| r.as_str().to_string());
     let header = Header::new(run_id, Sender::Agent(AgentId::from_index(0).get()), 0, 0.0);
@@ -74,7 +76,7 @@ fn state_bytes(scenario: &Scenario, sent: u64) -> u64 {
     })
     .len() as f64;
     let varint_extra = |x: u64| ((64 - x.leading_zeros()).max(1) as f64 / 7.0).ceil() - 1.0;
-    let n = scenario.topology.agents as u64;
+    let n = scenario.topology.agents() as u64;
     let ticks = scenario.run.ticks().max(1);
     let mean_agent = (1..=n).map(varint_extra).sum::<f64>() / n as f64;
     let mean_stamp = (0..ticks).map(varint_extra).sum::<f64>() / ticks as f64;
@@ -129,76 +131,13 @@ pub fn print_summary(summary: &Summary, folder: &Path) -> Result<(), Failure> {
         summary.final_time,
         summary.wall_seconds
     )?;
-    if let Some(c) = &summary.consensus {
-        let first_live = c.alive.iter().position(|a| *a).unwrap_or(0);
-        if let Some(xi) = c.r#final.get(first_live) {
-            say!(
-                "  final ξ of agent {}: {}",
-                AgentId::from_index(first_live),
-                format_vector(xi)
-            )?;
-        }
-        say!("  max disagreement at the end: {:.3e}", c.max_disagreement)?;
-        match (&c.predicted, &c.prediction_basis, c.prediction_error) {
-            (Some(p), Some(basis), Some(err)) => {
-                say!(
-                    "  predicted: {} ({basis}); largest error {err:.3e}",
-                    format_vector(p)
-                )?;
-            }
-            _ => say!("  predicted: none (no single value follows from theory here)")?,
-        }
-        let rate = |r: Option<f64>| r.map_or("—".to_string(), |r| format!("{r:.5}"));
-        say!(
-            "  decay rate [1/s]: predicted {}, sampled law {}, measured {}",
-            rate(c.predicted_rate),
-            rate(c.predicted_sampled_rate),
-            rate(c.measured_rate)
-        )?;
-        if let Some(t) = c.time_to_tolerance {
-            say!("  within {:.1e} from t = {t:.2} s", c.tolerance)?;
-        }
-        if let Some(d) = &c.delay {
-            print_delay(d, c)?;
-        }
-    }
-    if let (Some(f), None) = (&summary.formation, &summary.study) {
-        say!(
-            "  patterns completed: {} of {}; max coordination error {:.3e}; tracking error max {:.3}, final {:.3e}",
-            f.patterns_completed,
-            f.patterns_total,
-            f.max_coordination_error,
-            f.max_tracking_error,
-            f.final_tracking_error
-        )?;
-        if let Some(d) = &f.details {
-            for p in &d.patterns {
-                let done = p.completed_at.map_or("not completed".to_string(), |t| {
-                    format!("completed at {t:.1} s")
-                });
-                say!(
-                    "  pattern {}: from {:.1} s, {done}",
-                    p.pattern,
-                    p.started_at
-                )?;
-            }
-            say!(
-                "  position error max {:.3} m, final {:.3e} m; attitude error max {:.4}, final {:.3e}",
-                d.max_position_error_m,
-                d.final_position_error_m,
-                d.max_attitude_error,
-                d.final_attitude_error
-            )?;
-        }
-    }
-    // A study prints its numbers and its claims (which are also its checks).
-    for line in record::studies::report_lines(summary) {
+    for line in &summary.law_lines {
         say!("{line}")?;
     }
     for line in record::claim_lines(summary) {
         say!("{line}")?;
     }
-    if summary.study.is_none() {
+    if summary.messages.sent > 0 {
         say!(
             "  messages: sent {}, received {}, dropped {}, rejected {}; {:.1} B per agent per simulated second",
             summary.messages.sent,
@@ -227,63 +166,4 @@ pub fn print_summary(summary: &Summary, folder: &Path) -> Result<(), Failure> {
     }
     say!("  run folder: {}", folder.display())?;
     Ok(())
-}
-
-/// The delayed law's prediction beside the measurement.
-fn print_delay(d: &record::DelaySummary, c: &record::ConsensusSummary) -> Result<(), Failure> {
-    let vector = |x: &Option<Vec<f64>>| x.as_deref().map_or("—".to_string(), format_vector);
-    let rate = |r: Option<f64>| r.map_or("—".to_string(), |r| format!("{r:.6}"));
-    say!(
-        "  link delay {} ticks ({} s), {} law, hγ = {}: predicted {} (without delay νᵀξ(0) = {})",
-        d.delay_ticks,
-        d.delay_secs,
-        d.law,
-        d.gain_per_tick,
-        if d.predicted_converges {
-            "consensus"
-        } else {
-            "no consensus"
-        },
-        vector(&d.undelayed)
-    )?;
-    let measured_final = c
-        .alive
-        .iter()
-        .position(|a| *a)
-        .and_then(|i| c.r#final.get(i));
-    say!(
-        "    equilibrium: predicted {}, measured {} (error {})",
-        vector(&d.predicted),
-        measured_final.map_or("—".to_string(), |x| format_vector(x)),
-        c.prediction_error
-            .map_or("—".to_string(), |e| format!("{e:.3e}"))
-    )?;
-    let relative = match (d.predicted_rate, c.measured_rate) {
-        (Some(p), Some(m)) if p != 0.0 => format!(" ({:+.3} %)", 100.0 * (m - p) / p),
-        _ => String::new(),
-    };
-    say!(
-        "    rate [1/s]: predicted {} (factor {} per tick; {} without delay), measured {}{relative}",
-        rate(d.predicted_rate),
-        d.predicted_factor_per_tick
-            .map_or("—".to_string(), |f| format!("{f:.9}")),
-        rate(d.undelayed_rate),
-        rate(c.measured_rate)
-    )?;
-    if let (Some(tau), Some(kappa)) = (d.continuous_margin_secs, d.sampled_gain_margin) {
-        let largest = d
-            .largest_delay_ticks
-            .map_or("none".to_string(), |t| format!("{t} ticks"));
-        say!(
-            "    self-delay margins: continuous τ* = {tau:.6} s; sampled, converges iff hγ < κ*({}) = {kappa:.6} (here {}); largest delay at this hγ: {largest}",
-            d.delay_ticks,
-            d.gain_per_tick
-        )?;
-    }
-    Ok(())
-}
-
-fn format_vector(x: &[f64]) -> String {
-    let parts: Vec<String> = x.iter().map(|v| format!("{v:.6}")).collect();
-    format!("[{}]", parts.join(", "))
 }

@@ -12,7 +12,7 @@ pub fn run(path: &Path) -> Result<Outcome, Failure> {
     eprintln!(
         "{}: valid ({} agents)",
         path.display(),
-        scenario.topology.agents
+        scenario.topology.agents()
     );
     Ok(Outcome::Done)
 }

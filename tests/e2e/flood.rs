@@ -156,9 +156,9 @@ struct Fixture {
 
 fn fixture() -> Fixture {
     let text = std::fs::read_to_string(repo(FIXTURE)).expect("read the fixture");
-    let scenario = scenario::Scenario::from_toml_str(&text, FIXTURE).expect("a valid fixture");
-    let n = scenario.topology.agents;
-    let graph = &scenario.topology.graphs[0];
+    let scenario = laws::Scenario::from_toml_str(&text, FIXTURE).expect("a valid fixture");
+    let n = scenario.topology.agents();
+    let graph = &scenario.topology.graphs()[0];
     Fixture {
         agents: u32::try_from(n).expect("a few agents"),
         p: scenario.agents.consensus().expect("[consensus]").initial[0].len(),

@@ -154,17 +154,17 @@ fn attack(make: FrameMaker) -> Attack {
     let started = Instant::now();
     let scenario_path = repo(FIXTURE);
     let text = std::fs::read_to_string(&scenario_path).expect("read the fixture");
-    let scenario = scenario::Scenario::from_toml_str(&text, FIXTURE).expect("a valid fixture");
-    let agents = scenario.topology.agents;
+    let scenario = laws::Scenario::from_toml_str(&text, FIXTURE).expect("a valid fixture");
+    let agents = scenario.topology.agents();
     let p = scenario.agents.consensus().expect("[consensus]").initial[0].len();
     assert!(p >= 2, "the fixture needs p ≥ 2 for the short-ξ frame");
-    assert_eq!(scenario.topology.graphs.len(), 1, "one fixed graph");
+    assert_eq!(scenario.topology.graphs().len(), 1, "one fixed graph");
     assert!(
         scenario.faults.is_empty(),
         "nobody dies: listeners are fixed"
     );
     // Who listens to state/<j>: the agents with an in-link from j (docs/PROTOCOL.md §9.1).
-    let graph = &scenario.topology.graphs[0];
+    let graph = &scenario.topology.graphs()[0];
     let listeners: Vec<usize> = (0..agents)
         .map(|j| {
             (0..agents)

@@ -131,12 +131,12 @@ fn agent_2s_certificate_cannot_put_on_state_3_of_a_live_run() {
     const FORGED: u64 = 200;
     let scenario = repo(FIXTURE);
     let text = std::fs::read_to_string(&scenario).expect("read the fixture");
-    let parsed = scenario::Scenario::from_toml_str(&text, FIXTURE).expect("a valid fixture");
-    let agents = u32::try_from(parsed.topology.agents).expect("a few agents");
+    let parsed = laws::Scenario::from_toml_str(&text, FIXTURE).expect("a valid fixture");
+    let agents = u32::try_from(parsed.topology.agents()).expect("a few agents");
     let p = parsed.agents.consensus().expect("[consensus]").initial[0].len();
     // Who listens to state/2: the agents with an in-link from agent 2 (docs/PROTOCOL.md §9.1).
-    let graph = &parsed.topology.graphs[0];
-    let listeners_of_2 = (0..parsed.topology.agents)
+    let graph = &parsed.topology.graphs()[0];
+    let listeners_of_2 = (0..parsed.topology.agents())
         .filter(|&i| graph.in_neighbours(i).iter().any(|e| e.from == 1))
         .count() as u64;
 

@@ -10,7 +10,8 @@
 
 use std::path::{Path, PathBuf};
 
-use scenario::{Mode, Scenario};
+use laws::Scenario;
+use scenario::Mode;
 
 use crate::support::*;
 
@@ -40,8 +41,8 @@ fn parse(path: &Path) -> Scenario {
 /// `scenario` cut to at most `ticks` ticks, faults after the cut dropped.
 fn cut(mut scenario: Scenario, ticks: u64) -> Scenario {
     if scenario.run.ticks() > ticks {
-        scenario.run.duration = ticks as f64 * scenario.run.dt;
-        let end = scenario.run.duration;
+        scenario.run.duration() = ticks as f64 * scenario.run.dt();
+        let end = scenario.run.duration();
         scenario.faults.retain(|f| f.at <= end);
     }
     scenario

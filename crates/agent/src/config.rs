@@ -2,8 +2,8 @@
 
 use std::sync::Arc;
 
+use laws::Scenario;
 use rules::{Graphs, Resume, Watched};
-use scenario::Scenario;
 use wire::AgentId;
 use wire::keys::RunId;
 

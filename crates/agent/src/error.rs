@@ -1,6 +1,6 @@
 //! What can stop an agent.
 
-use rules::LawError;
+use laws::LawError;
 use transport::TransportError;
 
 /// Why an agent process ended with an error.

@@ -1,4 +1,4 @@
-//! Wiring an agent process: scenario + id + transport → its law (`rules::build_law`) on the
+//! Wiring an agent process: scenario + id + transport → its law (`laws::build_law`) on the
 //! scenario's clock.
 
 use std::sync::Arc;
@@ -21,7 +21,7 @@ pub async fn run(
 ) -> Result<AgentReport, AgentError> {
     let scenario = Arc::clone(config.scenario());
     let resumed = config.resume.as_ref().map(rules::Resume::resumed);
-    let law = rules::build_law(&scenario, config.agent, resumed)?;
+    let law = laws::build_law(&scenario, config.agent, resumed)?;
     let state_len = law.state().len();
     let watched = config.watched();
     let io = Io::open(

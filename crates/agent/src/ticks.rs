@@ -165,7 +165,7 @@ impl TickLoop {
     pub(crate) fn new(cfg: AgentConfig, law: Box<dyn Law>, io: Io, pace: Pace) -> Self {
         let scenario = cfg.scenario();
         let life_start = cfg.resume.as_ref().map_or(0, |r| r.tick);
-        let mut mailbox = Mailbox::new(scenario.topology.agents);
+        let mut mailbox = Mailbox::new(scenario.topology.agents());
         if let Some(resume) = &cfg.resume {
             for &dead in &resume.dead {
                 mailbox.mark_dead(dead);
@@ -176,7 +176,7 @@ impl TickLoop {
         }
         let decision = cfg.resume.as_ref().and_then(|r| r.decision);
         let schedule = Schedule::of(scenario);
-        let longest_delay = longest_delay_ticks(&scenario.links, scenario.run.dt);
+        let longest_delay = longest_delay_ticks(&scenario.links, scenario.run.dt());
         Self {
             window: longest_delay + schedule.longest_period_ticks(),
             schedule,

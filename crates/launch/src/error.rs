@@ -35,27 +35,18 @@ pub enum LaunchError {
     /// The run id could not be formed.
     #[error("cannot form a run id")]
     RunId(#[from] wire::keys::RunIdError),
-    /// The scenario is a tracking `[study]` (a single-vehicle worked example of Sec. 5.2.4 or
-    /// 5.3, with its baselines and sweeps), which has no agent processes to launch.
-    #[error(
-        "{path} is a single-vehicle tracking [study] (Sec. 5.2.4 or 5.3, with its baseline and sweeps), which runs in one process; run it with `flotilla simulate {path}` (of the studies, [study.satisficing] launches, one process per robot)"
-    )]
-    Study {
+    /// The scenario's agents do not run as processes (a worked example that runs in one
+    /// process).
+    #[error("{path}: {why}; run it with `flotilla simulate {path}`")]
+    OneProcess {
         /// The scenario file given.
         path: PathBuf,
+        /// Why, as the law says.
+        why: String,
     },
-    /// A satisficing spiral with overhead-vision noise: one camera sees both robots, so it runs
-    /// in one process.
-    #[error(
-        "{path} is a satisficing spiral with [study.satisficing.noise] (one overhead camera sees both robots), which runs in one process; run it with `flotilla simulate {path}`"
-    )]
-    NoisySpiral {
-        /// The scenario file given.
-        path: PathBuf,
-    },
-    /// A launched satisficing spiral's telemetry does not make the study's run.
-    #[error("the robots' telemetry does not make the satisficing study's run")]
-    Rebuild(#[from] reference::studies::rebuild::RebuildError),
+    /// A launched run's folder could not be made from its telemetry.
+    #[error("the agents' telemetry does not make the run's folder")]
+    Rebuild(#[from] laws::LawError),
     /// The reference a wall-mode run is compared with could not run.
     #[error("the reference run to compare the wall-mode run with failed")]
     Reference(#[source] reference::ReferenceError),
@@ -232,8 +223,7 @@ impl LaunchError {
     pub fn is_usage(&self) -> bool {
         matches!(
             self,
-            LaunchError::Study { .. }
-                | LaunchError::NoisySpiral { .. }
+            LaunchError::OneProcess { .. }
                 | LaunchError::ZenohConfig { .. }
                 | LaunchError::RouterEndpoints { .. }
                 | LaunchError::ExternalIds { .. }

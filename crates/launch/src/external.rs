@@ -12,7 +12,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use scenario::{FaultKind, Scenario};
+use laws::Scenario;
+use scenario::FaultKind;
 use wire::AgentId;
 
 use crate::error::LaunchError;
@@ -84,21 +85,21 @@ pub fn parse_agent_ids(text: &str) -> Result<Vec<AgentId>, String> {
 
 /// Refuses external agents outside the scenario and faults on external agents.
 pub(crate) fn check(scenario: &Scenario, external: &[AgentId]) -> Result<(), LaunchError> {
-    let n = scenario.topology.agents;
+    let n = scenario.topology.agents();
     if let Some(outside) = external.iter().find(|a| a.index() >= n) {
         return Err(LaunchError::ExternalIds {
             detail: format!("agent {outside} is not in the scenario, which has {n} agents"),
         });
     }
     for fault in &scenario.faults {
-        let agent = match fault.kind {
+        let agent = match fault.kind() {
             FaultKind::Kill(a) | FaultKind::Restart(a) => a,
             FaultKind::KillSupervisor | FaultKind::RestartSupervisor => continue,
         };
         if external.contains(&agent) {
             return Err(LaunchError::ExternalFault {
                 agent,
-                at: fault.at,
+                at: fault.at(),
             });
         }
     }

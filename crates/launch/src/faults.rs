@@ -88,7 +88,7 @@ impl Orchestrator<'_> {
             })
             .await?;
         let started = Instant::from_std(started);
-        let time_scale = self.scenario.run.time_scale;
+        let time_scale = self.scenario.run.time_scale();
         for fault in schedule.faults() {
             let at = fault.at_secs;
             let due = started + Duration::from_secs_f64(at / time_scale);

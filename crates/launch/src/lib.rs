@@ -41,7 +41,6 @@ pub mod router;
 pub mod run_id;
 mod signals;
 pub mod start_window;
-pub mod study;
 #[cfg(test)]
 mod test_frames;
 pub mod timeline;
@@ -50,8 +49,10 @@ pub mod watch;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use laws::Processes;
+use laws::Scenario;
 use record::{RunData, RunEnd, RunFolder, Summary, Timings};
-use scenario::{Agents, Mode, SatisficingStudy, Scenario, StudyKind};
+use scenario::Mode;
 use wire::Counters;
 
 pub use error::LaunchError;
@@ -135,7 +136,7 @@ impl LaunchOptions {
     ///
     /// ```
     /// # let text = "name = \"two\"\n[run]\nduration = 1.0\n[topology]\nadjacency = [[0.0, 1.0], [1.0, 0.0]]\n[consensus]\ninitial = [0.0, 1.0]\n";
-    /// let scenario = scenario::Scenario::from_toml_str(text, "two.toml")?;
+    /// let scenario = laws::Scenario::from_toml_str(text, "two.toml")?;
     /// let options = launch::LaunchOptions::new("two.toml", scenario, "runs/two", "/usr/bin/flotilla");
     /// assert!(options.routers.is_empty());
     /// assert_eq!(options.stall_timeout, launch::DEFAULT_STALL_TIMEOUT);
@@ -198,23 +199,12 @@ impl LaunchReport {
 pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError> {
     let started = Instant::now();
     let mut signals = signals::Signals::install().map_err(LaunchError::Signals)?;
-    // What the run folder is made of: the telemetry as it is, or a launched study's rebuild.
-    let spiral: Option<SatisficingStudy> = match &options.scenario.agents {
-        Agents::Consensus { .. } | Agents::Formation(_) => None,
-        Agents::Study(study) => match &study.kind {
-            StudyKind::Satisficing(s) if s.noise.is_some() => {
-                return Err(LaunchError::NoisySpiral {
-                    path: options.scenario_path.clone(),
-                });
-            }
-            StudyKind::Satisficing(s) => Some(s.clone()),
-            StudyKind::Uav(_) | StudyKind::Robot(_) => {
-                return Err(LaunchError::Study {
-                    path: options.scenario_path.clone(),
-                });
-            }
-        },
-    };
+    if let Processes::OneProcess { why } = options.scenario.law.spec().processes() {
+        return Err(LaunchError::OneProcess {
+            path: options.scenario_path.clone(),
+            why,
+        });
+    }
     Network::check(
         &options.routers,
         &options.listen,
@@ -225,7 +215,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     let local = options
         .scenario
         .topology
-        .agents
+        .agents()
         .saturating_sub(options.external.len())
         + 1;
     let needs = resources::Needs {
@@ -260,7 +250,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         options.zenoh_config.as_deref(),
         &options.security,
         folder.path(),
-        scenario.topology.agents,
+        scenario.topology.agents(),
         options.lease,
     )
     .await?;
@@ -268,7 +258,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     let recorder = Recorder::start(
         network.transport(),
         &run_id,
-        scenario.topology.agents,
+        scenario.topology.agents(),
         scenario.record.states,
     )?;
     let state = recorder.shared();
@@ -293,7 +283,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         options.progress,
         recorder.shared(),
         scenario.run.ticks(),
-        scenario.topology.agents,
+        scenario.topology.agents(),
     );
     let settings = Settings {
         scenario_file: scenario_file.clone(),
@@ -362,6 +352,8 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         timings,
         reference: reference.as_deref(),
         end,
+        alone: None,
+        simulate: &reference::collect,
     };
     recording
         .finish(Some(&run))
@@ -369,20 +361,24 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     if let Some(view) = live_view {
         view.stop();
     }
-    // A launched study's folder is rebuilt from every tick's telemetry; an interrupted one
-    // keeps the telemetry as it arrived.
-    let summary = match (&spiral, end) {
-        (Some(study), RunEnd::Complete) => {
-            let spiral =
-                study::SpiralRun::rebuild(&scenario, study, &state.samples, events.clone())?;
-            let run = RunData {
-                samples: &spiral.samples,
-                events: &spiral.events,
-                ..run
-            };
-            record::studies::write_study(&folder, &run, &spiral.outcome)?
-        }
-        (None, _) | (Some(_), RunEnd::Interrupted { .. }) => folder.write(&run)?,
+    // A law may make a completed launch's folder from every tick's telemetry (a worked
+    // example rebuilt); an interrupted one keeps the telemetry as it arrived.
+    let rebuilt = match end {
+        RunEnd::Complete => scenario
+            .law
+            .spec()
+            .rebuild_launched(&scenario, &state.samples, &events)
+            .transpose()?,
+        RunEnd::Interrupted { .. } => None,
+    };
+    let summary = match &rebuilt {
+        Some(r) => folder.write(&RunData {
+            samples: &r.samples,
+            events: &r.events,
+            alone: Some(&r.report),
+            ..run
+        })?,
+        None => folder.write(&run)?,
     };
     if let RunEnd::Interrupted { signal } = end {
         return Err(LaunchError::Interrupted {

@@ -13,9 +13,10 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use laws::Scenario;
 use record::RunEnd;
 use rundata::{Detection, Event, EventKind};
-use scenario::{Mode, Scenario};
+use scenario::Mode;
 use tokio::time::Instant;
 use transport::{PublishOptions, Publisher, Transport};
 use wire::keys::{self, RunId};
@@ -106,8 +107,8 @@ impl<'a> Orchestrator<'a> {
             stall: settings.stall,
             pending_detections: Vec::new(),
             command,
-            losses_handled: vec![0; scenario.topology.agents],
-            lost: vec![false; scenario.topology.agents],
+            losses_handled: vec![0; scenario.topology.agents()],
+            lost: vec![false; scenario.topology.agents()],
             external: settings.external,
             external_timeout: settings.external_timeout,
             on_external: settings.on_external,
@@ -178,7 +179,7 @@ impl<'a> Orchestrator<'a> {
     pub async fn start_processes(&mut self) -> Result<(), LaunchError> {
         self.spawn_supervisor(false)?;
         let mut window = StartWindow::new(STARTING_AT_ONCE);
-        for id in AgentId::all(self.scenario.topology.agents) {
+        for id in AgentId::all(self.scenario.topology.agents()) {
             if self.external.contains(&id) {
                 continue;
             }
@@ -317,8 +318,8 @@ impl<'a> Orchestrator<'a> {
         match (self.scenario.run.mode, at, started) {
             (Mode::Wall, Some(at), Some(started)) => {
                 let secs = at.saturating_duration_since(started).as_secs_f64()
-                    * self.scenario.run.time_scale;
-                ((secs / self.scenario.run.dt).round() as u64).min(self.scenario.run.ticks())
+                    * self.scenario.run.time_scale();
+                ((secs / self.scenario.run.dt()).round() as u64).min(self.scenario.run.ticks())
             }
             _ => latest,
         }
@@ -330,7 +331,7 @@ impl<'a> Orchestrator<'a> {
             self.run_id.as_str(),
             Sender::Launcher,
             tick,
-            tick as f64 * self.scenario.run.dt,
+            tick as f64 * self.scenario.run.dt(),
         );
         self.command
             .put(wire::encode(&Message::Command { header, command }))?;

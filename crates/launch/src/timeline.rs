@@ -6,8 +6,8 @@
 //! As in the reference, a switch is an event at the first tick k < K of a segment whose graph
 //! differs from the previous one; at one tick, fault events come before the switch.
 
+use laws::Scenario;
 use rundata::{Detection, Event, EventKind};
-use scenario::Scenario;
 use wire::AgentId;
 
 /// Builds the event list of a run.
@@ -27,7 +27,7 @@ pub struct Timeline {
 impl Timeline {
     /// The timeline of `scenario`, its switches realised.
     pub fn new(scenario: &Scenario) -> Self {
-        let dt = scenario.run.dt;
+        let dt = scenario.run.dt();
         let ticks = scenario.run.ticks();
         let schedule = scenario.topology.schedule(&scenario.run);
         let mut switches = Vec::new();
@@ -50,12 +50,12 @@ impl Timeline {
         Self {
             dt,
             ticks,
-            agents: scenario.topology.agents,
+            agents: scenario.topology.agents(),
             switches,
             faults: Vec::new(),
             detections: Vec::new(),
             patterns: Vec::new(),
-            formation: matches!(scenario.agents, scenario::Agents::Formation(_)),
+            formation: scenario.law.spec().sequencer().is_some(),
         }
     }
 

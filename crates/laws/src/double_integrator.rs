@@ -179,7 +179,7 @@ impl LawSpec for DoubleIntegratorLaw {
     }
 
     fn theory<'a>(&'a self, scenario: &'a Scenario) -> Theory<'a> {
-        Theory::Graph(topology::AnalysisOptions {
+        let options = topology::AnalysisOptions {
             scheme: topology::Scheme::Continuous { gamma: 1.0 },
             dt: scenario
                 .timing
@@ -198,6 +198,10 @@ impl LawSpec for DoubleIntegratorLaw {
                 gamma: Some(self.double_integrator.gamma()),
             }),
             delay_ticks: None,
-        })
+        };
+        Theory::Graph {
+            options,
+            notes: Vec::new(),
+        }
     }
 }

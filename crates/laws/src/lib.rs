@@ -19,7 +19,8 @@ pub mod information;
 pub mod virtual_structure;
 
 pub use spec::{
-    Body, Compared, LawError, LawReport, LawSpec, Processes, RunView, Simulator, Tables, Theory,
+    Body, Compared, LawError, LawReport, LawSpec, Processes, Rebuilt, RunView, Simulator, Tables,
+    Theory,
 };
 
 registry::laws! {

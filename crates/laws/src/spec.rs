@@ -154,6 +154,19 @@ impl LawReport {
     }
 }
 
+/// The run folder of a launched run that a law makes from every tick's telemetry (a worked
+/// example rebuilt from its agents' records): the rows and events the folder keeps, as
+/// `flotilla simulate` keeps them, and the law's part of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rebuilt {
+    /// The telemetry rows the folder keeps.
+    pub samples: Vec<Sample>,
+    /// The events, with the law's own among them.
+    pub events: Vec<Event>,
+    /// The law's part of the folder.
+    pub report: LawReport,
+}
+
 /// Why an agent's law could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LawError {
@@ -179,8 +192,14 @@ pub enum LawError {
 /// What theory says about a law on the scenario's graph, for `flotilla topology`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Theory<'a> {
-    /// Chapter 3's analysis applies, with these options.
-    Graph(topology::AnalysisOptions<'a>),
+    /// Chapter 3's analysis applies, with these options; `notes` say what it assumes of the
+    /// law.
+    Graph {
+        /// The analysis's options.
+        options: topology::AnalysisOptions<'a>,
+        /// What the report should add about the law.
+        notes: Vec<String>,
+    },
     /// No prediction for this law; the reason, said plainly.
     None(String),
 }
@@ -239,6 +258,25 @@ pub trait LawSpec: fmt::Debug + Send + Sync {
         observer: &mut dyn Observer,
     ) -> Option<Result<LawReport, LawError>> {
         let _ = (scenario, observer);
+        None
+    }
+
+    /// A completed launch's folder made from every tick's telemetry and the timeline's events,
+    /// for a law whose launched run is its worked example rebuilt; `None` for laws whose
+    /// folder holds the telemetry as it arrived.
+    fn rebuild_launched(
+        &self,
+        scenario: &Scenario,
+        samples: &[Sample],
+        events: &[Event],
+    ) -> Option<Result<Rebuilt, LawError>> {
+        let _ = (scenario, samples, events);
+        None
+    }
+
+    /// Why `flotilla replay` cannot recompute this law's run folders from their recordings,
+    /// if it cannot (a worked example whose summary comes from its own computation).
+    fn unreplayable(&self) -> Option<String> {
         None
     }
 

@@ -4,8 +4,8 @@
 
 use std::collections::HashMap;
 
+use laws::{Compared, Scenario};
 use rundata::Sample;
-use scenario::{Agents, Scenario, StudyKind};
 use serde::Serialize;
 use wire::AgentId;
 
@@ -34,29 +34,6 @@ pub struct AgentDeviation {
     pub at_time: f64,
 }
 
-/// What of a sample is compared: the first `n` components of the vehicle's state (its
-/// position), or ξ.
-#[derive(Debug, Clone, Copy)]
-enum Compared {
-    Position(usize),
-    Xi,
-}
-
-fn compared(scenario: &Scenario) -> Compared {
-    match &scenario.agents {
-        // Spacecraft state [r, v, q, ω]: r first.
-        Agents::Formation(_) => Compared::Position(3),
-        // UAV state [x, y, ψ, v].
-        Agents::Consensus { uavs: Some(_), .. } => Compared::Position(2),
-        Agents::Consensus { uavs: None, .. } => Compared::Xi,
-        Agents::Study(s) => match s.kind {
-            // Robot state [x, y, θ, …].
-            StudyKind::Satisficing(_) | StudyKind::Robot(_) => Compared::Position(2),
-            StudyKind::Uav(_) => Compared::Position(2),
-        },
-    }
-}
-
 fn distance(what: Compared, a: &Sample, b: &Sample) -> Option<f64> {
     match what {
         Compared::Xi => Some(
@@ -77,7 +54,7 @@ fn distance(what: Compared, a: &Sample, b: &Sample) -> Option<f64> {
 ///
 /// ```
 /// # let text = "name = \"d\"\n[run]\nduration = 1.0\n[consensus]\ninitial = [0.0, 1.0]\n";
-/// let scenario = scenario::Scenario::from_toml_str(text, "d.toml").unwrap();
+/// let scenario = laws::Scenario::from_toml_str(text, "d.toml").unwrap();
 /// let sample = |agent: usize, tick: u64, x: f64| rundata::Sample {
 ///     agent: wire::AgentId::from_index(agent), tick, time: tick as f64 * 0.01, xi: vec![x], vehicle: None,
 /// };
@@ -91,10 +68,10 @@ pub fn reference_deviation(
     launched: &[Sample],
     reference: &[Sample],
 ) -> ReferenceDeviation {
-    let what = compared(scenario);
+    let what = scenario.law.spec().compared();
     let by_row: HashMap<(AgentId, u64), &Sample> =
         reference.iter().map(|s| ((s.agent, s.tick), s)).collect();
-    let mut agents: Vec<Option<AgentDeviation>> = vec![None; scenario.topology.agents];
+    let mut agents: Vec<Option<AgentDeviation>> = vec![None; scenario.topology.agents()];
     let mut compared_rows = 0;
     for s in launched {
         let Some(r) = by_row.get(&(s.agent, s.tick)) else {

@@ -8,12 +8,11 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use laws::Scenario;
 use rundata::Sample;
-use scenario::{Agents, Scenario};
 
 use crate::fonts;
 use crate::plots;
-use crate::series::Disagreement;
 use crate::summary::{RunData, Summary, summarize};
 
 /// Why the run folder could not be written.
@@ -83,16 +82,6 @@ impl RunFolder {
 
     /// Writes the whole folder and returns the summary it wrote.
     pub fn write(&self, run: &RunData<'_>) -> Result<Summary, RecordError> {
-        self.write_extended(run, |_, _| {})
-    }
-
-    /// [`RunFolder::write`], with `extend` completing the summary and drawing more plots into
-    /// the plots folder it is given, before `summary.json` is written (the studies use it).
-    pub(crate) fn write_extended(
-        &self,
-        run: &RunData<'_>,
-        extend: impl FnOnce(&mut Summary, &Path),
-    ) -> Result<Summary, RecordError> {
         self.write_text_unless_there("scenario.toml", &run.scenario.to_resolved_toml())?;
         let mut events = String::new();
         for e in run.events {
@@ -102,19 +91,11 @@ impl RunFolder {
         self.write_text("events.jsonl", &events)?;
         let mut samples: Vec<&Sample> = run.samples.iter().collect();
         samples.sort_by_key(|s| (s.tick, s.agent));
-        let header = match &run.scenario.agents {
-            Agents::Formation(_) => crate::formation::telemetry_header(),
-            Agents::Consensus { uavs: Some(_), .. } => {
-                crate::uavs::TELEMETRY_HEADER.map(String::from).to_vec()
-            }
-            Agents::Consensus { uavs: None, .. } | Agents::Study(_) => {
-                header(samples.first().copied())
-            }
-        };
+        let mut header: Vec<String> = ["time", "tick", "agent"].map(String::from).to_vec();
+        header.extend(run.scenario.law.spec().columns(run.scenario));
         self.write_telemetry(&samples, header)?;
         let mut summary = summarize(run);
         summary.plots = self.write_plots(run, &summary);
-        extend(&mut summary, &self.dir.join("plots"));
         self.write_text(
             "summary.json",
             &(serde_json::to_string_pretty(&summary)? + "\n"),
@@ -179,26 +160,12 @@ impl RunFolder {
             Err(e) => notes.push(format!("plots/{name} failed: {e}")),
         };
         let dir = self.dir.join("plots");
-        if let Some(c) = &summary.consensus {
-            let title = format!("{}: information states ξᵢ(t)", run.scenario.name);
-            attempt(
-                "information-states.png",
-                plots::information_states(&dir.join("information-states.png"), run.samples, &title),
-            );
-            let live: Vec<Sample> = run
-                .samples
-                .iter()
-                .filter(|s| c.alive.get(s.agent.index()).copied().unwrap_or(false))
-                .cloned()
-                .collect();
-            let series = Disagreement::of_run(&live, run.scenario.run.mode, run.scenario.run.dt);
-            attempt(
-                "disagreement.png",
-                plots::disagreement(&dir.join("disagreement.png"), &series, c.predicted_rate),
-            );
+        for figure in &summary.figures {
+            let file = figure.file();
+            attempt(file, crate::render::draw(&dir.join(file), figure));
         }
         if run.scenario.topology.is_switching() {
-            let graphs = run.scenario.topology.graphs.len();
+            let graphs = run.scenario.topology.graphs().len();
             attempt(
                 "switching.png",
                 plots::switching(
@@ -219,40 +186,8 @@ impl RunFolder {
                 crate::timing_plot::timing(&dir.join("timing.png"), &summary.timing, &title),
             );
         }
-        match &run.scenario.agents {
-            Agents::Formation(f) => notes.extend(crate::formation::draw(&dir, run, f)),
-            Agents::Consensus {
-                uavs: Some(trail), ..
-            } => notes.extend(crate::uavs::draw(&dir, run.scenario, trail, run.samples)),
-            Agents::Consensus {
-                law: scenario::ConsensusLaw::VirtualStructure(v),
-                uavs: None,
-            } => notes.push(crate::instantiations::draw(
-                &dir,
-                &run.scenario.name,
-                v,
-                run.samples,
-            )),
-            // The consensus plots are drawn above, a study's by `crate::studies`.
-            Agents::Consensus { uavs: None, .. } | Agents::Study(_) => {}
-        }
         notes
     }
-}
-
-/// Column names: time, tick, agent, ξ components, then the vehicle's columns if any.
-fn header(first: Option<&Sample>) -> Vec<String> {
-    let mut names: Vec<String> = ["time", "tick", "agent"].map(String::from).to_vec();
-    if let Some(s) = first {
-        names.extend((1..=s.xi.len()).map(|c| format!("xi_{c}")));
-        if let Some(v) = &s.vehicle {
-            names.extend((1..=v.state.len()).map(|c| format!("state_{c}")));
-            names.extend((1..=v.desired.len()).map(|c| format!("desired_{c}")));
-            names.extend((1..=v.controls.len()).map(|c| format!("control_{c}")));
-            names.extend(["tracking_error", "goal_error", "sync_error"].map(String::from));
-        }
-    }
-    names
 }
 
 /// Shortest representation that reads back to the same f64 (Rust's `Display` for f64).

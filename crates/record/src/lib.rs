@@ -1,6 +1,8 @@
 //! The run folder (docs/RUN-FOLDER.md): `scenario.toml`, `summary.json`, `events.jsonl`,
-//! `telemetry.csv`, `plots/*.png` and `run.mcap` (recorded as the run goes), written for the reference simulator and for distributed
-//! runs alike from the same data model ([`rundata::Sample`], [`rundata::Event`]).
+//! `telemetry.csv`, `plots/*.png` and `run.mcap` (recorded as the run goes), written for the
+//! reference simulator and for distributed runs alike from the same data model (`rundata`).
+//! What belongs to the scenario's law — its summary blocks, checks, claims, columns and
+//! figures — the law reports (`laws::LawSpec`); this crate writes and draws it.
 //!
 //! This crate does file I/O and drawing; it knows nothing of tokio or Zenoh.
 
@@ -8,18 +10,14 @@ mod bench_plot;
 mod deviation;
 mod folder;
 mod fonts;
-pub mod formation;
-mod instantiations;
 mod plots;
 pub mod recording;
+mod render;
 pub mod replay;
 pub mod scene;
-mod series;
-pub mod studies;
 mod summary;
 mod timing;
 mod timing_plot;
-pub mod uavs;
 
 pub use bench_plot::{BenchPoint, bench as bench_plot};
 pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
@@ -27,9 +25,7 @@ pub use folder::{RecordError, RunFolder, write_run_folder};
 pub use fonts::ensure_font;
 pub use recording::{CHANNELS, Live, Recording, RecordingError, StatusEntry, Tap};
 pub use replay::{ReplayError, Replayed, run_record};
-pub use series::Disagreement;
 pub use summary::{
-    Check, ConsensusSummary, DEFAULT_TOLERANCE, DelaySummary, ExpectSummary, FaultSummary,
-    FormationSummary, RunData, RunEnd, Summary, claim_lines, summarize,
+    ExpectSummary, FaultSummary, LawBlocks, RunData, RunEnd, Summary, claim_lines, summarize,
 };
 pub use timing::{AgentTimingSummary, LinkTimingSummary, SlowestTick, TimingSummary, Timings};

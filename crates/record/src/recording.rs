@@ -23,8 +23,8 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use laws::Scenario;
 use rundata::{Event, Sample};
-use scenario::Scenario;
 use serde::Serialize;
 use wire::{Counters, Decision, Phase, Sender};
 
@@ -143,7 +143,7 @@ impl Recording {
     /// ```
     /// let dir = std::env::temp_dir().join(format!("flotilla-recording-doc-{}", std::process::id()));
     /// std::fs::create_dir_all(&dir).unwrap();
-    /// let scenario = scenario::Scenario::from_toml_str(include_str!("../../../scenarios/consensus-six.toml"), "consensus-six.toml").unwrap();
+    /// let scenario = laws::Scenario::from_toml_str(include_str!("../../../scenarios/consensus-six.toml"), "consensus-six.toml").unwrap();
     /// let recording = record::Recording::create(&dir.join("run.mcap"), &scenario).unwrap();
     /// recording.finish(None).unwrap();
     /// assert!(std::fs::metadata(dir.join("run.mcap")).unwrap().len() > 0);
@@ -185,7 +185,7 @@ impl Recording {
             channels,
             sequence: 0,
             path: path.to_path_buf(),
-            body: Body::of(scenario),
+            body: scene::body(scenario),
             taps: Vec::new(),
         })
     }
@@ -202,7 +202,7 @@ impl Recording {
         wall: Option<Duration>,
     ) -> Result<(), RecordingError> {
         self.write(TELEMETRY_CHANNEL, sample.time, wall, sample)?;
-        if let Some(pose) = self.body.and_then(|b| b.pose(sample)) {
+        if let Some(pose) = self.body.and_then(|b| scene::pose(b, sample)) {
             let transforms = scene::transforms(sample, &pose);
             self.write(TRANSFORMS_CHANNEL, sample.time, wall, &transforms)?;
             self.write(

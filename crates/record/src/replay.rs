@@ -210,8 +210,8 @@ fn differences(
 mod tests {
     use super::*;
     use crate::Recording;
+    use laws::Scenario;
     use rundata::EventKind;
-    use scenario::Scenario;
     use wire::{AgentTiming, Counters};
 
     /// A fresh folder's `run.mcap` path, and the shipped six-agent scenario.

@@ -3,12 +3,13 @@
 //! `foxglove.SceneUpdate` (a sphere and a heading arrow for agent i in frame `world`), JSON
 //! encoded with JSON schemas of the fields used (the names are Foxglove's well-known schemas).
 //!
-//! Where a vehicle is, is one rule ([`Body::pose`]): a spacecraft (Sec. 4.2) at `r_i` with
+//! Where a vehicle is, is one rule ([`pose`]): a spacecraft (Sec. 4.2) at `r_i` with
 //! attitude `q_i`; a planar vehicle (the UAVs of Sec. 5.2, the robots of Sec. 4.3) at `(x, y, 0)`
 //! heading `ψ`. Information-only agents have no pose.
 
+pub use laws::Body;
+use laws::Scenario;
 use rundata::Sample;
-use scenario::{Agents, Scenario};
 use serde::Serialize;
 
 /// The transforms channel's topic.
@@ -19,15 +20,6 @@ pub const SCENE: &str = "/flotilla/scene";
 pub(crate) const TRANSFORMS_SCHEMA: &str = r##"{"title":"foxglove.FrameTransforms","type":"object","properties":{"transforms":{"type":"array","items":{"type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"parent_frame_id":{"type":"string"},"child_frame_id":{"type":"string"},"translation":{"$ref":"#/$defs/vector3"},"rotation":{"$ref":"#/$defs/quaternion"}}}}},"$defs":{"vector3":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},"quaternion":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}}}}"##;
 pub(crate) const SCENE_SCHEMA: &str = r#"{"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array","items":{"type":"object"}},"entities":{"type":"array","items":{"type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"frame_locked":{"type":"boolean"},"spheres":{"type":"array","items":{"type":"object"}},"arrows":{"type":"array","items":{"type":"object"}},"texts":{"type":"array","items":{"type":"object"}}}}}}}"#;
 
-/// How a scenario's vehicles sit in space.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Body {
-    /// A rigid spacecraft: state `[r, v, q (x, y, z, w), ω]` (Sec. 4.2.3).
-    Spacecraft,
-    /// A vehicle in the plane: state `[x, y, ψ, …]` (UAVs, unicycle robots).
-    Planar,
-}
-
 /// A pose in the `world` frame: position (m) and attitude quaternion `[x, y, z, w]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
@@ -37,44 +29,39 @@ pub struct Pose {
     pub orientation: [f64; 4],
 }
 
-impl Body {
-    /// The body of a scenario's vehicles; `None` for information-only agents, which have no
-    /// place in space.
-    ///
-    /// ```
-    /// let s = scenario::Scenario::from_toml_str(include_str!("../../../scenarios/consensus-six.toml"), "consensus-six.toml").unwrap();
-    /// assert_eq!(record::scene::Body::of(&s), None);
-    /// ```
-    pub fn of(scenario: &Scenario) -> Option<Self> {
-        match &scenario.agents {
-            Agents::Formation(_) => Some(Body::Spacecraft),
-            Agents::Consensus { uavs: Some(_), .. } | Agents::Study(_) => Some(Body::Planar),
-            Agents::Consensus { uavs: None, .. } => None,
-        }
-    }
+/// The body of a scenario's vehicles (the law says); `None` for information-only agents,
+/// which have no place in space.
+///
+/// ```
+/// let s = laws::Scenario::from_toml_str(include_str!("../../../scenarios/consensus-six.toml"), "consensus-six.toml").unwrap();
+/// assert_eq!(record::scene::body(&s), None);
+/// ```
+pub fn body(scenario: &Scenario) -> Option<Body> {
+    scenario.law.spec().body()
+}
 
-    /// Where the vehicle of `sample` is, if its record says (a missing, short or non-finite
-    /// vehicle record gives `None`).
-    pub fn pose(self, sample: &Sample) -> Option<Pose> {
-        let state = sample.vehicle.as_ref()?.state.as_slice();
-        let pose = match (self, state) {
-            (Body::Spacecraft, &[x, y, z, _, _, _, qx, qy, qz, qw, ..]) => Pose {
-                position: [x, y, z],
-                orientation: [qx, qy, qz, qw],
-            },
-            (Body::Planar, &[x, y, heading, ..]) => Pose {
-                position: [x, y, 0.0],
-                orientation: [0.0, 0.0, (heading / 2.0).sin(), (heading / 2.0).cos()],
-            },
-            _ => return None,
-        };
-        let finite = pose
-            .position
-            .iter()
-            .chain(&pose.orientation)
-            .all(|v| v.is_finite());
-        finite.then_some(pose)
-    }
+/// Where the vehicle of `sample` is, if its record says (a missing, short or non-finite
+/// vehicle record gives `None`): a spacecraft's state is `[r, v, q (x, y, z, w), ω]`
+/// (Sec. 4.2.3), a planar vehicle's `[x, y, ψ, …]` (UAVs, unicycle robots).
+pub fn pose(body: Body, sample: &Sample) -> Option<Pose> {
+    let state = sample.vehicle.as_ref()?.state.as_slice();
+    let pose = match (body, state) {
+        (Body::Spacecraft, &[x, y, z, _, _, _, qx, qy, qz, qw, ..]) => Pose {
+            position: [x, y, z],
+            orientation: [qx, qy, qz, qw],
+        },
+        (Body::Planar, &[x, y, heading, ..]) => Pose {
+            position: [x, y, 0.0],
+            orientation: [0.0, 0.0, (heading / 2.0).sin(), (heading / 2.0).cos()],
+        },
+        _ => return None,
+    };
+    let finite = pose
+        .position
+        .iter()
+        .chain(&pose.orientation)
+        .all(|v| v.is_finite());
+    finite.then_some(pose)
 }
 
 #[derive(Serialize)]
@@ -302,25 +289,22 @@ mod tests {
     fn each_body_takes_its_pose_from_its_own_components() {
         let mut spacecraft = vec![1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.6, 0.8];
         spacecraft.extend([0.0; 3]);
-        let pose = Body::Spacecraft
-            .pose(&sample(Some(spacecraft)))
-            .expect("a pose");
+        let pose = pose(Body::Spacecraft, &sample(Some(spacecraft))).expect("a pose");
         assert_eq!(pose.position, [1.0, 2.0, 3.0]);
         assert_eq!(pose.orientation, [0.0, 0.0, 0.6, 0.8]);
         let heading = std::f64::consts::FRAC_PI_2;
-        let pose = Body::Planar
-            .pose(&sample(Some(vec![4.0, -1.0, heading, 2.0])))
-            .expect("a pose");
+        let pose =
+            pose(Body::Planar, &sample(Some(vec![4.0, -1.0, heading, 2.0]))).expect("a pose");
         assert_eq!(pose.position, [4.0, -1.0, 0.0]);
         assert!((pose.orientation[2] - (heading / 2.0).sin()).abs() < 1e-15);
     }
 
     #[test]
     fn missing_short_or_non_finite_records_have_no_pose() {
-        assert_eq!(Body::Spacecraft.pose(&sample(Some(vec![1.0; 5]))), None);
-        assert_eq!(Body::Planar.pose(&sample(None)), None);
+        assert_eq!(pose(Body::Spacecraft, &sample(Some(vec![1.0; 5]))), None);
+        assert_eq!(pose(Body::Planar, &sample(None)), None);
         assert_eq!(
-            Body::Planar.pose(&sample(Some(vec![f64::NAN, 0.0, 0.0]))),
+            pose(Body::Planar, &sample(Some(vec![f64::NAN, 0.0, 0.0]))),
             None
         );
     }
@@ -328,7 +312,7 @@ mod tests {
     #[test]
     fn the_messages_name_the_agent_frame_and_time() {
         let s = sample(Some(vec![0.25, 0.75, 0.0]));
-        let pose = Body::Planar.pose(&s).expect("a pose");
+        let pose = pose(Body::Planar, &s).expect("a pose");
         let t = serde_json::to_value(transforms(&s, &pose)).expect("JSON");
         assert_eq!(t["transforms"][0]["child_frame_id"], "agent-3");
         assert_eq!(t["transforms"][0]["timestamp"]["sec"], 1);

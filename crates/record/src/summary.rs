@@ -1,20 +1,15 @@
 //! `summary.json`: what a run did, in numbers, with its `[expect]` checks (docs/RUN-FOLDER.md).
 
-use rundata::Claim;
-use rundata::{Detection, Event, EventKind, Sample};
-use scenario::{Agents, Mode, Scenario};
+use laws::{LawReport, RunView, Scenario, Simulator};
+use rundata::{Check, Claim, Detection, Event, EventKind, Figure, Sample};
 use serde::Serialize;
 use wire::{AgentId, Counters};
 
 use crate::deviation::ReferenceDeviation;
-use crate::series::Disagreement;
 use crate::timing::{TimingSummary, Timings};
 
-/// The tolerance `time_to_tolerance` uses when `[expect] consensus_within` is absent.
-pub const DEFAULT_TOLERANCE: f64 = 1e-3;
-
 /// Everything a run produced, handed to the recorder at the end.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct RunData<'a> {
     /// The resolved scenario.
     pub scenario: &'a Scenario,
@@ -34,6 +29,11 @@ pub struct RunData<'a> {
     pub reference: Option<&'a [Sample]>,
     /// Whether the run reached its end.
     pub end: RunEnd,
+    /// The law's part of the folder when its worked example ran in one process
+    /// (`laws::LawSpec::simulate_alone`); otherwise the law reports on the run's telemetry.
+    pub alone: Option<&'a LawReport>,
+    /// The reference simulator, for claims that compare the run with cases derived from it.
+    pub simulate: Simulator<'a>,
 }
 
 /// How a run ended.
@@ -74,18 +74,16 @@ pub struct Summary {
     /// The highest tick of which telemetry was recorded (K − 1 for a complete run, or less when
     /// the last rows fall off the `[record] every` grid).
     pub last_tick_recorded: u64,
-    /// Present for information-only scenarios.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub consensus: Option<ConsensusSummary>,
-    /// Present for vehicle formations.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub formation: Option<FormationSummary>,
-    /// Present for `[uavs]` scenarios: the UAVs flown in trail on the consensus clock.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub uavs: Option<crate::uavs::UavsSummary>,
-    /// Present for `[study]` scenarios: the worked example's numbers, figures and claims.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub study: Option<crate::studies::StudySummary>,
+    /// The law's blocks (`consensus`, `formation`, `uavs`, `study`: docs/RUN-FOLDER.md), as
+    /// its module reports them.
+    #[serde(flatten)]
+    pub law: LawBlocks,
+    /// What the terminal summary says of the law's blocks.
+    #[serde(skip)]
+    pub law_lines: Vec<String>,
+    /// The law's figures, drawn into `plots/`.
+    #[serde(skip)]
+    pub figures: Vec<Figure>,
     /// Message counters (definitions in docs/PROTOCOL.md).
     pub messages: Counters,
     /// `State` bytes sent per agent per simulated second (the dissertation's bandwidth measure,
@@ -108,111 +106,20 @@ pub struct Summary {
     pub plots: Vec<String>,
 }
 
-/// The formation block of the summary.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FormationSummary {
-    /// Formation patterns (maneuvers) in the run.
-    pub patterns_total: usize,
-    /// Patterns completed.
-    pub patterns_completed: usize,
-    /// Largest tracking error of any vehicle (m; for spacecraft `‖X_i − X_i^d‖`, whose
-    /// position part in m dominates).
-    pub max_tracking_error: f64,
-    /// Largest tracking error at the end (same measure).
-    pub final_tracking_error: f64,
-    /// Largest disagreement between the vehicles' coordination-vector instances.
-    pub max_coordination_error: f64,
-    /// Spacecraft formations (Sec. 4.2): the numbers of Figs. 4.6–4.9, flattened into the block.
-    #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    pub details: Option<crate::formation::FormationDetails>,
+/// The law's blocks of the summary, by key, in the order the law gives them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LawBlocks(pub Vec<(&'static str, serde_json::Value)>);
+
+impl LawBlocks {
+    /// The block `key`, if the law reported one.
+    pub fn get(&self, key: &str) -> Option<&serde_json::Value> {
+        self.0.iter().find(|(k, _)| *k == key).map(|(_, v)| v)
+    }
 }
 
-/// The consensus block of the summary.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ConsensusSummary {
-    /// ξᵢ at the end, one row per agent (a dead agent: its last value).
-    pub r#final: Vec<Vec<f64>>,
-    /// Whether each agent is alive at the end.
-    pub alive: Vec<bool>,
-    /// The predicted final value, where theory gives one; null otherwise.
-    pub predicted: Option<Vec<f64>>,
-    /// Which result the prediction comes from.
-    pub prediction_basis: Option<String>,
-    /// max ‖final_i − predicted‖_∞ over live agents.
-    pub prediction_error: Option<f64>,
-    /// Disagreement among live agents at the end.
-    pub max_disagreement: f64,
-    /// The tolerance `time_to_tolerance` refers to.
-    pub tolerance: f64,
-    /// First time from which the disagreement stays within `tolerance`.
-    pub time_to_tolerance: Option<f64>,
-    /// The asymptotic rate theory predicts, 1/s.
-    pub predicted_rate: Option<f64>,
-    /// The rate of the sampled law the agents run (forward Euler at their step), 1/s.
-    pub predicted_sampled_rate: Option<f64>,
-    /// The rate measured from the disagreement's decay, 1/s.
-    pub measured_rate: Option<f64>,
-    /// With one fixed delay of d ≥ 1 ticks on every link: what the delayed law predicts.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub delay: Option<DelaySummary>,
-}
-
-/// The consensus block's `delay`: the prediction of `reference::predicted_delay` beside what
-/// the run measured.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DelaySummary {
-    /// "neighbours-delayed" (own value now) or "self-delayed" (own value d ticks old).
-    pub law: &'static str,
-    /// d, ticks.
-    pub delay_ticks: u64,
-    /// d·dt, seconds.
-    pub delay_secs: f64,
-    /// hγ.
-    pub gain_per_tick: f64,
-    /// Whether the delayed law reaches consensus, as predicted.
-    pub predicted_converges: bool,
-    /// The delayed law's consensus value (also `predicted` above when it converges).
-    pub predicted: Option<Vec<f64>>,
-    /// The value without delay, νᵀξ(0) (Lemma 3.3.2).
-    pub undelayed: Option<Vec<f64>>,
-    /// The delayed law's disagreement factor per tick.
-    pub predicted_factor_per_tick: Option<f64>,
-    /// Its rate, 1/s (also `predicted_sampled_rate` above).
-    pub predicted_rate: Option<f64>,
-    /// The rate of the same sampled law without delay, 1/s.
-    pub undelayed_rate: Option<f64>,
-    /// The self-delayed law: τ* (s) of the continuous law ξ̇ = −γLξ(t − τ).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub continuous_margin_secs: Option<f64>,
-    /// The self-delayed law: κ*(d), it converges iff hγ < κ*(d).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub sampled_gain_margin: Option<f64>,
-    /// The self-delayed law: the largest delay (ticks) that still converges at this hγ.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub largest_delay_ticks: Option<usize>,
-}
-
-impl DelaySummary {
-    fn of(p: reference::DelayPrediction, dt: f64) -> Self {
-        let m = p.margins;
-        Self {
-            law: match p.law {
-                topology::DelayedLaw::NeighboursDelayed => "neighbours-delayed",
-                topology::DelayedLaw::SelfDelayed => "self-delayed",
-            },
-            delay_ticks: p.delay_ticks,
-            delay_secs: p.delay_ticks as f64 * dt,
-            gain_per_tick: p.gain_per_tick,
-            predicted_converges: p.converges,
-            predicted: p.predicted,
-            undelayed: p.undelayed,
-            predicted_factor_per_tick: p.factor_per_tick,
-            predicted_rate: p.rate_per_sec,
-            undelayed_rate: p.undelayed_rate_per_sec,
-            continuous_margin_secs: m.map(|m| m.continuous_secs),
-            sampled_gain_margin: m.map(|m| m.sampled_gain),
-            largest_delay_ticks: m.and_then(|m| m.largest_delay_ticks),
-        }
+impl Serialize for LawBlocks {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (*k, v)))
     }
 }
 
@@ -242,44 +149,27 @@ pub struct ExpectSummary {
     pub checks: Vec<Check>,
 }
 
-/// One `[expect]` check.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Check {
-    /// The `[expect]` key (`claim:<id>` for a study's claim).
-    pub name: String,
-    /// The limit in the scenario.
-    pub limit: f64,
-    /// The measured value (null when it could not be measured).
-    pub value: Option<f64>,
-    /// Whether it held.
-    pub passed: bool,
-}
-
-/// Builds the summary of a run.
+/// Builds the summary of a run: the run's own numbers and the law's part.
 pub fn summarize(run: &RunData<'_>) -> Summary {
     let scenario = run.scenario;
-    let n = scenario.topology.agents;
+    let n = scenario.topology.agents();
     let alive = alive_at_end(n, run.events);
     let faults = fault_summaries(run.events, run.detections);
-    let (consensus, formation, uavs) = match &scenario.agents {
-        Agents::Consensus { uavs, .. } => (
-            Some(consensus_summary(run, &alive)),
-            None,
-            uavs.as_ref()
-                .map(|trail| crate::uavs::summary(scenario, trail, run.samples)),
-        ),
-        Agents::Formation(f) => (None, Some(crate::formation::summary(run, f, &alive)), None),
-        // A study's block comes from its own outcome (`crate::studies`).
-        Agents::Study(_) => (None, None, None),
+    let law = match run.alone {
+        Some(report) => report.clone(),
+        None => scenario.law.spec().report(&RunView {
+            scenario,
+            samples: run.samples,
+            events: run.events,
+            alive: &alive,
+            simulate: run.simulate,
+        }),
     };
     let final_time = run.samples.iter().map(|s| s.time).fold(0.0, f64::max);
-    let duration = scenario.run.duration;
-    let summary_without_checks = Summary {
+    let duration = scenario.run.duration();
+    let mut summary = Summary {
         scenario: scenario.name.clone(),
-        mode: match scenario.run.mode {
-            Mode::Stepped => "stepped",
-            Mode::Wall => "wall",
-        },
+        mode: scenario.run.mode.name(),
         agents: n,
         agents_alive: alive.iter().filter(|a| **a).count(),
         final_time,
@@ -291,14 +181,13 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
             RunEnd::Interrupted { signal } => Some(signal),
         },
         last_tick_recorded: run.samples.iter().map(|s| s.tick).max().unwrap_or(0),
-        consensus,
-        formation,
-        uavs,
-        study: None,
+        law: LawBlocks(law.blocks),
+        law_lines: law.lines,
+        figures: law.figures,
         messages: run.counters,
         bytes_per_agent_per_second: run.counters.bytes_sent as f64 / n as f64 / duration,
         faults,
-        claims: claims(run),
+        claims: law.claims,
         timing: TimingSummary::of(scenario, run.wall_seconds, run.timings),
         reference: run
             .reference
@@ -309,19 +198,14 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
         },
         plots: Vec::new(),
     };
-    let mut checks = expect_checks(scenario, &summary_without_checks);
-    checks.extend(crate::formation::checks(
-        scenario,
-        summary_without_checks.formation.as_ref(),
-    ));
-    checks.extend(claim_checks(&summary_without_checks.claims));
-    Summary {
-        expect: ExpectSummary {
-            passed: checks.iter().all(|c| c.passed),
-            checks,
-        },
-        ..summary_without_checks
-    }
+    let mut checks = law.checks;
+    checks.extend(run_checks(scenario, &summary));
+    checks.extend(claim_checks(&summary.claims));
+    summary.expect = ExpectSummary {
+        passed: checks.iter().all(|c| c.passed),
+        checks,
+    };
+    summary
 }
 
 /// A number for the terminal: six significant figures, in scientific form when small or large.
@@ -331,29 +215,6 @@ fn number(x: f64) -> String {
         format!("{}", (x * 1e6).round() / 1e6)
     } else {
         format!("{x:.5e}")
-    }
-}
-
-/// The claims of `[claims]` on this run; a claim that could not be evaluated is reported as
-/// not held, with the reason.
-fn claims(run: &RunData<'_>) -> Vec<Claim> {
-    match reference::claims::evaluate(run.scenario, run.samples, run.events) {
-        Ok(claims) => claims,
-        Err(e) => run
-            .scenario
-            .claims
-            .iter()
-            .map(|c| {
-                Claim::new(
-                    c.id.key(),
-                    format!("{}: could not be evaluated: {e}", c.id.passage()),
-                    false,
-                    None,
-                    None,
-                )
-                .expecting(Some(c.held))
-            })
-            .collect(),
     }
 }
 
@@ -452,63 +313,10 @@ fn fault_summaries(events: &[Event], detections: &[Detection]) -> Vec<FaultSumma
     faults
 }
 
-fn consensus_summary(run: &RunData<'_>, alive: &[bool]) -> ConsensusSummary {
-    let scenario = run.scenario;
-    let n = scenario.topology.agents;
-    let mut last: Vec<Option<&Sample>> = vec![None; n];
-    for s in run.samples {
-        let i = s.agent.index();
-        if i < n && last[i].is_none_or(|l| l.tick <= s.tick) {
-            last[i] = Some(s);
-        }
-    }
-    let r#final: Vec<Vec<f64>> = last
-        .iter()
-        .map(|s| s.map(|s| s.xi.clone()).unwrap_or_default())
-        .collect();
-    let live_finals: Vec<&[f64]> = r#final
-        .iter()
-        .zip(alive)
-        .filter(|(_, a)| **a)
-        .map(|(x, _)| x.as_slice())
-        .collect();
-    let prediction = reference::predicted_final(scenario);
-    let prediction_error = prediction.as_ref().map(|p| {
-        live_finals
-            .iter()
-            .flat_map(|x| x.iter().zip(&p.equilibrium).map(|(a, b)| (a - b).abs()))
-            .fold(0.0, f64::max)
-    });
-    let live_samples: Vec<Sample> = run
-        .samples
-        .iter()
-        .filter(|s| alive.get(s.agent.index()).copied().unwrap_or(false))
-        .cloned()
-        .collect();
-    let series = Disagreement::of_run(&live_samples, scenario.run.mode, scenario.run.dt);
-    let tolerance = scenario
-        .expect
-        .consensus_within
-        .unwrap_or(DEFAULT_TOLERANCE);
-    ConsensusSummary {
-        max_disagreement: control::consensus::disagreement(live_finals.iter().copied()),
-        alive: alive.to_vec(),
-        predicted: prediction.as_ref().map(|p| p.equilibrium.clone()),
-        prediction_basis: prediction.map(|p| p.basis),
-        prediction_error,
-        tolerance,
-        time_to_tolerance: series.time_to_tolerance(tolerance),
-        predicted_rate: reference::predicted_rate(scenario),
-        predicted_sampled_rate: reference::predicted_sampled_rate(scenario),
-        measured_rate: series.measured_rate(),
-        delay: reference::predicted_delay(scenario).map(|p| DelaySummary::of(p, scenario.run.dt)),
-        r#final,
-    }
-}
-
-fn expect_checks(scenario: &Scenario, summary: &Summary) -> Vec<Check> {
+/// The `[expect]` checks of the run itself (its agents, detections, the reference); the law
+/// checks its own measures.
+fn run_checks(scenario: &Scenario, summary: &Summary) -> Vec<Check> {
     let e = &scenario.expect;
-    let c = summary.consensus.as_ref();
     let mut checks = Vec::new();
     let mut push = |name, limit: Option<f64>, value: Option<f64>, ok: fn(f64, f64) -> bool| {
         if let Some(limit) = limit {
@@ -521,28 +329,10 @@ fn expect_checks(scenario: &Scenario, summary: &Summary) -> Vec<Check> {
             });
         }
     };
-    push(
-        "consensus_within",
-        e.consensus_within,
-        c.map(|c| c.max_disagreement),
-        |v, l| v <= l,
-    );
-    push(
-        "equilibrium_within",
-        e.equilibrium_within,
-        c.and_then(|c| c.prediction_error),
-        |v, l| v <= l,
-    );
-    push(
-        "disagreement_above",
-        e.disagreement_above,
-        c.map(|c| c.max_disagreement),
-        |v, l| v >= l,
-    );
     let alive = summary.agents_alive as f64;
     push(
         "agents_alive",
-        e.agents_alive.map(|a| a as f64),
+        e.agents_alive().map(|a| a as f64),
         Some(alive),
         |v, l| v == l,
     );
@@ -556,13 +346,13 @@ fn expect_checks(scenario: &Scenario, summary: &Summary) -> Vec<Check> {
     let launched = summary.timing.clock != "reference";
     push(
         "reference_within",
-        e.reference_within.filter(|_| launched),
+        e.reference_within().filter(|_| launched),
         summary.reference.as_ref().map(|r| r.largest),
         |v, l| v <= l,
     );
     push(
         "detection_within",
-        e.detection_within_secs,
+        e.detection_within_secs(),
         Some(slowest),
         |v, l| v <= l,
     );

@@ -3,7 +3,8 @@
 //! or, for `flotilla simulate`, the reference loop's own pace.
 
 use control::links::{Delay, LinkId, LinkModel};
-use scenario::{Mode, Scenario};
+use laws::Scenario;
+use scenario::Mode;
 use serde::Serialize;
 use wire::{AgentId, AgentTiming, Quantiles, UpdateCounts};
 
@@ -122,7 +123,7 @@ impl TimingSummary {
     ///
     /// ```
     /// # let text = "name = \"r\"\n[run]\nduration = 2.0\n[consensus]\ninitial = [0.0, 1.0]\n";
-    /// let scenario = scenario::Scenario::from_toml_str(text, "r.toml").unwrap();
+    /// let scenario = laws::Scenario::from_toml_str(text, "r.toml").unwrap();
     /// let t = record::TimingSummary::of(&scenario, 0.5, record::Timings::Reference);
     /// assert_eq!((t.clock, t.ticks, t.ticks_per_second), ("reference", 200, 400.0));
     /// ```
@@ -145,7 +146,7 @@ impl TimingSummary {
         let mut summary = pace(clock, scenario, wall_seconds);
         let wall_scale = match scenario.run.mode {
             Mode::Stepped => None,
-            Mode::Wall => Some(scenario.run.time_scale),
+            Mode::Wall => Some(scenario.run.time_scale()),
         };
         let mut totals = UpdateCounts::default();
         for (index, agent_lives) in lives.iter().enumerate() {
@@ -167,7 +168,7 @@ impl TimingSummary {
             totals.missed += updates.missed;
             let period = scenario
                 .timing
-                .periods_secs
+                .periods_secs()
                 .get(index)
                 .copied()
                 .unwrap_or(0.0);

@@ -1,29 +1,19 @@
 //! The centralized reference simulator (`flotilla simulate`): the same laws for all agents in
 //! one loop, written apart from the agent runtime so that it can check it.
 //!
-//! Pure: no I/O, no clock, no threads. What it produces ([`Sample`], [`Event`], message
-//! counters) is the data model the recorder writes for both the reference and distributed
-//! runs.
+//! Pure: no I/O, no clock, no threads. What it produces ([`rundata::Sample`],
+//! [`rundata::Event`], message counters) is the data model the recorder writes for both the
+//! reference and distributed runs.
 //!
-//! - [`simulate`]: whatever the scenario's agents are — [`simulate_agents`] for the kinds that
-//!   run as processes, [`studies::simulate_study`] for the single-process worked examples;
-//! - [`predicted_final`], [`predicted_rate`], [`predicted_sampled_rate`], [`predicted_delay`]:
-//!   what theory says.
+//! [`simulate`]: the run of the scenario's agents ([`simulate_agents`]), or, for a worked
+//! example that runs in one process, the law's own run (`laws::LawSpec::simulate_alone`).
 
 mod agents;
-pub mod claims;
-pub mod formation_series;
-mod prediction;
-pub mod studies;
 
 pub use agents::{AgentsOutcome, PatternSpan, simulate_agents};
-pub use prediction::{
-    DelayMargins, DelayPrediction, Prediction, predicted_delay, predicted_final, predicted_rate,
-    predicted_sampled_rate,
-};
 
+use laws::{LawReport, Scenario};
 use rundata::Observer;
-use scenario::{Agents, Scenario};
 
 /// Why the reference could not run a scenario.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -34,15 +24,12 @@ pub enum ReferenceError {
         /// The scenario's name.
         scenario: String,
     },
-    /// An agent's law could not be built.
+    /// An agent's law could not be built, or a worked example could not run.
     #[error(transparent)]
-    Law(#[from] rules::LawError),
+    Law(#[from] laws::LawError),
     /// The supervisor's configuration was refused.
     #[error("the pattern sequencer refused its configuration: {0}")]
     Sequencer(String),
-    /// A study could not run.
-    #[error(transparent)]
-    Study(#[from] studies::StudyError),
 }
 
 /// How a reference run ended.
@@ -50,15 +37,15 @@ pub enum ReferenceError {
 pub enum Outcome {
     /// Agents that run as processes.
     Agents(AgentsOutcome),
-    /// A single-process worked example.
-    Study(studies::StudyOutcome),
+    /// A worked example that runs in one process, with its part of the run folder.
+    Alone(Box<LawReport>),
 }
 
 /// Runs `scenario` in one process, reporting to `observer`.
 ///
 /// ```
 /// let text = "name = \"s\"\n[run]\nduration = 1.0\n[consensus]\ninitial = [0.0, 1.0]\n";
-/// let scenario = scenario::Scenario::from_toml_str(text, "s.toml").unwrap();
+/// let scenario = laws::Scenario::from_toml_str(text, "s.toml").unwrap();
 /// let outcome = reference::simulate(&scenario, &mut rundata::Collect::default()).unwrap();
 /// assert!(matches!(outcome, reference::Outcome::Agents(_)));
 /// ```
@@ -66,12 +53,16 @@ pub fn simulate(
     scenario: &Scenario,
     observer: &mut dyn Observer,
 ) -> Result<Outcome, ReferenceError> {
-    match &scenario.agents {
-        Agents::Consensus { .. } | Agents::Formation(_) => {
-            Ok(Outcome::Agents(simulate_agents(scenario, observer)?))
-        }
-        Agents::Study(study) => Ok(Outcome::Study(studies::simulate_study(
-            scenario, study, observer,
-        )?)),
+    match scenario.law.spec().simulate_alone(scenario, observer) {
+        Some(report) => Ok(Outcome::Alone(Box::new(report?))),
+        None => Ok(Outcome::Agents(simulate_agents(scenario, observer)?)),
     }
+}
+
+/// The reference's samples of `scenario`, for a law that compares its run with derived cases
+/// (`laws::Simulator`).
+pub fn collect(scenario: &Scenario) -> Result<rundata::Collect, String> {
+    let mut out = rundata::Collect::default();
+    simulate_agents(scenario, &mut out).map_err(|e| e.to_string())?;
+    Ok(out)
 }

@@ -181,11 +181,14 @@ impl<L: LawSet> Scenario<L> {
     /// The resolved scenario as TOML, in the same schema: every default filled in; parsing it
     /// gives back an equal scenario.
     pub fn to_resolved_toml(&self) -> String {
-        let body = toml::to_string_pretty(self).unwrap_or_else(|e| {
+        let body = toml::to_string(self).unwrap_or_else(|e| {
             // Invariant: every section serializes (plain numbers, strings, lists and tables).
             unreachable!("the resolved scenario does not serialize: {e}")
         });
-        format!("# Resolved scenario: every default filled in (docs/SCENARIOS.md).\n{body}")
+        format!(
+            "# Resolved scenario: every default filled in (docs/SCENARIOS.md).\n{}",
+            one_row_per_line(&body)
+        )
     }
 
     /// The JSON Schema of a scenario file (JSON Schema draft 7), generated from the section
@@ -269,6 +272,51 @@ fn resolve<L: LawSet>(raw: RunLevel, law: L, src: &Source) -> Result<Scenario<L>
         claims,
         ..partial
     })
+}
+
+/// Lists of numeric rows (`adjacency`, `initial`, …) written one row per line.
+fn one_row_per_line(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for line in text.lines() {
+        let rows = line.split_once(" = [[").and_then(|(key, rest)| {
+            let inner = rest.strip_suffix("]]")?;
+            let numeric = inner
+                .chars()
+                .all(|c| c.is_ascii_digit() || " .,-+e[]".contains(c));
+            (numeric && !key.contains(['"', '{', '['])).then_some((key, inner))
+        });
+        match rows {
+            Some((key, inner)) => {
+                out.push_str(key);
+                out.push_str(" = [\n");
+                for row in inner.split("], [") {
+                    out.push_str(&format!("  [{row}],\n"));
+                }
+                out.push_str("]\n");
+            }
+            None => {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::one_row_per_line;
+
+    #[test]
+    fn lists_of_numeric_rows_get_one_row_per_line_and_nothing_else_changes() {
+        let text = "adjacency = [[0.0, 1.5], [2.0, 0.0]]\nname = \"a = [[1]]\"\nx = [1.0, 2.0]\n";
+        assert_eq!(
+            one_row_per_line(text),
+            "adjacency = [\n  [0.0, 1.5],\n  [2.0, 0.0],\n]\nname = \"a = [[1]]\"\nx = [1.0, 2.0]\n"
+        );
+        let parsed: toml::Table = toml::from_str(&one_row_per_line(text)).unwrap();
+        assert_eq!(parsed, toml::from_str::<toml::Table>(text).unwrap());
+    }
 }
 
 impl<L: Serialize> Serialize for Scenario<L> {

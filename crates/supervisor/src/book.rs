@@ -202,7 +202,7 @@ mod tests {
 
     fn schedule() -> Schedule {
         let text = "name = \"b\"\n[run]\nduration = 1.0\n[consensus]\ninitial = [0.0, 1.0]\n";
-        Schedule::of(&scenario::Scenario::from_toml_str(text, "b.toml").unwrap())
+        Schedule::of(&laws::Scenario::from_toml_str(text, "b.toml").unwrap())
     }
 
     fn id(index: usize) -> AgentId {

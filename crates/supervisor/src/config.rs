@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use scenario::Scenario;
+use laws::Scenario;
 use transport::TransportError;
 use wire::keys::RunId;
 

@@ -28,7 +28,7 @@ pub async fn run(
 ) -> Result<SupervisorReport, SupervisorError> {
     let scenario = Arc::clone(&config.scenario);
     let run = config.run_id.clone();
-    let n = scenario.topology.agents;
+    let n = scenario.topology.agents();
     let schedule = Schedule::of(&scenario);
     let ticks = schedule.ticks();
     let mut inbox = inbound::listen(&transport, &run)?;
@@ -39,10 +39,10 @@ pub async fn run(
     let mut phase: BTreeMap<AgentId, Phase> = BTreeMap::new();
     let mut resumed: BTreeSet<u64> = BTreeSet::new();
     let mut started = false;
-    let formation = scenario.agents.formation();
+    let sequencer = scenario.law.spec().sequencer();
     let mode = scenario.run.mode;
-    let mut book = match formation {
-        Some(f) if !config.recover => Some(CheckBook::new(f.sequencer, ticks, mode)?),
+    let mut book = match sequencer {
+        Some(s) if !config.recover => Some(CheckBook::new(s, ticks, mode)?),
         _ => None,
     };
     if config.recover {
@@ -51,9 +51,9 @@ pub async fn run(
             phase.insert(*agent, *p);
         }
         started = recovered.phases.iter().any(|(_, p)| *p != Phase::Ready);
-        if let Some(f) = formation {
+        if let Some(s) = sequencer {
             book = Some(CheckBook::recover(
-                f.sequencer,
+                s,
                 ticks,
                 recovered.decision,
                 recovered.tick,
@@ -96,7 +96,7 @@ pub async fn run(
             && !live.is_empty()
             && live.iter().all(|i| phase.get(i) == Some(&Phase::Finished));
         if all_finished {
-            let t = scenario.run.duration;
+            let t = scenario.run.duration();
             send(&command, &run, ticks, t, Command::Finish)?;
             tracing::info!(alive = live.len(), "every live agent finished: finish");
             transport.close()?;

@@ -513,8 +513,8 @@ mod tests {
             (true, scenario::Mode::Wall),
         ] {
             let text = ring_scenario("r", 7, 300, wall);
-            let s = scenario::Scenario::from_toml_str(&text, "r.toml").expect("valid");
-            assert_eq!(s.topology.agents, 7);
+            let s = laws::Scenario::from_toml_str(&text, "r.toml").expect("valid");
+            assert_eq!(s.topology.agents(), 7);
             assert_eq!(s.run.mode, mode);
             assert_eq!(rules::Schedule::of(&s).ticks(), 300);
         }

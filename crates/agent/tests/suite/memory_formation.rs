@@ -6,10 +6,10 @@
 use std::sync::Arc;
 
 use agent::AgentConfig;
+use laws::Scenario;
 use rules::Resume;
 use rundata::{Collect, Sample};
 use scenario::FaultKind;
-use scenario::Scenario;
 use supervisor::SupervisorConfig;
 use transport::{MemoryHub, Transport};
 use wire::keys::{self, RunId};
@@ -163,7 +163,7 @@ async fn distributed(scenario: Scenario) -> Vec<Sample> {
         (t, tokio::spawn(supervisor::run(cfg, handle)))
     };
     let mut sup = Some(spawn_supervisor(false));
-    let n = scenario.topology.agents;
+    let n = scenario.topology.agents();
     let mut agents: Vec<Option<_>> = AgentId::all(n)
         .map(|i| Some(spawn_agent(i, None)))
         .collect();

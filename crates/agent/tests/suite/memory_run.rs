@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use agent::AgentConfig;
-use scenario::Scenario;
+use laws::Scenario;
 use supervisor::SupervisorConfig;
 use transport::{MemoryHub, Transport};
 use wire::keys::RunId;
@@ -31,7 +31,7 @@ async fn run_distributed(scenario: Scenario) -> Vec<Vec<f64>> {
     };
     let supervisor = tokio::spawn(supervisor::run(sup_cfg, sup));
     let mut agents = Vec::new();
-    for i in wire::AgentId::all(scenario.topology.agents) {
+    for i in wire::AgentId::all(scenario.topology.agents()) {
         let t: Arc<dyn Transport> = Arc::new(hub.session());
         let cfg = AgentConfig::new(scenario.clone(), i, run_id.clone(), None);
         agents.push(tokio::spawn(agent::run(cfg, t)));

@@ -418,7 +418,17 @@ pub(crate) fn theory<'a>(scenario: &'a Scenario, law: &'a Consensus) -> Theory<'
         .uniform_delay_ticks()
         .filter(|&d| d > 0 && law.scheme == Scheme::Continuous)
         .map(|d| d as usize);
-    Theory::Graph(topology::AnalysisOptions {
+    let notes = match delay_ticks {
+        Some(_) if law.self_delay() => vec![
+            "the scenario's agents run the self-delayed law ([consensus] self_delay)".to_string(),
+        ],
+        Some(_) => vec![
+            "the scenario's agents run the neighbours-delayed law ([consensus] self_delay)"
+                .to_string(),
+        ],
+        None => Vec::new(),
+    };
+    let options = topology::AnalysisOptions {
         scheme,
         dt,
         initial: Some(law.initial()),
@@ -430,7 +440,8 @@ pub(crate) fn theory<'a>(scenario: &'a Scenario, law: &'a Consensus) -> Theory<'
         ),
         double_integrator: None,
         delay_ticks,
-    })
+    };
+    Theory::Graph { options, notes }
 }
 
 impl LawSpec for ConsensusLaw {

@@ -1,7 +1,7 @@
 //! The centralized reference for every kind of agent that runs as processes: information-only
 //! agents (chapter 3), UAVs on a consensus clock (Sec. 5.2), spacecraft in formation with the
 //! discrete-event supervisor G (Sec. 4.2), the satisficing robots of Sec. 4.3.3 — all N laws
-//! (`rules::build_law`) in one tick loop.
+//! (`laws::build_law`) in one tick loop.
 //!
 //! The loop follows the stepped-mode rules of docs/PROTOCOL.md §9 and is written apart from the
 //! agent runtime on purpose: both build the same laws, and both ask `rules` for every rule (the

@@ -4,11 +4,9 @@ use std::sync::Arc;
 
 use control::law::{Law, Snapshot, Step};
 use control::sequencer::{Sequencer, Verdict};
-use rules::{
-    Gathered, GraphCache, Graphs, Receiver, Resumed, Schedule, build_law, longest_delay_ticks,
-    state_len,
-};
-use scenario::{Agents, FaultKind, Scenario};
+use laws::{Scenario, build_law, state_len};
+use rules::{Gathered, GraphCache, Graphs, Receiver, Resumed, Schedule, longest_delay_ticks};
+use scenario::FaultKind;
 use topology::Digraph;
 use wire::{AgentId, Counters, Measures};
 
@@ -60,7 +58,7 @@ pub struct AgentsOutcome {
 /// # [consensus]
 /// # initial = [[0.0], [1.0]]
 /// # "#;
-/// let scenario = scenario::Scenario::from_toml_str(text, "two.toml").unwrap();
+/// let scenario = laws::Scenario::from_toml_str(text, "two.toml").unwrap();
 /// let mut out = rundata::Collect::default();
 /// let end = reference::simulate_agents(&scenario, &mut out).unwrap();
 /// assert!((end.final_xi[0][0] - 0.5).abs() < 1e-9);
@@ -99,7 +97,7 @@ struct Simulation<'a> {
 
 impl<'a> Simulation<'a> {
     fn new(scenario: &'a Scenario) -> Result<Self, ReferenceError> {
-        let n = scenario.topology.agents;
+        let n = scenario.topology.agents();
         let len = state_len(scenario).ok_or_else(|| ReferenceError::OneProcess {
             scenario: scenario.name.clone(),
         })?;
@@ -109,17 +107,17 @@ impl<'a> Simulation<'a> {
         let schedule = Schedule::of(scenario);
         // A wanted stamp lies up to the longest delay back; the publication it reads, up to one
         // period further.
-        let depth = longest_delay_ticks(&scenario.links, scenario.run.dt)
+        let depth = longest_delay_ticks(&scenario.links, scenario.run.dt())
             + schedule.longest_period_ticks()
             + 1;
-        let supervision = match &scenario.agents {
-            Agents::Formation(f) => Some(Supervision {
-                sequencer: Sequencer::new(f.sequencer)
+        let supervision = match scenario.law.spec().sequencer() {
+            Some(config) => Some(Supervision {
+                sequencer: Sequencer::new(config)
                     .map_err(|e| ReferenceError::Sequencer(e.to_string()))?,
                 spans: Vec::new(),
                 measures: vec![None; n],
             }),
-            Agents::Consensus { .. } | Agents::Study(_) => None,
+            None => None,
         };
         Ok(Self {
             scenario,
