@@ -161,7 +161,7 @@ fn fixture() -> Fixture {
     let graph = &scenario.topology.graphs()[0];
     Fixture {
         agents: u32::try_from(n).expect("a few agents"),
-        p: scenario.agents.consensus().expect("[consensus]").initial[0].len(),
+        p: laws::state_len(&scenario).expect("agents that run as processes"),
         ticks: scenario.run.ticks(),
         listeners_of_state: (0..n)
             .map(|j| {

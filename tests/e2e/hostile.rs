@@ -156,7 +156,7 @@ fn attack(make: FrameMaker) -> Attack {
     let text = std::fs::read_to_string(&scenario_path).expect("read the fixture");
     let scenario = laws::Scenario::from_toml_str(&text, FIXTURE).expect("a valid fixture");
     let agents = scenario.topology.agents();
-    let p = scenario.agents.consensus().expect("[consensus]").initial[0].len();
+    let p = laws::state_len(&scenario).expect("agents that run as processes");
     assert!(p >= 2, "the fixture needs p ≥ 2 for the short-ξ frame");
     assert_eq!(scenario.topology.graphs().len(), 1, "one fixed graph");
     assert!(

@@ -133,7 +133,7 @@ fn agent_2s_certificate_cannot_put_on_state_3_of_a_live_run() {
     let text = std::fs::read_to_string(&scenario).expect("read the fixture");
     let parsed = laws::Scenario::from_toml_str(&text, FIXTURE).expect("a valid fixture");
     let agents = u32::try_from(parsed.topology.agents()).expect("a few agents");
-    let p = parsed.agents.consensus().expect("[consensus]").initial[0].len();
+    let p = laws::state_len(&parsed).expect("agents that run as processes");
     // Who listens to state/2: the agents with an in-link from agent 2 (docs/PROTOCOL.md §9.1).
     let graph = &parsed.topology.graphs()[0];
     let listeners_of_2 = (0..parsed.topology.agents())

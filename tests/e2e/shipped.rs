@@ -41,9 +41,9 @@ fn parse(path: &Path) -> Scenario {
 /// `scenario` cut to at most `ticks` ticks, faults after the cut dropped.
 fn cut(mut scenario: Scenario, ticks: u64) -> Scenario {
     if scenario.run.ticks() > ticks {
-        scenario.run.duration() = ticks as f64 * scenario.run.dt();
-        let end = scenario.run.duration();
-        scenario.faults.retain(|f| f.at <= end);
+        let end = ticks as f64 * scenario.run.dt();
+        scenario.run.duration = scenario::At::unwritten(scenario::Positive::known(end));
+        scenario.faults.retain(|f| f.at() <= end);
     }
     scenario
 }
@@ -54,7 +54,7 @@ fn sweep(ticks: u64) -> Vec<String> {
     let mut checked = Vec::new();
     for path in shipped() {
         let original = parse(&path);
-        let launchable = rules::state_len(&original).is_some();
+        let launchable = laws::state_len(&original).is_some();
         if original.run.mode != Mode::Stepped || !launchable {
             continue;
         }

@@ -266,6 +266,8 @@ mod tests {
             },
             reference: None,
             end: RunEnd::Interrupted { signal: "SIGINT" },
+            alone: None,
+            simulate: &|_| Err("no reference here".to_string()),
         };
         recording.finish(Some(&run)).expect("finish");
         let back = Replayed::read(&std::fs::read(&path).expect("read")).expect("a run");

@@ -289,14 +289,14 @@ mod tests {
     fn each_body_takes_its_pose_from_its_own_components() {
         let mut spacecraft = vec![1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.6, 0.8];
         spacecraft.extend([0.0; 3]);
-        let pose = pose(Body::Spacecraft, &sample(Some(spacecraft))).expect("a pose");
-        assert_eq!(pose.position, [1.0, 2.0, 3.0]);
-        assert_eq!(pose.orientation, [0.0, 0.0, 0.6, 0.8]);
+        let three = pose(Body::Spacecraft, &sample(Some(spacecraft))).expect("a pose");
+        assert_eq!(three.position, [1.0, 2.0, 3.0]);
+        assert_eq!(three.orientation, [0.0, 0.0, 0.6, 0.8]);
         let heading = std::f64::consts::FRAC_PI_2;
-        let pose =
+        let planar =
             pose(Body::Planar, &sample(Some(vec![4.0, -1.0, heading, 2.0]))).expect("a pose");
-        assert_eq!(pose.position, [4.0, -1.0, 0.0]);
-        assert!((pose.orientation[2] - (heading / 2.0).sin()).abs() < 1e-15);
+        assert_eq!(planar.position, [4.0, -1.0, 0.0]);
+        assert!((planar.orientation[2] - (heading / 2.0).sin()).abs() < 1e-15);
     }
 
     #[test]
@@ -312,12 +312,12 @@ mod tests {
     #[test]
     fn the_messages_name_the_agent_frame_and_time() {
         let s = sample(Some(vec![0.25, 0.75, 0.0]));
-        let pose = pose(Body::Planar, &s).expect("a pose");
-        let t = serde_json::to_value(transforms(&s, &pose)).expect("JSON");
+        let at = pose(Body::Planar, &s).expect("a pose");
+        let t = serde_json::to_value(transforms(&s, &at)).expect("JSON");
         assert_eq!(t["transforms"][0]["child_frame_id"], "agent-3");
         assert_eq!(t["transforms"][0]["timestamp"]["sec"], 1);
         assert_eq!(t["transforms"][0]["timestamp"]["nsec"], 250_000_000);
-        let u = serde_json::to_value(scene(&s, &pose)).expect("JSON");
+        let u = serde_json::to_value(scene(&s, &at)).expect("JSON");
         assert_eq!(u["entities"][0]["id"], "agent-3");
         assert_eq!(u["entities"][0]["deletions"], serde_json::Value::Null);
         assert_eq!(u["deletions"], serde_json::json!([]));

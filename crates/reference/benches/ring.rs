@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use reference::simulate_agents;
 use rundata::{Event, Observer, Sample};
-use scenario::Scenario;
+use laws::Scenario;
 
 /// Counts what the run produces without storing it.
 #[derive(Default)]

@@ -266,7 +266,7 @@ mod tests {
         inbox.dead[2] = true;
         inbox.join[3] = 9;
         let mut got = Gathered::default();
-        r.gather(10, s.topology.graphs[0].in_neighbours(0), &inbox, &mut got)
+        r.gather(10, s.topology.graphs()[0].in_neighbours(0), &inbox, &mut got)
             .expect("all there");
         let heard: Vec<(u32, f64)> = got
             .heard()
@@ -276,7 +276,7 @@ mod tests {
         // Agent 2's stamp 8; agent 3 is dead; agent 4's stamp 8 precedes its rejoin at 9.
         assert_eq!(heard, [(2, 18.0)]);
         // Before the start nothing is heard.
-        r.gather(1, s.topology.graphs[0].in_neighbours(0), &inbox, &mut got)
+        r.gather(1, s.topology.graphs()[0].in_neighbours(0), &inbox, &mut got)
             .expect("nothing to wait for");
         assert_eq!(got.received(), 0);
     }
@@ -293,7 +293,7 @@ mod tests {
             schedule: &schedule,
         };
         let mut got = Gathered::default();
-        r.gather(5, s.topology.graphs[0].in_neighbours(1), &fake(4), &mut got)
+        r.gather(5, s.topology.graphs()[0].in_neighbours(1), &fake(4), &mut got)
             .expect("dropped values are not waited for");
         assert_eq!((got.received(), got.dropped), (0, 3));
         let perfect = scenario("");
@@ -306,7 +306,7 @@ mod tests {
         let waiting = r
             .gather(
                 5,
-                perfect.topology.graphs[0].in_neighbours(1),
+                perfect.topology.graphs()[0].in_neighbours(1),
                 &inbox,
                 &mut got,
             )

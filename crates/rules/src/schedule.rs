@@ -263,7 +263,7 @@ mod tests {
         let text = format!(
             "name = \"s\"\n[run]\ndt = 0.1\nduration = 3.0\n[consensus]\ninitial = [0.0, 1.0, 2.0]\n{extra}"
         );
-        Schedule::of(&Scenario::from_toml_str(&text, "s.toml").expect("valid"))
+        Schedule::of(&laws::Scenario::from_toml_str(&text, "s.toml").expect("valid"))
     }
 
     #[test]

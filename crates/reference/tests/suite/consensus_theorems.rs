@@ -5,7 +5,7 @@
 use proptest::prelude::*;
 use reference::simulate_agents;
 use rundata::Collect;
-use scenario::Scenario;
+use laws::Scenario;
 use topology::{ContinuousSpectrum, Digraph, Edge};
 
 /// A random digraph on 2–6 agents: each ordered pair linked with probability ~0.3, weights in

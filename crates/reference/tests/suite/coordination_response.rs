@@ -76,7 +76,7 @@ fn overdamped(gammas: [f64; 3]) -> Run {
 fn the_slower_claim_fails_when_the_responses_are_attributed_to_the_wrong_gamma() {
     let honest = overdamped([2.0, 4.0, 10.0]);
     let reversed = overdamped([10.0, 4.0, 2.0]);
-    let evaluate = |s: &scenario::Scenario, from: &Run| {
+    let evaluate = |s: &laws::Scenario, from: &Run| {
         let mut s = s.clone();
         s.claims = vec![scenario::ClaimCheck {
             id: scenario::ClaimId::Fig44LargerGammaSlower,

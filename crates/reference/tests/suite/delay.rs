@@ -1,14 +1,15 @@
 //! Link delays on the simulated law, on random digraphs (proptest): with one fixed delay of d
 //! ticks on every link, the reference — the law the agents run, through the reception rule —
-//! does what `reference::predicted_delay` says from the augmented N·(d+1)-state system: it
+//! does what `laws::consensus::predicted_delay` says from the augmented N·(d+1)-state system: it
 //! converges exactly when the prediction says so, to the predicted value, and no slower than the
 //! predicted rate;
 //! for both the law the agents run by default (own value now) and the self-delayed one.
 
 use proptest::prelude::*;
-use reference::{predicted_delay, simulate_agents};
+use laws::consensus::predicted_delay;
+use reference::simulate_agents;
 use rundata::Collect;
-use scenario::Scenario;
+use laws::Scenario;
 
 /// A digraph on 2–5 agents with a spanning tree: the line 1 → 2 → … → N (weights in [0.2, 2])
 /// and each other ordered pair linked with probability ~0.3.
@@ -110,7 +111,10 @@ proptest! {
         // h·γ·Σ_j σ_ij = load < 1 for the busiest agent (the bound validation enforces).
         let gamma = load / (DT * max_in);
         let probe = scenario(n, &edges, initial, (gamma, d, self_delay), 1);
-        let p = predicted_delay(&probe).expect("a uniform fixed delay on a fixed graph");
+        let laws::AnyLaw::Consensus(law) = &probe.law else {
+            panic!("a [consensus] scenario")
+        };
+        let p = predicted_delay(&probe, &law.consensus).expect("a uniform fixed delay on a fixed graph");
         let factor = p.factor_per_tick.expect("N ≥ 2 with a spanning tree");
         // Decided runs only: neither stalled on the unit circle nor collapsed to round-off.
         prop_assume!((factor - 1.0).abs() > 2e-4 && factor > 0.8);

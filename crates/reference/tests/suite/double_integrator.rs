@@ -4,7 +4,7 @@
 
 use reference::simulate_agents;
 use rundata::Collect;
-use scenario::Scenario;
+use laws::Scenario;
 
 fn load(name: &str) -> Scenario {
     let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));

@@ -7,7 +7,8 @@
 
 use reference::studies::{CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
 use rundata::Collect;
-use scenario::{RobotPlant, Scenario, StudyKind};
+use scenario::{RobotPlant, StudyKind};
+use laws::Scenario;
 
 fn load(name: &str) -> Scenario {
     let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -42,7 +43,7 @@ fn robot(s: &mut Scenario) -> &mut scenario::RobotStudy {
 /// The testbed file with its wheel loop changed by `f`, cut to `seconds`.
 fn with_wheels(seconds: f64, f: impl Fn(&mut control::robot::WheelLoop)) -> Scenario {
     let mut s = load("robot-tracking-testbed.toml");
-    s.run.duration = seconds;
+    s.run.duration() = seconds;
     f(robot(&mut s)
         .wheels
         .as_mut()

@@ -4,7 +4,8 @@
 
 use reference::studies::{CaseKind, CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
 use rundata::Collect;
-use scenario::{RobotStudy, Scenario, StudyKind};
+use scenario::{RobotStudy, StudyKind};
+use laws::Scenario;
 
 fn load(name: &str) -> Scenario {
     let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));

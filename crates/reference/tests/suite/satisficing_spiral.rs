@@ -6,7 +6,8 @@ use control::unicycle::off_axis_velocity;
 use nalgebra::{Matrix2, Vector2};
 use reference::studies::{SatisficingOutcome, SpiralRecord, StudyOutcome, simulate_study};
 use rundata::Collect;
-use scenario::{SatisficingStudy, Scenario, StudyKind};
+use scenario::{SatisficingStudy, StudyKind};
+use laws::Scenario;
 
 fn load(name: &str) -> Scenario {
     let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -100,7 +101,7 @@ fn below_f_upper_the_formation_stays_below_it_completes_and_then_settles() {
         .position(|r| r.s >= study.law.s2)
         .expect("s never reached s₂");
     let completion = out.records[k].t_s;
-    assert!(completion < scenario.run.duration - 50.0, "{completion}");
+    assert!(completion < scenario.run.duration() - 50.0, "{completion}");
     assert!(
         out.records[k..]
             .windows(2)

@@ -6,7 +6,8 @@
 
 use reference::studies::{SatisficingOutcome, StudyOutcome, simulate_study};
 use rundata::Collect;
-use scenario::{Scenario, StudyKind};
+use scenario::StudyKind;
+use laws::Scenario;
 
 fn load() -> Scenario {
     let path = format!(

@@ -16,7 +16,7 @@ mod tests {
 
     fn formation() -> Formation {
         let text = include_str!("../../../scenario/tests/fixtures/valid/formation-full.toml");
-        let s = scenario::Scenario::from_toml_str(text, "formation-full.toml").unwrap();
+        let s = laws::Scenario::from_toml_str(text, "formation-full.toml").unwrap();
         s.agents.formation().unwrap().clone()
     }
 

@@ -405,7 +405,7 @@ fn a_larger_formation_feedback_slows_the_rotation_and_with_saturation_shrinks_th
     // K_F = 0, 0.05 (the case files), 0.2 and 0.5, with the limits of case 3 and without (case 4).
     let values = [0.0, 0.05, 0.2, 0.5];
     let runs = cases();
-    let done = |r: &Run| r.outcome.patterns[0].complete_tick.unwrap() as f64 * r.scenario.run.dt;
+    let done = |r: &Run| r.outcome.patterns[0].complete_tick.unwrap() as f64 * r.scenario.run.dt();
     let total = |r: &Run| {
         (0..9)
             .map(|a| integral(&position_errors(r, a)))

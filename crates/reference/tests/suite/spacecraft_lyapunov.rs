@@ -33,7 +33,7 @@ fn synchronous(file: &str) -> Run {
 /// V of (4.12) at every tick.
 fn v_series(run: &Run) -> Vec<(u64, f64)> {
     let f = run.scenario.agents.formation().unwrap();
-    let graph = &run.scenario.topology.graphs[0];
+    let graph = &run.scenario.topology.graphs()[0];
     let n = f.agents();
     let lists: Vec<Vec<(usize, f64)>> = (0..n)
         .map(|i| {

@@ -17,7 +17,7 @@ fn print_the_key_numbers_of_every_spacecraft_scenario() {
         let started = std::time::Instant::now();
         let r = run_file(file);
         let wall = started.elapsed().as_secs_f64();
-        let dt = r.scenario.run.dt;
+        let dt = r.scenario.run.dt();
         let done: Vec<String> = r
             .outcome
             .patterns

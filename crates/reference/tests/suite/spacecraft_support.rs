@@ -10,7 +10,7 @@ use control::spacecraft::SpacecraftState;
 use control::virtual_structure::CoordinationVector;
 use reference::{AgentsOutcome, simulate_agents};
 use rundata::{Collect, Sample};
-use scenario::Scenario;
+use laws::Scenario;
 
 /// Reads `scenarios/<file>`.
 pub fn text(file: &str) -> String {
@@ -72,7 +72,7 @@ pub fn desired(s: &Sample) -> SpacecraftState {
 
 /// Fig. 4.6: (time, (1/N) Σ ‖ξ_i − ξ̄‖) per tick with all N agents recorded.
 pub fn coordination(run: &Run) -> Vec<(f64, f64)> {
-    let n = run.scenario.topology.agents;
+    let n = run.scenario.topology.agents();
     by_tick(&run.out.samples)
         .values()
         .filter(|v| v.len() == n)
@@ -106,7 +106,7 @@ pub fn tracking(run: &Run, agent: usize) -> Vec<(f64, f64, f64)> {
 /// Fig. 4.8: per tick, |‖r1−r2‖ − ‖r1−r6‖|, |‖r3−r7‖ − ‖r5−r9‖| and ‖q1−q4‖, ‖q4−q7‖,
 /// ‖q7−q1‖ (1-based agents as in the text).
 pub fn relative(run: &Run) -> Vec<(f64, [f64; 5])> {
-    let n = run.scenario.topology.agents;
+    let n = run.scenario.topology.agents();
     by_tick(&run.out.samples)
         .values()
         .filter(|v| v.len() == n)

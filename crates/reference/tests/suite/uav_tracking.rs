@@ -4,7 +4,8 @@
 use control::uav::TrackingError;
 use reference::studies::{CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
 use rundata::Collect;
-use scenario::{Scenario, StudyKind, UavController, UavStudy};
+use scenario::{StudyKind, UavController, UavStudy};
+use laws::Scenario;
 
 fn load(name: &str) -> Scenario {
     let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -93,7 +94,7 @@ fn uav_study_commands_stay_in_u1_the_error_converges_and_the_clf_law_beats_the_c
     // error goes to zero: next test.) The true error recomputed from the trace agrees with the
     // recorded one.
     let first = ours.steps[0].error.position_norm();
-    let end = scenario.run.duration;
+    let end = scenario.run.duration();
     for s in ours.steps.iter().filter(|s| s.t_s >= end / 2.0) {
         let e = TrackingError::new(&s.pose, &s.reference.pose);
         assert!((e.position_norm() - s.error.position_norm()).abs() < 1e-12);
@@ -148,7 +149,7 @@ fn the_clf_law_keeps_u1_from_every_start_of_both_sweeps() {
     assert_eq!(starts.len(), 24);
     let ctrl = control::uav::SaturationController::new(&study.params);
     let timing = control::uav::LoopTiming {
-        plant_dt_s: scenario.run.dt,
+        plant_dt_s: scenario.run.dt(),
         control_period_steps: 1,
         duration_s: 200.0,
     };
