@@ -32,7 +32,8 @@ pub enum Command {
         /// The run folder.
         folder: PathBuf,
     },
-    /// Analyse the scenario's graph: spanning tree, roots, ν, predicted equilibrium and rate.
+    /// What theory says of the scenario's law on its graph: spanning tree, roots, ν, predicted
+    /// equilibrium and rate where chapter 3 applies; otherwise that no prediction applies.
     Topology {
         /// The scenario file.
         scenario: PathBuf,
@@ -45,6 +46,8 @@ pub enum Command {
         /// The scenario file.
         scenario: PathBuf,
     },
+    /// Print the JSON Schema of a scenario file, for editors (docs/scenario.schema.json).
+    Schema,
     /// One agent process, as `launch` starts it; on other hosts, the command `launch --external`
     /// prints.
     Agent {

@@ -7,6 +7,7 @@ pub mod launch;
 mod rejoin;
 mod replay;
 pub mod router;
+mod schema;
 mod simulate;
 mod supervisor;
 mod timing_report;
@@ -23,6 +24,7 @@ pub fn run(command: Command) -> Result<Outcome, Failure> {
         Command::Replay { folder } => replay::run(&folder),
         Command::Topology { scenario, json } => topology::run(&scenario, json),
         Command::Validate { scenario } => validate::run(&scenario),
+        Command::Schema => schema::run(),
         Command::Agent {
             process,
             id,

@@ -6,9 +6,9 @@
 
 use std::time::Instant;
 
+use laws::Scenario;
 use reference::simulate_agents;
 use rundata::{Event, Observer, Sample};
-use laws::Scenario;
 
 /// Counts what the run produces without storing it.
 #[derive(Default)]

@@ -266,8 +266,13 @@ mod tests {
         inbox.dead[2] = true;
         inbox.join[3] = 9;
         let mut got = Gathered::default();
-        r.gather(10, s.topology.graphs()[0].in_neighbours(0), &inbox, &mut got)
-            .expect("all there");
+        r.gather(
+            10,
+            s.topology.graphs()[0].in_neighbours(0),
+            &inbox,
+            &mut got,
+        )
+        .expect("all there");
         let heard: Vec<(u32, f64)> = got
             .heard()
             .iter()
@@ -293,8 +298,13 @@ mod tests {
             schedule: &schedule,
         };
         let mut got = Gathered::default();
-        r.gather(5, s.topology.graphs()[0].in_neighbours(1), &fake(4), &mut got)
-            .expect("dropped values are not waited for");
+        r.gather(
+            5,
+            s.topology.graphs()[0].in_neighbours(1),
+            &fake(4),
+            &mut got,
+        )
+        .expect("dropped values are not waited for");
         assert_eq!((got.received(), got.dropped), (0, 3));
         let perfect = scenario("");
         let r = Receiver {

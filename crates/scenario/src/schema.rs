@@ -41,7 +41,11 @@ fn without_null(value: &mut Value) {
                     if options.len() == 1 {
                         let only = options.remove(0);
                         object.remove(key);
-                        if let Value::Object(only) = only {
+                        // Draft 7 ignores the siblings of a `$ref`: keep it apart, so that the
+                        // key's description and default stay visible.
+                        if only.get("$ref").is_some() && !object.is_empty() {
+                            object.insert("allOf".into(), Value::Array(vec![only]));
+                        } else if let Value::Object(only) = only {
                             for (k, v) in only {
                                 object.entry(k).or_insert(v);
                             }

@@ -383,14 +383,24 @@ mod tests {
     }
 
     #[test]
-    fn the_shipped_examples_have_clear_thresholds() {
-        let six = DoubleIntegratorAnalysis::new(&examples::six_vehicles(), 0.01).unwrap();
+    fn the_shipped_examples_lie_clearly_on_either_side_of_the_threshold() {
+        // scenarios/double-integrator-{above,below}.toml: the directed ring of 5 at h = 0.01 s,
+        // γ = 2 and γ = 0.5; each must stay on its side by a clear margin (a tenth), so that
+        // the shipped runs show convergence and divergence rather than a borderline case.
         let ring = DoubleIntegratorAnalysis::new(&Digraph::ring(5, 1.0).unwrap(), 0.01).unwrap();
-        for (name, a) in [("six vehicles", six), ("ring of 5", ring)] {
-            println!(
-                "{name}: γ* = {:?} (ℓ = {:?}), sampled range at h = 0.01: {:?}",
-                a.continuous_threshold, a.threshold_eigenvalue, a.sampled_range
-            );
-        }
+        let threshold = ring.continuous_threshold.unwrap();
+        let (low, high) = ring.sampled_range.unwrap();
+        assert!(threshold <= low, "sampling only narrows the range");
+        let (above, below) = (2.0, 0.5);
+        assert!(
+            above > 1.1 * low && above < high / 1.1,
+            "γ = {above} in ({low}, {high})"
+        );
+        assert!(
+            below < threshold / 1.1,
+            "γ = {below} under γ* = {threshold}"
+        );
+        assert!(ring.sampled_rate(above).unwrap().unwrap() > 0.0);
+        assert!(ring.sampled_rate(below).unwrap().unwrap() < 0.0);
     }
 }

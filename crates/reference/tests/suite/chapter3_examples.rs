@@ -1,9 +1,9 @@
 //! The dissertation's chapter-3 worked examples, run through the reference simulator from the
 //! shipped scenario files.
 
+use laws::Scenario;
 use reference::simulate_agents;
 use rundata::Collect;
-use laws::Scenario;
 
 fn load(name: &str) -> Scenario {
     let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));

@@ -2,10 +2,10 @@
 //! a spanning tree ⇔ exactly one zero eigenvalue of C (Lemma 3.3.1) ⇔ the simulated
 //! disagreement goes to zero (Thm 3.3.2), and then every agent ends at νᵀξ(0) (Lemma 3.3.2).
 
+use laws::Scenario;
 use proptest::prelude::*;
 use reference::simulate_agents;
 use rundata::Collect;
-use laws::Scenario;
 use topology::{ContinuousSpectrum, Digraph, Edge};
 
 /// A random digraph on 2–6 agents: each ordered pair linked with probability ~0.3, weights in

@@ -5,11 +5,11 @@
 //! predicted rate;
 //! for both the law the agents run by default (own value now) and the self-delayed one.
 
-use proptest::prelude::*;
+use laws::Scenario;
 use laws::consensus::predicted_delay;
+use proptest::prelude::*;
 use reference::simulate_agents;
 use rundata::Collect;
-use laws::Scenario;
 
 /// A digraph on 2–5 agents with a spanning tree: the line 1 → 2 → … → N (weights in [0.2, 2])
 /// and each other ordered pair linked with probability ~0.3.

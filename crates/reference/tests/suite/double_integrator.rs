@@ -2,9 +2,9 @@
 //! above its γ threshold positions and rates agree, at the rate the sampled law's spectrum
 //! predicts; below it they drift apart.
 
+use laws::Scenario;
 use reference::simulate_agents;
 use rundata::Collect;
-use laws::Scenario;
 
 fn load(name: &str) -> Scenario {
     let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
