@@ -15,6 +15,7 @@ mod spec;
 
 pub mod consensus;
 pub mod double_integrator;
+pub mod formation;
 pub mod information;
 pub mod virtual_structure;
 
@@ -23,6 +24,7 @@ pub use spec::{
 };
 
 registry::laws! {
+    Formation => formation::FormationLaw,
     Consensus => consensus::ConsensusLaw,
     DoubleIntegrator => double_integrator::DoubleIntegratorLaw,
     VirtualStructure => virtual_structure::VirtualStructureLaw,

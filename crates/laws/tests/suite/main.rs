@@ -3,4 +3,5 @@
 //! shipped scenario.
 
 mod fixtures;
+mod formation;
 mod roundtrip;
