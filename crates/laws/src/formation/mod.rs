@@ -37,6 +37,7 @@ use control::virtual_structure::{
 };
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use rules::{Resumed, Schedule};
+use rundata::Claim;
 use scenario::{At, ClaimId, ClaimSubject, FormationCase, Measures, ScenarioError, Source};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -169,6 +170,23 @@ pub fn of(scenario: &Scenario) -> Option<&FormationLaw> {
         AnyLaw::Formation(f) => Some(f),
         _ => None,
     }
+}
+
+/// The Sec. 4.2.4 claims `run`'s scenario lists, checked on the run and on the cases derived
+/// from it (simulated by `run.simulate`), in the order the file lists them.
+pub fn claims(run: &RunView<'_>) -> Vec<Claim> {
+    let checks: Vec<_> = run
+        .scenario
+        .claims
+        .checks()
+        .iter()
+        .filter(|c| c.id.subject() == ClaimSubject::Formation)
+        .copied()
+        .collect();
+    if checks.is_empty() {
+        return Vec::new();
+    }
+    claims::evaluate(run, &checks)
 }
 
 impl FormationLaw {
@@ -380,17 +398,7 @@ impl LawSpec for FormationLaw {
         let mut out = LawReport::default();
         report::report(run, &self.resolved, &mut out);
         out.figures = figures::figures(run, &self.resolved);
-        let checks: Vec<_> = run
-            .scenario
-            .claims
-            .checks()
-            .iter()
-            .filter(|c| c.id.subject() == ClaimSubject::Formation)
-            .copied()
-            .collect();
-        if !checks.is_empty() {
-            out.claims = claims::evaluate(run, &checks);
-        }
+        out.claims = claims(run);
         out
     }
 
