@@ -303,22 +303,6 @@ fn one_row_per_line(text: &str) -> String {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::one_row_per_line;
-
-    #[test]
-    fn lists_of_numeric_rows_get_one_row_per_line_and_nothing_else_changes() {
-        let text = "adjacency = [[0.0, 1.5], [2.0, 0.0]]\nname = \"a = [[1]]\"\nx = [1.0, 2.0]\n";
-        assert_eq!(
-            one_row_per_line(text),
-            "adjacency = [\n  [0.0, 1.5],\n  [2.0, 0.0],\n]\nname = \"a = [[1]]\"\nx = [1.0, 2.0]\n"
-        );
-        let parsed: toml::Table = toml::from_str(&one_row_per_line(text)).unwrap();
-        assert_eq!(parsed, toml::from_str::<toml::Table>(text).unwrap());
-    }
-}
-
 impl<L: Serialize> Serialize for Scenario<L> {
     /// The resolved scenario in the file's schema and order: the run-level sections, the law's
     /// tables after `[timing]`, then `[[fault]]`, `[expect]`, `[record]` and `[claims]`.
@@ -348,5 +332,21 @@ impl<L: Serialize> Serialize for Scenario<L> {
             map.serialize_entry("claims", &self.claims)?;
         }
         map.end()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::one_row_per_line;
+
+    #[test]
+    fn lists_of_numeric_rows_get_one_row_per_line_and_nothing_else_changes() {
+        let text = "adjacency = [[0.0, 1.5], [2.0, 0.0]]\nname = \"a = [[1]]\"\nx = [1.0, 2.0]\n";
+        assert_eq!(
+            one_row_per_line(text),
+            "adjacency = [\n  [0.0, 1.5],\n  [2.0, 0.0],\n]\nname = \"a = [[1]]\"\nx = [1.0, 2.0]\n"
+        );
+        let parsed: toml::Table = toml::from_str(&one_row_per_line(text)).unwrap();
+        assert_eq!(parsed, toml::from_str::<toml::Table>(text).unwrap());
     }
 }

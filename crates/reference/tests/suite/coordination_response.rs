@@ -1,22 +1,23 @@
 //! Sec. 4.2.3's illustrative example (Fig. 4.4) through the shipped
 //! `scenarios/coordination-response.toml`: each agent one instantiation with its own Γ_Gi,
 //! K_G = I, K_S = D_S = 0. The run is checked against the closed form of
-//! r̃̈ + Γ r̃̇ + r̃ = 0, and the claims (`reference::claims::instantiations`) give the verdicts the
+//! r̃̈ + Γ r̃̇ + r̃ = 0, and the claims (`laws::virtual_structure`) give the verdicts the
 //! file states, over at least three Γ_G, and turn when the responses are reordered.
 
-use scenario::{Agents, ConsensusLaw};
+use laws::virtual_structure::VirtualStructure;
 
-use crate::spacecraft_support::{Run, parse, run, run_file};
+use crate::spacecraft_support::{Run, parse, run, run_file, view};
 
-fn law(run: &Run) -> &scenario::VirtualStructure {
-    let Agents::Consensus {
-        law: ConsensusLaw::VirtualStructure(v),
-        ..
-    } = &run.scenario.agents
-    else {
+fn law(run: &Run) -> &VirtualStructure {
+    let laws::AnyLaw::VirtualStructure(v) = &run.scenario.law else {
         panic!("a [virtual_structure] scenario")
     };
-    v
+    &v.virtual_structure
+}
+
+/// The claims the law checks on `run`.
+fn claims(run: &Run) -> Vec<rundata::Claim> {
+    run.scenario.law.spec().report(&view(run)).claims
 }
 
 /// r̃(t) of r̃̈ + γ r̃̇ + k r̃ = 0 from r̃(0) = 1 at rest.
@@ -38,14 +39,15 @@ fn exact(gamma: f64, k: f64, t: f64) -> f64 {
 fn every_instantiation_follows_the_damped_oscillator_of_its_gamma() {
     let r = run_file("coordination-response.toml");
     let v = law(&r);
-    assert!(v.goal_damping.len() >= 3);
+    let gammas: Vec<f64> = v.goal_damping().collect();
+    assert!(gammas.len() >= 3);
     for s in &r.out.samples {
         let i = s.agent.index();
-        let want = v.initial_errors[i] * exact(v.goal_damping[i], v.goal_stiffness, s.time);
+        let want = v.initial_error(i) * exact(gammas[i], v.goal_stiffness.get(), s.time);
         assert!(
             (s.xi[0] - want).abs() < 1e-6,
             "Γ = {} at {} s: {} vs {want}",
-            v.goal_damping[i],
+            gammas[i],
             s.time,
             s.xi[0]
         );
@@ -55,19 +57,19 @@ fn every_instantiation_follows_the_damped_oscillator_of_its_gamma() {
 #[test]
 fn the_file_gives_the_verdicts_its_claims_section_states() {
     let r = run_file("coordination-response.toml");
-    let claims = reference::claims::evaluate(&r.scenario, &r.out.samples, &r.out.events)
-        .expect("no derived runs");
+    let claims = claims(&r);
     assert_eq!(claims.len(), 3);
     for c in &claims {
         assert!(c.holds && c.as_expected(), "{}: {:?}", c.id, c.numbers);
     }
 }
 
-/// Three overdamped instantiations, Γ_G listed as `gammas`.
+/// Three overdamped instantiations, Γ_G listed as `gammas`, checking the "slower" claim.
 fn overdamped(gammas: [f64; 3]) -> Run {
     let text = format!(
         "name = \"o\"\n[run]\ndt = 0.01\nduration = 30.0\n[topology]\nagents = 3\nedges = []\n\
-         [virtual_structure]\ngoal_damping = {gammas:?}\nsync_stiffness = 0.0\nsync_damping = 0.0\n"
+         [virtual_structure]\ngoal_damping = {gammas:?}\nsync_stiffness = 0.0\nsync_damping = 0.0\n\
+         [claims]\nheld = [\"fig-4.4-larger-gamma-slower\"]\n"
     );
     run(parse(&text, "o.toml"))
 }
@@ -76,13 +78,13 @@ fn overdamped(gammas: [f64; 3]) -> Run {
 fn the_slower_claim_fails_when_the_responses_are_attributed_to_the_wrong_gamma() {
     let honest = overdamped([2.0, 4.0, 10.0]);
     let reversed = overdamped([10.0, 4.0, 2.0]);
+    // The claim of `s`'s labels on the samples of `from`.
     let evaluate = |s: &laws::Scenario, from: &Run| {
-        let mut s = s.clone();
-        s.claims = vec![scenario::ClaimCheck {
-            id: scenario::ClaimId::Fig44LargerGammaSlower,
-            held: true,
-        }];
-        reference::claims::evaluate(&s, &from.out.samples, &from.out.events).expect("evaluates")
+        let view = laws::RunView {
+            scenario: s,
+            ..view(from)
+        };
+        s.law.spec().report(&view).claims
     };
     assert!(evaluate(&honest.scenario, &honest)[0].holds);
     // The reversed run's samples read with the honest run's labels: Γ = 2 now names the

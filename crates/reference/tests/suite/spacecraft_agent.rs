@@ -3,8 +3,8 @@
 use control::formation::{SpacecraftAgent, SpacecraftSetup, integrate_xi, received_xi};
 use control::spacecraft::{self, SpacecraftControl};
 use control::virtual_structure::{self, CoordinationVector};
+use laws::formation::Resolved as Formation;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use scenario::Formation;
 
 const NO_CONTROL: SpacecraftControl = SpacecraftControl {
     force: Vector3::new(0.0, 0.0, 0.0),
@@ -15,9 +15,9 @@ mod tests {
     use super::*;
 
     fn formation() -> Formation {
-        let text = include_str!("../../../scenario/tests/fixtures/valid/formation-full.toml");
+        let text = include_str!("../../../laws/tests/fixtures/valid/formation-full.toml");
         let s = laws::Scenario::from_toml_str(text, "formation-full.toml").unwrap();
-        s.agents.formation().unwrap().clone()
+        laws::formation::of(&s).unwrap().resolved().clone()
     }
 
     /// Spacecraft `i` of `f` at t = 0, plant step `dt`, control period `period_ticks` ticks.

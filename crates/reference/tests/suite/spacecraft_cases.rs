@@ -1,7 +1,7 @@
 //! Sec. 4.2.4 on the reference, through the shipped case files: the claims the text makes about
 //! Figs. 4.6–4.9 for case 1 (no saturation, no formation feedback), case 2 (saturation, no
 //! feedback), case 3 (saturation and feedback) and case 4 (feedback, no saturation). The same
-//! claims are data (`reference::claims`, listed in each case file's `[claims]`, reported in
+//! claims are data (`laws::formation`'s claims, listed in each case file's `[claims]`, reported in
 //! `summary.json`); the tests below assert them from the samples directly, and that the data
 //! gives every file's stated verdict.
 
@@ -47,7 +47,7 @@ fn the_case_files_differ_only_in_saturation_and_formation_feedback() {
     let runs = cases();
     let expected = [(false, false), (true, false), (true, true), (false, true)];
     for (r, (saturated, feedback)) in runs.iter().zip(expected) {
-        let f = r.scenario.agents.formation().unwrap();
+        let f = laws::formation::of(&r.scenario).unwrap().resolved();
         assert_eq!(
             (f.is_saturated(), f.has_formation_feedback()),
             (saturated, feedback),
@@ -66,23 +66,26 @@ fn the_case_files_differ_only_in_saturation_and_formation_feedback() {
                 && v.torque_limit.unwrap().x == 0.0003));
         }
     }
-    let mut base = runs[0].scenario.clone();
+    // Without their limits and their formation feedback, every case resolves to case 1.
+    let normal = |s: &laws::Scenario| {
+        let mut f = laws::formation::of(s).unwrap().clone();
+        f.remove_limits();
+        f.set_formation_feedback(nalgebra::Matrix3::zeros());
+        (
+            f.resolved().clone(),
+            s.topology.clone(),
+            s.timing.clone(),
+            s.run.clone(),
+        )
+    };
+    let base = normal(&runs[0].scenario);
     for r in &runs[1..] {
-        let mut other = r.scenario.clone();
-        let (scenario::Agents::Formation(fb), scenario::Agents::Formation(fo)) =
-            (&mut base.agents, &mut other.agents)
-        else {
-            panic!("formations")
-        };
-        fo.vehicles = fb.vehicles.clone();
-        fo.gains.formation_feedback = fb.gains.formation_feedback;
-        other.name = base.name.clone();
-        other.description = base.description.clone();
-        // Each case lists the claims it can check (the comparisons need case 3).
-        other.claims = base.claims.clone();
-        assert_eq!(other, base, "{} differs elsewhere", r.scenario.name);
+        assert!(
+            normal(&r.scenario) == base,
+            "{} differs elsewhere",
+            r.scenario.name
+        );
     }
-    base.name.clear();
 }
 
 #[test]
@@ -265,7 +268,7 @@ fn case_4_differs_little_from_case_1() {
 fn controls_decay_to_zero_and_never_exceed_their_limits() {
     // Fig. 4.9: "both the control force and control torque approach zero asymptotically".
     for r in cases() {
-        let f = r.scenario.agents.formation().unwrap();
+        let f = laws::formation::of(&r.scenario).unwrap().resolved();
         for i in 0..9 {
             let c = controls(r, i);
             let last = c.last().unwrap().1;
@@ -340,9 +343,13 @@ fn tau_z_of_spacecraft_1_saturates_early_in_case_2_and_less_with_feedback() {
 #[test]
 fn every_case_file_gives_the_verdicts_its_claims_section_states() {
     for r in cases() {
-        let claims = reference::claims::evaluate(&r.scenario, &r.out.samples, &r.out.events)
-            .expect("the derived cases run");
-        assert_eq!(claims.len(), r.scenario.claims.len(), "{}", r.scenario.name);
+        let claims = laws::formation::claims(&view(r));
+        assert_eq!(
+            claims.len(),
+            r.scenario.claims.checks().len(),
+            "{}",
+            r.scenario.name
+        );
         for c in &claims {
             assert!(
                 c.as_expected(),
@@ -357,8 +364,7 @@ fn every_case_file_gives_the_verdicts_its_claims_section_states() {
     // Fig. 4.8's attitude claim, not held, with its numbers: ∫‖q1 − q4‖dt 1.14 / 62.2 / 6.97 and
     // ∫‖q4 − q7‖dt 1.23 / 1.93 / 4.14 for cases 1 / 2 / 3.
     let c3 = &cases()[2];
-    let claims = reference::claims::evaluate(&c3.scenario, &c3.out.samples, &c3.out.events)
-        .expect("the derived cases run");
+    let claims = laws::formation::claims(&view(c3));
     let attitude = claims
         .iter()
         .find(|c| c.id == "fig-4.8-case-3-relative-attitude-smallest")
@@ -391,10 +397,10 @@ fn every_case_file_gives_the_verdicts_its_claims_section_states() {
 /// `run` with K_F replaced by `k_f` I.
 fn with_feedback(run: &Run, k_f: f64) -> Run {
     let mut s = run.scenario.clone();
-    if let scenario::Agents::Formation(f) = &mut s.agents {
-        f.gains.formation_feedback = nalgebra::Matrix3::identity() * k_f;
+    if let laws::AnyLaw::Formation(f) = &mut s.law {
+        f.set_formation_feedback(nalgebra::Matrix3::identity() * k_f);
     }
-    s.claims.clear();
+    s.claims = scenario::Claims::default();
     crate::spacecraft_support::run(s)
 }
 

@@ -32,7 +32,7 @@ fn synchronous(file: &str) -> Run {
 
 /// V of (4.12) at every tick.
 fn v_series(run: &Run) -> Vec<(u64, f64)> {
-    let f = run.scenario.agents.formation().unwrap();
+    let f = laws::formation::of(&run.scenario).unwrap().resolved();
     let graph = &run.scenario.topology.graphs()[0];
     let n = f.agents();
     let lists: Vec<Vec<(usize, f64)>> = (0..n)
@@ -69,7 +69,7 @@ fn v_series(run: &Run) -> Vec<(u64, f64)> {
 
 fn assert_non_increasing(file: &str) {
     let r = synchronous(file);
-    let f = r.scenario.agents.formation().unwrap();
+    let f = laws::formation::of(&r.scenario).unwrap().resolved();
     assert!(!f.is_saturated(), "{file} must be unsaturated");
     let v = v_series(&r);
     let mut worst: f64 = f64::NEG_INFINITY;

@@ -23,16 +23,15 @@ fn every_spacecraft_scenario_meets_its_own_expectations() {
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
     for (file, r) in files.iter().zip(&runs) {
-        let f = r.scenario.agents.formation().unwrap();
-        let e = f.expect;
+        let e = &r.scenario.expect;
         let completed = r.outcome.patterns_completed;
         assert!(
-            completed >= e.patterns_completed.unwrap(),
+            completed >= e.patterns_completed().unwrap(),
             "{file}: {completed} patterns"
         );
         let coordination = coordination(r).last().unwrap().1;
         assert!(
-            coordination <= e.coordination_within.unwrap(),
+            coordination <= e.coordination_within().unwrap(),
             "{file}: {coordination:e}"
         );
         let last_tick = r.outcome.ticks;
@@ -44,12 +43,20 @@ fn every_spacecraft_scenario_meets_its_own_expectations() {
                 .map(|s| s.vehicle.as_ref().unwrap().tracking_error),
         );
         assert!(
-            tracking <= e.tracking_within.unwrap(),
+            tracking <= e.tracking_within().unwrap(),
             "{file}: {tracking:e}"
         );
         // every pattern that came into force was completed, in order, once
         let spans = &r.outcome.patterns;
-        assert_eq!(spans.len(), f.patterns.len(), "{file}");
+        assert_eq!(
+            spans.len(),
+            laws::formation::of(&r.scenario)
+                .unwrap()
+                .resolved()
+                .patterns
+                .len(),
+            "{file}"
+        );
         for (k, span) in spans.iter().enumerate() {
             assert_eq!(span.index, k);
             assert!(

@@ -8,9 +8,9 @@ use control::attitude::aligned_distance;
 use control::formation::average_coordination_error;
 use control::spacecraft::SpacecraftState;
 use control::virtual_structure::CoordinationVector;
+use laws::Scenario;
 use reference::{AgentsOutcome, simulate_agents};
 use rundata::{Collect, Sample};
-use laws::Scenario;
 
 /// Reads `scenarios/<file>`.
 pub fn text(file: &str) -> String {
@@ -44,6 +44,18 @@ pub fn run(scenario: Scenario) -> Run {
 
 pub fn run_file(file: &str) -> Run {
     run(parse(&text(file), file))
+}
+
+/// The run as its law sees it for its part of the run folder (every agent alive at the end:
+/// the shipped formations have no faults).
+pub fn view(run: &Run) -> laws::RunView<'_> {
+    laws::RunView {
+        scenario: &run.scenario,
+        samples: &run.out.samples,
+        events: &run.out.events,
+        alive: &run.outcome.alive,
+        simulate: &reference::collect,
+    }
 }
 
 /// Samples grouped by tick, agents in order.

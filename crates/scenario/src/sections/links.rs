@@ -174,7 +174,7 @@ impl Links {
                     ),
                 ));
             }
-            let o: &mut LinkOverride = &mut **o;
+            let o: &mut LinkOverride = o;
             if let Some(d) = &o.delay {
                 check_delay(d, src)?;
             }
