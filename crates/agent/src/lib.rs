@@ -1,5 +1,5 @@
 //! The agent process runtime (`flotilla agent`): one agent of the run, its law
-//! (`control::law::Law`, built by `rules::build_law`) on the stepped or the wall clock, talking
+//! (`control::law::Law`, built by `laws::build_law`) on the stepped or the wall clock, talking
 //! to its neighbours over a [`transport::Transport`].
 //!
 //! - [`mailbox`]: what arrived from in-neighbours, by sender and stamp (the `rules::Inbox` of
