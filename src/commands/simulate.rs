@@ -19,7 +19,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     // The folder first, so that an occupied or unwritable one is said before the run.
     let folder = match record::RunFolder::create(&dir) {
         Ok(folder) => folder,
-        Err(e @ record::RecordError::NotEmpty(_)) => return Err(Failure::Usage(e.into())),
+        Err(e) if e.is_usage() => return Err(Failure::Usage(e.into())),
         Err(e) => return Err(Failure::Runtime(e.into())),
     };
     let started = Instant::now();

@@ -5,7 +5,8 @@
 //! - a **stdin pipe** whose write end the launcher holds for the child's whole life; with
 //!   `--exit-with-parent` the child exits when it reads end-of-file, so even a SIGKILLed
 //!   launcher leaves nothing behind (docs/PROTOCOL.md §8);
-//! - its stdout and stderr in `<run>/logs/<name>.log`;
+//! - its stdout and stderr in `<run>/logs/<name>.log`, created through the run folder's handle
+//!   (`record::FolderDir`);
 //! - its **own process group**, so that a Ctrl-C at the terminal reaches only the launcher,
 //!   which then stops the children itself (a child dying of the terminal's SIGINT would look
 //!   like a crash);
@@ -16,7 +17,6 @@
 //! one channel. `<run>/logs/pids.json` lists the launcher's and every child's PID (rewritten
 //! after each spawn, on a thread of its own), so that tests can check that no process is left.
 
-use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{ExitStatus, Stdio};
 use std::time::{Duration, Instant};
@@ -26,6 +26,7 @@ use tokio::process::{ChildStdin, Command};
 use tokio::sync::{mpsc, oneshot};
 
 use crate::error::LaunchError;
+use record::{Access, FolderDir};
 use wire::AgentId;
 
 /// A child still running this long after its SIGKILL has its threads logged
@@ -125,6 +126,19 @@ impl ChildExit {
     }
 }
 
+/// Whether process `pid` exists and is not a zombie, from `/proc/<pid>/stat` (true where
+/// there is no `/proc` to ask).
+fn process_exists(pid: u32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        // The state follows the command name, which is in parentheses.
+        Ok(stat) => !stat
+            .rsplit(')')
+            .next()
+            .is_some_and(|rest| matches!(rest.trim_start().chars().next(), Some('Z' | 'X'))),
+        Err(_) => !Path::new("/proc/self/stat").exists(),
+    }
+}
+
 fn describe(status: ExitStatus) -> String {
     #[cfg(unix)]
     {
@@ -164,15 +178,15 @@ impl Entry {
 /// Every child of a launch. Kills the ones still running when dropped.
 pub struct Children {
     program: PathBuf,
-    log_dir: PathBuf,
+    logs: FolderDir,
     entries: Vec<Entry>,
     exits_tx: mpsc::UnboundedSender<ChildExit>,
     exits_rx: mpsc::UnboundedReceiver<ChildExit>,
     pid_file: PidFileWriter,
 }
 
-/// Replaces `<logs>/pids.json` on a thread of its own, atomically (a temporary file renamed
-/// over it) and in order, the newest text last. Not on the launcher's loop: replacing a file
+/// Replaces `<logs>/pids.json` on a thread of its own, atomically (a temporary file created
+/// exclusively, renamed over it: [`FolderDir::replace`]) and in order, the newest text last. Not on the launcher's loop: replacing a file
 /// frees the old one's blocks, which on a filesystem mounted with `discard` waits for the disk
 /// (ext4 here: about a millisecond, over 100 ms on a loaded host), at every spawn.
 struct PidFileWriter {
@@ -181,21 +195,18 @@ struct PidFileWriter {
 }
 
 impl PidFileWriter {
-    fn start(path: PathBuf) -> std::io::Result<Self> {
+    fn start(logs: FolderDir) -> std::io::Result<Self> {
         let (texts, received) = std::sync::mpsc::channel::<String>();
         let thread = std::thread::Builder::new()
             .name("pid-file".into())
             .spawn(move || {
-                let temporary = path.with_extension("json.tmp");
                 while let Ok(mut text) = received.recv() {
                     // Only the newest list matters.
                     while let Ok(newer) = received.try_recv() {
                         text = newer;
                     }
-                    if let Err(e) = std::fs::write(&temporary, text)
-                        .and_then(|()| std::fs::rename(&temporary, &path))
-                    {
-                        tracing::warn!("cannot write {}: {e}", path.display());
+                    if let Err(e) = logs.replace(PID_FILE, text.as_bytes()) {
+                        tracing::warn!("{e}");
                     }
                 }
             })?;
@@ -222,6 +233,9 @@ impl Drop for PidFileWriter {
     }
 }
 
+/// The file that lists the launcher's and every child's PID.
+const PID_FILE: &str = "pids.json";
+
 #[derive(Serialize)]
 struct PidFile<'a> {
     launcher: u32,
@@ -235,24 +249,17 @@ struct PidEntry<'a> {
 }
 
 impl Children {
-    /// No children yet; they will run `program` and log into `log_dir` (created if needed).
-    pub fn new(program: &Path, log_dir: &Path) -> Result<Self, LaunchError> {
-        std::fs::create_dir_all(log_dir).map_err(|source| LaunchError::Io {
-            action: "create the log folder",
-            path: log_dir.to_path_buf(),
+    /// No children yet; they will run `program` and log into `logs`.
+    pub fn new(program: &Path, logs: FolderDir) -> Result<Self, LaunchError> {
+        let (exits_tx, exits_rx) = mpsc::unbounded_channel();
+        let pid_file = PidFileWriter::start(logs.clone()).map_err(|source| LaunchError::Io {
+            action: "start the writer of",
+            path: logs.join(PID_FILE),
             source,
         })?;
-        let (exits_tx, exits_rx) = mpsc::unbounded_channel();
-        let pid_file_path = log_dir.join("pids.json");
-        let pid_file =
-            PidFileWriter::start(pid_file_path.clone()).map_err(|source| LaunchError::Io {
-                action: "start the writer of",
-                path: pid_file_path,
-                source,
-            })?;
         Ok(Self {
             program: program.to_path_buf(),
-            log_dir: log_dir.to_path_buf(),
+            logs,
             entries: Vec::new(),
             exits_tx,
             exits_rx,
@@ -262,7 +269,12 @@ impl Children {
 
     /// The log folder.
     pub fn log_dir(&self) -> &Path {
-        &self.log_dir
+        self.logs.path()
+    }
+
+    /// The log folder's handle (resume files go there too).
+    pub fn logs(&self) -> &FolderDir {
+        &self.logs
     }
 
     /// The log file of `role`'s current (latest) life.
@@ -272,7 +284,7 @@ impl Children {
             .rev()
             .find(|e| e.role == role)
             .map_or_else(
-                || self.log_dir.join(format!("{}.log", role.name())),
+                || self.logs.join(&format!("{}.log", role.name())),
                 |e| e.log.clone(),
             )
     }
@@ -292,14 +304,14 @@ impl Children {
     pub fn spawn(&mut self, role: Role, args: &[String]) -> Result<u32, LaunchError> {
         let life = self.entries.iter().filter(|e| e.role == role).count() as u32 + 1;
         let name = Self::life_name(role, life);
-        let log = self.log_dir.join(format!("{name}.log"));
-        let io = |action, source| LaunchError::Io {
-            action,
+        let log_name = format!("{name}.log");
+        let log = self.logs.join(&log_name);
+        let stdout = self.logs.create(&log_name, Access::Shared)?;
+        let stderr = stdout.try_clone().map_err(|source| LaunchError::Io {
+            action: "open the log file",
             path: log.clone(),
             source,
-        };
-        let stdout = File::create(&log).map_err(|e| io("create the log file", e))?;
-        let stderr = stdout.try_clone().map_err(|e| io("open the log file", e))?;
+        })?;
         let mut command = Command::new(&self.program);
         command
             .args(args)
@@ -420,6 +432,17 @@ impl Children {
         self.entries.iter().any(|e| e.role == role && e.running)
     }
 
+    /// Whether `role`'s current life still runs as far as the kernel tells: its exit not
+    /// reported yet, and its process neither gone nor a zombie. A process that died has closed
+    /// its links before its exit is reaped; a frozen one (SIGSTOP) still runs.
+    pub fn process_runs(&self, role: Role) -> bool {
+        self.entries
+            .iter()
+            .rev()
+            .find(|e| e.role == role)
+            .is_some_and(|e| e.running && e.pid.is_none_or(process_exists))
+    }
+
     /// Names of the children still running.
     pub fn running(&self) -> Vec<String> {
         self.entries
@@ -522,32 +545,29 @@ impl Drop for Children {
 mod tests {
     use super::*;
 
-    /// A folder for the children's logs, removed at the end of the test.
-    fn temp_dir(name: &str) -> tempfile::TempDir {
-        tempfile::Builder::new()
+    /// A folder for the children's logs, removed at the end of the test, and its handle.
+    fn temp_dir(name: &str) -> (tempfile::TempDir, FolderDir) {
+        let temp = tempfile::Builder::new()
             .prefix(&format!("flotilla-launch-children-{name}-"))
             .tempdir()
-            .expect("temp dir")
+            .expect("temp dir");
+        let run = record::RunFolder::create(&temp.path().join("run")).expect("run folder");
+        let logs = run.dir().folder("logs", Access::Shared).expect("logs");
+        (temp, logs)
     }
 
     fn alive(pid: u32) -> bool {
         // A reaped process has no /proc entry; a zombie counts as gone.
-        match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
-            Ok(stat) => !stat
-                .rsplit(')')
-                .next()
-                .is_some_and(|rest| rest.trim_start().starts_with('Z')),
-            Err(_) => false,
-        }
+        process_exists(pid)
     }
 
     const GUARD: Duration = Duration::from_secs(20);
 
     #[tokio::test(flavor = "multi_thread")]
     async fn output_goes_to_the_log_and_the_exit_is_reported() {
-        let temp = temp_dir("log");
-        let dir = temp.path();
-        let mut children = Children::new(Path::new("/bin/sh"), dir).expect("children");
+        let (_temp, logs) = temp_dir("log");
+        let dir = logs.path().to_path_buf();
+        let mut children = Children::new(Path::new("/bin/sh"), logs).expect("children");
         children
             .spawn(
                 Role::Agent(AgentId::from_index(0)),
@@ -574,9 +594,9 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn kill_is_expected_and_lives_get_their_own_logs() {
-        let temp = temp_dir("kill");
-        let dir = temp.path();
-        let mut children = Children::new(Path::new("/bin/sh"), dir).expect("children");
+        let (_temp, logs) = temp_dir("kill");
+        let dir = logs.path().to_path_buf();
+        let mut children = Children::new(Path::new("/bin/sh"), logs).expect("children");
         let first = children
             .spawn(Role::Supervisor, &["-c".into(), "sleep 60".into()])
             .expect("spawn");
@@ -609,9 +629,8 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn closing_stdin_and_dropping_kill_every_child() {
-        let temp = temp_dir("drop");
-        let dir = temp.path();
-        let mut children = Children::new(Path::new("/bin/sh"), dir).expect("children");
+        let (_temp, logs) = temp_dir("drop");
+        let mut children = Children::new(Path::new("/bin/sh"), logs).expect("children");
         // `cat` ends at end-of-file on stdin: what `--exit-with-parent` does.
         let reader = children
             .spawn(

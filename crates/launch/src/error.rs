@@ -91,6 +91,26 @@ pub enum LaunchError {
     /// The embedded router could not be started.
     #[error("cannot start the embedded Zenoh router")]
     Router(#[source] TransportError),
+    /// The embedded router of a plain run could not listen on its Unix socket. Nothing falls
+    /// back to TCP: the socket's private folder is what keeps other users out.
+    #[error(
+        "cannot listen on the run's Unix socket {path}: {reason}; nothing else is tried (a plain run is private to you only through that socket); give --listen tcp/127.0.0.1:0 to use TCP loopback, open to every local user"
+    )]
+    Socket {
+        /// The socket's path, or the folder that could not be made for it.
+        path: PathBuf,
+        /// Why not.
+        reason: String,
+    },
+    /// The launcher's link to the router given with `--router` closed: the router stopped or
+    /// its host went away, and the run cannot go on.
+    #[error(
+        "lost the router at {endpoints}: the launcher's link to it closed (was the router stopped?)"
+    )]
+    RouterLost {
+        /// The router's endpoints.
+        endpoints: String,
+    },
     /// The launcher's own session failed (subscribing, publishing a command …).
     #[error("the launcher's Zenoh session failed")]
     Transport(#[from] TransportError),
@@ -212,14 +232,25 @@ pub enum LaunchError {
     /// The signal handlers could not be installed.
     #[error("cannot install the SIGINT/SIGTERM handlers")]
     Signals(#[source] std::io::Error),
-    /// The launcher received SIGINT or SIGTERM; every child was stopped and the run folder
-    /// written from what had arrived.
+    /// The launcher received SIGINT, SIGTERM or SIGHUP; every child was stopped and the run
+    /// folder written from what had arrived.
     #[error(
         "interrupted by {signal}: every child process was stopped; the run up to there is in {folder} (summary.json says \"complete\": false)"
     )]
     Interrupted {
-        /// "SIGINT" or "SIGTERM".
+        /// "SIGINT", "SIGTERM" or "SIGHUP".
         signal: &'static str,
+        /// The run folder, written up to the last tick recorded.
+        folder: PathBuf,
+    },
+    /// Something stopped the run before its end (a watchdog, the router gone, a child's
+    /// crash …); every child was stopped and the run folder written from what had arrived.
+    #[error(
+        "{reason}; every child process was stopped and the run up to there is in {folder} (summary.json says \"complete\": false)"
+    )]
+    Incomplete {
+        /// What stopped it, with its causes.
+        reason: String,
         /// The run folder, written up to the last tick recorded.
         folder: PathBuf,
     },
@@ -228,8 +259,11 @@ pub enum LaunchError {
 impl LaunchError {
     /// Whether the error is the user's input (exit code 2) rather than a runtime failure
     /// (exit code 3): a `[study]` scenario, a bad `--router` endpoint or `--zenoh-config`
-    /// file, or a run folder that already holds another run.
+    /// file, or a run folder that cannot be one (docs/RUN-FOLDER.md).
     pub fn is_usage(&self) -> bool {
+        if let LaunchError::Folder(e) = self {
+            return e.is_usage();
+        }
         matches!(
             self,
             LaunchError::Study { .. }
@@ -240,9 +274,24 @@ impl LaunchError {
                 | LaunchError::ExternalFault { .. }
                 | LaunchError::SecurityOptions(_)
                 | LaunchError::Certificates(transport::tls::TlsError::Missing { .. })
-                | LaunchError::Folder(record::RecordError::NotEmpty(_))
                 | LaunchError::Live(_)
                 | LaunchError::DoesNotFit(_)
         )
     }
+}
+
+/// An error with its causes, on one line (each cause once): what `summary.json` gives as the
+/// reason a run stopped.
+pub(crate) fn error_text(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        let cause_text = cause.to_string();
+        if !text.contains(&cause_text) {
+            text.push_str(": ");
+            text.push_str(&cause_text);
+        }
+        source = cause.source();
+    }
+    text
 }

@@ -291,19 +291,13 @@ impl Orchestrator<'_> {
             },
             None => return Err(LaunchError::NothingToResume { agent: id }),
         };
-        let path = self
-            .children
-            .log_dir()
-            .join(format!("agent-{id}-resume-{tick}.json"));
+        let name = format!("agent-{id}-resume-{tick}.json");
         let text = serde_json::to_string_pretty(&resume).map_err(|e| LaunchError::Serialise {
             what: "a resume file",
             reason: e.to_string(),
         })?;
-        std::fs::write(&path, text + "\n").map_err(|source| LaunchError::Io {
-            action: "write",
-            path: path.clone(),
-            source,
-        })?;
-        Ok(path)
+        let logs = self.children.logs();
+        logs.write_new(&name, (text + "\n").as_bytes(), record::Access::Shared)?;
+        Ok(logs.join(&name))
     }
 }

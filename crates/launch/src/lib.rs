@@ -48,13 +48,16 @@ pub mod timeline;
 pub mod watch;
 
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use record::{RunData, RunEnd, RunFolder, Summary, Timings};
+use reference::{Detection, Event};
 use scenario::{Agents, Mode, SatisficingStudy, Scenario, StudyKind};
 use wire::Counters;
 
 pub use error::LaunchError;
+use error::error_text;
 pub use external::{DEFAULT_EXTERNAL_TIMEOUT, ExternalHook, ExternalPlan, parse_agent_ids};
 pub use orchestrate::EXIT_GRACE;
 pub use progress::ProgressMode;
@@ -234,6 +237,21 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     if let Some(refused) = resources::Limits::of_this_machine(needs.descriptors()).refuse(needs) {
         return Err(LaunchError::DoesNotFit(refused));
     }
+    let run_id = match &options.run_id {
+        Some(id) => id.clone(),
+        None => new_run_id(&options.scenario.name)?,
+    };
+    // The live view before the folder: an address in use is the user's to fix.
+    let live_view = match options.live {
+        Some(addr) => {
+            let view = live::LiveView::start(addr, run_id.as_str()).await?;
+            if let Some(hook) = &options.on_live {
+                (hook.0)(std::net::SocketAddr::new(addr.ip(), view.port()));
+            }
+            Some(view)
+        }
+        None => None,
+    };
     let folder = RunFolder::create(&options.run_folder)?;
     let scenario_file =
         std::path::absolute(folder.path().join("scenario.toml")).map_err(|source| {
@@ -243,88 +261,71 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
                 source,
             }
         })?;
-    let scenario = write_resolved_scenario(&options.scenario, &scenario_file)?;
-    let run_id = match &options.run_id {
-        Some(id) => id.clone(),
-        None => new_run_id(&scenario.name)?,
-    };
+    let scenario = write_resolved_scenario(&folder, &options.scenario, &scenario_file)?;
     tracing::info!(
         "launching {} ({}) as run {run_id} into {}",
         scenario.name,
         options.scenario_path.display(),
         folder.path().display()
     );
-    let network = Network::open(
-        &options.routers,
-        &options.listen,
-        options.zenoh_config.as_deref(),
-        &options.security,
-        folder.path(),
+    // From here on, however the run ends, the folder is written from what was recorded.
+    let state = Arc::new(Mutex::new(RecordState::new(
+        run_id.clone(),
         scenario.topology.agents,
-        options.lease,
-    )
-    .await?;
-    let mut children = Children::new(&options.executable, &folder.path().join("logs"))?;
-    let recorder = Recorder::start(
-        network.transport(),
-        &run_id,
-        scenario.topology.agents,
-        scenario.record.states,
-    )?;
-    let state = recorder.shared();
+    )));
     let mut recording = folder.recording(&scenario)?;
-    recording.add_tap(Box::new(watch::WatchTap::declare(
-        network.transport(),
-        &run_id,
-    )?));
-    let live_view = match options.live {
-        Some(addr) => {
-            let view = live::LiveView::start(addr, run_id.as_str()).await?;
-            if let Some(hook) = &options.on_live {
-                (hook.0)(std::net::SocketAddr::new(addr.ip(), view.port()));
-            }
-            recording.add_tap(Box::new(view.tap()));
-            Some(view)
-        }
-        None => None,
-    };
+    if let Some(view) = &live_view {
+        recording.add_tap(Box::new(view.tap()));
+    }
     recorder::lock(&state).recording = record::Live::Writing(Box::new(recording));
     let progress = Progress::start(
         options.progress,
-        recorder.shared(),
+        Arc::clone(&state),
         scenario.run.ticks(),
         scenario.topology.agents,
     );
-    let settings = Settings {
-        scenario_file: scenario_file.clone(),
-        run_id: run_id.clone(),
-        zenoh_config: options.zenoh_config.clone(),
-        stall: options.stall_timeout,
-        external: options.external.clone(),
-        external_timeout: options.external_timeout,
-        on_external: options.on_external.clone(),
-        lease: options.lease,
+    let mut network = None;
+    let mut children = None;
+    let run = Run {
+        options: &options,
+        scenario: &scenario,
+        scenario_file: &scenario_file,
+        run_id: &run_id,
+        folder: &folder,
+        state: &state,
     };
-    let orchestrator = Orchestrator::new(&scenario, settings, &network, &mut children, recorder);
-    // The run to its end, or until a signal; either way the orchestrator's record of events is
-    // kept for the run folder.
-    let outcome = match orchestrator {
-        Err(e) => Err(e),
-        Ok(mut orchestrator) => {
-            let ended = tokio::select! {
-                reaped = orchestrator.run_to_the_end() => reaped.map(|problem| (RunEnd::Complete, problem)),
-                signal = signals.recv() => Ok((RunEnd::Interrupted { signal }, None)),
-            };
-            ended.map(|(end, problem)| {
-                let (events, detections) = orchestrator.record_of_events(end);
-                (end, events, detections, problem)
-            })
-        }
-    };
+    let ended = run
+        .processes(&mut network, &mut children, &mut signals)
+        .await;
     progress.finish().await;
-    children.kill_all(EXIT_GRACE).await;
-    network.close();
-    let (end, events, detections, exit_problem) = outcome?;
+    if let Some(children) = &mut children {
+        children.kill_all(EXIT_GRACE).await;
+    }
+    if let Some(network) = &mut network {
+        network.close();
+    }
+    drop(children);
+    let Ended {
+        end,
+        events,
+        detections,
+        problem: exit_problem,
+    } = ended;
+    let reason = match &end {
+        End::Failed(e) => {
+            let text = error_text(e);
+            tracing::error!("the run stopped before its end: {text}");
+            Some(text)
+        }
+        End::Complete | End::Interrupted(_) => None,
+    };
+    let end = match (&end, &reason) {
+        (End::Complete, _) => RunEnd::Complete,
+        (End::Interrupted(signal), _) => RunEnd::Interrupted { signal },
+        (End::Failed(_), reason) => RunEnd::Stopped {
+            reason: reason.as_deref().unwrap_or_default(),
+        },
+    };
     let mut state = recorder::lock(&state);
     for event in &events {
         state.recording.write(|r| r.event(event));
@@ -338,15 +339,17 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     };
     let lives = agent_timings(&state);
     // A wall run is compared with the reference, which runs its periods, offsets and delays in
-    // ticks (docs/PROTOCOL.md §9.6); an interrupted one is not (it would wait for the whole
-    // reference run after the signal).
+    // ticks (docs/PROTOCOL.md §9.6); one that did not reach its end is not (it would wait for
+    // the whole reference run after the end).
     let reference = match (scenario.run.mode, end) {
         (Mode::Wall, RunEnd::Complete) => {
             let mut collect = reference::Collect::default();
             reference::simulate(&scenario, &mut collect).map_err(LaunchError::Reference)?;
             Some(collect.samples)
         }
-        (Mode::Stepped, _) | (Mode::Wall, RunEnd::Interrupted { .. }) => None,
+        (Mode::Stepped, _) | (Mode::Wall, RunEnd::Interrupted { .. } | RunEnd::Stopped { .. }) => {
+            None
+        }
     };
     let timings = Timings::Launched {
         lives: &lives,
@@ -363,14 +366,13 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         reference: reference.as_deref(),
         end,
     };
-    recording
-        .finish(Some(&run))
-        .map_err(|e| LaunchError::Folder(e.into()))?;
+    // The run record goes into run.mcap first: the files below are what it recomputes.
+    let recorded = recording.finish(Some(&run));
     if let Some(view) = live_view {
         view.stop();
     }
-    // A launched study's folder is rebuilt from every tick's telemetry; an interrupted one
-    // keeps the telemetry as it arrived.
+    // A launched study's folder is rebuilt from every tick's telemetry; one that did not reach
+    // its end keeps the telemetry as it arrived.
     let summary = match (&spiral, end) {
         (Some(study), RunEnd::Complete) => {
             let spiral =
@@ -382,13 +384,25 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
             };
             record::studies::write_study(&folder, &run, &spiral.outcome)?
         }
-        (None, _) | (Some(_), RunEnd::Interrupted { .. }) => folder.write(&run)?,
+        (None, _) | (Some(_), RunEnd::Interrupted { .. } | RunEnd::Stopped { .. }) => {
+            folder.write(&run)?
+        }
     };
-    if let RunEnd::Interrupted { signal } = end {
-        return Err(LaunchError::Interrupted {
-            signal,
-            folder: folder.path().to_path_buf(),
-        });
+    recorded.map_err(|e| LaunchError::Folder(e.into()))?;
+    match end {
+        RunEnd::Complete => {}
+        RunEnd::Interrupted { signal } => {
+            return Err(LaunchError::Interrupted {
+                signal,
+                folder: folder.path().to_path_buf(),
+            });
+        }
+        RunEnd::Stopped { reason } => {
+            return Err(LaunchError::Incomplete {
+                reason: reason.to_owned(),
+                folder: folder.path().to_path_buf(),
+            });
+        }
     }
     if let Some(problem) = exit_problem {
         return Err(problem);
@@ -401,14 +415,145 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     })
 }
 
+/// How the part of a launch that runs processes ended.
+enum End {
+    /// The run reached its end.
+    Complete,
+    /// A signal stopped it.
+    Interrupted(&'static str),
+    /// Something else stopped it: a watchdog, the router gone, a child's crash …
+    Failed(LaunchError),
+}
+
+/// What the part of a launch that runs processes left: how it ended, the orchestrator's
+/// record of events, and a problem a child's exit after `Finish` showed (reported once the
+/// run folder is written).
+struct Ended {
+    end: End,
+    events: Vec<Event>,
+    detections: Vec<Detection>,
+    problem: Option<LaunchError>,
+}
+
+impl Ended {
+    /// Stopped by `error` before the orchestrator had recorded anything.
+    fn early(error: LaunchError) -> Self {
+        Self {
+            end: End::Failed(error),
+            events: Vec::new(),
+            detections: Vec::new(),
+            problem: None,
+        }
+    }
+}
+
+/// What the part of a launch that runs processes works with.
+struct Run<'a> {
+    options: &'a LaunchOptions,
+    scenario: &'a Scenario,
+    scenario_file: &'a Path,
+    run_id: &'a wire::keys::RunId,
+    folder: &'a RunFolder,
+    state: &'a Arc<Mutex<RecordState>>,
+}
+
+impl Run<'_> {
+    /// Opens the network, starts the recorder and the processes, and runs to the end, until
+    /// a signal, or until something fails; never returns an error, so that the launch writes
+    /// the run folder whatever happened. The network and the children are left in the slots
+    /// given, for the launch to stop.
+    async fn processes(
+        &self,
+        network: &mut Option<Network>,
+        children: &mut Option<Children>,
+        signals: &mut signals::Signals,
+    ) -> Ended {
+        let options = self.options;
+        let opened = Network::open(
+            &options.routers,
+            &options.listen,
+            options.zenoh_config.as_deref(),
+            &options.security,
+            self.folder,
+            self.scenario.topology.agents,
+            options.lease,
+        )
+        .await;
+        let network = match opened {
+            Ok(opened) => network.insert(opened),
+            Err(e) => return Ended::early(e),
+        };
+        match watch::WatchTap::declare(network.transport(), self.run_id) {
+            Ok(tap) => recorder::lock(self.state).recording.write(|r| {
+                r.add_tap(Box::new(tap));
+                Ok(())
+            }),
+            Err(e) => return Ended::early(e.into()),
+        }
+        let logs = match self.folder.dir().folder("logs", record::Access::Shared) {
+            Ok(logs) => logs,
+            Err(e) => return Ended::early(e.into()),
+        };
+        let children = match Children::new(&options.executable, logs) {
+            Ok(made) => children.insert(made),
+            Err(e) => return Ended::early(e),
+        };
+        let recorder = match Recorder::start(
+            network.transport(),
+            self.run_id,
+            Arc::clone(self.state),
+            self.scenario.record.states,
+        ) {
+            Ok(recorder) => recorder,
+            Err(e) => return Ended::early(e.into()),
+        };
+        let settings = Settings {
+            scenario_file: self.scenario_file.to_path_buf(),
+            run_id: self.run_id.clone(),
+            zenoh_config: options.zenoh_config.clone(),
+            stall: options.stall_timeout,
+            external: options.external.clone(),
+            external_timeout: options.external_timeout,
+            on_external: options.on_external.clone(),
+            lease: options.lease,
+        };
+        let mut orchestrator =
+            match Orchestrator::new(self.scenario, settings, network, children, recorder) {
+                Ok(orchestrator) => orchestrator,
+                Err(e) => return Ended::early(e),
+            };
+        // The run to its end, until a signal, or until it fails; in every case the
+        // orchestrator's record of events is kept for the run folder.
+        let (end, problem) = tokio::select! {
+            reaped = orchestrator.run_to_the_end() => match reaped {
+                Ok(problem) => (End::Complete, problem),
+                Err(e) => (End::Failed(e), None),
+            },
+            signal = signals.recv() => (End::Interrupted(signal), None),
+        };
+        let run_end = match &end {
+            End::Complete => RunEnd::Complete,
+            End::Interrupted(signal) => RunEnd::Interrupted { signal },
+            End::Failed(_) => RunEnd::Stopped { reason: "" },
+        };
+        let (events, detections) = orchestrator.record_of_events(run_end);
+        Ended {
+            end,
+            events,
+            detections,
+            problem,
+        }
+    }
+}
+
 /// Writes the resolved scenario and reads it back: that text is what every child parses.
-fn write_resolved_scenario(scenario: &Scenario, path: &Path) -> Result<Scenario, LaunchError> {
+fn write_resolved_scenario(
+    folder: &RunFolder,
+    scenario: &Scenario,
+    path: &Path,
+) -> Result<Scenario, LaunchError> {
     let text = scenario.to_resolved_toml();
-    std::fs::write(path, &text).map_err(|source| LaunchError::Io {
-        action: "write",
-        path: path.to_path_buf(),
-        source,
-    })?;
+    folder.write_scenario(&text)?;
     let read_back =
         Scenario::from_toml_str(&text, &path.display().to_string()).map_err(|source| {
             LaunchError::ResolvedScenario {

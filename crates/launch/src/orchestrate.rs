@@ -8,7 +8,10 @@
 //! and its log. A child **killed by a signal outside the fault schedule** (someone ran
 //! `kill -9` on it) is a fault injected by hand: the run goes on without it, as the agents do
 //! (docs/PROTOCOL.md §9.4, last point), with `kill` and `detection` events at the tick it
-//! was last seen — such a run is not reproducible.
+//! was last seen — such a run is not reproducible. An agent whose **token vanishes while its
+//! process still runs** (frozen by SIGSTOP past the lease, or cut off) is **lost**, and in
+//! wall mode rejoins when its token is back, as a partitioned agent does (docs/PROTOCOL.md
+//! §9.11, §9.12). The launcher's link to a `--router` closing ends the run.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -75,11 +78,27 @@ pub struct Orchestrator<'a> {
     external: Vec<AgentId>,
     external_timeout: Duration,
     on_external: Option<ExternalHook>,
-    /// Per external agent (by index): how many token losses have been handled.
+    /// Per agent (by index): how many token losses have been handled.
     losses_handled: Vec<u64>,
-    /// Per external agent (by index): lost and not back.
+    /// Per agent (by index): lost and not back.
     lost: Vec<bool>,
+    /// Per agent started here (by index): its token vanished while its process was not known to
+    /// have exited; when to look again whether it did ([`EXIT_REPORT_GRACE`]).
+    suspects: Vec<Option<Instant>>,
     lease: Option<Duration>,
+}
+
+/// How long after a local agent's token vanished its exit may still be on its way: a process
+/// that dies closes its links before it is reaped. Still running after this, it is lost (it is
+/// frozen or cut off), not dead.
+const EXIT_REPORT_GRACE: Duration = Duration::from_secs(1);
+
+/// What woke a wait of the orchestrator.
+enum Woke {
+    /// Something was recorded, a child exited (and was handled), or a check is due.
+    Changed,
+    /// The wait's deadline passed.
+    Deadline,
 }
 
 impl<'a> Orchestrator<'a> {
@@ -108,6 +127,7 @@ impl<'a> Orchestrator<'a> {
             command,
             losses_handled: vec![0; scenario.topology.agents],
             lost: vec![false; scenario.topology.agents],
+            suspects: vec![None; scenario.topology.agents],
             external: settings.external,
             external_timeout: settings.external_timeout,
             on_external: settings.on_external,
@@ -235,37 +255,62 @@ impl<'a> Orchestrator<'a> {
                 tracing::info!("every external agent is connected");
                 return Ok(());
             }
-            tokio::select! {
-                () = self.recorder.changed() => {}
-                exit = self.children.next_exit() => {
-                    self.on_exit(&exit, "waiting for the external agents")?;
-                }
-                () = tokio::time::sleep_until(deadline) => {
-                    return Err(LaunchError::ExternalMissing {
-                        missing: missing.join(", "),
-                        secs: self.external_timeout.as_secs(),
-                        endpoints: self.network.endpoints().join(", "),
-                    });
-                }
+            if let Woke::Deadline = self
+                .watch_until(deadline, "waiting for the external agents")
+                .await?
+            {
+                return Err(LaunchError::ExternalMissing {
+                    missing: missing.join(", "),
+                    secs: self.external_timeout.as_secs(),
+                    endpoints: self.network.endpoints().join(", "),
+                });
             }
         }
     }
 
-    /// External agents whose token vanished outside the fault schedule are lost (a partition,
-    /// or their host or process died: the launcher cannot tell); in wall mode, one whose token
-    /// comes back rejoins (docs/PROTOCOL.md §9.11). Both are events of the run. An agent that
-    /// had finished and delivered every telemetry record it announced is not lost: nothing of
-    /// the run depends on it any more (its link can still drop on a busy host while it waits for
-    /// `Finish`).
-    fn watch_external(&mut self) {
-        if self.external.is_empty() {
-            return;
+    /// Waits for the next thing that may change a wait's outcome: something recorded, a
+    /// child's exit (handled by [`Orchestrator::on_exit`]), a due check of a vanished token,
+    /// or `deadline`. Fails if a child crashed or the link to the router closed. Cancel-safe.
+    async fn watch_until(&mut self, deadline: Instant, what: &str) -> Result<Woke, LaunchError> {
+        let check = self.suspects.iter().flatten().min().copied();
+        tokio::select! {
+            () = self.recorder.changed() => Ok(Woke::Changed),
+            exit = self.children.next_exit() => {
+                self.on_exit(&exit, what)?;
+                Ok(Woke::Changed)
+            }
+            () = self.network.router_lost() => Err(LaunchError::RouterLost {
+                endpoints: self.network.endpoints().join(", "),
+            }),
+            () = sleep_until_if(check) => Ok(Woke::Changed),
+            () = tokio::time::sleep_until(deadline) => Ok(Woke::Deadline),
         }
+    }
+
+    /// What every wait does before it looks at the recorded state again: settle the detections
+    /// of kills by hand, and handle vanished and returned tokens.
+    fn look_around(&mut self) {
+        self.recorder.mark_seen();
+        self.settle_detections();
+        self.watch_losses();
+    }
+
+    /// Agents whose token vanished outside the fault schedule while their process runs are
+    /// lost: an external agent partitioned (or its host or process died: the launcher cannot
+    /// tell), a local one frozen (SIGSTOP) or cut off past the lease. In wall mode one whose
+    /// token comes back rejoins (docs/PROTOCOL.md §9.11, §9.12). Both are events of the run.
+    /// A local agent's vanished token is a loss only once its process is seen running
+    /// [`EXIT_REPORT_GRACE`] later: a killed one's exit comes by then and makes it a kill by
+    /// hand ([`Orchestrator::on_exit`]). An agent that had finished and delivered every
+    /// telemetry record it announced is not lost: nothing of the run depends on it any more
+    /// (its link can still drop on a busy host while it waits for `Finish`).
+    fn watch_losses(&mut self) {
+        let now = Instant::now();
         let mut events = Vec::new();
         {
             let mut state = self.recorder.lock();
             let started = state.started;
-            for &id in &self.external {
+            for id in AgentId::all(self.scenario.topology.agents) {
                 let i = id.index();
                 let Some(record) = state.agent(id) else {
                     continue;
@@ -276,19 +321,39 @@ impl<'a> Orchestrator<'a> {
                 let latest = record.life().latest_stamp.unwrap_or(0);
                 let delivered = record.life().delivered();
                 if losses > self.losses_handled[i] {
-                    self.losses_handled[i] = losses;
+                    let external = self.external.contains(&id);
+                    let role = Role::Agent(id);
                     if delivered {
+                        self.losses_handled[i] = losses;
+                        self.suspects[i] = None;
                         tracing::info!(
-                            "external agent {id}'s token vanished after it finished and delivered all its telemetry: not a loss"
+                            "agent {id}'s token vanished after it finished and delivered all its telemetry: not a loss"
                         );
-                    } else if state.roster.is_live(id) {
+                    } else if !state.roster.is_live(id) {
+                        // Killed by the schedule or by hand, or lost already.
+                        self.losses_handled[i] = losses;
+                        self.suspects[i] = None;
+                    } else if !external && self.suspects[i].is_none_or(|check| now < check) {
+                        self.suspects[i].get_or_insert(now + EXIT_REPORT_GRACE);
+                    } else if !external && !self.children.process_runs(role) {
+                        // Dead, its exit not handled yet: look again later.
+                        self.suspects[i] = Some(now + EXIT_REPORT_GRACE);
+                    } else {
+                        self.losses_handled[i] = losses;
+                        self.suspects[i] = None;
                         state.roster.set_live(id, false);
                         state.mark_interrupted(id);
                         self.lost[i] = true;
                         let tick = self.tick_of(lost_at, started, latest);
-                        tracing::warn!(
-                            "external agent {id}'s token vanished outside the fault schedule: it is lost (partitioned, or its process died)"
-                        );
+                        if external {
+                            tracing::warn!(
+                                "external agent {id}'s token vanished outside the fault schedule: it is lost (partitioned, or its process died)"
+                            );
+                        } else {
+                            tracing::warn!(
+                                "agent {id}'s token vanished outside the fault schedule while its process runs: it is lost (frozen or cut off past the lease)"
+                            );
+                        }
                         events.push((tick, EventKind::Lost { agent: id }));
                     }
                 }
@@ -296,7 +361,7 @@ impl<'a> Orchestrator<'a> {
                     self.lost[i] = false;
                     state.roster.set_live(id, true);
                     let tick = self.tick_of(returned_at, started, latest);
-                    tracing::info!("external agent {id}'s token is back: it rejoins the run");
+                    tracing::info!("agent {id}'s token is back: it rejoins the run");
                     events.push((tick, EventKind::Rejoin { agent: id }));
                 }
             }
@@ -348,9 +413,7 @@ impl<'a> Orchestrator<'a> {
         let mut fingerprint = None;
         let mut deadline = Instant::now() + self.stall;
         loop {
-            self.recorder.mark_seen();
-            self.settle_detections();
-            self.watch_external();
+            self.look_around();
             let detail = {
                 let mut state = self.recorder.lock();
                 if let Some(failure) = state.recording.take_failure() {
@@ -368,31 +431,28 @@ impl<'a> Orchestrator<'a> {
                     }
                 }
             };
-            tokio::select! {
-                () = self.recorder.changed() => {}
-                exit = self.children.next_exit() => self.on_exit(&exit, what)?,
-                () = tokio::time::sleep_until(deadline) => {
-                    return Err(LaunchError::Stalled {
-                        what: what.to_owned(),
-                        detail,
-                        secs: self.stall.as_secs(),
-                        logs: self.children.log_dir().to_path_buf(),
-                    });
-                }
+            if let Woke::Deadline = self.watch_until(deadline, what).await? {
+                return Err(LaunchError::Stalled {
+                    what: what.to_owned(),
+                    detail,
+                    secs: self.stall.as_secs(),
+                    logs: self.children.log_dir().to_path_buf(),
+                });
             }
         }
     }
 
-    /// Sleeps until `until`, failing if a child exits unexpectedly meanwhile.
+    /// Sleeps until `until`, failing if a child exits unexpectedly or the router is lost
+    /// meanwhile, and handling losses and returns as they come.
     pub(crate) async fn sleep_until(
         &mut self,
         until: Instant,
         what: &str,
     ) -> Result<(), LaunchError> {
         loop {
-            tokio::select! {
-                () = tokio::time::sleep_until(until) => return Ok(()),
-                exit = self.children.next_exit() => self.on_exit(&exit, what)?,
+            self.look_around();
+            if let Woke::Deadline = self.watch_until(until, what).await? {
+                return Ok(());
             }
         }
     }
@@ -554,9 +614,9 @@ impl<'a> Orchestrator<'a> {
     }
 
     /// The events of the run (pattern events from the supervisor's decisions among them; for
-    /// an interrupted run those up to the last tick recorded) and the detection times of its
-    /// kills.
-    pub fn record_of_events(&mut self, end: RunEnd) -> (Vec<Event>, Vec<Detection>) {
+    /// a run that did not reach its end those up to the last tick recorded) and the detection
+    /// times of its kills.
+    pub fn record_of_events(&mut self, end: RunEnd<'_>) -> (Vec<Event>, Vec<Detection>) {
         let (decisions, last) = {
             let state = self.recorder.lock();
             let last = state.samples.iter().map(|s| s.tick).max().unwrap_or(0);
@@ -565,7 +625,7 @@ impl<'a> Orchestrator<'a> {
         self.timeline.patterns(&decisions);
         let events = match end {
             RunEnd::Complete => self.timeline.events(),
-            RunEnd::Interrupted { .. } => self.timeline.events_up_to(last),
+            RunEnd::Interrupted { .. } | RunEnd::Stopped { .. } => self.timeline.events_up_to(last),
         };
         (events, self.timeline.detections().to_vec())
     }
@@ -622,6 +682,14 @@ impl<'a> Orchestrator<'a> {
             });
         }
         Ok(())
+    }
+}
+
+/// Sleeps until `at`, or for ever without one.
+async fn sleep_until_if(at: Option<Instant>) {
+    match at {
+        Some(at) => tokio::time::sleep_until(at).await,
+        None => std::future::pending().await,
     }
 }
 

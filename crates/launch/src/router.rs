@@ -1,15 +1,19 @@
 //! The launcher's place in the Zenoh star (docs/PROTOCOL.md §1): an embedded router on a Unix
-//! socket in the run folder (on `--listen` endpoints, or TLS on a free loopback port, if asked),
-//! or existing routers given with `--router`.
+//! socket in a folder only the caller may enter (on `--listen` endpoints, or TLS on a free
+//! loopback port, if asked), or existing routers given with `--router`.
 //!
 //! With the embedded router the launcher's recorder uses the router's own session (no second
 //! connection, and it sees every publication as the router forwards it). With `--router` the
-//! launcher connects as one more client. Every child connects, as a client, to
-//! [`Network::endpoints`].
+//! launcher connects as one more client, and watches that it stays connected
+//! ([`Network::router_lost`]). Every child connects, as a client, to [`Network::endpoints`].
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
 
-use transport::router::local_socket_endpoint;
+use record::{Access, FolderDir, RunFolder};
+use tokio::sync::watch;
+use tokio::task::JoinHandle;
+use transport::router::LOCAL_SOCKET_NAME;
 use transport::tls::{Identity, TlsDir, TlsError, make_certificates, secure_client_config};
 use transport::zenoh_transport::DEFAULT_CONNECT_TIMEOUT;
 use transport::{
@@ -18,23 +22,161 @@ use transport::{
 };
 
 use crate::Security;
-use crate::error::LaunchError;
+use crate::error::{LaunchError, error_text};
 
-/// The router the run uses and the launcher's session on it.
+/// The longest path a Unix socket address holds: `sun_path` is 108 bytes, the last a NUL.
+const MAX_SOCKET_PATH_BYTES: usize = 107;
+
+/// The folder of the run's socket, in the run folder.
+const SOCKET_FOLDER: &str = "zenoh";
+
+/// How often the launcher checks that it is still linked to a `--router`.
+const ROUTER_CHECK_PERIOD: Duration = Duration::from_millis(200);
+
+/// The run's processes and their router.
 pub struct Network {
     router: Option<Router>,
     endpoints: Vec<String>,
     transport: ZenohTransport,
     tls: Option<TlsDir>,
+    socket: Option<SocketFolder>,
+    link: Option<RouterLink>,
+}
+
+/// Where the embedded router's Unix socket lives: a folder only the caller may enter (mode
+/// 0700), `<run>/zenoh/` when its path fits a socket address, else a fresh folder of
+/// unpredictable name (`mkdtemp`) in the runtime or temporary folder. Removed at the end.
+enum SocketFolder {
+    /// `<run>/zenoh/`.
+    InRun { run: FolderDir, folder: PathBuf },
+    /// A temporary folder, removed when dropped.
+    Temporary(tempfile::TempDir),
+}
+
+impl SocketFolder {
+    /// Makes the socket's folder for `run`.
+    fn make(run: &RunFolder) -> Result<Self, LaunchError> {
+        let failed = |path: PathBuf, reason: String| LaunchError::Socket { path, reason };
+        let run_path = std::path::absolute(run.path())
+            .map_err(|e| failed(run.path().to_path_buf(), e.to_string()))?;
+        let in_run = run_path.join(SOCKET_FOLDER);
+        if fits_a_socket_address(&in_run) {
+            run.dir()
+                .folder(SOCKET_FOLDER, Access::Private)
+                .map_err(|e| failed(in_run.clone(), error_text(&e)))?;
+            return Ok(Self::InRun {
+                run: run.dir().clone(),
+                folder: in_run,
+            });
+        }
+        let mut places: Vec<PathBuf> = std::env::var_os("XDG_RUNTIME_DIR")
+            .map(PathBuf::from)
+            .filter(|p| p.is_absolute())
+            .into_iter()
+            .collect();
+        places.extend([std::env::temp_dir(), PathBuf::from("/tmp")]);
+        let mut tried = Vec::new();
+        for place in places {
+            // The name `mkdtemp` makes: the prefix and six random characters.
+            if !fits_a_socket_address(&place.join("flotilla-XXXXXX")) {
+                tried.push(format!("{}: too long", place.display()));
+                continue;
+            }
+            match record::private_folder("flotilla-", &place) {
+                Ok(dir) => return Ok(Self::Temporary(dir)),
+                Err(e) => tried.push(format!("{}: {e}", place.display())),
+            }
+        }
+        Err(failed(
+            in_run,
+            format!(
+                "its path is longer than a socket address holds ({MAX_SOCKET_PATH_BYTES} bytes), and no private folder could be made elsewhere ({})",
+                tried.join("; ")
+            ),
+        ))
+    }
+
+    /// The folder.
+    fn path(&self) -> &Path {
+        match self {
+            Self::InRun { folder, .. } => folder,
+            Self::Temporary(dir) => dir.path(),
+        }
+    }
+
+    /// The socket.
+    fn socket(&self) -> PathBuf {
+        self.path().join(LOCAL_SOCKET_NAME)
+    }
+
+    /// Removes the folder (once the router has closed, which removes the socket).
+    fn remove(self) {
+        match self {
+            Self::InRun { run, .. } => {
+                if let Err(e) = run.remove_folder(SOCKET_FOLDER) {
+                    tracing::debug!("cannot remove the socket's folder: {}", error_text(&e));
+                }
+            }
+            Self::Temporary(dir) => {
+                if let Err(e) = dir.close() {
+                    tracing::debug!("cannot remove the socket's folder: {e}");
+                }
+            }
+        }
+    }
+}
+
+/// Whether a socket in `folder` fits a socket address, and the folder can be written in an
+/// endpoint (`unixsock-stream/PATH`; `?` and `#` would start its metadata and configuration).
+fn fits_a_socket_address(folder: &Path) -> bool {
+    folder
+        .join(LOCAL_SOCKET_NAME)
+        .to_str()
+        .is_some_and(|p| p.len() <= MAX_SOCKET_PATH_BYTES && !p.contains(['?', '#']))
+}
+
+/// The watch on the launcher's link to a `--router`: a task that checks, every
+/// [`ROUTER_CHECK_PERIOD`], that the session still has a router.
+struct RouterLink {
+    lost: watch::Receiver<bool>,
+    task: JoinHandle<()>,
+}
+
+impl RouterLink {
+    fn watch(transport: &ZenohTransport) -> Self {
+        let session = transport.session().clone();
+        let (tell, lost) = watch::channel(false);
+        let task = tokio::spawn(async move {
+            let mut period = tokio::time::interval(ROUTER_CHECK_PERIOD);
+            let mut seen = false;
+            loop {
+                period.tick().await;
+                let routers = session.info().routers_zid().await.count();
+                if routers > 0 {
+                    seen = true;
+                } else if seen {
+                    let _ = tell.send(true);
+                    return;
+                }
+            }
+        });
+        Self { lost, task }
+    }
+}
+
+impl Drop for RouterLink {
+    fn drop(&mut self) {
+        self.task.abort();
+    }
 }
 
 impl Network {
     /// Opens the run's network. Without `routers`, starts a router inside this process,
-    /// listening on `listen` (empty: `<run_folder>/zenoh.sock`, or TLS on a free port of 127.0.0.1
-    /// in a secure run); with them, connects to those
-    /// routers as a client (configured by `zenoh_config` if given, whose `connect/endpoints`
-    /// the routers replace). With `security`, over TLS only: [`Security::Throwaway`] makes the
-    /// run's certificates in `<run_folder>/tls` for agents 1…`agents` first.
+    /// listening on `listen` (empty: a Unix socket in a private folder, [`SocketFolder`], or
+    /// TLS on a free port of 127.0.0.1 in a secure run); with them, connects to those routers
+    /// as a client (configured by `zenoh_config` if given, whose `connect/endpoints` the
+    /// routers replace). With `security`, over TLS only: [`Security::Throwaway`] makes the
+    /// run's certificates in `<run>/tls` for agents 1…`agents` first.
     ///
     /// `zenoh_config` is also read when the router is embedded, so that a bad file is reported
     /// before any child is started.
@@ -43,7 +185,7 @@ impl Network {
         listen: &[String],
         zenoh_config: Option<&Path>,
         security: &Security,
-        run_folder: &Path,
+        run_folder: &RunFolder,
         agents: usize,
         lease: Option<std::time::Duration>,
     ) -> Result<Self, LaunchError> {
@@ -52,19 +194,12 @@ impl Network {
         let tls = match security {
             Security::Plain => None,
             Security::Throwaway => {
-                let dir = std::path::absolute(run_folder.join("tls")).map_err(|source| {
-                    LaunchError::Io {
-                        action: "resolve the path of",
-                        path: run_folder.join("tls"),
-                        source,
-                    }
-                })?;
                 let mut hosts: Vec<String> = transport::tls::DEFAULT_ROUTER_HOSTS
                     .iter()
                     .map(|h| (*h).to_owned())
                     .collect();
                 hosts.extend(listen.iter().filter_map(|e| endpoint_host(e)));
-                Some(make_certificates(&dir, agents, &hosts).map_err(LaunchError::Certificates)?)
+                Some(throwaway_certificates(run_folder, agents, &hosts)?)
             }
             Security::Certificates(dir) => Some(TlsDir::new(
                 std::path::absolute(dir).unwrap_or_else(|_| dir.clone()),
@@ -75,24 +210,31 @@ impl Network {
                 tls: tls.clone().map(|tls| (tls, agents)),
                 lease,
             };
-            // Every process of a plain run without `--listen` is on this host: a Unix socket,
-            // or TCP loopback where the run folder cannot hold one (some network filesystems).
-            let opened = if listen.is_empty() && tls.is_none() {
-                let socket = local_socket_endpoint(run_folder);
-                match open_router_with_options(std::slice::from_ref(&socket), &options).await {
+            // Every process of a plain run without `--listen` is on this host: a Unix socket in
+            // a folder only the caller may enter, and nothing else.
+            let (opened, socket) = if listen.is_empty() && tls.is_none() {
+                let folder = SocketFolder::make(run_folder)?;
+                let path = folder.socket();
+                let endpoint = format!("unixsock-stream/{}", path.display());
+                match open_router_with_options(std::slice::from_ref(&endpoint), &options).await {
+                    Ok(opened) => (opened, Some(folder)),
                     Err(e) => {
-                        tracing::warn!("cannot listen on {socket}: {e}; on TCP loopback instead");
-                        open_router_with_options(listen, &options).await
+                        folder.remove();
+                        return Err(LaunchError::Socket {
+                            path,
+                            reason: error_text(&e),
+                        });
                     }
-                    opened => opened,
                 }
             } else {
-                open_router_with_options(listen, &options).await
-            };
-            let opened = match opened {
-                Ok(opened) => opened,
-                Err(TlsError::Config(e)) if tls.is_none() => return Err(LaunchError::Router(e)),
-                Err(e) => return Err(LaunchError::Certificates(e)),
+                let opened = match open_router_with_options(listen, &options).await {
+                    Ok(opened) => opened,
+                    Err(TlsError::Config(e)) if tls.is_none() => {
+                        return Err(LaunchError::Router(e));
+                    }
+                    Err(e) => return Err(LaunchError::Certificates(e)),
+                };
+                (opened, None)
             };
             let (router, _) = opened;
             let transport = router.transport();
@@ -106,6 +248,8 @@ impl Network {
                 endpoints,
                 transport,
                 tls,
+                socket,
+                link: None,
             });
         }
         let config = match (&tls, zenoh_config) {
@@ -142,11 +286,14 @@ impl Network {
                     endpoints: routers.to_vec(),
                     source,
                 })?;
+        let link = Some(RouterLink::watch(&transport));
         Ok(Self {
             router: None,
             endpoints: routers.to_vec(),
             transport,
             tls,
+            socket: None,
+            link,
         })
     }
 
@@ -242,8 +389,23 @@ impl Network {
         &self.transport
     }
 
-    /// Closes the launcher's session and, if embedded, the router.
-    pub fn close(&self) {
+    /// Resolves once the launcher's link to a `--router` has closed (never with the embedded
+    /// router). Cancel-safe.
+    pub async fn router_lost(&self) {
+        let Some(link) = &self.link else {
+            return std::future::pending().await;
+        };
+        let mut lost = link.lost.clone();
+        if lost.wait_for(|lost| *lost).await.is_err() {
+            // The watch ended without a loss: nothing more to wait for.
+            std::future::pending::<()>().await;
+        }
+    }
+
+    /// Closes the launcher's session and, if embedded, the router; removes the socket's
+    /// folder.
+    pub fn close(&mut self) {
+        self.link = None;
         let closed = match &self.router {
             Some(router) => router.close(),
             None => self.transport.close(),
@@ -251,7 +413,55 @@ impl Network {
         if let Err(e) = closed {
             tracing::warn!("closing the launcher's Zenoh session: {e}");
         }
+        if let Some(socket) = self.socket.take() {
+            socket.remove();
+        }
     }
+}
+
+/// Makes a throwaway certificate authority and every process's certificate (`--secure`) in a
+/// private scratch folder, and writes them into `<run>/tls` (mode 0700; keys 0600) through the
+/// run folder's handle.
+fn throwaway_certificates(
+    run_folder: &RunFolder,
+    agents: u32,
+    hosts: &[String],
+) -> Result<TlsDir, LaunchError> {
+    let io = |action, path: &Path, source| LaunchError::Io {
+        action,
+        path: path.to_path_buf(),
+        source,
+    };
+    let scratch =
+        record::private_folder("flotilla-certs-", &std::env::temp_dir()).map_err(|e| {
+            io(
+                "make a private folder for the certificates in",
+                &std::env::temp_dir(),
+                e,
+            )
+        })?;
+    make_certificates(scratch.path(), agents, hosts).map_err(LaunchError::Certificates)?;
+    let tls = run_folder.dir().folder("tls", Access::Private)?;
+    let mut names: Vec<(String, PathBuf)> = Vec::new();
+    for entry in std::fs::read_dir(scratch.path()).map_err(|e| io("read", scratch.path(), e))? {
+        let entry = entry.map_err(|e| io("read", scratch.path(), e))?;
+        if let Some(name) = entry.file_name().to_str() {
+            names.push((name.to_owned(), entry.path()));
+        }
+    }
+    names.sort();
+    for (name, path) in names {
+        let bytes = std::fs::read(&path).map_err(|e| io("read", &path, e))?;
+        let access = if name.ends_with(".key") {
+            Access::Private
+        } else {
+            Access::Shared
+        };
+        tls.write_new(&name, &bytes, access)?;
+    }
+    let dir =
+        std::path::absolute(tls.path()).map_err(|e| io("resolve the path of", tls.path(), e))?;
+    Ok(TlsDir::new(dir))
 }
 
 /// The host of a `tcp/HOST:PORT` or `tls/HOST:PORT` endpoint (brackets of IPv6 removed).
@@ -266,21 +476,43 @@ fn endpoint_host(endpoint: &str) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::os::unix::fs::PermissionsExt;
     use std::time::Duration;
     use transport::PublishOptions;
 
+    /// A run folder in a private temporary folder removed at the end of the test.
+    fn run_folder(name: &str) -> (tempfile::TempDir, RunFolder) {
+        let base = tempfile::Builder::new()
+            .prefix(&format!("flotilla-network-{name}-"))
+            .tempdir()
+            .expect("a temporary folder");
+        let folder = RunFolder::create(&base.path().join("run")).expect("run folder");
+        (base, folder)
+    }
+
+    fn mode(path: &Path) -> u32 {
+        std::fs::metadata(path)
+            .expect("metadata")
+            .permissions()
+            .mode()
+            & 0o7777
+    }
+
     #[tokio::test(flavor = "multi_thread")]
     async fn embedded_router_serves_clients_and_its_own_session() {
-        let folder = std::env::temp_dir().join(format!("flotilla-network-{}", std::process::id()));
-        std::fs::create_dir_all(&folder).expect("run folder");
-        let network = Network::open(&[], &[], None, &Security::Plain, &folder, 1, None)
+        let (_base, folder) = run_folder("serve");
+        let mut network = Network::open(&[], &[], None, &Security::Plain, &folder, 1, None)
             .await
             .expect("router");
         assert!(network.is_embedded());
         let endpoint = network.endpoints()[0].clone();
-        let socket = folder.join(transport::router::LOCAL_SOCKET_NAME);
+        let socket = std::path::absolute(folder.path())
+            .expect("absolute")
+            .join("zenoh")
+            .join(LOCAL_SOCKET_NAME);
         assert_eq!(endpoint, format!("unixsock-stream/{}", socket.display()));
         assert!(socket.exists());
+        assert_eq!(mode(socket.parent().expect("folder")), 0o700);
         let mut subscription = network
             .transport()
             .subscribe("flotilla/test/**")
@@ -307,34 +539,62 @@ mod tests {
             !socket.exists(),
             "the router removes its socket when it closes"
         );
-        std::fs::remove_dir(&folder).expect("nothing left in the run folder");
+        let left: Vec<String> = std::fs::read_dir(folder.path())
+            .expect("list")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(left, ["plots"], "the socket's folder is removed");
     }
 
     #[tokio::test(flavor = "multi_thread")]
-    async fn without_room_for_a_socket_the_router_listens_on_tcp_loopback() {
-        let nowhere = Path::new("/nonexistent/flotilla-run");
-        let network = Network::open(&[], &[], None, &Security::Plain, nowhere, 1, None)
+    async fn a_run_folder_too_long_for_a_socket_gets_a_private_folder_of_random_name() {
+        let base = tempfile::Builder::new()
+            .prefix("flotilla-network-long-")
+            .tempdir()
+            .expect("a temporary folder");
+        let deep = base.path().join("d".repeat(60)).join("e".repeat(60));
+        let folder = RunFolder::create(&deep).expect("run folder");
+        let mut network = Network::open(&[], &[], None, &Security::Plain, &folder, 1, None)
             .await
             .expect("router");
         let endpoint = network.endpoints()[0].clone();
-        assert!(endpoint.starts_with("tcp/127.0.0.1:"), "{endpoint}");
+        let socket = transport::router::socket_path(&endpoint)
+            .expect("a Unix socket, never TCP")
+            .to_path_buf();
+        assert!(!socket.starts_with(&deep), "{endpoint}");
+        let private = socket.parent().expect("its folder").to_path_buf();
+        assert_eq!(mode(&private), 0o700, "{}", private.display());
+        let name = private.file_name().expect("a name").to_string_lossy();
+        assert!(
+            name.starts_with("flotilla-") && !name.contains(&std::process::id().to_string()),
+            "not named after the process: {name}"
+        );
+        assert!(socket.exists());
         network.close();
+        assert!(!private.exists(), "the temporary folder is removed");
+    }
+
+    #[tokio::test(flavor = "multi_thread")]
+    async fn a_socket_that_cannot_be_made_stops_the_launch_and_nothing_listens_on_tcp() {
+        let (_base, folder) = run_folder("no-socket");
+        // `zenoh` taken by a file: the socket's folder cannot be made.
+        std::fs::write(folder.path().join("zenoh"), "in the way").expect("a file");
+        match Network::open(&[], &[], None, &Security::Plain, &folder, 1, None).await {
+            Err(e @ LaunchError::Socket { .. }) => {
+                assert!(!e.is_usage());
+                let text = e.to_string();
+                assert!(text.contains("not a folder"), "{text}");
+            }
+            Err(other) => panic!("wrong error: {other}"),
+            Ok(network) => panic!("it listens on {:?}", network.endpoints()),
+        }
     }
 
     #[tokio::test(flavor = "multi_thread")]
     async fn a_missing_zenoh_config_file_is_reported_before_anything_starts() {
+        let (_base, folder) = run_folder("config");
         let missing = Path::new("/nonexistent/flotilla-zenoh.json5");
-        match Network::open(
-            &[],
-            &[],
-            Some(missing),
-            &Security::Plain,
-            Path::new("."),
-            1,
-            None,
-        )
-        .await
-        {
+        match Network::open(&[], &[], Some(missing), &Security::Plain, &folder, 1, None).await {
             Err(LaunchError::ZenohConfig { path, .. }) => assert_eq!(path, missing),
             Err(other) => panic!("wrong error: {other}"),
             Ok(_) => panic!("a missing config file was accepted"),
@@ -343,12 +603,13 @@ mod tests {
 
     #[tokio::test(flavor = "multi_thread")]
     async fn a_malformed_router_endpoint_is_a_usage_error() {
+        let (_base, folder) = run_folder("endpoint");
         match Network::open(
             &["not an endpoint".to_owned()],
             &[],
             None,
             &Security::Plain,
-            Path::new("."),
+            &folder,
             1,
             None,
         )

@@ -1,5 +1,5 @@
-//! SIGINT and SIGTERM: caught for the whole launch, so that the launcher stops its children
-//! itself instead of dying with them still running.
+//! SIGINT, SIGTERM and SIGHUP: caught for the whole launch, so that the launcher stops its
+//! children and writes the run folder itself instead of dying with them still running.
 
 /// The installed handlers.
 pub struct Signals {
@@ -7,6 +7,8 @@ pub struct Signals {
     interrupt: tokio::signal::unix::Signal,
     #[cfg(unix)]
     terminate: tokio::signal::unix::Signal,
+    #[cfg(unix)]
+    hangup: tokio::signal::unix::Signal,
 }
 
 impl Signals {
@@ -18,6 +20,7 @@ impl Signals {
             Ok(Self {
                 interrupt: signal(SignalKind::interrupt())?,
                 terminate: signal(SignalKind::terminate())?,
+                hangup: signal(SignalKind::hangup())?,
             })
         }
         #[cfg(not(unix))]
@@ -26,19 +29,21 @@ impl Signals {
         }
     }
 
-    /// Waits for the next signal; returns its name. Cancel-safe.
+    /// Waits for the next signal; returns its name (one of `record::replay::SIGNALS`).
+    /// Cancel-safe.
     pub async fn recv(&mut self) -> &'static str {
         #[cfg(unix)]
         {
             tokio::select! {
                 _ = self.interrupt.recv() => "SIGINT",
                 _ = self.terminate.recv() => "SIGTERM",
+                _ = self.hangup.recv() => "SIGHUP",
             }
         }
         #[cfg(not(unix))]
         {
             let _ = tokio::signal::ctrl_c().await;
-            "Ctrl-C"
+            "SIGINT"
         }
     }
 }

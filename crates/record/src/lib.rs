@@ -23,7 +23,7 @@ pub mod uavs;
 
 pub use bench_plot::{BenchPoint, bench as bench_plot};
 pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
-pub use folder::{RecordError, RunFolder, write_run_folder};
+pub use folder::{Access, FolderDir, RecordError, RunFolder, private_folder, write_run_folder};
 pub use fonts::ensure_font;
 pub use recording::{CHANNELS, Live, Recording, RecordingError, StatusEntry, Tap};
 pub use replay::{ReplayError, Replayed, RunRecord};

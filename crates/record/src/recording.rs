@@ -150,11 +150,20 @@ impl Recording {
     /// # std::fs::remove_dir_all(&dir).unwrap();
     /// ```
     pub fn create(path: &Path, scenario: &Scenario) -> Result<Self, RecordingError> {
-        let failed = |source| RecordingError {
+        let file = File::create(path).map_err(|e| RecordingError {
             path: path.to_path_buf(),
+            source: e.into(),
+        })?;
+        Self::new(file, path.to_path_buf(), scenario)
+    }
+
+    /// [`Recording::create`] into `file`, already created (a run folder creates its files
+    /// through its directory handle); `path` names it in messages.
+    pub fn new(file: File, path: PathBuf, scenario: &Scenario) -> Result<Self, RecordingError> {
+        let failed = |source| RecordingError {
+            path: path.clone(),
             source,
         };
-        let file = File::create(path).map_err(|e| failed(e.into()))?;
         let mut writer = mcap::WriteOptions::new()
             .compression(None)
             .chunk_size(Some(CHUNK_BYTES))
@@ -184,7 +193,7 @@ impl Recording {
             writer,
             channels,
             sequence: 0,
-            path: path.to_path_buf(),
+            path,
             body: Body::of(scenario),
             taps: Vec::new(),
         })

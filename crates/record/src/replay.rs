@@ -19,6 +19,9 @@ pub const SCENARIO_ATTACHMENT: &str = "scenario.toml";
 /// The name of the metadata record that holds the [`RunRecord`] (as JSON, key `json`).
 pub const RUN_METADATA: &str = "flotilla.run";
 
+/// The signals that stop a launch (`RunEnd::Interrupted`), by name.
+pub const SIGNALS: [&str; 3] = ["SIGINT", "SIGTERM", "SIGHUP"];
+
 /// What a run's summary is computed from besides its telemetry and events.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
@@ -35,6 +38,9 @@ pub struct RunRecord {
     pub compared_with_reference: bool,
     /// The signal that stopped an incomplete run.
     pub interrupted_by: Option<String>,
+    /// What else stopped an incomplete run (a watchdog, the router gone …).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_by: Option<String>,
 }
 
 /// [`Timings`] as recorded.
@@ -68,8 +74,12 @@ impl RunRecord {
             },
             compared_with_reference: run.reference.is_some(),
             interrupted_by: match run.end {
-                RunEnd::Complete => None,
+                RunEnd::Complete | RunEnd::Stopped { .. } => None,
                 RunEnd::Interrupted { signal } => Some(signal.to_owned()),
+            },
+            stopped_by: match run.end {
+                RunEnd::Complete | RunEnd::Interrupted { .. } => None,
+                RunEnd::Stopped { reason } => Some(reason.to_owned()),
             },
         }
     }
@@ -169,12 +179,16 @@ impl Replayed {
     }
 
     /// How the run ended.
-    pub fn end(&self) -> RunEnd {
-        match self.record.interrupted_by.as_deref() {
-            None => RunEnd::Complete,
-            Some("SIGTERM") => RunEnd::Interrupted { signal: "SIGTERM" },
-            Some("SIGINT") => RunEnd::Interrupted { signal: "SIGINT" },
-            Some(_) => RunEnd::Interrupted { signal: "a signal" },
+    pub fn end(&self) -> RunEnd<'_> {
+        match (&self.record.interrupted_by, &self.record.stopped_by) {
+            (Some(signal), _) => RunEnd::Interrupted {
+                signal: SIGNALS
+                    .into_iter()
+                    .find(|known| *known == signal.as_str())
+                    .unwrap_or("a signal"),
+            },
+            (None, Some(reason)) => RunEnd::Stopped { reason },
+            (None, None) => RunEnd::Complete,
         }
     }
 
@@ -310,6 +324,24 @@ mod tests {
         assert_eq!(back.events, events);
         assert_eq!(back.record, RunRecord::of(&run));
         assert_eq!(back.end(), RunEnd::Interrupted { signal: "SIGINT" });
+        let stopped = RunData {
+            end: RunEnd::Stopped {
+                reason: "no progress for 60 s",
+            },
+            ..run
+        };
+        let record = RunRecord::of(&stopped);
+        let json = serde_json::to_string(&record).expect("json");
+        let back_again = Replayed {
+            record: serde_json::from_str(&json).expect("read back"),
+            ..back.clone()
+        };
+        assert_eq!(back_again.end(), stopped.end);
+        // A record written before `stopped_by` existed still reads.
+        let old: RunRecord =
+            serde_json::from_str(&json.replace(",\"stopped_by\":\"no progress for 60 s\"", ""))
+                .expect("an older record");
+        assert_eq!(old.stopped_by, None);
         assert_eq!(
             Scenario::from_toml_str(&back.scenario_toml, "run.mcap")
                 .expect("the resolved scenario"),

@@ -33,19 +33,36 @@ pub struct RunData<'a> {
     /// Launched wall-mode runs: the reference's samples of the same scenario, to compare with.
     pub reference: Option<&'a [Sample]>,
     /// Whether the run reached its end.
-    pub end: RunEnd,
+    pub end: RunEnd<'a>,
 }
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RunEnd {
+pub enum RunEnd<'a> {
     /// It ran to its last tick.
     Complete,
     /// A signal stopped it: the record holds what had arrived by then.
     Interrupted {
-        /// "SIGINT" or "SIGTERM".
+        /// "SIGINT", "SIGTERM" or "SIGHUP".
         signal: &'static str,
     },
+    /// Something else stopped it (a watchdog, the router gone, a child's crash …): the record
+    /// holds what had arrived by then.
+    Stopped {
+        /// What stopped it, as the launcher said.
+        reason: &'a str,
+    },
+}
+
+impl RunEnd<'_> {
+    /// Why the run did not reach its end; `None` when it did.
+    pub fn reason(&self) -> Option<String> {
+        match self {
+            RunEnd::Complete => None,
+            RunEnd::Interrupted { signal } => Some(format!("interrupted by {signal}")),
+            RunEnd::Stopped { reason } => Some((*reason).to_owned()),
+        }
+    }
 }
 
 /// The content of `summary.json`.
@@ -65,12 +82,16 @@ pub struct Summary {
     pub ticks: u64,
     /// Wall-clock seconds.
     pub wall_seconds: f64,
-    /// Whether the run reached its end; `false`: a signal stopped it and every number below is
-    /// of the ticks recorded until then.
+    /// Whether the run reached its end; `false`: something stopped it ([`Summary::reason`]) and
+    /// every number below is of the ticks recorded until then.
     pub complete: bool,
     /// The signal that stopped an incomplete run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub interrupted_by: Option<&'static str>,
+    /// Why an incomplete run ended: the signal, the watchdog and what it waited for, the lost
+    /// router, the child that crashed …
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
     /// The highest tick of which telemetry was recorded (K − 1 for a complete run, or less when
     /// the last rows fall off the `[record] every` grid).
     pub last_tick_recorded: u64,
@@ -287,9 +308,10 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
         wall_seconds: run.wall_seconds,
         complete: run.end == RunEnd::Complete,
         interrupted_by: match run.end {
-            RunEnd::Complete => None,
+            RunEnd::Complete | RunEnd::Stopped { .. } => None,
             RunEnd::Interrupted { signal } => Some(signal),
         },
+        reason: run.end.reason(),
         last_tick_recorded: run.samples.iter().map(|s| s.tick).max().unwrap_or(0),
         consensus,
         formation,

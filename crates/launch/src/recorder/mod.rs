@@ -37,13 +37,14 @@ pub struct Recorder {
 
 impl Recorder {
     /// Declares the recorder's subscriptions on `transport` (at once, so that they exist before
-    /// any child starts) and starts the task that applies what arrives.
-    /// With `states` (`[record] states = true`) it also subscribes to `state/*` and records
-    /// every `State` message.
+    /// any child starts) and starts the task that applies what arrives to `state` (made by
+    /// [`RecordState::new`] for `run`, and kept by the launcher to write the run folder from,
+    /// however the run ends). With `states` (`[record] states = true`) it also subscribes to
+    /// `state/*` and records every `State` message.
     pub fn start(
         transport: &dyn Transport,
         run: &RunId,
-        agents: usize,
+        state: Arc<Mutex<RecordState>>,
         states: bool,
     ) -> Result<Self, TransportError> {
         let mut telemetry = transport.subscribe(&keys::telemetry_all(run))?;
@@ -55,7 +56,6 @@ impl Recorder {
         let mut events = transport.subscribe(&keys::event_all(run))?;
         let mut commands = transport.subscribe(&keys::command(run))?;
         let mut alive = transport.watch_liveliness(&keys::alive_all(run))?;
-        let state = Arc::new(Mutex::new(RecordState::new(run.clone(), agents)));
         let (notify, changes) = watch::channel(0u64);
         let shared = Arc::clone(&state);
         let task = tokio::spawn(async move {
@@ -183,7 +183,8 @@ mod tests {
         let hub = MemoryHub::new();
         let launcher = hub.session();
         let run = RunId::new("rec").expect("run id");
-        let mut recorder = Recorder::start(&launcher, &run, 1, false).expect("recorder");
+        let state = Arc::new(Mutex::new(RecordState::new(run.clone(), 1)));
+        let mut recorder = Recorder::start(&launcher, &run, state, false).expect("recorder");
         let agent = hub.session();
         let _token = agent
             .declare_token(&keys::agent_alive(&run, id(1)))
