@@ -40,7 +40,7 @@ pub struct RouterArgs {
     pub lease: Option<std::time::Duration>,
 }
 
-/// Runs the router until SIGINT or SIGTERM.
+/// Runs the router until SIGINT, SIGTERM or SIGHUP.
 pub fn run(args: &RouterArgs) -> Result<Outcome, Failure> {
     let listen = if !args.listen.is_empty() {
         args.listen.clone()
@@ -102,9 +102,11 @@ async fn wait_for_signal() -> std::io::Result<&'static str> {
         use tokio::signal::unix::{SignalKind, signal};
         let mut interrupt = signal(SignalKind::interrupt())?;
         let mut terminate = signal(SignalKind::terminate())?;
+        let mut hangup = signal(SignalKind::hangup())?;
         Ok(tokio::select! {
             _ = interrupt.recv() => "SIGINT",
             _ = terminate.recv() => "SIGTERM",
+            _ = hangup.recv() => "SIGHUP",
         })
     }
     #[cfg(not(unix))]

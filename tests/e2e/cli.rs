@@ -46,7 +46,8 @@ fn an_unwritable_run_folder_says_the_os_error_once() {
         "--out",
         "/proc/flotilla-cannot-write-here",
     ]);
-    assert_eq!(finished.code(), 3, "{}", finished.stderr);
+    // A place where no folder can be made is the user's choice to change (docs/RUN-FOLDER.md).
+    assert_eq!(finished.code(), 2, "{}", finished.stderr);
     assert_eq!(
         occurrences(&finished.stderr, "os error"),
         1,

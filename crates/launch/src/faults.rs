@@ -254,7 +254,8 @@ impl Orchestrator<'_> {
         .await
     }
 
-    /// Writes `<logs>/agent-<id>-resume-<tick>.json` from the agent's last recorded telemetry.
+    /// Writes `<logs>/agent-<id>-resume-<tick>.json` from the agent's last recorded telemetry;
+    /// returns the path the restarted agent reads it by.
     fn write_resume_file(&self, tick: u64, id: AgentId) -> Result<PathBuf, LaunchError> {
         let wall = self.scenario.run.mode == scenario::Mode::Wall;
         let (last, roster, decision, run_origin) = {
@@ -298,6 +299,7 @@ impl Orchestrator<'_> {
         })?;
         let logs = self.children.logs();
         logs.write_new(&name, (text + "\n").as_bytes(), record::Access::Shared)?;
-        Ok(logs.join(&name))
+        // The restarted agent reads it through the launcher's handle on the folder.
+        Ok(logs.held_path().join(&name))
     }
 }

@@ -12,19 +12,22 @@
 //! | terminal progress | [`progress`] |
 //! | run ids | [`run_id`] |
 //!
-//! The flow of [`launch`]: create the run folder and write the resolved `scenario.toml` that
-//! every child reads (so all processes parse identical text); open the router; subscribe the
-//! recorder; start the supervisor, then agents 1…N (the supervisor sends `Start` once all N
-//! tokens exist); apply the faults; wait until every live agent has finished and all its
-//! telemetry has arrived; have `Finish` sent; wait for every child to exit; write the run
-//! folder. Whatever ends the launch — the end, an error, SIGINT/SIGTERM — every child is
-//! killed and reaped before [`launch`] returns, and children started with
-//! `--exit-with-parent` exit by themselves if the launcher is SIGKILLed. After SIGINT/SIGTERM
-//! the run folder is written from what had arrived, marked incomplete (docs/RUN-FOLDER.md).
+//! The flow of [`launch`]: create the run folder (one directory handle, `record::RunFolder`)
+//! and write the resolved `scenario.toml` that every child reads (so all processes parse
+//! identical text); open the router; subscribe the recorder; start the supervisor, then agents
+//! 1…N (the supervisor sends `Start` once all N tokens exist); apply the faults; wait until
+//! every live agent has finished and all its telemetry has arrived; have `Finish` sent; wait
+//! for every child to exit; write the run folder. Whatever ends the launch once the folder
+//! exists — the end, a watchdog, a child's crash, the `--router` link closing, an internal
+//! error, SIGINT/SIGTERM/SIGHUP — every child is killed and reaped, and the run folder written
+//! from what had arrived (marked incomplete, with the reason, when the run did not reach its
+//! end: docs/RUN-FOLDER.md), before [`launch`] returns; children started with
+//! `--exit-with-parent` exit by themselves if the launcher is SIGKILLed.
 //!
 //! Besides the files of docs/RUN-FOLDER.md the run folder holds `logs/`: one log per process life
 //! (`agent-3.log`, `agent-3-life-2.log`, `supervisor.log` …), `pids.json` (the launcher's and
-//! every child's PID) and the resume file of each restart (`agent-3-resume-<tick>.json`).
+//! every child's PID) and the resume file of each restart (`agent-3-resume-<tick>.json`); the
+//! socket's folder `zenoh/` while a plain run runs; `tls/` in a `--secure` run.
 
 pub mod children;
 mod detection;
@@ -121,7 +124,8 @@ pub struct LaunchOptions {
 /// How the run's processes authenticate (docs/SECURITY.md).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub enum Security {
-    /// Plain TCP, no authentication.
+    /// No authentication: the embedded router on a Unix socket in a folder only the caller may
+    /// enter, or on the `--listen` endpoints (docs/SECURITY.md).
     #[default]
     Plain,
     /// `--secure`: a throwaway certificate authority for this run, one certificate per process
@@ -290,6 +294,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         options: &options,
         scenario: &scenario,
         scenario_file: &scenario_file,
+        scenario_for_children: folder.dir().held_path().join("scenario.toml"),
         run_id: &run_id,
         folder: &folder,
         state: &state,
@@ -301,9 +306,6 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     if let Some(children) = &mut children {
         children.kill_all(EXIT_GRACE).await;
     }
-    if let Some(network) = &mut network {
-        network.close();
-    }
     drop(children);
     let Ended {
         end,
@@ -311,6 +313,17 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         detections,
         problem: exit_problem,
     } = ended;
+    // The events go into the recording while the session is open: its taps send them to the
+    // watchers too.
+    {
+        let mut state = recorder::lock(&state);
+        for event in &events {
+            state.recording.write(|r| r.event(event));
+        }
+    }
+    if let Some(network) = &mut network {
+        network.close();
+    }
     let reason = match &end {
         End::Failed(e) => {
             let text = error_text(e);
@@ -327,9 +340,6 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         },
     };
     let mut state = recorder::lock(&state);
-    for event in &events {
-        state.recording.write(|r| r.event(event));
-    }
     let mut recording = std::mem::replace(&mut state.recording, record::Live::Closed);
     let counters = sum_counters(&state);
     let wall_seconds = started.elapsed().as_secs_f64();
@@ -452,6 +462,7 @@ struct Run<'a> {
     options: &'a LaunchOptions,
     scenario: &'a Scenario,
     scenario_file: &'a Path,
+    scenario_for_children: PathBuf,
     run_id: &'a wire::keys::RunId,
     folder: &'a RunFolder,
     state: &'a Arc<Mutex<RecordState>>,
@@ -509,6 +520,7 @@ impl Run<'_> {
         };
         let settings = Settings {
             scenario_file: self.scenario_file.to_path_buf(),
+            scenario_for_children: self.scenario_for_children.clone(),
             run_id: self.run_id.clone(),
             zenoh_config: options.zenoh_config.clone(),
             stall: options.stall_timeout,

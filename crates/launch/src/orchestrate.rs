@@ -43,8 +43,11 @@ const SUPERVISOR_FINISH_GRACE: Duration = Duration::from_secs(10);
 /// The settings of one launch that every child is started with.
 #[derive(Debug, Clone)]
 pub struct Settings {
-    /// The resolved `scenario.toml` every child reads (absolute path).
+    /// The resolved `scenario.toml` (absolute path), as told to agents started elsewhere.
     pub scenario_file: PathBuf,
+    /// The same file through the launcher's handle on the run folder
+    /// (`record::FolderDir::held_path`): what the children read.
+    pub scenario_for_children: PathBuf,
     /// The run id.
     pub run_id: RunId,
     /// The `--zenoh-config` file passed on to every child.
@@ -65,6 +68,7 @@ pub struct Settings {
 pub struct Orchestrator<'a> {
     pub(crate) scenario: &'a Scenario,
     pub(crate) scenario_file: PathBuf,
+    scenario_for_children: PathBuf,
     pub(crate) run_id: RunId,
     pub(crate) network: &'a Network,
     pub(crate) zenoh_config: Option<PathBuf>,
@@ -116,6 +120,7 @@ impl<'a> Orchestrator<'a> {
         Ok(Self {
             scenario,
             scenario_file: settings.scenario_file,
+            scenario_for_children: settings.scenario_for_children,
             run_id: settings.run_id,
             network,
             zenoh_config: settings.zenoh_config,
@@ -136,10 +141,17 @@ impl<'a> Orchestrator<'a> {
     }
 
     /// The arguments every child shares: scenario, run id, routers, Zenoh config, watchdog.
-    fn common_args(&self) -> Vec<String> {
+    /// A `local` child (started here) reaches the run folder's files through the launcher's
+    /// handles on it; one started elsewhere is told their paths.
+    fn common_args(&self, local: bool) -> Vec<String> {
+        let scenario = if local {
+            &self.scenario_for_children
+        } else {
+            &self.scenario_file
+        };
         let mut args = vec![
             "--scenario".to_owned(),
-            self.scenario_file.display().to_string(),
+            scenario.display().to_string(),
             "--run-id".to_owned(),
             self.run_id.to_string(),
         ];
@@ -150,7 +162,11 @@ impl<'a> Orchestrator<'a> {
             args.extend(["--zenoh-config".to_owned(), config.display().to_string()]);
         }
         if let Some(tls) = self.network.tls_dir() {
-            args.extend(["--tls-dir".to_owned(), tls.path().display().to_string()]);
+            let dir = match self.network.tls_dir_for_children() {
+                Some(held) if local => held,
+                _ => tls.path().to_path_buf(),
+            };
+            args.extend(["--tls-dir".to_owned(), dir.display().to_string()]);
         }
         if let Some(lease) = self.lease {
             args.extend(["--lease".to_owned(), lease.as_secs_f64().to_string()]);
@@ -158,10 +174,11 @@ impl<'a> Orchestrator<'a> {
         args
     }
 
-    /// The arguments of agent `id`'s `flotilla` command (without the watchdog flag).
-    fn agent_args(&self, id: AgentId) -> Vec<String> {
+    /// The arguments of agent `id`'s `flotilla` command (without the watchdog flag), for a
+    /// `local` one or one started elsewhere ([`Orchestrator::common_args`]).
+    fn agent_args(&self, id: AgentId, local: bool) -> Vec<String> {
         let mut args = vec!["agent".to_owned(), "--id".to_owned(), id.to_string()];
-        args.extend(self.common_args());
+        args.extend(self.common_args(local));
         args
     }
 
@@ -171,7 +188,7 @@ impl<'a> Orchestrator<'a> {
         id: AgentId,
         resume: Option<&Path>,
     ) -> Result<(), LaunchError> {
-        let mut args = self.agent_args(id);
+        let mut args = self.agent_args(id, true);
         args.push("--exit-with-parent".to_owned());
         if let Some(file) = resume {
             args.extend(["--resume".to_owned(), file.display().to_string()]);
@@ -182,7 +199,7 @@ impl<'a> Orchestrator<'a> {
     /// Starts the supervisor, with `--recover` after a kill.
     pub(crate) fn spawn_supervisor(&mut self, recover: bool) -> Result<(), LaunchError> {
         let mut args = vec!["supervisor".to_owned()];
-        args.extend(self.common_args());
+        args.extend(self.common_args(true));
         args.push("--exit-with-parent".to_owned());
         if recover {
             args.push("--recover".to_owned());
@@ -218,7 +235,7 @@ impl<'a> Orchestrator<'a> {
             commands: self
                 .external
                 .iter()
-                .map(|&id| (id, self.agent_args(id)))
+                .map(|&id| (id, self.agent_args(id, false)))
                 .collect(),
             scenario_file: self.scenario_file.clone(),
             tls_dir: self.network.tls_dir().map(|t| t.path().to_path_buf()),

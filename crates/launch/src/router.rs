@@ -39,89 +39,58 @@ pub struct Network {
     endpoints: Vec<String>,
     transport: ZenohTransport,
     tls: Option<TlsDir>,
+    /// `--secure`: the run's `tls/` folder, held for the children to read it through.
+    tls_folder: Option<FolderDir>,
     socket: Option<SocketFolder>,
     link: Option<RouterLink>,
 }
 
-/// Where the embedded router's Unix socket lives: a folder only the caller may enter (mode
-/// 0700), `<run>/zenoh/` when its path fits a socket address, else a fresh folder of
-/// unpredictable name (`mkdtemp`) in the runtime or temporary folder. Removed at the end.
-enum SocketFolder {
-    /// `<run>/zenoh/`.
-    InRun { run: FolderDir, folder: PathBuf },
-    /// A temporary folder, removed when dropped.
-    Temporary(tempfile::TempDir),
+/// Where the embedded router's Unix socket lives: `<run>/zenoh/`, a folder only the caller may
+/// enter (mode 0700), made through the run folder's handle. The router listens, and the
+/// children connect, through the launcher's handle on that folder
+/// (`/proc/<launcher pid>/fd/<n>/zenoh.sock`, [`FolderDir::held_path`]): the address is short
+/// whatever the run folder's path, and no rename above the folder can point it elsewhere.
+/// Removed at the end.
+struct SocketFolder {
+    run: FolderDir,
+    folder: FolderDir,
 }
 
 impl SocketFolder {
-    /// Makes the socket's folder for `run`.
+    /// Makes the socket's folder in `run`.
     fn make(run: &RunFolder) -> Result<Self, LaunchError> {
-        let failed = |path: PathBuf, reason: String| LaunchError::Socket { path, reason };
-        let run_path = std::path::absolute(run.path())
-            .map_err(|e| failed(run.path().to_path_buf(), e.to_string()))?;
-        let in_run = run_path.join(SOCKET_FOLDER);
-        if fits_a_socket_address(&in_run) {
-            run.dir()
-                .folder(SOCKET_FOLDER, Access::Private)
-                .map_err(|e| failed(in_run.clone(), error_text(&e)))?;
-            return Ok(Self::InRun {
-                run: run.dir().clone(),
-                folder: in_run,
-            });
-        }
-        let mut places: Vec<PathBuf> = std::env::var_os("XDG_RUNTIME_DIR")
-            .map(PathBuf::from)
-            .filter(|p| p.is_absolute())
-            .into_iter()
-            .collect();
-        places.extend([std::env::temp_dir(), PathBuf::from("/tmp")]);
-        let mut tried = Vec::new();
-        for place in places {
-            // The name `mkdtemp` makes: the prefix and six random characters.
-            if !fits_a_socket_address(&place.join("flotilla-XXXXXX")) {
-                tried.push(format!("{}: too long", place.display()));
-                continue;
-            }
-            match record::private_folder("flotilla-", &place) {
-                Ok(dir) => return Ok(Self::Temporary(dir)),
-                Err(e) => tried.push(format!("{}: {e}", place.display())),
-            }
-        }
-        Err(failed(
-            in_run,
-            format!(
-                "its path is longer than a socket address holds ({MAX_SOCKET_PATH_BYTES} bytes), and no private folder could be made elsewhere ({})",
-                tried.join("; ")
-            ),
-        ))
+        let folder = run
+            .dir()
+            .folder(SOCKET_FOLDER, Access::Private)
+            .map_err(|e| LaunchError::Socket {
+                path: run.dir().join(SOCKET_FOLDER),
+                reason: error_text(&e),
+            })?;
+        Ok(Self {
+            run: run.dir().clone(),
+            folder,
+        })
     }
 
-    /// The folder.
-    fn path(&self) -> &Path {
-        match self {
-            Self::InRun { folder, .. } => folder,
-            Self::Temporary(dir) => dir.path(),
+    /// The socket's path: through the launcher's handle on the folder.
+    fn socket(&self) -> Result<PathBuf, LaunchError> {
+        let socket = self.folder.held_path().join(LOCAL_SOCKET_NAME);
+        if fits_a_socket_address(&socket) {
+            Ok(socket)
+        } else {
+            Err(LaunchError::Socket {
+                reason: format!(
+                    "the path is longer than a socket address holds ({MAX_SOCKET_PATH_BYTES} bytes) and /proc does not show the launcher's handle on its folder; choose a shorter --out"
+                ),
+                path: socket,
+            })
         }
-    }
-
-    /// The socket.
-    fn socket(&self) -> PathBuf {
-        self.path().join(LOCAL_SOCKET_NAME)
     }
 
     /// Removes the folder (once the router has closed, which removes the socket).
     fn remove(self) {
-        match self {
-            Self::InRun { run, .. } => {
-                if let Err(e) = run.remove_folder(SOCKET_FOLDER) {
-                    tracing::debug!("cannot remove the socket's folder: {}", error_text(&e));
-                }
-            }
-            Self::Temporary(dir) => {
-                if let Err(e) = dir.close() {
-                    tracing::debug!("cannot remove the socket's folder: {e}");
-                }
-            }
+        if let Err(e) = self.run.remove_folder(SOCKET_FOLDER) {
+            tracing::warn!("cannot remove the socket's folder: {}", error_text(&e));
         }
     }
 }
@@ -191,19 +160,23 @@ impl Network {
     ) -> Result<Self, LaunchError> {
         Self::check(routers, listen, zenoh_config, security)?;
         let agents = u32::try_from(agents).unwrap_or(u32::MAX);
-        let tls = match security {
-            Security::Plain => None,
+        let (tls, tls_folder) = match security {
+            Security::Plain => (None, None),
             Security::Throwaway => {
                 let mut hosts: Vec<String> = transport::tls::DEFAULT_ROUTER_HOSTS
                     .iter()
                     .map(|h| (*h).to_owned())
                     .collect();
                 hosts.extend(listen.iter().filter_map(|e| endpoint_host(e)));
-                Some(throwaway_certificates(run_folder, agents, &hosts)?)
+                let (tls, folder) = throwaway_certificates(run_folder, agents, &hosts)?;
+                (Some(tls), Some(folder))
             }
-            Security::Certificates(dir) => Some(TlsDir::new(
-                std::path::absolute(dir).unwrap_or_else(|_| dir.clone()),
-            )),
+            Security::Certificates(dir) => (
+                Some(TlsDir::new(
+                    std::path::absolute(dir).unwrap_or_else(|_| dir.clone()),
+                )),
+                None,
+            ),
         };
         if routers.is_empty() {
             let options = RouterOptions {
@@ -214,7 +187,13 @@ impl Network {
             // a folder only the caller may enter, and nothing else.
             let (opened, socket) = if listen.is_empty() && tls.is_none() {
                 let folder = SocketFolder::make(run_folder)?;
-                let path = folder.socket();
+                let path = match folder.socket() {
+                    Ok(path) => path,
+                    Err(e) => {
+                        folder.remove();
+                        return Err(e);
+                    }
+                };
                 let endpoint = format!("unixsock-stream/{}", path.display());
                 match open_router_with_options(std::slice::from_ref(&endpoint), &options).await {
                     Ok(opened) => (opened, Some(folder)),
@@ -248,6 +227,7 @@ impl Network {
                 endpoints,
                 transport,
                 tls,
+                tls_folder,
                 socket,
                 link: None,
             });
@@ -292,6 +272,7 @@ impl Network {
             endpoints: routers.to_vec(),
             transport,
             tls,
+            tls_folder,
             socket: None,
             link,
         })
@@ -365,6 +346,12 @@ impl Network {
         self.tls.as_ref()
     }
 
+    /// `--secure`: the run's certificate folder through the launcher's handle on it, for the
+    /// children started here.
+    pub fn tls_dir_for_children(&self) -> Option<PathBuf> {
+        self.tls_folder.as_ref().map(FolderDir::held_path)
+    }
+
     /// The endpoints every child connects to.
     pub fn endpoints(&self) -> &[String] {
         &self.endpoints
@@ -421,12 +408,12 @@ impl Network {
 
 /// Makes a throwaway certificate authority and every process's certificate (`--secure`) in a
 /// private scratch folder, and writes them into `<run>/tls` (mode 0700; keys 0600) through the
-/// run folder's handle.
+/// run folder's handle; returns the folder, by its path and by its handle.
 fn throwaway_certificates(
     run_folder: &RunFolder,
     agents: u32,
     hosts: &[String],
-) -> Result<TlsDir, LaunchError> {
+) -> Result<(TlsDir, FolderDir), LaunchError> {
     let io = |action, path: &Path, source| LaunchError::Io {
         action,
         path: path.to_path_buf(),
@@ -461,7 +448,7 @@ fn throwaway_certificates(
     }
     let dir =
         std::path::absolute(tls.path()).map_err(|e| io("resolve the path of", tls.path(), e))?;
-    Ok(TlsDir::new(dir))
+    Ok((TlsDir::new(dir), tls))
 }
 
 /// The host of a `tcp/HOST:PORT` or `tls/HOST:PORT` endpoint (brackets of IPv6 removed).
@@ -506,13 +493,20 @@ mod tests {
             .expect("router");
         assert!(network.is_embedded());
         let endpoint = network.endpoints()[0].clone();
-        let socket = std::path::absolute(folder.path())
-            .expect("absolute")
-            .join("zenoh")
-            .join(LOCAL_SOCKET_NAME);
-        assert_eq!(endpoint, format!("unixsock-stream/{}", socket.display()));
-        assert!(socket.exists());
-        assert_eq!(mode(socket.parent().expect("folder")), 0o700);
+        let socket = transport::router::socket_path(&endpoint)
+            .expect("a Unix socket")
+            .to_path_buf();
+        assert!(
+            socket.starts_with(format!("/proc/{}/fd/", std::process::id())),
+            "through the launcher's handle: {endpoint}"
+        );
+        let on_disk = folder.path().join("zenoh").join(LOCAL_SOCKET_NAME);
+        assert!(
+            on_disk.exists(),
+            "{} is where the socket is",
+            on_disk.display()
+        );
+        assert_eq!(mode(on_disk.parent().expect("folder")), 0o700);
         let mut subscription = network
             .transport()
             .subscribe("flotilla/test/**")
@@ -536,7 +530,7 @@ mod tests {
         client.close().expect("close client");
         network.close();
         assert!(
-            !socket.exists(),
+            !on_disk.exists(),
             "the router removes its socket when it closes"
         );
         let left: Vec<String> = std::fs::read_dir(folder.path())
@@ -547,7 +541,7 @@ mod tests {
     }
 
     #[tokio::test(flavor = "multi_thread")]
-    async fn a_run_folder_too_long_for_a_socket_gets_a_private_folder_of_random_name() {
+    async fn a_run_folder_too_long_for_a_socket_address_still_gets_its_socket() {
         let base = tempfile::Builder::new()
             .prefix("flotilla-network-long-")
             .tempdir()
@@ -558,20 +552,21 @@ mod tests {
             .await
             .expect("router");
         let endpoint = network.endpoints()[0].clone();
-        let socket = transport::router::socket_path(&endpoint)
-            .expect("a Unix socket, never TCP")
-            .to_path_buf();
-        assert!(!socket.starts_with(&deep), "{endpoint}");
-        let private = socket.parent().expect("its folder").to_path_buf();
-        assert_eq!(mode(&private), 0o700, "{}", private.display());
-        let name = private.file_name().expect("a name").to_string_lossy();
+        let socket = transport::router::socket_path(&endpoint).expect("a Unix socket, never TCP");
         assert!(
-            name.starts_with("flotilla-") && !name.contains(&std::process::id().to_string()),
-            "not named after the process: {name}"
+            socket
+                .to_str()
+                .is_some_and(|p| p.len() <= MAX_SOCKET_PATH_BYTES),
+            "{endpoint}"
         );
-        assert!(socket.exists());
+        let on_disk = deep.join("zenoh").join(LOCAL_SOCKET_NAME);
+        assert!(on_disk.exists(), "in the run folder: {}", on_disk.display());
+        assert_eq!(mode(&deep.join("zenoh")), 0o700);
         network.close();
-        assert!(!private.exists(), "the temporary folder is removed");
+        assert!(
+            !deep.join("zenoh").exists(),
+            "the socket's folder is removed"
+        );
     }
 
     #[tokio::test(flavor = "multi_thread")]

@@ -120,9 +120,29 @@ impl FolderDir {
         &self.path
     }
 
-    /// The path of `name` in this folder (for messages and for processes that read it).
+    /// The path of `name` in this folder, by the folder's name (for messages).
     pub fn join(&self, name: &str) -> PathBuf {
         self.path.join(name)
+    }
+
+    /// A path to this folder through this process's handle on it, `/proc/<pid>/fd/<n>`: it
+    /// names the folder the handle holds whatever is renamed above it, and it is short (a Unix
+    /// socket's address holds 107 bytes). What this process and its children (the same user)
+    /// are given to reach the folder while this process runs. Where `/proc` does not show the
+    /// handle, the folder's own path.
+    pub fn held_path(&self) -> PathBuf {
+        use std::os::fd::AsRawFd;
+        let held = PathBuf::from(format!(
+            "/proc/{}/fd/{}",
+            std::process::id(),
+            self.fd.as_raw_fd()
+        ));
+        match (rustix::fs::stat(&held), rustix::fs::fstat(&*self.fd)) {
+            (Ok(there), Ok(mine)) if (there.st_dev, there.st_ino) == (mine.st_dev, mine.st_ino) => {
+                held
+            }
+            _ => self.path.clone(),
+        }
     }
 
     /// Creates the file `name` for writing; fails if anything by that name exists.
@@ -754,6 +774,14 @@ mod tests {
             .dir()
             .write_new("summary.json", b"{}", Access::Shared)
             .unwrap();
+        // A path through the handle reaches the folder made, not the decoy.
+        let held = logs.held_path();
+        assert!(held.starts_with("/proc/"), "{}", held.display());
+        fs::write(held.join("agent-1.log"), "by the handle").unwrap();
+        assert_eq!(
+            fs::read_to_string(moved.join("logs/agent-1.log")).unwrap(),
+            "by the handle"
+        );
         logs.replace("pids.json", b"[1]").unwrap();
         logs.replace("pids.json", b"[2]").unwrap();
         assert_eq!(fs::read_to_string(&decoy).unwrap(), "precious");
