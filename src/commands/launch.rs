@@ -21,7 +21,8 @@ pub struct LaunchArgs {
     /// The scenario file; without one, the built-in default: the nine-spacecraft formation of
     /// Sec. 4.2.4 (`scenarios/spacecraft-nine.toml`).
     pub scenario: Option<PathBuf>,
-    /// The run folder (default: runs/<name>-<timestamp>).
+    /// The run folder (default: runs/<name>-<timestamp>): a new folder, or an empty one of
+    /// yours that group and others cannot write to.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Use this Zenoh router (repeatable) instead of the embedded one, e.g. one started with
@@ -36,8 +37,8 @@ pub struct LaunchArgs {
     #[arg(long, value_enum, default_value_t = ProgressArg::Auto)]
     pub progress: ProgressArg,
     /// Where the embedded router listens (repeatable), e.g. tcp/192.168.1.10:0 for agents on
-    /// other hosts (port 0: a free one). Default: a Unix socket, `zenoh.sock` in the run folder
-    /// (TLS on a free port of 127.0.0.1 in a secure run).
+    /// other hosts (port 0: a free one). Default: a Unix socket in the run folder's `zenoh/`,
+    /// which only you may enter (TLS on a free port of 127.0.0.1 in a secure run).
     #[arg(long = "listen", value_name = "ENDPOINT", conflicts_with = "router")]
     pub listen: Vec<String>,
     /// Agents started elsewhere, e.g. 4-6 or 4,5,6: the launcher prints the `flotilla agent`

@@ -83,7 +83,8 @@ pub struct LaunchOptions {
     pub scenario_path: PathBuf,
     /// The scenario, parsed and validated.
     pub scenario: Scenario,
-    /// The run folder to create (must not exist or be empty).
+    /// The run folder to create (docs/RUN-FOLDER.md: a new folder, or an empty one of the
+    /// caller's that group and others cannot write to).
     pub run_folder: PathBuf,
     /// Existing routers to use instead of the embedded one (`--router`).
     pub routers: Vec<String>,
@@ -95,8 +96,8 @@ pub struct LaunchOptions {
     pub progress: ProgressMode,
     /// How long to wait without any progress before failing.
     pub stall_timeout: Duration,
-    /// Listen endpoints of the embedded router (empty: a free loopback port); not with
-    /// `routers`.
+    /// Listen endpoints of the embedded router (empty: a Unix socket in the run folder's
+    /// `zenoh/`, docs/SECURITY.md); not with `routers`.
     pub listen: Vec<String>,
     /// Agents started by someone else, on other hosts (`--external`): the launcher starts the
     /// others, tells how to start these ([`LaunchOptions::on_external`]) and waits for their
