@@ -189,7 +189,8 @@ impl Drop for Unmount {
 fn a_full_disk_stops_the_run_at_once_and_an_unusable_folder_before_it_starts() {
     let scenario = repo("tests/fixtures/launch-kill.toml");
     let scenario = scenario.to_str().expect("utf-8 path");
-    // A run folder under a regular file cannot be made: said before anything starts.
+    // A run folder under a regular file cannot be made: said before anything starts, a usage
+    // error (docs/RUN-FOLDER.md).
     let file = fresh_dir("recording-not-a-folder");
     std::fs::write(&file, "a file").expect("write a file");
     let under_a_file = file.join("run");
@@ -199,7 +200,7 @@ fn a_full_disk_stops_the_run_at_once_and_an_unusable_folder_before_it_starts() {
         "--out",
         under_a_file.to_str().expect("utf-8"),
     ]);
-    assert_eq!(refused.code(), 3, "{refused:?}");
+    assert_eq!(refused.code(), 2, "{refused:?}");
     assert!(
         refused.stderr.contains(&*file.to_string_lossy()),
         "{refused:?}"
@@ -226,13 +227,17 @@ fn a_full_disk_stops_the_run_at_once_and_an_unusable_folder_before_it_starts() {
         "none",
     ]);
     assert_eq!(full.code(), 3, "{full:?}");
+    let last = full.stderr.lines().last().unwrap_or_default();
     assert!(
-        full.stderr.contains("run.mcap") && full.stderr.contains("No space left on device"),
+        last.contains("run.mcap") && last.contains("No space left on device"),
         "the error names the file and the cause: {full:?}"
     );
-    assert!(
-        !out.join("summary.json").exists(),
-        "no summary of a run that stopped"
-    );
+    // The launcher still tries to write the run up to there; on a full disk that fails too,
+    // and the message says so.
+    if out.join("summary.json").exists() {
+        assert_eq!(summary(&out)["complete"], false);
+    } else {
+        assert!(last.contains("failed too"), "{last}");
+    }
     assert_no_process_left(&out);
 }

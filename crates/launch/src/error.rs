@@ -243,6 +243,18 @@ pub enum LaunchError {
         /// The run folder, written up to the last tick recorded.
         folder: PathBuf,
     },
+    /// Something stopped the run before its end, and the run folder could not be written
+    /// either (a full disk …); every child was stopped.
+    #[error("{reason}; writing the run up to there into {folder} failed too")]
+    IncompleteUnwritten {
+        /// What stopped the run, with its causes.
+        reason: String,
+        /// The run folder.
+        folder: PathBuf,
+        /// Why it could not be written.
+        #[source]
+        source: Box<LaunchError>,
+    },
     /// Something stopped the run before its end (a watchdog, the router gone, a child's
     /// crash …); every child was stopped and the run folder written from what had arrived.
     #[error(

@@ -327,9 +327,11 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     }
     let reason = match &end {
         End::Failed(e) => {
-            let text = error_text(e);
-            tracing::error!("the run stopped before its end: {text}");
-            Some(text)
+            // The reason is said once, by the error this returns.
+            tracing::info!(
+                "the run stopped before its end; the run folder is written from what arrived"
+            );
+            Some(error_text(e))
         }
         End::Complete | End::Interrupted(_) => None,
     };
@@ -382,24 +384,21 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     if let Some(view) = live_view {
         view.stop();
     }
-    // A launched study's folder is rebuilt from every tick's telemetry; one that did not reach
-    // its end keeps the telemetry as it arrived.
-    let summary = match (&spiral, end) {
-        (Some(study), RunEnd::Complete) => {
-            let spiral =
-                study::SpiralRun::rebuild(&scenario, study, &state.samples, events.clone())?;
-            let run = RunData {
-                samples: &spiral.samples,
-                events: &spiral.events,
-                ..run
-            };
-            record::studies::write_study(&folder, &run, &spiral.outcome)?
+    let written = write_folder(&folder, &run, spiral.as_ref()).and_then(|summary| {
+        recorded.map_err(|e| LaunchError::Folder(e.into()))?;
+        Ok(summary)
+    });
+    let summary = match (written, end) {
+        (Ok(summary), _) => summary,
+        (Err(e), RunEnd::Stopped { reason }) => {
+            return Err(LaunchError::IncompleteUnwritten {
+                reason: reason.to_owned(),
+                folder: folder.path().to_path_buf(),
+                source: Box::new(e),
+            });
         }
-        (None, _) | (Some(_), RunEnd::Interrupted { .. } | RunEnd::Stopped { .. }) => {
-            folder.write(&run)?
-        }
+        (Err(e), RunEnd::Complete | RunEnd::Interrupted { .. }) => return Err(e),
     };
-    recorded.map_err(|e| LaunchError::Folder(e.into()))?;
     match end {
         RunEnd::Complete => {}
         RunEnd::Interrupted { signal } => {
@@ -424,6 +423,31 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         run_id: run_id.to_string(),
         run_seconds,
     })
+}
+
+/// Writes the run folder of `run` and returns its summary. A launched study's folder is
+/// rebuilt from every tick's telemetry; one that did not reach its end keeps the telemetry as
+/// it arrived.
+fn write_folder(
+    folder: &RunFolder,
+    run: &RunData<'_>,
+    spiral: Option<&SatisficingStudy>,
+) -> Result<Summary, LaunchError> {
+    match (spiral, run.end) {
+        (Some(study), RunEnd::Complete) => {
+            let spiral =
+                study::SpiralRun::rebuild(run.scenario, study, run.samples, run.events.to_vec())?;
+            let run = RunData {
+                samples: &spiral.samples,
+                events: &spiral.events,
+                ..*run
+            };
+            Ok(record::studies::write_study(folder, &run, &spiral.outcome)?)
+        }
+        (None, _) | (Some(_), RunEnd::Interrupted { .. } | RunEnd::Stopped { .. }) => {
+            Ok(folder.write(run)?)
+        }
+    }
 }
 
 /// How the part of a launch that runs processes ended.

@@ -199,10 +199,12 @@ impl Network {
                     Ok(opened) => (opened, Some(folder)),
                     Err(e) => {
                         folder.remove();
-                        return Err(LaunchError::Socket {
-                            path,
-                            reason: error_text(&e),
-                        });
+                        // Without TLS a failure is Zenoh's own, whatever wraps it.
+                        let reason = match &e {
+                            TlsError::Config(inner) => error_text(inner),
+                            other => error_text(other),
+                        };
+                        return Err(LaunchError::Socket { path, reason });
                     }
                 }
             } else {
@@ -583,6 +585,30 @@ mod tests {
             Err(other) => panic!("wrong error: {other}"),
             Ok(network) => panic!("it listens on {:?}", network.endpoints()),
         }
+    }
+
+    #[tokio::test(flavor = "multi_thread")]
+    async fn a_socket_zenoh_cannot_listen_on_stops_the_launch_with_zenohs_reason() {
+        use std::os::unix::fs::DirBuilderExt;
+        let (_base, folder) = run_folder("locked");
+        let socket_folder = folder.path().join("zenoh");
+        std::fs::DirBuilder::new()
+            .mode(0o700)
+            .create(&socket_folder)
+            .expect("the socket's folder");
+        // Another router holds the socket's lock.
+        let lock = std::fs::File::create(socket_folder.join("zenoh.sock.lock")).expect("lock");
+        lock.lock().expect("flock");
+        match Network::open(&[], &[], None, &Security::Plain, &folder, 1, None).await {
+            Err(e @ LaunchError::Socket { .. }) => {
+                let text = e.to_string();
+                assert!(text.contains("lock"), "{text}");
+                assert!(!text.contains("TLS configuration"), "{text}");
+            }
+            Err(other) => panic!("wrong error: {other}"),
+            Ok(network) => panic!("it listens on {:?}", network.endpoints()),
+        }
+        lock.unlock().expect("unlock");
     }
 
     #[tokio::test(flavor = "multi_thread")]
