@@ -3,7 +3,8 @@
 //!
 //! - an agent frozen (SIGSTOP) past the lease is lost, and in wall mode rejoins; the run
 //!   completes with the loss recorded and `flotilla replay` of the folder holds;
-//! - a SIGKILL of the `--router` ends the run at once, incomplete, with the folder written;
+//! - a SIGKILL of the `--router` ends the run at once, incomplete, with the folder written, and
+//!   so does a SIGHUP of the launcher;
 //! - `--out` refuses what cannot be a run folder (exit 2, one line);
 //! - as root: links planted by another user while a run writes receive nothing, and a run folder
 //!   too long for a socket address still gets a Unix socket in a private folder, whatever that
@@ -368,6 +369,37 @@ fn a_sigkill_of_the_router_ends_the_run_incomplete_with_its_folder_written() {
         "router SIGKILLed at tick {last}: the launcher exited {:.2} s later, folder written",
         ended_after.as_secs_f64()
     );
+}
+
+#[test]
+fn a_sighup_ends_the_run_incomplete_with_its_folder_written() {
+    let out = fresh_dir("sighup");
+    let fixture = repo("tests/fixtures/ends-stepped-freeze.toml");
+    let mut launch = Launch::start(&[
+        "launch",
+        fixture.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--progress",
+        "lines",
+    ]);
+    launch.wait_for_tick(200);
+    signal(launch.child.0.id(), "HUP");
+    let (code, stderr) = launch.finish();
+    assert_eq!(code, Some(3), "stderr:\n{stderr}");
+    assert!(stderr.contains("interrupted by SIGHUP"), "{stderr}");
+    assert_no_process_left(&out);
+    let s = summary(&out);
+    assert_eq!(
+        (&s["complete"], &s["interrupted_by"], &s["reason"]),
+        (
+            &serde_json::Value::Bool(false),
+            &serde_json::Value::from("SIGHUP"),
+            &serde_json::Value::from("interrupted by SIGHUP")
+        ),
+        "{s:#}"
+    );
+    assert_replay_holds(&out);
 }
 
 #[test]

@@ -628,6 +628,29 @@ mod tests {
     }
 
     #[tokio::test(flavor = "multi_thread")]
+    async fn a_frozen_child_still_runs_a_dead_one_does_not() {
+        let (_temp, logs) = temp_dir("frozen");
+        let mut children = Children::new(Path::new("/bin/sh"), logs).expect("children");
+        let role = Role::Agent(AgentId::from_index(0));
+        let pid = children
+            .spawn(role, &["-c".into(), "exec sleep 60".into()])
+            .expect("spawn");
+        let stop = std::process::Command::new("kill")
+            .args(["-STOP", &pid.to_string()])
+            .status()
+            .expect("kill -STOP");
+        assert!(stop.success());
+        assert!(children.process_runs(role), "a stopped process still runs");
+        children.kill(role);
+        let exit = tokio::time::timeout(GUARD, children.next_exit())
+            .await
+            .expect("exit");
+        assert!(exit.expected());
+        assert!(!children.process_runs(role));
+        assert!(!children.process_runs(Role::Supervisor), "never started");
+    }
+
+    #[tokio::test(flavor = "multi_thread")]
     async fn closing_stdin_and_dropping_kill_every_child() {
         let (_temp, logs) = temp_dir("drop");
         let mut children = Children::new(Path::new("/bin/sh"), logs).expect("children");
