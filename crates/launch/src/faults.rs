@@ -254,7 +254,8 @@ impl Orchestrator<'_> {
         .await
     }
 
-    /// Writes `<logs>/agent-<id>-resume-<tick>.json` from the agent's last recorded telemetry.
+    /// Writes `<logs>/agent-<id>-resume-<tick>.json` from the agent's last recorded telemetry;
+    /// returns the path the restarted agent reads it by.
     fn write_resume_file(&self, tick: u64, id: AgentId) -> Result<PathBuf, LaunchError> {
         let wall = self.scenario.run.mode == scenario::Mode::Wall;
         let (last, roster, decision, run_origin) = {
@@ -291,19 +292,14 @@ impl Orchestrator<'_> {
             },
             None => return Err(LaunchError::NothingToResume { agent: id }),
         };
-        let path = self
-            .children
-            .log_dir()
-            .join(format!("agent-{id}-resume-{tick}.json"));
+        let name = format!("agent-{id}-resume-{tick}.json");
         let text = serde_json::to_string_pretty(&resume).map_err(|e| LaunchError::Serialise {
             what: "a resume file",
             reason: e.to_string(),
         })?;
-        std::fs::write(&path, text + "\n").map_err(|source| LaunchError::Io {
-            action: "write",
-            path: path.clone(),
-            source,
-        })?;
-        Ok(path)
+        let logs = self.children.logs();
+        logs.write_new(&name, (text + "\n").as_bytes(), record::Access::Shared)?;
+        // The restarted agent reads it through the launcher's handle on the folder.
+        Ok(logs.held_path().join(&name))
     }
 }

@@ -21,7 +21,7 @@ mod timing_plot;
 
 pub use bench_plot::{BenchPoint, bench as bench_plot};
 pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
-pub use folder::{RecordError, RunFolder, write_run_folder};
+pub use folder::{Access, FolderDir, RecordError, RunFolder, private_folder, write_run_folder};
 pub use fonts::ensure_font;
 pub use recording::{CHANNELS, Live, Recording, RecordingError, StatusEntry, Tap};
 pub use replay::{ReplayError, Replayed, run_record};

@@ -23,6 +23,9 @@ pub struct RunRecord {
     pub compared_with_reference: bool,
     /// The signal that stopped an incomplete run.
     pub interrupted_by: Option<String>,
+    /// What else stopped an incomplete run (a watchdog, the router gone …).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_by: Option<String>,
 }
 
 /// The timing reports of a run, as recorded.
