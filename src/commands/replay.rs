@@ -58,9 +58,13 @@ pub fn run(folder: &Path) -> Result<Outcome, Failure> {
         alone: None,
         simulate: &reference::collect,
     };
-    let scratch = scratch_folder();
-    let _ = std::fs::remove_dir_all(&scratch);
-    let _cleanup = Cleanup(scratch.clone());
+    // A fresh private folder (mode 0700, an unpredictable name), removed however this ends.
+    let holder = tempfile::Builder::new()
+        .prefix("flotilla-replay-")
+        .tempdir()
+        .context("cannot make a scratch folder for the recomputed run")
+        .or_runtime()?;
+    let scratch = holder.path().join("run");
     RunFolder::create(&scratch)
         .and_then(|f| f.write(&run))
         .context("cannot write the recomputed run folder")
@@ -158,17 +162,4 @@ fn compare_plots(folder: &Path, scratch: &Path) -> Result<bool, Failure> {
         equal &= compare_bytes(&folder.join("plots").join(name), &path, &shown)?;
     }
     Ok(equal)
-}
-
-fn scratch_folder() -> PathBuf {
-    std::env::temp_dir().join(format!("flotilla-replay-{}", std::process::id()))
-}
-
-/// Removes the scratch folder however `run` ends.
-struct Cleanup(PathBuf);
-
-impl Drop for Cleanup {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }

@@ -8,8 +8,7 @@
 //! next attempt takes a new port.
 
 use std::net::{TcpListener, ToSocketAddrs};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
 use zenoh::Wait;
 
@@ -193,31 +192,24 @@ async fn open_router_with(
 }
 
 /// The Unix-socket endpoint (`unixsock-stream/PATH`) for a router's clients on this host:
-/// `<dir>/zenoh.sock` when that absolute path fits a socket address (107 bytes, UTF-8), else a
-/// file named after this process in the temporary folder. Zenoh removes the socket when the
-/// router closes. Over a Unix socket the stepped ring runs a few per cent faster than over TCP
-/// loopback (docs/PERFORMANCE.md, "Unix sockets").
+/// `<dir>/zenoh.sock`, when that absolute path fits a socket address (107 bytes, UTF-8); `None`
+/// when it does not (the caller picks a shorter private folder; nothing falls back to a
+/// predictable name). Zenoh removes the socket when the router closes.
 ///
 /// ```
 /// let endpoint = transport::router::local_socket_endpoint(std::path::Path::new("/tmp/run"));
-/// assert_eq!(endpoint, "unixsock-stream//tmp/run/zenoh.sock");
+/// assert_eq!(endpoint.as_deref(), Some("unixsock-stream//tmp/run/zenoh.sock"));
+/// let deep = std::path::PathBuf::from(format!("/tmp/{}", "d".repeat(120)));
+/// assert_eq!(transport::router::local_socket_endpoint(&deep), None);
 /// ```
-pub fn local_socket_endpoint(dir: &Path) -> String {
-    static FALLBACKS: AtomicU64 = AtomicU64::new(0);
+pub fn local_socket_endpoint(dir: &Path) -> Option<String> {
     let in_dir = std::path::absolute(dir)
         .unwrap_or_else(|_| dir.to_path_buf())
         .join(LOCAL_SOCKET_NAME);
-    let fits = |path: &PathBuf| {
-        path.to_str()
-            .is_some_and(|p| p.len() <= MAX_SOCKET_PATH_BYTES)
-    };
-    let path = if fits(&in_dir) {
-        in_dir
-    } else {
-        let n = FALLBACKS.fetch_add(1, Ordering::Relaxed);
-        std::env::temp_dir().join(format!("flotilla-{}-{n}.sock", std::process::id()))
-    };
-    format!("unixsock-stream/{}", path.display())
+    let fits = in_dir
+        .to_str()
+        .is_some_and(|p| p.len() <= MAX_SOCKET_PATH_BYTES);
+    fits.then(|| format!("unixsock-stream/{}", in_dir.display()))
 }
 
 /// The socket file of a `unixsock-stream/PATH` endpoint; `None` for any other endpoint.
@@ -278,21 +270,12 @@ mod tests {
     }
 
     #[test]
-    fn a_local_socket_path_always_fits_a_socket_address() {
-        let short = local_socket_endpoint(Path::new("/tmp/a-run"));
+    fn a_local_socket_path_that_does_not_fit_is_refused_not_moved() {
+        let short = local_socket_endpoint(Path::new("/tmp/a-run")).expect("fits");
         assert_eq!(short, "unixsock-stream//tmp/a-run/zenoh.sock");
+        assert!(short.parse::<zenoh::config::EndPoint>().is_ok());
         let deep = format!("/tmp/{}", "d".repeat(120));
-        let fallback = local_socket_endpoint(Path::new(&deep));
-        let path = socket_path(&fallback)
-            .and_then(Path::to_str)
-            .expect("a Unix endpoint");
-        assert!(path.len() <= MAX_SOCKET_PATH_BYTES, "{path}");
-        assert!(!path.contains(&deep), "{path}");
-        assert_ne!(fallback, local_socket_endpoint(Path::new(&deep)), "unique");
-        assert!(
-            fallback.parse::<zenoh::config::EndPoint>().is_ok(),
-            "{fallback} is a Zenoh endpoint"
-        );
+        assert_eq!(local_socket_endpoint(Path::new(&deep)), None);
     }
 
     #[test]

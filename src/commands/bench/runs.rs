@@ -123,8 +123,14 @@ pub fn baseline(dir: &Path, ring: BaselineRing) -> anyhow::Result<Baseline> {
     let exe = std::env::current_exe().context("cannot find the flotilla binary")?;
     let cpu_before = children_cpu_seconds()?;
     let started = Instant::now();
-    // Where the embedded router of `flotilla launch` listens too: a Unix socket in the run folder.
-    let socket = transport::router::local_socket_endpoint(dir);
+    // As the embedded router of `flotilla launch`: a Unix socket in a private folder (0700), a
+    // short path whatever `dir`'s length.
+    let private = tempfile::Builder::new()
+        .prefix("flotilla-bench-")
+        .tempdir()
+        .context("cannot make a private folder for the baseline's socket")?;
+    let socket = transport::router::local_socket_endpoint(private.path())
+        .context("the temporary folder's path is too long for a socket address")?;
     let mut router = Command::new(&exe)
         .args(["router", "--listen", &socket])
         .stdin(Stdio::null())
