@@ -16,6 +16,7 @@ mod spec;
 pub mod consensus;
 pub mod double_integrator;
 pub mod information;
+pub mod study;
 pub mod virtual_structure;
 
 pub use spec::{
@@ -26,6 +27,7 @@ registry::laws! {
     Consensus => consensus::ConsensusLaw,
     DoubleIntegrator => double_integrator::DoubleIntegratorLaw,
     VirtualStructure => virtual_structure::VirtualStructureLaw,
+    Study => study::StudyLaw,
 }
 
 /// A scenario of this build: the run-level sections and one of its laws.

@@ -1,6 +1,7 @@
 //! The scenario file, read by the registered laws: every valid fixture parses and round-trips,
-//! every invalid one fails where and how it says; the resolved-TOML round trip (proptest); every
-//! shipped scenario.
+//! every invalid one fails where and how it says; the resolved-TOML round trip (proptest); the
+//! worked examples and the UAV trail.
 
 mod fixtures;
 mod roundtrip;
+mod studies;
