@@ -17,6 +17,7 @@ pub mod consensus;
 pub mod double_integrator;
 pub mod information;
 pub mod study;
+pub mod uav_trail;
 pub mod virtual_structure;
 
 pub use spec::{
@@ -25,6 +26,7 @@ pub use spec::{
 
 registry::laws! {
     Consensus => consensus::ConsensusLaw,
+    UavTrail => uav_trail::UavTrailLaw,
     DoubleIntegrator => double_integrator::DoubleIntegratorLaw,
     VirtualStructure => virtual_structure::VirtualStructureLaw,
     Study => study::StudyLaw,

@@ -44,7 +44,7 @@ pub struct Consensus {
     /// The update law: "continuous", (3.3) sampled at the agent's step (or (3.7) with an
     /// input), or "discrete", (3.1).
     #[serde(default)]
-    pub scheme: Scheme,
+    pub scheme: At<Scheme>,
     /// The gain γ that multiplies C in (3.4): continuous scheme only (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gamma: Option<At<Positive>>,
@@ -84,7 +84,7 @@ pub enum Scheme {
 impl Consensus {
     /// The update law.
     pub fn scheme(&self) -> Scheme {
-        self.scheme
+        *self.scheme
     }
 
     /// γ (continuous scheme).
@@ -135,7 +135,7 @@ impl Consensus {
         let continuous_only = |key: &str, what: &str| {
             format!("`{key}` {what} and applies to scheme = \"continuous\" only")
         };
-        match self.scheme {
+        match *self.scheme {
             Scheme::Discrete => {
                 if let Some(v) = &self.gamma {
                     return Err(src.error(
@@ -233,7 +233,7 @@ impl Consensus {
             Some(r) => r.xi.to_vec(),
             None => self.rows[agent.index()].clone(),
         };
-        let scheme = match self.scheme {
+        let scheme = match *self.scheme {
             Scheme::Continuous => ConsensusScheme::Continuous {
                 gamma: self.gamma(),
             },
@@ -298,7 +298,7 @@ fn check_input(
 /// period; every graph the agent may see counts, including the graphs healed around killed
 /// agents (bypass healing can add links into an agent).
 fn stability(c: &Consensus, s: &Scenario, src: &Source) -> Result<(), ScenarioError> {
-    if c.scheme != Scheme::Continuous {
+    if *c.scheme != Scheme::Continuous {
         return Ok(());
     }
     // Where to point: the gain, else the periods, else dt, else the section.
@@ -402,7 +402,7 @@ pub(crate) fn predictions(scenario: &Scenario, law: &Consensus) -> Predictions {
 
 /// Chapter 3's analysis of the graph for this law, with what it assumes.
 pub(crate) fn theory<'a>(scenario: &'a Scenario, law: &'a Consensus) -> Theory<'a> {
-    let scheme = match law.scheme {
+    let scheme = match *law.scheme {
         Scheme::Discrete => topology::Scheme::Discrete {
             self_weight: law.self_weight(),
         },
@@ -416,7 +416,7 @@ pub(crate) fn theory<'a>(scenario: &'a Scenario, law: &'a Consensus) -> Theory<'
         .unwrap_or(scenario.run.dt());
     let delay_ticks = scenario
         .uniform_delay_ticks()
-        .filter(|&d| d > 0 && law.scheme == Scheme::Continuous)
+        .filter(|&d| d > 0 && *law.scheme == Scheme::Continuous)
         .map(|d| d as usize);
     Theory::Graph(topology::AnalysisOptions {
         scheme,
@@ -435,7 +435,7 @@ pub(crate) fn theory<'a>(scenario: &'a Scenario, law: &'a Consensus) -> Theory<'
 
 impl LawSpec for ConsensusLaw {
     fn name(&self) -> &'static str {
-        match self.consensus.scheme {
+        match *self.consensus.scheme {
             Scheme::Continuous if self.consensus.has_input() => "dynamic consensus (3.7)",
             Scheme::Continuous => "consensus (3.3)",
             Scheme::Discrete => "discrete consensus (3.1)",
