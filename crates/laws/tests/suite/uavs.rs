@@ -246,3 +246,28 @@ fn the_uavs_block_is_measured_from_the_samples() {
     assert_eq!(block.vehicles[2].speed_command_range, [9.0, 14.0]);
     assert_eq!(block.vehicles[0].final_position_error_m, 0.25);
 }
+
+#[test]
+fn the_uav_tables_mean_the_same_in_uavs_and_in_the_uav_study() {
+    let meaning = |text: String| {
+        let e = Scenario::from_toml_str(&text, "t.toml").unwrap_err();
+        e.message
+            .split_once(": expected ")
+            .map(|(_, m)| m.to_string())
+            .unwrap_or_else(|| panic!("no meaning in {e}"))
+    };
+    for (table, key) in [
+        ("limits", "omega_max"),
+        ("limits", "eps_v"),
+        ("controller", "gamma2"),
+        ("controller", "eta_v"),
+        ("autopilot", "alpha_psi"),
+    ] {
+        let trail = meaning(format!("{CLOCK}{REFERENCE}[uavs.{table}]\n{key} = -1.0\n"));
+        let study = meaning(format!(
+            "name = \"t\"\n[run]\nduration = 1.0\n[study.uav.reference]\nwaypoints = [[0.0, 0.0], [300.0, 0.0]]\nspeeds = 10.0\n[study.uav.{table}]\n{key} = -1.0\n"
+        ));
+        assert_eq!(trail, study, "{table}.{key}");
+        assert!(!trail.is_empty());
+    }
+}
