@@ -143,9 +143,18 @@ impl Study {
             .flat_map(|l| l.iter().map(|s| s.as_str()))
     }
 
+    /// The spiral, when it runs as one process per robot (without vision noise): what a
+    /// launch rebuilds its run folder from ([`satisficing::launched_run`]).
+    pub fn launched_spiral(&self) -> Option<&SatisficingStudy> {
+        match self.example() {
+            Some(Example::Satisficing(s)) if s.noise.is_none() => Some(s),
+            _ => None,
+        }
+    }
+
     /// Whether the example runs as one process per vehicle (the spiral without vision noise).
     fn launched(&self) -> bool {
-        matches!(self.example(), Some(Example::Satisficing(s)) if s.noise.is_none())
+        self.launched_spiral().is_some()
     }
 
     /// Why the study cannot run as agent processes.

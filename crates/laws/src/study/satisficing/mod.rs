@@ -225,6 +225,11 @@ impl SatisficingStudy {
         class_k(&self.cost)
     }
 
+    /// The diagonal `[r₁, r₂]` of `R_i`.
+    pub fn weight(&self) -> [f64; 2] {
+        self.weight.items().map(Positive::get)
+    }
+
     /// `β_i` of (4.29), the same for both robots.
     pub fn beta(&self) -> f64 {
         self.beta.get()
@@ -296,7 +301,7 @@ impl SatisficingStudy {
     /// assert_eq!(sim.s, study.law().s1);
     /// ```
     pub fn closed_loop(&self) -> SpiralClosedLoop {
-        let [r1, r2] = self.weight.items().map(Positive::get);
+        let [r1, r2] = self.weight();
         // Invariant: the weights are Positive, so R = diag(r₁, r₂) is positive definite.
         let weight = ControlWeight::diagonal(Vector2::new(r1, r2))
             .unwrap_or_else(|e| unreachable!("validated weight rejected: {e}"));
