@@ -17,6 +17,8 @@ pub mod consensus;
 pub mod double_integrator;
 pub mod formation;
 pub mod information;
+pub mod study;
+pub mod uav_trail;
 pub mod virtual_structure;
 
 pub use spec::{
@@ -27,8 +29,10 @@ pub use spec::{
 registry::laws! {
     Formation => formation::FormationLaw,
     Consensus => consensus::ConsensusLaw,
+    UavTrail => uav_trail::UavTrailLaw,
     DoubleIntegrator => double_integrator::DoubleIntegratorLaw,
     VirtualStructure => virtual_structure::VirtualStructureLaw,
+    Study => study::StudyLaw,
 }
 
 /// A scenario of this build: the run-level sections and one of its laws.
