@@ -134,6 +134,22 @@ impl LawReport {
         self.blocks.push((key, value));
     }
 
+    /// Adds the claims `[claims]` lists, each with a `claim:<id>` check that passes when the
+    /// run gives the verdict the file states (value 1 held, 0 not held; limit the stated one).
+    pub fn listed_claims(&mut self, claims: Vec<Claim>) {
+        for c in &claims {
+            if let Some(expected) = c.expected {
+                self.checks.push(Check {
+                    name: format!("claim:{}", c.id),
+                    limit: f64::from(u8::from(expected)),
+                    value: Some(f64::from(u8::from(c.holds))),
+                    passed: c.as_expected(),
+                });
+            }
+        }
+        self.claims.extend(claims);
+    }
+
     /// Adds the checks of `[expect]` keys given with a limit: `value` measured, `ok(value,
     /// limit)` the verdict.
     pub fn check(

@@ -222,7 +222,6 @@ pub fn summarize(run: &RunData<'_>) -> Summary {
     };
     let mut checks = law.checks;
     checks.extend(run_checks(scenario, &summary));
-    checks.extend(claim_checks(&summary.claims));
     summary.expect = ExpectSummary {
         passed: checks.iter().all(|c| c.passed),
         checks,
@@ -238,22 +237,6 @@ fn number(x: f64) -> String {
     } else {
         format!("{x:.5e}")
     }
-}
-
-/// One `claim:<id>` check per claim with an expected verdict: it passes when the run gives
-/// that verdict (value 1 held, 0 not held; limit the expected one).
-pub(crate) fn claim_checks(claims: &[Claim]) -> Vec<Check> {
-    claims
-        .iter()
-        .filter_map(|c| {
-            c.expected.map(|expected| Check {
-                name: format!("claim:{}", c.id),
-                limit: f64::from(u8::from(expected)),
-                value: Some(f64::from(u8::from(c.holds))),
-                passed: c.as_expected(),
-            })
-        })
-        .collect()
 }
 
 /// The lines the terminal summary prints for the run's claims: verdict (and whether it is the

@@ -398,7 +398,7 @@ impl LawSpec for FormationLaw {
         let mut out = LawReport::default();
         report::report(run, &self.resolved, &mut out);
         out.figures = figures::figures(run, &self.resolved);
-        out.claims = claims(run);
+        out.listed_claims(claims(run));
         out
     }
 

@@ -39,7 +39,8 @@ use serde::{Deserialize, Serialize};
 use wire::AgentId;
 
 use crate::{
-    Body, Compared, LawError, LawReport, LawSpec, Processes, RunView, Scenario, Tables, Theory,
+    Body, Compared, LawError, LawReport, LawSpec, Processes, Rebuilt, RunView, Scenario, Tables,
+    Theory,
 };
 
 use robot::RobotStudy;
@@ -594,6 +595,32 @@ impl LawSpec for StudyLaw {
         observer: &mut dyn Observer,
     ) -> Option<Result<LawReport, LawError>> {
         Some(self.simulate(scenario, observer))
+    }
+
+    /// A completed launch of the spiral: the rows the telemetry rule keeps and the pattern's
+    /// events, as `flotilla simulate` writes them, with the study rebuilt from every tick.
+    fn rebuild_launched(
+        &self,
+        scenario: &Scenario,
+        samples: &[Sample],
+        events: &[Event],
+    ) -> Option<Result<Rebuilt, LawError>> {
+        let study = &*self.study;
+        let spiral = study.launched_spiral()?;
+        let report = spiral.launched_report(study, scenario, samples);
+        Some(
+            satisficing::launched_run(spiral, scenario, samples, events.to_vec())
+                .map(|(samples, events)| Rebuilt {
+                    samples,
+                    events,
+                    report,
+                })
+                .map_err(|e| LawError::Study(e.to_string())),
+        )
+    }
+
+    fn unreplayable(&self) -> Option<String> {
+        Some("a [study] run: its summary comes from the study's own computation, not from the recorded messages alone, so replay cannot check it".into())
     }
 
     fn columns(&self, _: &Scenario) -> Vec<String> {

@@ -10,8 +10,8 @@ pub use claims::SETTLED_FRACTION;
 use control::law::Law;
 use control::virtual_structure::{INSTANTIATION_STATE_LEN, InstantiationAgent, InstantiationGains};
 use rules::{Resumed, Schedule};
+use rundata::Figure;
 use rundata::figure::{Line, Panel, color};
-use rundata::{Claim, Figure};
 use scenario::{
     At, ClaimId, ClaimSubject, Finite, Measures, NonNegative, OneOrList, Positive, ScenarioError,
     Source,
@@ -201,8 +201,7 @@ impl LawSpec for VirtualStructureLaw {
         information::report(run, &Predictions::default(), &mut report);
         report.figures.push(response(&run.scenario.name, v, run));
         let checks: Vec<_> = run.scenario.claims.checks().to_vec();
-        let claims: Vec<Claim> = claims::evaluate(v, &checks, run.samples);
-        report.claims.extend(claims);
+        report.listed_claims(claims::evaluate(v, &checks, run.samples));
         report
     }
 
