@@ -95,17 +95,6 @@ pub async fn client(
     }
 }
 
-/// Parses `--lease SECS`: a positive number of seconds.
-pub fn parse_lease(text: &str) -> Result<Duration, String> {
-    let secs: f64 = text
-        .parse()
-        .map_err(|_| format!("{text:?} is not a number of seconds"))?;
-    if !(secs.is_finite() && secs >= 0.1) {
-        return Err("the lease must be at least 0.1 s".to_owned());
-    }
-    Ok(Duration::from_secs_f64(secs))
-}
-
 /// Makes this process exit (code 3) when its stdin closes: the launcher that started it died.
 pub fn exit_with_parent(enabled: bool) -> Result<(), Failure> {
     if enabled {

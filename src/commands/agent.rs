@@ -38,7 +38,7 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
             process.zenoh_config.as_deref(),
             process.tls_dir.as_deref(),
             transport::tls::Identity::Agent(id),
-            process.lease,
+            process.lease.map(crate::cli::Seconds::get),
         )
         .await?;
         let transport: Arc<dyn Transport> = match config.scenario().run.mode {

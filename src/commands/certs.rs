@@ -16,8 +16,8 @@ pub enum CertsCommand {
     Make {
         /// The folder to write (created; it must not hold a certificate authority yet).
         dir: PathBuf,
-        /// How many agents the runs have.
-        #[arg(long)]
+        /// How many agents the runs have (at most `scenario::MAX_AGENTS`).
+        #[arg(long, value_parser = crate::cli::agent_count)]
         agents: u32,
         /// A name or address clients reach the router by (repeatable; its certificate must
         /// name it). Default: 127.0.0.1 and localhost.
@@ -34,11 +34,6 @@ pub fn run(command: &CertsCommand) -> Result<Outcome, Failure> {
             agents,
             router_hosts,
         } => {
-            if *agents == 0 {
-                return Err(Failure::Usage(anyhow::anyhow!(
-                    "--agents must be at least 1"
-                )));
-            }
             let certs = transport::tls::make_certificates(dir, *agents, router_hosts)
                 .with_context(|| format!("cannot make certificates in {}", dir.display()))
                 .or_runtime()?;

@@ -10,6 +10,7 @@ use launch::external::shell_word;
 use launch::{ExternalHook, ExternalPlan, LaunchOptions, ProgressMode, Security};
 
 use super::simulate::print_summary;
+use crate::cli::Seconds;
 use crate::connect;
 use crate::exit::{Failure, Outcome, RuntimeContext};
 use crate::load;
@@ -44,9 +45,10 @@ pub struct LaunchArgs {
     /// command for each and waits for them (faults on them are refused).
     #[arg(long, value_name = "IDS", value_parser = parse_agent_list)]
     pub external: Option<AgentList>,
-    /// How long to wait for the external agents, in seconds.
-    #[arg(long, value_name = "SECS", default_value_t = launch::DEFAULT_EXTERNAL_TIMEOUT.as_secs())]
-    pub external_timeout: u64,
+    /// How long to wait for the external agents, in seconds (0.1 s to a day).
+    #[arg(long, value_name = "SECS", value_parser = Seconds::parse,
+          default_value_t = Seconds::clamped(launch::DEFAULT_EXTERNAL_TIMEOUT))]
+    pub external_timeout: Seconds,
     /// TLS with mutual authentication and per-process access control: a throwaway certificate
     /// authority for this run (in <run>/tls), the embedded router on TLS only.
     #[arg(long, conflicts_with_all = ["tls_dir", "zenoh_config", "router"])]
@@ -57,9 +59,9 @@ pub struct LaunchArgs {
     pub tls_dir: Option<PathBuf>,
     /// The Zenoh link lease of every process in seconds (default: Zenoh's 10): how long an
     /// unreachable agent takes to be declared lost. Under about 3 s busy hosts risk false
-    /// losses.
-    #[arg(long, value_name = "SECS", value_parser = crate::connect::parse_lease)]
-    pub lease: Option<std::time::Duration>,
+    /// losses; at most a day.
+    #[arg(long, value_name = "SECS", value_parser = Seconds::parse)]
+    pub lease: Option<Seconds>,
     /// The run id (default: `<name>-<UTC timestamp>-<4 hex digits>`): the key prefix every
     /// process of the run uses (docs/PROTOCOL.md §2).
     #[arg(long, value_name = "ID", value_parser = parse_run_id)]
@@ -139,9 +141,9 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
     options.progress = args.progress.into();
     options.listen.clone_from(&args.listen);
     options.external = args.external.clone().map(|list| list.0).unwrap_or_default();
-    options.external_timeout = std::time::Duration::from_secs(args.external_timeout);
+    options.external_timeout = args.external_timeout.get();
     options.on_external = Some(ExternalHook(Arc::new(print_external_plan)));
-    options.lease = args.lease;
+    options.lease = args.lease.map(Seconds::get);
     options.run_id = args.run_id.clone();
     options.live = args.live;
     options.on_live = Some(launch::live::LiveHook(Arc::new(|addr| {

@@ -12,6 +12,7 @@ use record::{Replayed, RunData, RunFolder};
 use scenario::{Agents, Scenario};
 
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
+use crate::load;
 use crate::out::say;
 
 /// The most differences printed per file.
@@ -19,7 +20,7 @@ const SHOWN: usize = 20;
 
 pub fn run(folder: &Path) -> Result<Outcome, Failure> {
     let mcap = folder.join("run.mcap");
-    let bytes = std::fs::read(&mcap)
+    let bytes = load::regular_file(&mcap, None)
         .with_context(|| {
             format!(
                 "{} is not a run folder: cannot read its run.mcap",
@@ -91,7 +92,8 @@ pub fn run(folder: &Path) -> Result<Outcome, Failure> {
 fn compare_summary(folder: &Path, scratch: &Path) -> Result<bool, Failure> {
     let read = |dir: &Path| -> Result<serde_json::Value, Failure> {
         let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path)
+        let text = load::regular_file(&path, None)
+            .and_then(|bytes| Ok(String::from_utf8(bytes)?))
             .with_context(|| {
                 format!(
                     "{} is not a finished run: no {}",
@@ -121,7 +123,7 @@ fn compare_bytes(recorded: &Path, recomputed: &Path, name: &str) -> Result<bool,
     let recomputed = std::fs::read(recomputed)
         .with_context(|| format!("cannot read the recomputed {name}"))
         .or_runtime()?;
-    match std::fs::read(recorded) {
+    match load::regular_file(recorded, None) {
         Ok(bytes) if bytes == recomputed => Ok(true),
         Ok(bytes) => {
             let line = bytes
@@ -135,10 +137,13 @@ fn compare_bytes(recorded: &Path, recomputed: &Path, name: &str) -> Result<bool,
             say!("  {name} differs {line}")?;
             Ok(false)
         }
-        Err(_) => {
+        Err(e) if load::is_not_found(&e) => {
             say!("  {name} is missing")?;
             Ok(false)
         }
+        Err(e) => Err(e)
+            .with_context(|| format!("cannot read the recorded {}", recorded.display()))
+            .or_usage(),
     }
 }
 

@@ -29,7 +29,7 @@ pub fn run(process: &ProcessArgs, recover: bool) -> Result<Outcome, Failure> {
             process.zenoh_config.as_deref(),
             process.tls_dir.as_deref(),
             transport::tls::Identity::Supervisor,
-            process.lease,
+            process.lease.map(crate::cli::Seconds::get),
         )
         .await?;
         let report = supervisor::run(config, Arc::new(transport))

@@ -7,6 +7,7 @@
 //! The launcher cannot kill or restart a process on another host, so a scenario with a
 //! `[[fault]]` on an external agent is refused before anything starts.
 
+use std::collections::BTreeSet;
 use std::fmt;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -45,26 +46,35 @@ impl fmt::Debug for ExternalHook {
 }
 
 /// Parses a list of agent ids: numbers and ranges separated by commas, e.g. `4-6`, `4,5,6`,
-/// `1,3-4`. Ids are 1-based; duplicates are removed and the list is sorted.
+/// `1,3-4`. Ids are 1-based and at most [`scenario::MAX_AGENTS`] (refused above it before any
+/// range is expanded); duplicates are removed and the list is sorted.
 ///
 /// ```
 /// let ids = launch::parse_agent_ids("5,1-2")?;
 /// assert_eq!(ids.iter().map(|a| a.get()).collect::<Vec<_>>(), vec![1, 2, 5]);
 /// assert!(launch::parse_agent_ids("0").is_err());
+/// assert!(launch::parse_agent_ids("1-4294967295").is_err());
 /// # Ok::<(), String>(())
 /// ```
 pub fn parse_agent_ids(text: &str) -> Result<Vec<AgentId>, String> {
-    let number = |s: &str| -> Result<u32, String> {
-        let id: u32 = s
-            .trim()
-            .parse()
-            .map_err(|_| format!("{s:?} is not an agent id (ids are 1, 2, …)"))?;
-        if id == 0 {
-            return Err("agent ids start at 1".to_owned());
+    let max = scenario::MAX_AGENTS;
+    let number = |s: &str| -> Result<AgentId, String> {
+        let s = s.trim();
+        let digits = !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+        if !digits {
+            return Err(format!("{s:?} is not an agent id (ids are 1, 2, …)"));
         }
-        Ok(id)
+        s.parse::<usize>()
+            .ok()
+            .filter(|&id| id <= max)
+            .and_then(|id| u32::try_from(id).ok())
+            .and_then(AgentId::new)
+            .ok_or_else(|| {
+                format!("agent id {s} is outside 1…{max} (scenario::MAX_AGENTS, the most agents a scenario may have)")
+            })
     };
-    let mut ids = Vec::new();
+    // A set: at most MAX_AGENTS ids however many ranges repeat.
+    let mut ids = BTreeSet::new();
     for part in text.split(',') {
         match part.split_once('-') {
             Some((from, to)) => {
@@ -72,14 +82,14 @@ pub fn parse_agent_ids(text: &str) -> Result<Vec<AgentId>, String> {
                 if from > to {
                     return Err(format!("the range {part:?} is empty"));
                 }
-                ids.extend(from..=to);
+                ids.extend((from.get()..=to.get()).filter_map(AgentId::new));
             }
-            None => ids.push(number(part)?),
+            None => {
+                ids.insert(number(part)?);
+            }
         }
     }
-    ids.sort_unstable();
-    ids.dedup();
-    Ok(ids.into_iter().filter_map(AgentId::new).collect())
+    Ok(ids.into_iter().collect())
 }
 
 /// Refuses external agents outside the scenario and faults on external agents.
@@ -124,13 +134,29 @@ mod tests {
 
     #[test]
     fn ids_and_ranges_parse_and_bad_ones_are_explained() {
-        let ids = |t| parse_agent_ids(t).map(|v| v.iter().map(|a| a.get()).collect::<Vec<_>>());
+        let ids =
+            |t: &str| parse_agent_ids(t).map(|v| v.iter().map(|a| a.get()).collect::<Vec<_>>());
         assert_eq!(ids("4-6"), Ok(vec![4, 5, 6]));
         assert_eq!(ids("4,5,6"), Ok(vec![4, 5, 6]));
         assert_eq!(ids("6, 4,4"), Ok(vec![4, 6]));
         assert!(ids("6-4").unwrap_err().contains("empty"));
         assert!(ids("x").unwrap_err().contains("\"x\""));
-        assert!(ids("0-2").is_err());
+        assert!(ids("0-2").unwrap_err().contains("outside 1…"));
+        let max = scenario::MAX_AGENTS;
+        assert_eq!(ids(&format!("{max}")).map(|v| v.len()), Ok(1));
+        for too_big in [
+            format!("{}", max + 1),
+            "1-4294967295".into(),
+            "1-99999999999999999999".into(),
+        ] {
+            let message = ids(&too_big).unwrap_err();
+            assert!(
+                message.contains(&format!("outside 1…{max}")),
+                "{too_big}: {message}"
+            );
+        }
+        let repeated = vec![format!("1-{max}"); 50].join(",");
+        assert_eq!(ids(&repeated).map(|v| v.len()), Ok(max));
     }
 
     #[test]

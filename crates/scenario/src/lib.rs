@@ -32,7 +32,7 @@ pub use model::{
     Agents, Consensus, ConsensusLaw, Expect, Fault, FaultKind, Heal, Links, Mode, Record, Run,
     Scenario, Scheme, Timing, Topology,
 };
-pub use resolve::{DEFAULT_DT, MAX_TELEMETRY_ROWS, MAX_TICKS};
+pub use resolve::{DEFAULT_DT, MAX_AGENTS, MAX_SCENARIO_BYTES, MAX_TELEMETRY_ROWS, MAX_TICKS};
 pub use study_model::{
     InitialPose, KanayamaTuning, PathSpec, ReferencePath, RobotCase, RobotLaw, RobotPlant,
     RobotStudy, SatisficingStudy, Study, StudyKind, Sweep, UavCase, UavController, UavPlant,

@@ -206,8 +206,10 @@ pub fn make_certificates(
     } else {
         router_hosts.to_vec()
     };
-    let mut identities = vec![Identity::Router, Identity::Launcher, Identity::Supervisor];
-    identities.extend((1..=agents).map(Identity::Agent));
+    // An iterator, not a list: memory does not grow with `agents`.
+    let identities = [Identity::Router, Identity::Launcher, Identity::Supervisor]
+        .into_iter()
+        .chain((1..=agents).map(Identity::Agent));
     for identity in identities {
         let name = identity.to_string();
         let sans = if identity == Identity::Router {

@@ -28,6 +28,14 @@ use crate::raw::{
 };
 
 pub use run::{DEFAULT_DT, MAX_TELEMETRY_ROWS, MAX_TICKS};
+pub use topology::MAX_AGENTS;
+
+/// The largest scenario text [`Scenario::from_toml_str`] parses: 4 MiB. Parsing holds several
+/// times the text's size (every value with its place in the file), so the bound keeps a
+/// scenario's memory far below a gigabyte. The largest shipped scenario, the staggered
+/// 1,000-agent ring, is 11 kB, and its resolved form (every edge listed) 50 kB; a ring of
+/// [`MAX_AGENTS`] resolves to well under a megabyte.
+pub const MAX_SCENARIO_BYTES: usize = 4 * 1024 * 1024;
 
 /// The section that says what the agents are.
 #[derive(Clone, Copy)]
@@ -122,6 +130,15 @@ impl Scenario {
     /// ```
     pub fn from_toml_str(text: &str, file_name: &str) -> Result<Scenario, ScenarioError> {
         let src = Source::new(file_name, text);
+        if text.len() > MAX_SCENARIO_BYTES {
+            return Err(src.error(
+                0..0,
+                format!(
+                    "the scenario is {} bytes, more than the {MAX_SCENARIO_BYTES} (4 MiB) a scenario may have (scenario::MAX_SCENARIO_BYTES)",
+                    text.len()
+                ),
+            ));
+        }
         let raw: RawScenario = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
         resolve(&raw, &src)
     }

@@ -9,6 +9,15 @@ use crate::error::{ScenarioError, Source};
 use crate::model::{Heal, Run, Topology};
 use crate::raw::{RawHeal, RawSwitchMode, RawSwitching, RawTopology, S};
 
+/// The most agents a scenario may have, whichever way it states N (`[topology] agents`, or the
+/// rows of an agent section such as `consensus.initial`); the command line's agent ids and
+/// counts (`--id`, `--external`, `certs make --agents`) share it. 10,000 is the largest N
+/// measured on a 2-core machine (docs/PERFORMANCE.md, "Scale of the analysis and the
+/// reference": `topology` in hundredths of a second, `simulate` of a 200-tick ring in about a
+/// second, ten times the 1,000-agent figures). Whether a launch of N processes fits on a host
+/// is a separate check, against that host's memory (`launch`'s resources).
+pub const MAX_AGENTS: usize = 10_000;
+
 /// The number of agents an agent section implies (e.g. the rows of `consensus.initial`),
 /// used when `[topology]` gives neither a graph nor `agents`.
 pub(crate) type AgentsHint = Option<usize>;
@@ -26,7 +35,10 @@ pub(crate) fn resolve(
         return default_ring(hint, 0..0, Heal::Bypass, src);
     };
     let t = raw.get_ref();
-    let agents = t.agents.as_ref().map(|v| v.get_ref().get() as usize);
+    let agents = match &t.agents {
+        Some(v) => Some(at_most_max_agents(v.get_ref().get(), v.span(), src)?),
+        None => None,
+    };
     let heal = match t.heal.as_ref().map(|h| *h.get_ref()) {
         None | Some(RawHeal::Bypass) => Heal::Bypass,
         Some(RawHeal::None) => Heal::None,
@@ -101,6 +113,22 @@ pub(crate) fn resolve(
     })
 }
 
+/// `n` agents, refused above [`MAX_AGENTS`] before anything of size `n` is built. Checked where
+/// N is stated: `agents = N`, and the agent section's rows when they decide N. An `adjacency`
+/// needs no check: a scenario text is at most [`crate::MAX_SCENARIO_BYTES`], and N×N entries of
+/// at least two bytes each fit in it only for N < 1,500.
+fn at_most_max_agents(n: u64, span: Range<usize>, src: &Source) -> Result<usize, ScenarioError> {
+    match usize::try_from(n) {
+        Ok(n) if n <= MAX_AGENTS => Ok(n),
+        _ => Err(src.error(
+            span,
+            format!(
+                "{n} agents are more than the {MAX_AGENTS} a scenario may have (scenario::MAX_AGENTS, the most this 2-core design is measured at): use fewer agents"
+            ),
+        )),
+    }
+}
+
 /// The default graph: a bidirectional ring with weight 1 on `n` agents.
 fn default_ring(
     n: Option<usize>,
@@ -108,6 +136,9 @@ fn default_ring(
     heal: Heal,
     src: &Source,
 ) -> Result<Topology, ScenarioError> {
+    let n = n
+        .map(|n| at_most_max_agents(n as u64, span.clone(), src))
+        .transpose()?;
     let Some(n) = n.filter(|&n| n > 0) else {
         return Err(src.error(
             span,
