@@ -110,27 +110,41 @@ fn a_run_too_long_to_hold_is_refused_with_the_limit_named() {
 
 #[test]
 fn a_launch_that_cannot_fit_on_this_machine_is_refused_before_anything_starts() {
-    // 100,000 processes of about 4 MiB each: 400 GB, more than any machine this runs on.
+    // scenario::MAX_AGENTS (10,000) processes need 40,260 of the launcher's descriptors, and
+    // the launch runs under a hard limit of 1,024 (and about 39 GiB, more than most machines
+    // this runs on have): refused by one limit or the other on any machine.
+    let agents = 10_000;
     let dir = fresh_dir("does-not-fit");
-    let initial = vec!["0.5"; 100_000].join(", ");
+    let initial = vec!["0.5"; agents].join(", ");
     let scenario = write_scenario(
         &dir,
         "huge.toml",
         &format!(
-            "name = \"huge\"\n[run]\nduration = 0.01\n[topology]\nkind = \"bidirectional-ring\"\nagents = 100000\n[consensus]\ninitial = [{initial}]\n"
+            "name = \"huge\"\n[run]\nduration = 0.01\n[topology]\nkind = \"bidirectional-ring\"\nagents = {agents}\n[consensus]\ninitial = [{initial}]\n"
         ),
     );
     let out = dir.join("run");
-    let finished = run(&[
-        "launch",
-        scenario.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
+    let child = Command::new("sh")
+        .args([
+            "-c",
+            "ulimit -n 1024 && exec \"$0\" \"$@\"",
+            flotilla(),
+            "launch",
+            scenario.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start flotilla under sh");
+    let finished = finish(child);
     assert_eq!(finished.code(), 2, "{finished:?}");
     assert!(
-        finished.stderr.contains("100001 processes do not fit")
-            && finished.stderr.contains("MemAvailable")
+        finished.stderr.contains("10001 processes do not fit")
+            && (finished.stderr.contains("MemAvailable")
+                || finished.stderr.contains("RLIMIT_NOFILE"))
             && finished.stderr.contains("agents fit"),
         "{}",
         finished.stderr

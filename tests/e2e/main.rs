@@ -6,6 +6,7 @@ mod cli;
 mod consensus;
 mod delay;
 mod double_integrator;
+mod edges;
 mod faults;
 mod flood;
 mod formation;

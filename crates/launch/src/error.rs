@@ -32,6 +32,16 @@ pub enum LaunchError {
         #[source]
         source: scenario::ScenarioError,
     },
+    /// The resolved scenario, which every child reads, is over the size a scenario may have
+    /// (it lists every edge: a complete graph of N agents has N(N − 1)).
+    #[error(
+        "the resolved scenario every process reads would be {bytes} bytes, more than the {} (4 MiB) a scenario may have (scenario::MAX_SCENARIO_BYTES): it lists every link, so use a graph with fewer links or fewer agents",
+        scenario::MAX_SCENARIO_BYTES
+    )]
+    ResolvedTooLarge {
+        /// The resolved text's size.
+        bytes: usize,
+    },
     /// The run id could not be formed.
     #[error("cannot form a run id")]
     RunId(#[from] wire::keys::RunIdError),
@@ -243,6 +253,7 @@ impl LaunchError {
                 | LaunchError::Folder(record::RecordError::NotEmpty(_))
                 | LaunchError::Live(_)
                 | LaunchError::DoesNotFit(_)
+                | LaunchError::ResolvedTooLarge { .. }
         )
     }
 }

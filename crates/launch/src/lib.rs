@@ -234,6 +234,13 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     if let Some(refused) = resources::Limits::of_this_machine(needs.descriptors()).refuse(needs) {
         return Err(LaunchError::DoesNotFit(refused));
     }
+    // Every child reads this text: refused before anything exists if a child would refuse it.
+    let resolved = options.scenario.to_resolved_toml();
+    if resolved.len() > scenario::MAX_SCENARIO_BYTES {
+        return Err(LaunchError::ResolvedTooLarge {
+            bytes: resolved.len(),
+        });
+    }
     let folder = RunFolder::create(&options.run_folder)?;
     let scenario_file =
         std::path::absolute(folder.path().join("scenario.toml")).map_err(|source| {
@@ -243,7 +250,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
                 source,
             }
         })?;
-    let scenario = write_resolved_scenario(&options.scenario, &scenario_file)?;
+    let scenario = write_resolved_scenario(&options.scenario, &resolved, &scenario_file)?;
     let run_id = match &options.run_id {
         Some(id) => id.clone(),
         None => new_run_id(&scenario.name)?,
@@ -402,15 +409,18 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
 }
 
 /// Writes the resolved scenario and reads it back: that text is what every child parses.
-fn write_resolved_scenario(scenario: &Scenario, path: &Path) -> Result<Scenario, LaunchError> {
-    let text = scenario.to_resolved_toml();
-    std::fs::write(path, &text).map_err(|source| LaunchError::Io {
+fn write_resolved_scenario(
+    scenario: &Scenario,
+    text: &str,
+    path: &Path,
+) -> Result<Scenario, LaunchError> {
+    std::fs::write(path, text).map_err(|source| LaunchError::Io {
         action: "write",
         path: path.to_path_buf(),
         source,
     })?;
     let read_back =
-        Scenario::from_toml_str(&text, &path.display().to_string()).map_err(|source| {
+        Scenario::from_toml_str(text, &path.display().to_string()).map_err(|source| {
             LaunchError::ResolvedScenario {
                 path: path.to_path_buf(),
                 source,
