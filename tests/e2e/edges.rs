@@ -200,3 +200,29 @@ fn replay_refuses_a_recorded_file_that_is_a_fifo() {
         "telemetry.csv: it is a FIFO (named pipe), not a regular file",
     );
 }
+
+#[test]
+fn a_launch_whose_resolved_scenario_is_over_the_size_limit_is_refused_before_it_starts() {
+    // A complete graph of 600 agents: a 5 kB file whose resolved form, which every child
+    // reads, lists 359,400 edges (7.4 MB).
+    let dir = fresh_dir("edges-resolved");
+    let initial = vec!["0.5"; 600].join(", ");
+    let scenario = write_scenario(
+        &dir,
+        "complete.toml",
+        &format!(
+            "name = \"complete\"\n[run]\nduration = 0.1\n[topology]\nkind = \"complete\"\nweight = 0.001\nagents = 600\n[consensus]\ninitial = [{initial}]\n"
+        ),
+    );
+    let out = dir.join("run");
+    let finished = run(&["launch", text(&scenario), "--out", text(&out)]);
+    assert_refused(
+        &finished,
+        "bytes, more than the 4194304 (4 MiB) a scenario may have (scenario::MAX_SCENARIO_BYTES)",
+    );
+    assert!(
+        finished.stderr.contains("the resolved scenario every process reads"),
+        "{finished:?}"
+    );
+    assert!(!out.exists(), "no run folder, no process: nothing started");
+}
