@@ -221,7 +221,9 @@ fn a_launch_whose_resolved_scenario_is_over_the_size_limit_is_refused_before_it_
         "bytes, more than the 4194304 (4 MiB) a scenario may have (scenario::MAX_SCENARIO_BYTES)",
     );
     assert!(
-        finished.stderr.contains("the resolved scenario every process reads"),
+        finished
+            .stderr
+            .contains("the resolved scenario every process reads"),
         "{finished:?}"
     );
     assert!(!out.exists(), "no run folder, no process: nothing started");
