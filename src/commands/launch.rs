@@ -191,7 +191,7 @@ fn print_external_plan(plan: &ExternalPlan) {
     // leaves them in the launcher's log (the run id and scenario are logged too).
     let _ = say!(
         "waiting up to {} s for the external agents {}; on each agent's host run:",
-        plan.timeout.as_secs(),
+        plan.timeout.as_secs_f64(),
         ids.join(", ")
     );
     for (_, args) in &plan.commands {
