@@ -142,16 +142,16 @@ impl Seconds {
     /// Parses a number of seconds (`2`, `0.5`, `1e3`), as clap's `value_parser`.
     pub fn parse(text: &str) -> Result<Self, String> {
         let (min, max) = (Self::MIN.as_secs_f64(), Self::MAX.as_secs_f64());
+        let outside = || format!("{text} s is outside {min} s … {max} s");
         let secs: f64 = text
             .trim()
             .parse()
             .map_err(|_| format!("{text:?} is not a number of seconds"))?;
         // Compared as numbers first: NaN, infinities and 1e30 never reach `Duration`.
         if !(min..=max).contains(&secs) {
-            return Err(format!("{text} s is outside {min} s … {max} s"));
+            return Err(outside());
         }
-        Self::new(Duration::from_secs_f64(secs))
-            .ok_or_else(|| format!("{text} s is outside {min} s … {max} s"))
+        Self::new(Duration::from_secs_f64(secs)).ok_or_else(outside)
     }
 
     /// The duration.

@@ -123,7 +123,7 @@ fn at_most_max_agents(n: u64, span: Range<usize>, src: &Source) -> Result<usize,
         _ => Err(src.error(
             span,
             format!(
-                "{n} agents are more than the {MAX_AGENTS} a scenario may have (scenario::MAX_AGENTS, the most this 2-core design is measured at): use fewer agents"
+                "{n} agents are more than the {MAX_AGENTS} a scenario may have (scenario::MAX_AGENTS): use fewer agents"
             ),
         )),
     }
