@@ -232,6 +232,13 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     if let Some(refused) = resources::Limits::of_this_machine(needs.descriptors()).refuse(needs) {
         return Err(LaunchError::DoesNotFit(refused));
     }
+    // Every child reads this text: refused before anything exists if a child would refuse it.
+    let resolved = options.scenario.to_resolved_toml();
+    if resolved.len() > scenario::MAX_SCENARIO_BYTES {
+        return Err(LaunchError::ResolvedTooLarge {
+            bytes: resolved.len(),
+        });
+    }
     let run_id = match &options.run_id {
         Some(id) => id.clone(),
         None => new_run_id(&options.scenario.name)?,
@@ -256,7 +263,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
                 source,
             }
         })?;
-    let scenario = write_resolved_scenario(&folder, &options.scenario, &scenario_file)?;
+    let scenario = write_resolved_scenario(&folder, &options.scenario, &resolved, &scenario_file)?;
     tracing::info!(
         "launching {} ({}) as run {run_id} into {}",
         scenario.name,
@@ -580,12 +587,12 @@ impl Run<'_> {
 fn write_resolved_scenario(
     folder: &RunFolder,
     scenario: &Scenario,
+    text: &str,
     path: &Path,
 ) -> Result<Scenario, LaunchError> {
-    let text = scenario.to_resolved_toml();
-    folder.write_scenario(&text)?;
+    folder.write_scenario(text)?;
     let read_back =
-        Scenario::from_toml_str(&text, &path.display().to_string()).map_err(|source| {
+        Scenario::from_toml_str(text, &path.display().to_string()).map_err(|source| {
             LaunchError::ResolvedScenario {
                 path: path.to_path_buf(),
                 source,

@@ -17,10 +17,12 @@ use crate::error::{Invalid, ScenarioError, Source};
 use crate::law_set::{LawSet, LawTables};
 use crate::sections::{Expect, Fault, Links, Record, Run, Timing, Topology, faults};
 
-/// The largest scenario file read, in bytes. A scenario of 10,000 agents with one initial
-/// state each and an edge list is under 1 MiB; a larger file is refused before it is parsed
-/// (parsing holds several copies of a file in memory).
-pub const MAX_SCENARIO_BYTES: usize = 4 << 20;
+/// The largest scenario text [`Scenario::from_toml_str`] parses: 4 MiB. Parsing holds several
+/// times the text's size (every value with its place in the file), so the bound keeps a
+/// scenario's memory far below a gigabyte. The largest shipped scenario, the staggered
+/// 1,000-agent ring, is 11 kB, and its resolved form 50 kB; a ring of
+/// [`MAX_AGENTS`](crate::MAX_AGENTS) resolves to well under a megabyte.
+pub const MAX_SCENARIO_BYTES: usize = 4 * 1024 * 1024;
 
 /// A validated scenario, every default filled in (module doc). `L` is the set of laws the
 /// build registers; the rest of Flotilla uses `laws::Scenario`.
@@ -132,7 +134,7 @@ impl<L: LawSet> Scenario<L> {
             return Err(src.error(
                 0..0,
                 format!(
-                    "the file has {} bytes, more than the {MAX_SCENARIO_BYTES} a scenario may have (MAX_SCENARIO_BYTES): a scenario this large is not a hand-written one; generate a smaller one",
+                    "the scenario is {} bytes, more than the {MAX_SCENARIO_BYTES} (4 MiB) a scenario may have (scenario::MAX_SCENARIO_BYTES)",
                     text.len()
                 ),
             ));

@@ -2,6 +2,7 @@
 //! every invalid one fails where and how it says; the resolved-TOML round trip (proptest); the
 //! worked examples and the UAV trail.
 
+mod edits;
 mod fixtures;
 mod formation;
 mod roundtrip;

@@ -14,4 +14,6 @@ pub use faults::{Fault, FaultKind, FaultName};
 pub use links::{DelayRange, DelayValue, LinkOverride, Links};
 pub use run::{DEFAULT_DT, MAX_TELEMETRY_ROWS, MAX_TICKS, Mode, Run};
 pub use timing::Timing;
-pub use topology::{Edge, Graph, GraphKind, Heal, Matrix, SwitchMode, SwitchingRule, Topology};
+pub use topology::{
+    Edge, Graph, GraphKind, Heal, MAX_AGENTS, Matrix, SwitchMode, SwitchingRule, Topology,
+};

@@ -14,6 +14,12 @@ use crate::check;
 use crate::error::{ScenarioError, Source};
 use crate::value::{Count, EdgeWeight, Finite, NoMore, NonNegative, Positive};
 
+/// The most agents a scenario may have: what this machine kind runs and analyses in a working
+/// session (docs/PERFORMANCE.md: a 10,000-agent ring simulates in about a second and its
+/// topology is analysed in hundredths of one). Refused before anything of size N is built;
+/// whether a launch of N processes fits on a host is the launcher's check against its memory.
+pub const MAX_AGENTS: usize = 10_000;
+
 /// A matrix written as rows of numbers.
 pub type Matrix = At<Vec<At<Vec<At<NonNegative>>>>>;
 
@@ -290,7 +296,13 @@ impl Topology {
         run: &Run,
         src: &Source,
     ) -> Result<Self, ScenarioError> {
-        let agents = self.agents.as_ref().map(|v| v.get() as usize);
+        let agents = match &self.agents {
+            Some(v) => Some(at_most_max_agents(v.get(), v.span(), src)?),
+            None => None,
+        };
+        let hint = hint
+            .map(|n| at_most_max_agents(n as u64, span.clone(), src))
+            .transpose()?;
         let direct = self.graph_keys();
         let direct_given = [
             direct.adjacency.map(|v| v.span()),
@@ -365,6 +377,22 @@ impl Topology {
             switching,
         };
         Ok(self)
+    }
+}
+
+/// `n` agents, refused above [`MAX_AGENTS`] before anything of size `n` is built. Checked where
+/// N is stated: `agents = N`, and the law's rows when they decide N. An `adjacency` needs no
+/// check: a scenario text is at most [`crate::MAX_SCENARIO_BYTES`], and N×N entries of at least
+/// two bytes each fit in it only for N < 1,500.
+fn at_most_max_agents(n: u64, span: Range<usize>, src: &Source) -> Result<usize, ScenarioError> {
+    match usize::try_from(n) {
+        Ok(n) if n <= MAX_AGENTS => Ok(n),
+        _ => Err(src.error(
+            span,
+            format!(
+                "{n} agents are more than the {MAX_AGENTS} a scenario may have (scenario::MAX_AGENTS): use fewer agents"
+            ),
+        )),
     }
 }
 
