@@ -1,31 +1,23 @@
-//! Sec. 5.2.4 through the shipped scenario `uav-tracking.toml`, run by the reference: the
+//! Sec. 5.2.4 through the shipped scenario `uav-tracking.toml`, run by the study: the
 //! saturation controller of Lemma 5.2.3 and the clipped-Kanayama baseline on one reference.
 
 use control::uav::TrackingError;
-use reference::studies::{CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
-use rundata::Collect;
-use scenario::{StudyKind, UavController, UavStudy};
 use laws::Scenario;
+use laws::study::tracking::{CaseOutcome, TrackingOutcome};
+use laws::study::uav::{UavController, UavPlant, UavStudy};
+use rundata::Collect;
 
-fn load(name: &str) -> Scenario {
-    let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    Scenario::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("{e}"))
+use crate::{shipped, study, study_mut};
+
+/// The UAV study of `s`.
+fn uav(s: &Scenario) -> &UavStudy {
+    study(s).uav.as_deref().expect("the UAV study")
 }
 
 fn run(name: &str) -> (Scenario, UavStudy, TrackingOutcome) {
-    let scenario = load(name);
-    let Some(StudyKind::Uav(study)) = scenario.agents.study().map(|s| s.kind.clone()) else {
-        panic!("{name} is not the UAV study")
-    };
-    let StudyOutcome::Uav(outcome) = simulate_study(
-        &scenario,
-        scenario.agents.study().unwrap(),
-        &mut Collect::default(),
-    )
-    .unwrap() else {
-        panic!("wrong outcome")
-    };
+    let scenario = shipped(name);
+    let study = uav(&scenario).clone();
+    let outcome = study.simulate(&scenario, &mut Collect::default());
     (scenario, study, outcome)
 }
 
@@ -36,7 +28,8 @@ fn case<'a>(out: &'a TrackingOutcome, name: &str) -> &'a CaseOutcome {
 #[test]
 fn uav_study_commands_stay_in_u1_the_error_converges_and_the_clf_law_beats_the_clipped_baseline() {
     let (scenario, study, out) = run("uav-tracking.toml");
-    let limits = study.params.limits;
+    let params = study.params();
+    let limits = params.limits;
     let ours = case(&out, "saturation");
     let theirs = case(&out, "clipped-kanayama");
     for c in [ours, theirs] {
@@ -75,7 +68,7 @@ fn uav_study_commands_stay_in_u1_the_error_converges_and_the_clf_law_beats_the_c
     assert!(ours.steps.iter().all(|s| limits.contains(s.command)));
     assert!(ours.metrics.max_abs_turn_rate_command <= limits.omega_max);
     // The reference itself stays inside (5.5), with ω_r jumping (piecewise continuous).
-    let env = study.params.envelope();
+    let env = params.envelope();
     assert!(
         ours.steps
             .iter()
@@ -95,6 +88,7 @@ fn uav_study_commands_stay_in_u1_the_error_converges_and_the_clf_law_beats_the_c
     // recorded one.
     let first = ours.steps[0].error.position_norm();
     let end = scenario.run.duration();
+    let settle_tolerance_m = study.settle_tolerance.get();
     for s in ours.steps.iter().filter(|s| s.t_s >= end / 2.0) {
         let e = TrackingError::new(&s.pose, &s.reference.pose);
         assert!((e.position_norm() - s.error.position_norm()).abs() < 1e-12);
@@ -106,7 +100,7 @@ fn uav_study_commands_stay_in_u1_the_error_converges_and_the_clf_law_beats_the_c
         );
         if s.t_s >= end - 10.0 {
             assert!(
-                e.position_norm() < study.settle_tolerance_m,
+                e.position_norm() < settle_tolerance_m,
                 "{} m at t = {}",
                 e.position_norm(),
                 s.t_s
@@ -134,7 +128,7 @@ fn uav_study_commands_stay_in_u1_the_error_converges_and_the_clf_law_beats_the_c
     assert!(out.claims.iter().all(|c| !c.id.contains("far")));
     assert!(matches!(
         study.cases[1].controller,
-        UavController::ClippedKanayama(_)
+        UavController::ClippedKanayama
     ));
 }
 
@@ -143,31 +137,35 @@ fn the_clf_law_keeps_u1_from_every_start_of_both_sweeps() {
     // The sweeps record only totals; fly the saturation controller again from the far sweep's
     // starts (up to 200 m and π rad off) and check 𝒰₁ at every update and the final error.
     let (scenario, study, _) = run("uav-tracking.toml");
-    let far = study.sweeps.iter().position(|s| s.name == "far").unwrap();
-    let starts =
-        reference::studies::uav::sweep_starts(&study, &study.sweeps[far], far, scenario.run.seed);
+    let far = study
+        .sweeps
+        .iter()
+        .position(|s| s.name.as_str() == "far")
+        .unwrap();
+    let starts = study.sweep_starts(&study.sweeps[far], far, scenario.run.seed);
     assert_eq!(starts.len(), 24);
-    let ctrl = control::uav::SaturationController::new(&study.params);
+    let params = study.params();
+    let ctrl = control::uav::SaturationController::new(&params);
     let timing = control::uav::LoopTiming {
         plant_dt_s: scenario.run.dt(),
         control_period_steps: 1,
         duration_s: 200.0,
     };
     let plant = control::uav::VelocityPlant::Autopilot {
-        constants: study.params.autopilot,
-        initial_v: study.initial_speed,
+        constants: params.autopilot,
+        initial_v: study.initial_speed(),
     };
     let mut worst: f64 = 0.0;
     for start in starts.iter().step_by(3) {
         let run = control::uav::simulate_velocity_tracking(
             &ctrl,
-            &study.reference.trajectory,
+            study.reference.trajectory(),
             *start,
             plant,
             timing,
             |_, p| *p,
         );
-        assert!(run.iter().all(|s| study.params.limits.contains(s.command)));
+        assert!(run.iter().all(|s| params.limits.contains(s.command)));
         worst = worst.max(run.last().unwrap().error.position_norm());
     }
     println!("far starts, 200 s: worst final error {worst:.3} m");
@@ -177,20 +175,13 @@ fn the_clf_law_keeps_u1_from_every_start_of_both_sweeps() {
 #[test]
 fn on_the_kinematic_model_of_theorem_5_2_3_the_error_goes_to_zero() {
     // The same scenario with the plant switched to (5.3).
-    let mut scenario = load("uav-tracking.toml");
-    if let scenario::Agents::Study(s) = &mut scenario.agents
-        && let StudyKind::Uav(u) = &mut s.kind
-    {
-        u.plant = scenario::UavPlant::Kinematic;
-    }
-    let StudyOutcome::Uav(out) = simulate_study(
-        &scenario,
-        scenario.agents.study().unwrap(),
-        &mut Collect::default(),
-    )
-    .unwrap() else {
-        panic!("wrong outcome")
-    };
+    let mut scenario = shipped("uav-tracking.toml");
+    study_mut(&mut scenario)
+        .uav
+        .as_deref_mut()
+        .expect("the UAV study")
+        .plant = UavPlant::Kinematic;
+    let out = uav(&scenario).simulate(&scenario, &mut Collect::default());
     let ours = case(&out, "saturation");
     let theirs = case(&out, "clipped-kanayama");
     println!(

@@ -1,30 +1,21 @@
 //! Sec. 5.3 through the shipped scenarios `robot-tracking.toml` (both velocity laws, with vision
 //! noise, and both under nonsmooth backstepping) and `robot-tracking-reduced.toml`
-//! (|ω^c| ≤ 1.45 rad/s), run by the reference.
+//! (|ω^c| ≤ 1.45 rad/s), run by the study.
 
-use reference::studies::{CaseKind, CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
+use laws::study::robot::RobotStudy;
+use laws::study::tracking::{CaseKind, CaseOutcome, CaseStep, TrackingOutcome};
 use rundata::Collect;
-use scenario::{RobotStudy, StudyKind};
-use laws::Scenario;
 
-fn load(name: &str) -> Scenario {
-    let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    Scenario::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("{e}"))
-}
+use crate::{shipped, study};
 
-fn run(name: &str) -> (Scenario, RobotStudy, TrackingOutcome, Collect) {
-    let scenario = load(name);
-    let Some(StudyKind::Robot(study)) = scenario.agents.study().map(|s| s.kind.clone()) else {
+fn run(name: &str) -> (RobotStudy, TrackingOutcome, Collect) {
+    let scenario = shipped(name);
+    let Some(robot) = study(&scenario).robot.as_deref() else {
         panic!("{name} is not the robot study")
     };
     let mut collect = Collect::default();
-    let StudyOutcome::Robot(outcome) =
-        simulate_study(&scenario, scenario.agents.study().unwrap(), &mut collect).unwrap()
-    else {
-        panic!("wrong outcome")
-    };
-    (scenario, study, outcome, collect)
+    let outcome = robot.simulate(&scenario, &mut collect);
+    ((**robot).clone(), outcome, collect)
 }
 
 fn case<'a>(out: &'a TrackingOutcome, name: &str) -> &'a CaseOutcome {
@@ -48,8 +39,8 @@ fn error_after(c: &CaseOutcome, t_s: f64) -> f64 {
 
 #[test]
 fn both_velocity_laws_track_and_the_discontinuous_one_switches_far_more() {
-    let (_, study, out, collect) = run("robot-tracking.toml");
-    let limits = study.params.limits;
+    let (study, out, collect) = run("robot-tracking.toml");
+    let limits = study.params().limits;
     let sat = case(&out, "saturation");
     let dis = case(&out, "discontinuous");
     for c in [sat, dis] {
@@ -82,9 +73,7 @@ fn both_velocity_laws_track_and_the_discontinuous_one_switches_far_more() {
     }
     // Fig. 5.14: "the velocities of the discontinuous controller switch frequently in time"
     // while the saturation controller's motion is smooth — on the same noisy measurements.
-    let tv = |c: &CaseOutcome, f: fn(&reference::studies::CaseStep) -> f64| {
-        variation(c.steps.iter().map(f))
-    };
+    let tv = |c: &CaseOutcome, f: fn(&CaseStep) -> f64| variation(c.steps.iter().map(f));
     let (tv_w_sat, tv_w_dis) = (tv(sat, |s| s.command.omega), tv(dis, |s| s.command.omega));
     let (tv_v_sat, tv_v_dis) = (tv(sat, |s| s.command.v), tv(dis, |s| s.command.v));
     assert!(tv_w_dis > 5.0 * tv_w_sat, "{tv_w_dis} vs {tv_w_sat}");
@@ -107,8 +96,8 @@ fn both_velocity_laws_track_and_the_discontinuous_one_switches_far_more() {
 
 #[test]
 fn nonsmooth_backstepping_tracks_within_the_force_and_torque_limits() {
-    let (_, study, out, _) = run("robot-tracking.toml");
-    let actuators = study.params.actuators;
+    let (study, out, _) = run("robot-tracking.toml");
+    let actuators = study.params().actuators;
     for name in ["backstepping-saturation", "backstepping-discontinuous"] {
         let c = case(&out, name);
         assert_eq!(c.kind, CaseKind::Backstepping);
@@ -150,8 +139,8 @@ fn nonsmooth_backstepping_tracks_within_the_force_and_torque_limits() {
 
 #[test]
 fn with_reduced_heading_authority_the_saturation_law_still_tracks() {
-    let (_, study, out, _) = run("robot-tracking-reduced.toml");
-    assert_eq!(study.params.limits.omega_max, 1.45);
+    let (study, out, _) = run("robot-tracking-reduced.toml");
+    assert_eq!(study.params().limits.omega_max, 1.45);
     let sat = case(&out, "saturation");
     println!(
         "reduced authority: max |ω^c| {:.3} rad/s, error after 30 s ≤ {:.4} m, settled at {:?} s",

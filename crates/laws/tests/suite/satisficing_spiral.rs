@@ -1,45 +1,38 @@
 //! Sec. 4.3.3 through the shipped scenarios `satisficing-spiral.toml` (F(t₀) = 0.1 < F_U) and
-//! `satisficing-spiral-above.toml` (F(t₀) = 0.43 > F_U), run by the reference.
+//! `satisficing-spiral-above.toml` (F(t₀) = 0.43 > F_U), run by the study.
 
 use control::satisficing::{ClassK, ControlWeight, SatisficingPoint};
 use control::unicycle::off_axis_velocity;
-use nalgebra::{Matrix2, Vector2};
-use reference::studies::{SatisficingOutcome, SpiralRecord, StudyOutcome, simulate_study};
-use rundata::Collect;
-use scenario::{SatisficingStudy, StudyKind};
 use laws::Scenario;
+use laws::study::satisficing::{SatisficingOutcome, SatisficingStudy, SpiralRecord};
+use nalgebra::{Matrix2, Vector2};
+use rundata::Collect;
 
-fn load(name: &str) -> Scenario {
-    let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    Scenario::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("{e}"))
-}
+use crate::{shipped, study};
 
 fn run(name: &str) -> (Scenario, SatisficingStudy, SatisficingOutcome, Collect) {
-    let scenario = load(name);
-    let Some(StudyKind::Satisficing(study)) = scenario.agents.study().map(|s| s.kind.clone())
-    else {
+    let scenario = shipped(name);
+    let Some(spiral) = study(&scenario).satisficing.as_deref() else {
         panic!("{name} is not the satisficing study")
     };
+    let spiral = (**spiral).clone();
     let mut out = Collect::default();
-    let StudyOutcome::Satisficing(outcome) =
-        simulate_study(&scenario, scenario.agents.study().unwrap(), &mut out).unwrap()
-    else {
-        panic!("wrong outcome")
-    };
-    (scenario, study, *outcome, out)
+    let outcome = spiral
+        .simulate(&scenario, &mut out)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    (scenario, spiral, outcome, out)
 }
 
 /// Checks (4.21)–(4.31) by hand for `f = 0`, `g = I`, `R = I`, `V = ½‖e‖²`, `l = σ(V)`: the
 /// witness that `u ∈ S_R` has `b > b̲ = 2√(l‖e‖²)/‖e‖²`, `‖ν‖ < 1`, `eᵀν ≤ 0` and
 /// `u = −½ b e + √(¼ b²‖e‖² − l) ν`.
 fn assert_robustly_satisficing(study: &SatisficingStudy, record: &SpiralRecord) {
-    assert_eq!(study.weight, [1.0, 1.0], "the hand check assumes R = I");
+    assert_eq!(study.weight(), [1.0, 1.0], "the hand check assumes R = I");
     for (i, robot) in record.robots.iter().enumerate() {
         let e = Vector2::new(robot.z[0] - robot.desired[0], robot.z[1] - robot.desired[1]);
         let u = Vector2::new(robot.u[0], robot.u[1]);
         let v = 0.5 * e.norm_squared();
-        let l = match study.cost {
+        let l = match study.cost() {
             ClassK::Square => v * v,
             other => other.eval(v),
         };
@@ -68,7 +61,7 @@ fn assert_robustly_satisficing(study: &SatisficingStudy, record: &SpiralRecord) 
         );
         assert!(robot.in_robust_set);
         // The unicycle's (v, ω) makes the off-axis point move with u: (v, Lω) = R(−φ) u.
-        let moved = off_axis_velocity(&robot.pose, study.offset_m, robot.command);
+        let moved = off_axis_velocity(&robot.pose, study.offset_m(), robot.command);
         assert!((moved - u).norm() <= 1e-12 * (1.0 + u.norm()));
     }
 }
@@ -77,7 +70,8 @@ fn assert_robustly_satisficing(study: &SatisficingStudy, record: &SpiralRecord) 
 fn below_f_upper_the_formation_stays_below_it_completes_and_then_settles() {
     let (scenario, study, out, collect) = run("satisficing-spiral.toml");
     let m = &out.metrics;
-    let f_u = study.law.f_upper;
+    let law = study.law();
+    let f_u = law.f_upper;
     println!(
         "F(t0) = {:.4}: max F {:.6}, mean F/F_U while moving {:.4}, completion {:?} s, final F {:.3e}, max relative error {:.4} m",
         m.initial_measure,
@@ -98,7 +92,7 @@ fn below_f_upper_the_formation_stays_below_it_completes_and_then_settles() {
     let k = out
         .records
         .iter()
-        .position(|r| r.s >= study.law.s2)
+        .position(|r| r.s >= law.s2)
         .expect("s never reached s₂");
     let completion = out.records[k].t_s;
     assert!(completion < scenario.run.duration() - 50.0, "{completion}");
@@ -111,7 +105,7 @@ fn below_f_upper_the_formation_stays_below_it_completes_and_then_settles() {
     assert!(
         out.records[k..]
             .iter()
-            .all(|r| r.s == study.law.s2 && r.s_dot == 0.0)
+            .all(|r| r.s == law.s2 && r.s_dot == 0.0)
     );
     // s never decreases and stays in [s₁, s₂].
     assert!(out.records.windows(2).all(|w| w[1].s >= w[0].s));
@@ -132,7 +126,8 @@ fn below_f_upper_the_formation_stays_below_it_completes_and_then_settles() {
 fn above_f_upper_the_formation_falls_below_it_and_stays_below() {
     let (_, study, out, _) = run("satisficing-spiral-above.toml");
     let m = &out.metrics;
-    let f_u = study.law.f_upper;
+    let law = study.law();
+    let f_u = law.f_upper;
     println!(
         "F(t0) = {:.4}: below F_U after {:?} s, max F after {:?}, completion {:?} s, final F {:.3e}",
         m.initial_measure,
@@ -155,12 +150,8 @@ fn above_f_upper_the_formation_falls_below_it_and_stays_below() {
     );
     assert!(out.records[below..].iter().all(|r| r.measure <= f_u));
     // "F decreases quickly": well before the formation has moved a tenth of the way.
-    assert!(out.records[below].s < 0.1 * (study.law.s2 - study.law.s1));
-    let k = out
-        .records
-        .iter()
-        .position(|r| r.s >= study.law.s2)
-        .unwrap();
+    assert!(out.records[below].s < 0.1 * (law.s2 - law.s1));
+    let k = out.records.iter().position(|r| r.s >= law.s2).unwrap();
     assert!(
         out.records[k..]
             .windows(2)

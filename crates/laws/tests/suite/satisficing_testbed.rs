@@ -4,51 +4,47 @@
 //! states, and the same file without the noise holds every claim (so what is not held is the
 //! noise's doing).
 
-use reference::studies::{SatisficingOutcome, StudyOutcome, simulate_study};
-use rundata::Collect;
-use scenario::StudyKind;
 use laws::Scenario;
+use laws::study::satisficing::{SatisficingOutcome, SatisficingStudy};
+use rundata::Collect;
+
+use crate::{shipped, study, study_mut};
 
 fn load() -> Scenario {
-    let path = format!(
-        "{}/../../scenarios/satisficing-spiral-testbed.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    Scenario::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("{e}"))
+    shipped("satisficing-spiral-testbed.toml")
+}
+
+/// The spiral of `s`.
+fn spiral(s: &Scenario) -> &SatisficingStudy {
+    study(s).satisficing.as_deref().expect("the spiral")
 }
 
 fn simulate(scenario: &Scenario) -> SatisficingOutcome {
-    let mut collect = Collect::default();
-    let study = scenario.agents.study().expect("a study");
-    match simulate_study(scenario, study, &mut collect).expect("runs") {
-        StudyOutcome::Satisficing(o) => *o,
-        _ => panic!("not the spiral"),
-    }
+    spiral(scenario)
+        .simulate(scenario, &mut Collect::default())
+        .expect("runs")
 }
 
 fn without_noise(mut s: Scenario) -> Scenario {
-    let scenario::Agents::Study(study) = &mut s.agents else {
-        panic!("a study")
-    };
-    if let StudyKind::Satisficing(sat) = &mut study.kind {
-        sat.noise = None;
-    }
+    study_mut(&mut s)
+        .satisficing
+        .as_deref_mut()
+        .expect("the spiral")
+        .noise = None;
     s
 }
 
 #[test]
 fn the_distance_follows_its_command_and_the_verdicts_are_the_files() {
     let scenario = load();
-    let study = scenario.agents.study().expect("a study");
-    let StudyKind::Satisficing(sat) = &study.kind else {
-        panic!("the spiral")
-    };
-    assert!(sat.noise.is_some() && sat.formation.changes.as_slice().len() >= 2);
+    let study = study(&scenario);
+    let sat = spiral(&scenario);
+    let changes = sat.formation().changes;
+    assert!(sat.noise.is_some() && changes.as_slice().len() >= 2);
     let out = simulate(&scenario);
     // The commanded distance visits every value the file gives, and the robots follow it.
     let commanded: Vec<f64> = out.records.iter().map(|r| r.desired_distance).collect();
-    for c in sat.formation.changes.as_slice() {
+    for c in changes.as_slice() {
         assert!(
             commanded.iter().any(|d| (d - c.to_m).abs() < 1e-12),
             "{}",

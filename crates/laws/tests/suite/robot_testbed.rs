@@ -5,48 +5,39 @@
 //! states (the discontinuous law's tracking not held through the loop), and the Figs. 5.17/5.18
 //! switching claim rests on the backstepping cases' own series.
 
-use reference::studies::{CaseOutcome, StudyOutcome, TrackingOutcome, simulate_study};
-use rundata::Collect;
-use scenario::{RobotPlant, StudyKind};
 use laws::Scenario;
+use laws::study::robot::{RobotPlant, RobotStudy, Wheels};
+use laws::study::tracking::{CaseOutcome, CaseStep, TrackingOutcome};
+use rundata::Collect;
+use scenario::{At, NonNegative, Positive};
 
-fn load(name: &str) -> Scenario {
-    let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    Scenario::from_toml_str(&text, &path).unwrap_or_else(|e| panic!("{e}"))
+use crate::{shipped, study, study_mut};
+
+/// The robot study of `s`.
+fn robot(s: &Scenario) -> &RobotStudy {
+    study(s).robot.as_deref().expect("the robot study")
+}
+
+/// The robot study of `s`, to change it.
+fn robot_mut(s: &mut Scenario) -> &mut RobotStudy {
+    study_mut(s).robot.as_deref_mut().expect("the robot study")
 }
 
 fn simulate(scenario: &Scenario) -> TrackingOutcome {
-    let mut collect = Collect::default();
-    let study = scenario.agents.study().expect("a study");
-    match simulate_study(scenario, study, &mut collect).expect("runs") {
-        StudyOutcome::Robot(o) => o,
-        _ => panic!("not the robot study"),
-    }
+    robot(scenario).simulate(scenario, &mut Collect::default())
 }
 
 fn case<'a>(out: &'a TrackingOutcome, name: &str) -> &'a CaseOutcome {
     out.cases.iter().find(|c| c.name == name).expect("the case")
 }
 
-/// The robot study of `s`.
-fn robot(s: &mut Scenario) -> &mut scenario::RobotStudy {
-    let scenario::Agents::Study(study) = &mut s.agents else {
-        panic!("not a study")
-    };
-    match &mut study.kind {
-        StudyKind::Robot(r) => r,
-        _ => panic!("not the robot study"),
-    }
-}
-
 /// The testbed file with its wheel loop changed by `f`, cut to `seconds`.
-fn with_wheels(seconds: f64, f: impl Fn(&mut control::robot::WheelLoop)) -> Scenario {
-    let mut s = load("robot-tracking-testbed.toml");
-    s.run.duration() = seconds;
-    f(robot(&mut s)
+fn with_wheels(seconds: f64, f: impl Fn(&mut Wheels)) -> Scenario {
+    let mut s = shipped("robot-tracking-testbed.toml");
+    s.run.duration = At::unwritten(Positive::known(seconds));
+    f(robot_mut(&mut s)
         .wheels
-        .as_mut()
+        .as_deref_mut()
         .expect("the file has a wheel loop"));
     s
 }
@@ -57,16 +48,16 @@ fn a_fast_wheel_loop_is_the_kinematic_robot_and_the_lag_is_felt() {
     // velocities reach each command one plant step after it, so the saturation case moves as on
     // the kinematic robot, one step late (same noise stream).
     let fast = with_wheels(20.0, |w| {
-        w.time_constant_s = 1e-4;
-        w.kp = 0.0;
-        w.ki = 100.0;
-        w.kd = 0.0;
-        w.voltage_limit_v = 1e6;
+        w.time_constant = Positive::known(1e-4);
+        w.kp = NonNegative::known(0.0);
+        w.ki = NonNegative::known(100.0);
+        w.kd = NonNegative::known(0.0);
+        w.voltage_limit = Positive::known(1e6);
     });
     let mut kinematic = fast.clone();
-    for c in &mut robot(&mut kinematic).cases {
-        if c.plant == RobotPlant::Wheels {
-            c.plant = RobotPlant::Kinematic;
+    for c in &mut robot_mut(&mut kinematic).cases {
+        if *c.plant == RobotPlant::Wheels {
+            *c.plant = RobotPlant::Kinematic;
         }
     }
     let (a, b) = (simulate(&fast), simulate(&kinematic));
@@ -96,8 +87,8 @@ fn a_fast_wheel_loop_is_the_kinematic_robot_and_the_lag_is_felt() {
 
 #[test]
 fn the_testbed_file_gives_the_verdicts_it_states() {
-    let scenario = load("robot-tracking-testbed.toml");
-    let study = scenario.agents.study().expect("a study");
+    let scenario = shipped("robot-tracking-testbed.toml");
+    let study = study(&scenario);
     let out = simulate(&scenario);
     for c in &out.claims {
         assert_eq!(
@@ -109,7 +100,12 @@ fn the_testbed_file_gives_the_verdicts_it_states() {
             c.limit
         );
     }
-    assert_eq!(study.not_held, ["discontinuous-tracks"]);
+    let not_held: Vec<&str> = study
+        .not_held
+        .iter()
+        .flat_map(|ids| ids.iter().map(|id| id.as_str()))
+        .collect();
+    assert_eq!(not_held, ["discontinuous-tracks"]);
     // Through the loop the discontinuous law is off by more than the 0.05 m band late in the
     // run, the saturation law is not.
     let tail = |c: &CaseOutcome| c.metrics.tail_max_position_error_m;
@@ -121,7 +117,7 @@ fn the_testbed_file_gives_the_verdicts_it_states() {
         .iter()
         .find(|c| c.id == "backstepping-discontinuous-switches-more-than-backstepping-saturation")
         .expect("the switching claim");
-    let tv = |c: &CaseOutcome, f: fn(&reference::studies::CaseStep) -> f64| -> f64 {
+    let tv = |c: &CaseOutcome, f: fn(&CaseStep) -> f64| -> f64 {
         c.steps
             .windows(2)
             .map(|w| (f(&w[1]) - f(&w[0])).abs())
@@ -129,7 +125,7 @@ fn the_testbed_file_gives_the_verdicts_it_states() {
     };
     let dis = case(&out, "backstepping-discontinuous");
     let sat = case(&out, "backstepping-saturation");
-    let torque = |s: &reference::studies::CaseStep| s.force_torque.unwrap_or_default().torque_n_m;
+    let torque = |s: &CaseStep| s.force_torque.unwrap_or_default().torque_n_m;
     assert_eq!(dis.metrics.torque_variation, Some(tv(dis, torque)));
     let number = |name: &str| {
         claim
