@@ -291,9 +291,15 @@ fn a_run_folder_has_the_formation_block_its_checks_figures_and_derived_cases() {
         .iter()
         .map(|c| (c.name.as_str(), c.passed))
         .collect();
+    // the [expect] keys, then a check per claim [claims] lists (LawReport::listed_claims)
     assert_eq!(
         checks,
-        [("patterns_completed", false), ("tracking_within", true)]
+        [
+            ("patterns_completed", false),
+            ("tracking_within", true),
+            ("claim:fig-4.6-cases-1-and-2-identical", true),
+            ("claim:fig-4.6-synchronised", true)
+        ]
     );
     let files: Vec<&str> = report.figures.iter().map(Figure::file).collect();
     assert_eq!(
