@@ -13,13 +13,7 @@
 mod registry;
 mod spec;
 
-pub mod consensus;
-pub mod double_integrator;
-pub mod formation;
 pub mod information;
-pub mod study;
-pub mod uav_trail;
-pub mod virtual_structure;
 
 pub use spec::{
     Body, Compared, LawError, LawReport, LawSpec, Processes, Rebuilt, RunView, Simulator, Tables,

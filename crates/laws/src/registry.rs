@@ -68,11 +68,16 @@ pub(crate) fn choose<L>(
     ))
 }
 
-/// The registry: `laws! { Variant => module::Type, … }` makes [`crate::AnyLaw`], one variant
-/// per law, with its `LawSet` (the scenario file's view) and [`crate::AnyLaw::spec`] (everyone
+/// The registry: `laws! { Variant => module::Type, … }` declares each law's module
+/// (`src/<module>.rs` or `src/<module>/mod.rs`) and makes [`crate::AnyLaw`], one variant per
+/// law, with its `LawSet` (the scenario file's view) and [`crate::AnyLaw::spec`] (everyone
 /// else's). Registering a law is one line of the list in `lib.rs`.
 macro_rules! laws {
-    ($($variant:ident => $law:ty),* $(,)?) => {
+    ($($variant:ident => $module:ident :: $ty:ident),* $(,)?) => {
+        $(pub mod $module;)*
+        $crate::registry::laws!(@enum $($variant => $module::$ty),*);
+    };
+    (@enum $($variant:ident => $law:ty),*) => {
         /// What a scenario's agents run: one of the registered laws, with its section as the
         /// file gives it and every default filled in.
         #[derive(Debug, Clone, PartialEq, serde::Serialize)]
