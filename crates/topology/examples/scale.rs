@@ -83,6 +83,7 @@ fn compare_sizes(name: &str, bidirectional: bool, scheme: Scheme) {
             (Scheme::Continuous { gamma }, true) => gamma * (2.0 - 2.0 * theta.cos()),
             (Scheme::Discrete { .. }, false) => -(theta / 2.0).cos().ln() / DT,
             (Scheme::Discrete { .. }, true) => -((1.0 + 2.0 * theta.cos()) / 3.0).ln() / DT,
+            (Scheme::DoubleIntegrator { .. }, _) => f64::NAN,
         };
         println!(
             "{name}: ring of {n:>6}: {:>9.3} ms; rate {:.6e} /s ({:?}; closed form {:.6e}), \

@@ -5,8 +5,8 @@
 //! delay. Run: `cargo run -p topology --example thresholds`.
 
 use topology::{
-    AnalysisOptions, DelayAnalysis, DelayedLaw, Digraph, DoubleIntegratorOptions, GraphReport,
-    Scheme, SelfDelayMargins, examples,
+    AnalysisOptions, DelayAnalysis, DelayedLaw, Digraph, DoubleIntegratorGraphReport, Scheme,
+    SelfDelayMargins, examples,
 };
 
 fn main() {
@@ -25,13 +25,10 @@ fn main() {
     for (name, graph) in &graphs {
         println!("== {name}, h = {h} s");
         for gamma in [0.5, 2.0] {
-            let options = AnalysisOptions {
-                double_integrator: Some(DoubleIntegratorOptions { gamma: Some(gamma) }),
-                ..AnalysisOptions::new(Scheme::Continuous { gamma: 1.0 }, h)
-            };
-            match GraphReport::new(graph, &options) {
+            let options = AnalysisOptions::new(Scheme::DoubleIntegrator { gamma }, h);
+            match DoubleIntegratorGraphReport::new(graph, &options) {
                 Ok(report) => {
-                    if let Some(d) = &report.double_integrator {
+                    if let Some(d) = &report.analysis {
                         println!("{}", summary(d));
                     }
                 }
@@ -106,14 +103,14 @@ fn summary(d: &topology::DoubleIntegratorReport) -> String {
         "γ* = {:.6}, sampled range {:?}; at γ = {}: continuous {} (rate {:.5} /s), sampled {} (factor {:.8}, rate {:.5} /s)",
         d.continuous_threshold.unwrap_or(f64::NAN),
         d.sampled_range,
-        d.gamma.unwrap_or(f64::NAN),
-        if d.continuous_converges == Some(true) {
+        d.gamma,
+        if d.continuous_converges {
             "converges"
         } else {
             "diverges"
         },
         d.continuous_rate.unwrap_or(f64::NAN),
-        if d.sampled_converges == Some(true) {
+        if d.sampled_converges {
             "converges"
         } else {
             "diverges"

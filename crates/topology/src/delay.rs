@@ -382,7 +382,7 @@ pub(crate) fn augmented_matrix(
 }
 
 /// The largest modulus among the eigenvalues of `m` other than the one nearest 1.
-fn second_largest_modulus(m: &DMatrix<f64>) -> Result<f64, AnalysisError> {
+pub(crate) fn second_largest_modulus(m: &DMatrix<f64>) -> Result<f64, AnalysisError> {
     let one = Complex::new(1.0, 0.0);
     let mut values = complex_eigenvalues(m)?;
     values.sort_by(|a, b| (a - one).norm().total_cmp(&(b - one).norm()));

@@ -132,22 +132,37 @@ pub(crate) fn check_initial(initial: &[Vec<f64>], agents: usize) -> Result<usize
 /// renormalised. `None` only if the solve is numerically singular, which finite positive
 /// weights of ordinary magnitudes never produce.
 fn left_null_vector_on(generator: &DMatrix<f64>, roots: &[usize]) -> Option<DVector<f64>> {
+    let signed = left_null_vector_signed_on(generator, roots)?;
+    let clamped = signed.map(|x| x.max(0.0));
+    let total = clamped.sum();
+    if !(total.is_finite() && total > 0.0) {
+        return None;
+    }
+    Some(clamped / total)
+}
+
+/// The left null vector, summing to 1, of `generator` (zero row sums, its restriction to
+/// `roots` closed and with a one-dimensional null space), zero outside `roots`, as solved:
+/// Mᵀν_R = 0 on the roots with the last equation replaced by Σν_R = 1. Nothing is clamped, so
+/// a generator with negative off-diagonal entries (a map that is not stochastic) keeps its true
+/// signs. `None` if the solve is numerically singular.
+pub(crate) fn left_null_vector_signed_on(
+    generator: &DMatrix<f64>,
+    roots: &[usize],
+) -> Option<DVector<f64>> {
     let n = generator.nrows();
     let m = roots.len();
-    // a = Mᵀ restricted to the roots, with the last equation replaced by Σν = 1.
     let mut a = DMatrix::from_fn(m, m, |r, c| generator[(roots[c], roots[r])]);
     a.row_mut(m - 1).fill(1.0);
     let mut b = DVector::zeros(m);
     b[m - 1] = 1.0;
     let solution = a.lu().solve(&b)?;
-    let clamped = solution.map(|x| x.max(0.0));
-    let total = clamped.sum();
-    if !(total.is_finite() && total > 0.0) {
+    if solution.iter().any(|x| !x.is_finite()) {
         return None;
     }
     let mut nu = DVector::zeros(n);
     for (k, &r) in roots.iter().enumerate() {
-        nu[r] = clamped[k] / total;
+        nu[r] = solution[k];
     }
     Some(nu)
 }

@@ -124,4 +124,47 @@ pub enum AnalysisError {
          scheme is discrete (3.1)"
     )]
     DelayNeedsContinuousScheme,
+    /// Periods and offsets given for different numbers of agents.
+    #[error(
+        "{periods} update periods but {offsets} start offsets given; give one of each per agent"
+    )]
+    ScheduleLengths {
+        /// Periods given.
+        periods: usize,
+        /// Offsets given.
+        offsets: usize,
+    },
+    /// An update schedule for another number of agents than the graph has.
+    #[error(
+        "the update schedule is for {schedule} agents but the graph has {agents}; give one period and offset per agent"
+    )]
+    ScheduleAgents {
+        /// Agents in the schedule.
+        schedule: usize,
+        /// Agents in the graph.
+        agents: usize,
+    },
+    /// An update period of zero ticks.
+    #[error("agent {}'s update period is 0 ticks; every period must be at least one tick", .agent + 1)]
+    ZeroPeriod {
+        /// The 0-based agent.
+        agent: usize,
+    },
+    /// A hyperperiod map too costly to build.
+    #[error(
+        "the asynchronous prediction needs the map of one hyperperiod (the least common multiple \
+         of the periods in ticks), here {work} multiply-adds, above the limit of {limit}; choose \
+         periods with a shorter common multiple",
+        limit = crate::asynchronous::ASYNCHRONOUS_WORK_LIMIT
+    )]
+    HyperperiodTooLong {
+        /// Multiply-adds needed (saturated).
+        work: u64,
+    },
+    /// A consensus analysis asked of the double-integrator law, which has its own report.
+    #[error(
+        "the double-integrator law has its own report (topology::TopologyReport::fixed), not the \
+         consensus analysis of (3.1)/(3.3)"
+    )]
+    NotAConsensusScheme,
 }

@@ -10,12 +10,16 @@
 //! - Convergence rates ([`ContinuousSpectrum`], [`DiscreteSpectrum`], [`time_to_tolerance`]).
 //! - Switching sets and the union-over-window check of Thm 3.4.1/3.4.2 ([`SwitchingVerdict`],
 //!   [`WindowCheck`]).
+//! - The sampled laws on a periodic asynchronous schedule, exactly, from the hyperperiod map
+//!   ([`UpdateSchedule`], [`AsynchronousAnalysis`]).
 //! - The report of `flotilla topology` ([`GraphReport`], [`SwitchingReport`],
-//!   [`TopologyReport`]).
+//!   [`DoubleIntegratorGraphReport`], [`TopologyReport`]), each prediction with its
+//!   [`Assumptions`].
 //!
 //! Pure: no I/O. Dense matrices live only here; simulators use neighbour lists. Node indices
 //! are 0-based in this API; every message and report shown to a user is 1-based.
 
+mod asynchronous;
 mod delay;
 mod double_integrator;
 mod equilibrium;
@@ -35,6 +39,7 @@ mod switching_analysis;
 #[cfg(test)]
 mod theorem_tests;
 
+pub use asynchronous::{ASYNCHRONOUS_WORK_LIMIT, AsynchronousAnalysis, UpdateSchedule};
 pub use delay::{DelayAnalysis, DelayedLaw, SelfDelayMargins};
 pub use double_integrator::DoubleIntegratorAnalysis;
 pub use equilibrium::{continuous_nu, discrete_nu, predicted_equilibrium};
@@ -48,9 +53,10 @@ pub use rate::{
     time_to_tolerance,
 };
 pub use report::{
-    AnalysisOptions, DelayReport, DelayedLawReport, DoubleIntegratorOptions,
-    DoubleIntegratorReport, GraphReport, LinkReport, SampledReport, Scheme, SwitchingReport,
-    TopologyReport, VerdictReport, WindowReport,
+    AnalysisOptions, Assumptions, AsynchronousReport, DelayReport, DelayedLawReport,
+    DoubleIntegratorGraphReport, DoubleIntegratorReport, GraphReport, InputIntegral, InputReport,
+    LinkDelay, LinkReport, RunPrediction, SampledReport, Scheme, SwitchingReport, TopologyReport,
+    VerdictReport, WindowReport,
 };
 pub use schedule::{Schedule, Segment, Switching};
 pub use spanning::SpanningVerdict;

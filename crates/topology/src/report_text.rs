@@ -4,12 +4,19 @@ use std::fmt;
 
 use crate::rate::{Certainty, SpectrumMethod};
 use crate::report::{
-    DelayReport, DoubleIntegratorReport, GraphReport, Scheme, SwitchingReport, TopologyReport,
+    Assumptions, DelayReport, DoubleIntegratorGraphReport, GraphReport, LinkReport, RunPrediction,
+    Scheme, SwitchingReport, TopologyReport,
 };
 
 /// `[a, b, c]` with six significant digits.
 fn list(values: &[f64]) -> String {
     let parts: Vec<String> = values.iter().map(|v| format!("{v:.6}")).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// `[a, b, c]` in scientific notation, for small differences.
+fn list_e(values: &[f64]) -> String {
+    let parts: Vec<String> = values.iter().map(|v| format!("{v:.3e}")).collect();
     format!("[{}]", parts.join(", "))
 }
 
@@ -26,24 +33,78 @@ fn complex(l: [f64; 2]) -> String {
     }
 }
 
-impl fmt::Display for GraphReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let links: Vec<String> = self
-            .links
-            .iter()
-            .map(|l| format!("{}→{} ({})", l.from, l.to, l.weight))
-            .collect();
+/// The prediction for the law the agents run, indented under "the agents run: …".
+fn write_prediction(
+    f: &mut fmt::Formatter<'_>,
+    p: &RunPrediction,
+    initial_disagreement: Option<f64>,
+    tolerance: Option<f64>,
+) -> fmt::Result {
+    match (&p.equilibrium, p.converges, p.equilibrium_at_secs) {
+        (Some(x), true, None) => {
+            writeln!(f, "  equilibrium {} = {}", p.equilibrium_basis, list(x))?
+        }
+        (Some(x), true, Some(t)) => writeln!(
+            f,
+            "  every agent at t = {t} s: {} = {}",
+            p.equilibrium_basis,
+            list(x)
+        )?,
+        (_, false, _) => writeln!(f, "  does not converge: no equilibrium")?,
+        (None, true, _) => {}
+    }
+    if let (Some(factor), Some(rate)) = (p.factor, p.rate_per_sec) {
+        let bound = p.factor_certainty == Certainty::UpperBound;
         writeln!(
             f,
-            "{} agents, {} links: {}",
-            self.agents,
-            self.links.len(),
-            links.join(", ")
+            "  rate {}{rate:.6} /s (disagreement factor {}{factor:.6} per {} s)",
+            if bound { "≥ " } else { "" },
+            if bound { "≤ " } else { "" },
+            p.factor_period_secs
         )?;
+    }
+    if let (Some(d0), Some(tol), Some(t)) =
+        (initial_disagreement, tolerance, p.time_to_tolerance_secs)
+    {
+        writeln!(
+            f,
+            "  time to disagreement {tol:e} from {d0:.6}: ≈ {t:.3} s (asymptotic estimate)"
+        )?;
+    }
+    write_assumptions(f, &p.assumptions, "  ")
+}
+
+fn write_assumptions(f: &mut fmt::Formatter<'_>, a: &Assumptions, indent: &str) -> fmt::Result {
+    writeln!(f, "{indent}rests on: {}; delays: {}", a.schedule, a.delays)?;
+    if !a.ignored.is_empty() {
+        writeln!(f, "{indent}ignores: {}", a.ignored.join("; "))?;
+    }
+    Ok(())
+}
+
+fn write_links(f: &mut fmt::Formatter<'_>, agents: usize, links: &[LinkReport]) -> fmt::Result {
+    let parts: Vec<String> = links
+        .iter()
+        .map(|l| format!("{}→{} ({})", l.from, l.to, l.weight))
+        .collect();
+    writeln!(
+        f,
+        "{agents} agents, {} links: {}",
+        links.len(),
+        parts.join(", ")
+    )
+}
+
+impl fmt::Display for GraphReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write_links(f, self.agents, &self.links)?;
         match self.scheme {
             Scheme::Continuous { gamma } => writeln!(f, "scheme: continuous (3.3), γ = {gamma}")?,
             Scheme::Discrete { self_weight } => {
                 writeln!(f, "scheme: discrete (3.1), α_ii = {self_weight}")?
+            }
+            Scheme::DoubleIntegrator { gamma } => {
+                writeln!(f, "scheme: double integrator, γ = {gamma}")?
             }
         }
         if !self.has_spanning_tree {
@@ -61,48 +122,80 @@ impl fmt::Display for GraphReport {
         if let Some(nu) = &self.nu {
             writeln!(f, "ν = {}", list(nu))?;
         }
-        if let Some(p) = &self.predicted {
-            writeln!(f, "predicted equilibrium νᵀξ(0) = {}", list(p))?;
+        writeln!(f, "the agents run: {}", self.runs)?;
+        match (&self.prediction, &self.no_prediction) {
+            (Some(p), _) => write_prediction(f, p, self.initial_disagreement, self.tolerance)?,
+            (None, Some(why)) => writeln!(f, "  no prediction: {why}")?,
+            (None, None) => {}
         }
-        if let (Some(rate), Some(l)) = (self.convergence_rate, self.slowest_eigenvalue) {
+        if let Some(a) = &self.asynchronous {
+            writeln!(
+                f,
+                "  hyperperiod {} s (the least common multiple of the periods), periodic from {} s",
+                a.hyperperiod_secs, a.periodic_from_secs
+            )?;
+            if let Some(c) = &a.consensus_weights {
+                writeln!(f, "  limit weights c = Qᵀπ: {}", list(c))?;
+            }
+        }
+        if let Some(i) = &self.input {
+            writeln!(
+                f,
+                "  common input (3.7): ζ(0) = νᵀξ(0) = {} (Thm 3.3.3); by t = {} s forward Euler \
+                 adds h Σ_k u(t_k) = {}, first order in h: the exact ∫u = {}, difference {}",
+                list(&i.zeta_0),
+                i.end_secs,
+                list(&i.sampled_integral),
+                list(&i.exact_integral),
+                list_e(&i.difference)
+            )?;
+            writeln!(
+                f,
+                "  (the continuous law's ζ(t) = ζ(0) + ∫u would be at {})",
+                list(&i.predicted_continuous)
+            )?;
+        }
+        if let Some(d) = &self.delay {
+            write_delay(f, d)?;
+            if let Some(s) = &self.sampled {
+                writeln!(
+                    f,
+                    "without the delay (forward Euler, h = {} s): factor {:.6} per tick, rate {:.6} /s",
+                    s.step_secs, s.factor_per_tick, s.rate_per_sec
+                )?;
+            }
+        }
+        let other = matches!(self.scheme, Scheme::Continuous { .. })
+            || self.asynchronous.is_some()
+            || self.delay.is_some();
+        if let (true, Some(rate), Some(l)) = (other, self.convergence_rate, self.slowest_eigenvalue)
+        {
             let at_least = match self.convergence_rate_certainty {
                 Some(Certainty::LowerBound) => "≥ ",
                 _ => "",
             };
             match self.scheme {
-                Scheme::Continuous { .. } => writeln!(
-                    f,
-                    "convergence rate: {at_least}{rate:.6} /s (slowest eigenvalue of γC found: {})",
-                    complex(l)
-                )?,
                 Scheme::Discrete { .. } => writeln!(
                     f,
-                    "convergence rate: {at_least}{rate:.6} /s (SLEM of D: {}{:.6}, eigenvalue {})",
+                    "not what the agents run — {}, synchronous: rate {at_least}{rate:.6} /s (SLEM of D: {}{:.6}, eigenvalue {})",
+                    self.assumptions.model,
                     if at_least.is_empty() { "" } else { "≤ " },
                     self.slem.unwrap_or(f64::NAN),
                     complex(l)
                 )?,
-            }
-            if !at_least.is_empty() {
-                writeln!(
+                _ => writeln!(
                     f,
-                    "  (a bound: the eigenvalues found nearest zero could not be certified to \
-                     include the slowest one)"
-                )?;
+                    "not what the agents run — {}: rate {at_least}{rate:.6} /s (slowest eigenvalue of γC found: {})",
+                    self.assumptions.model,
+                    complex(l)
+                )?,
             }
         }
-        if let Some(s) = &self.sampled {
-            let at_most = match s.factor_certainty {
-                Certainty::UpperBound => "≤ ",
-                _ => "",
-            };
+        if self.convergence_rate_certainty == Some(Certainty::LowerBound) {
             writeln!(
                 f,
-                "sampled law (forward Euler, h = {} s): factor {at_most}{:.6} per tick, rate {}{:.6} /s",
-                s.step_secs,
-                s.factor_per_tick,
-                if at_most.is_empty() { "" } else { "≥ " },
-                s.rate_per_sec
+                "  (a bound: the eigenvalues found nearest zero could not be certified to \
+                 include the slowest one)"
             )?;
         }
         match (self.spectrum_method, self.eigenvalues_complete) {
@@ -112,27 +205,11 @@ impl fmt::Display for GraphReport {
                 "spectrum: sparse, the {} eigenvalues nearest {} by shift-invert Arnoldi",
                 self.eigenvalues.len(),
                 match self.scheme {
-                    Scheme::Continuous { .. } => "zero of γC",
                     Scheme::Discrete { .. } => "1 of D",
+                    _ => "zero of γC",
                 }
             )?,
             (SpectrumMethod::Dense, false) => {}
-        }
-        if let (Some(d0), Some(tol), Some(t)) = (
-            self.initial_disagreement,
-            self.tolerance,
-            self.time_to_tolerance_secs,
-        ) {
-            writeln!(
-                f,
-                "time to disagreement {tol:e} from {d0:.6}: ≈ {t:.3} s (asymptotic estimate)"
-            )?;
-        }
-        if let Some(d) = &self.double_integrator {
-            write_double_integrator(f, d)?;
-        }
-        if let Some(d) = &self.delay {
-            write_delay(f, d)?;
         }
         Ok(())
     }
@@ -160,11 +237,19 @@ fn write_delay(f: &mut fmt::Formatter<'_>, d: &DelayReport) -> fmt::Result {
         if let (Some(factor), Some(rate)) = (law.factor_per_tick, law.rate_per_sec) {
             write!(f, ", factor {factor:.6} per tick, rate {rate:.6} /s")?;
         }
-        if let Some(p) = &law.predicted {
+        if let Some(p) = law.predicted.as_ref().filter(|_| law.converges) {
             write!(f, "; equilibrium {}", list(p))?;
+        }
+        if law.run_by_agents {
+            write!(f, " — the law the agents run")?;
         }
         writeln!(f)?;
     }
+    writeln!(
+        f,
+        "  both: links skipped while k < d, so ξ[k] = ξ(0) for k ≤ d; the neighbour-delayed \
+         limit depends on this start"
+    )?;
     if let Some(margin) = d.self_delayed_gain_margin {
         write!(
             f,
@@ -175,53 +260,88 @@ fn write_delay(f: &mut fmt::Formatter<'_>, d: &DelayReport) -> fmt::Result {
             None => write!(f, "; at this hγ not even without delay")?,
         }
         if let Some(tau) = d.self_delayed_continuous_margin_secs {
-            write!(f, "; continuous law τ* = {tau:.6} s")?;
+            write!(
+                f,
+                "; continuous law τ* = {tau:.6} s ({})",
+                d.self_delayed_continuous_margin_basis
+            )?;
         }
         writeln!(f)?;
     }
     Ok(())
 }
 
-fn write_double_integrator(f: &mut fmt::Formatter<'_>, d: &DoubleIntegratorReport) -> fmt::Result {
-    let Some(threshold) = d.continuous_threshold else {
-        return writeln!(
-            f,
-            "double integrator: no spanning tree, no γ reaches consensus"
-        );
-    };
-    write!(f, "double integrator: consensus iff γ > {threshold:.6} (γ*")?;
-    if let Some(l) = d.threshold_eigenvalue {
-        write!(f, ", set by the Laplacian eigenvalue {}", complex(l))?;
-    }
-    writeln!(f, ")")?;
-    match d.sampled_range {
-        Some([low, high]) => writeln!(
-            f,
-            "  sampled at h = {} s: consensus iff {low:.6} < γ < {high:.6}",
-            d.step_secs
-        )?,
-        None => writeln!(
-            f,
-            "  sampled at h = {} s: no γ reaches consensus",
-            d.step_secs
-        )?,
-    }
-    if let Some(gamma) = d.gamma {
-        let verdict = |converges: Option<bool>| match converges {
-            Some(true) => "reaches consensus",
-            _ => "diverges",
+impl fmt::Display for DoubleIntegratorGraphReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write_links(f, self.agents, &self.links)?;
+        let gamma = match self.scheme {
+            Scheme::DoubleIntegrator { gamma } => gamma,
+            _ => f64::NAN,
         };
-        writeln!(
-            f,
-            "  at γ = {gamma}: continuous law {} (rate {:.6} /s); sampled law {} (factor {:.6} per tick, rate {:.6} /s)",
-            verdict(d.continuous_converges),
-            d.continuous_rate.unwrap_or(f64::NAN),
-            verdict(d.sampled_converges),
-            d.sampled_factor_per_tick.unwrap_or(f64::NAN),
-            d.sampled_rate_per_sec.unwrap_or(f64::NAN),
-        )?;
+        writeln!(f, "scheme: double integrator, γ = {gamma}")?;
+        match self.has_spanning_tree {
+            true => writeln!(
+                f,
+                "spanning tree: yes; roots (agents reaching all others): {}",
+                agents_list(&self.roots)
+            )?,
+            false => writeln!(f, "spanning tree: no — no γ reaches consensus")?,
+        }
+        writeln!(f, "the agents run: {}", self.runs)?;
+        let (Some(p), Some(d)) = (&self.prediction, &self.analysis) else {
+            if let Some(why) = &self.no_prediction {
+                writeln!(f, "  no prediction: {why}")?;
+            }
+            return Ok(());
+        };
+        match (p.converges, d.sampled_range) {
+            (true, Some([low, high])) => writeln!(
+                f,
+                "  converges: γ = {gamma} is inside the sampled range {low:.6} < γ < {high:.6} at h = {} s",
+                d.step_secs
+            )?,
+            (false, Some([low, high])) => writeln!(
+                f,
+                "  does not converge: γ = {gamma} is outside the sampled range {low:.6} < γ < {high:.6} at h = {} s",
+                d.step_secs
+            )?,
+            (_, None) => writeln!(
+                f,
+                "  does not converge: no γ reaches consensus at h = {} s",
+                d.step_secs
+            )?,
+        }
+        if let (Some(factor), Some(rate)) = (p.factor, p.rate_per_sec) {
+            writeln!(
+                f,
+                "  rate {rate:.6} /s (disagreement factor {factor:.6} per {} s)",
+                p.factor_period_secs
+            )?;
+        }
+        write_assumptions(f, &p.assumptions, "  ")?;
+        if let Some(threshold) = d.continuous_threshold {
+            write!(
+                f,
+                "the continuous law: consensus iff γ > γ* = {threshold:.6}"
+            )?;
+            if let Some(l) = d.threshold_eigenvalue {
+                write!(f, " (set by the Laplacian eigenvalue {})", complex(l))?;
+            }
+            write!(
+                f,
+                "; at γ = {gamma} {}",
+                match d.continuous_converges {
+                    true => "it reaches consensus",
+                    false => "it diverges",
+                }
+            )?;
+            if let Some(rate) = d.continuous_rate {
+                write!(f, ", rate {rate:.6} /s")?;
+            }
+            writeln!(f)?;
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 impl fmt::Display for SwitchingReport {
@@ -257,6 +377,9 @@ impl fmt::Display for SwitchingReport {
         }
         if let Some(p) = &self.predicted {
             writeln!(f, "predicted equilibrium = {}", list(p))?;
+            if let Some(a) = &self.assumptions {
+                write_assumptions(f, a, "  ")?;
+            }
         }
         if let Some(w) = &self.windows {
             write!(
@@ -275,10 +398,13 @@ impl fmt::Display for SwitchingReport {
                     w.tail_secs
                 )?;
             }
-            match w.frequently_enough {
-                true => writeln!(f, "  spanning tree frequently enough: yes")?,
-                false => writeln!(f, "  spanning tree frequently enough: no")?,
-            }
+            writeln!(
+                f,
+                "  spanning tree frequently enough (heuristic: a complete window, and a tail no \
+                 longer than the longest window — not the theorems' condition, which no finite \
+                 run can show): {}",
+                if w.frequently_enough { "yes" } else { "no" }
+            )?;
         }
         Ok(())
     }
@@ -289,6 +415,7 @@ impl fmt::Display for TopologyReport {
         match self {
             Self::Fixed(r) => r.fmt(f),
             Self::Switching(r) => r.fmt(f),
+            Self::DoubleIntegrator(r) => r.fmt(f),
         }
     }
 }

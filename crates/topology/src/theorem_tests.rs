@@ -4,6 +4,8 @@
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
+use crate::asynchronous::tests::iterate;
+use crate::asynchronous::{AsynchronousAnalysis, UpdateSchedule};
 use crate::delay::tests::{simulate, step};
 use crate::delay::{DelayAnalysis, DelayedLaw, SelfDelayMargins};
 use crate::double_integrator::DoubleIntegratorAnalysis;
@@ -13,6 +15,7 @@ use crate::matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
 use crate::rate::{
     Certainty, ContinuousSpectrum, DiscreteSpectrum, SpectrumMethod, complex_eigenvalues,
 };
+use crate::report::Scheme;
 use crate::schedule::{Schedule, Switching};
 use crate::switching_analysis::{SwitchingVerdict, WindowCheck};
 
@@ -589,5 +592,56 @@ proptest! {
         let exact = dense.slem().unwrap();
         let s = sparse.slem_estimate().unwrap();
         prop_assert!(agrees(s, exact, 1e-10), "SLEM {:?} vs {}", s, exact);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// The asynchronous prediction against a direct iteration of the maps, tick by tick: on
+    /// random graphs with random periods and offsets, every agent ends at the limit of the
+    /// hyperperiod map (to 1e-9), and without a spanning tree nothing is predicted.
+    #[test]
+    fn asynchronous_schedules_converge_where_the_hyperperiod_map_says(
+        g in digraph(),
+        periods in proptest::collection::vec(1u64..5, 8),
+        offsets in proptest::collection::vec(0u64..6, 8),
+        gain in 0.1..0.95f64,
+        discrete in any::<bool>(),
+        initial in proptest::collection::vec(0.0..1.0f64, 8),
+    ) {
+        let n = g.agents();
+        let schedule = UpdateSchedule::new(periods[..n].to_vec(), offsets[..n].to_vec()).unwrap();
+        let dt = 0.1;
+        // γ with h_i γ Σ_j σ_ij ≤ gain < 1 for every agent: every update a convex combination.
+        let largest = (0..n)
+            .map(|i| {
+                let total: f64 = g.in_neighbours(i).iter().map(|e| e.weight).sum();
+                schedule.period_ticks()[i] as f64 * dt * total
+            })
+            .fold(0.0, f64::max);
+        let scheme = match (discrete, largest > 0.0) {
+            (true, _) => Scheme::Discrete { self_weight: gain * 3.0 },
+            (false, true) => Scheme::Continuous { gamma: gain / largest },
+            (false, false) => Scheme::Continuous { gamma: 1.0 },
+        };
+        let analysis = AsynchronousAnalysis::new(&g, scheme, dt, &schedule).unwrap();
+        if !g.has_spanning_tree() {
+            prop_assert!(analysis.consensus_weights.is_none() && !analysis.converges());
+            return Ok(());
+        }
+        let factor = analysis.factor_per_hyperperiod.unwrap();
+        prop_assert!(factor < 1.0, "factor {}", factor);
+        let per_period = -factor.ln();
+        prop_assume!(per_period > 1e-2);
+        let rows: Vec<Vec<f64>> = initial[..n].iter().map(|&x| vec![x]).collect();
+        let limit = analysis.predicted(&rows).unwrap().unwrap()[0];
+        let hyperperiods = (35.0 / per_period).ceil() as u64 + 2;
+        let ticks = analysis.periodic_from_tick + hyperperiods * analysis.hyperperiod_ticks;
+        prop_assume!(ticks < 2_000_000);
+        let run = iterate(&g, scheme, dt, &schedule, &initial[..n], ticks);
+        for (i, x) in run.iter().enumerate() {
+            prop_assert!((x - limit).abs() < 1e-9, "agent {}: {} vs the limit {}", i + 1, x, limit);
+        }
     }
 }
