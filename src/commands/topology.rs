@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::Context;
 use laws::{Scenario, Theory};
 use serde::Serialize;
-use topology::{GraphReport, SwitchingReport, TopologyReport};
+use topology::{SwitchingReport, TopologyReport};
 
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
 use crate::load;
@@ -43,10 +43,7 @@ pub fn run(path: &Path, json: bool) -> Result<Outcome, Failure> {
                 crate::out::say!("{text}")?;
             } else {
                 crate::out::say!("law: {}", law.name())?;
-                match &report {
-                    TopologyReport::Fixed(r) => crate::out::write(format_args!("{r}"))?,
-                    TopologyReport::Switching(r) => crate::out::write(format_args!("{r}"))?,
-                }
+                crate::out::write(format_args!("{report}"))?;
                 for note in &notes {
                     crate::out::say!("{note}")?;
                 }
@@ -83,8 +80,8 @@ pub fn run(path: &Path, json: bool) -> Result<Outcome, Failure> {
     Ok(Outcome::Done)
 }
 
-/// The report of chapter 3's analysis with the law's `options`: the fixed graph, or the
-/// switching set with the realised schedule.
+/// The report of the analysis with the law's `options`: the fixed graph (a consensus law or
+/// the double integrator), or the switching set with the realised schedule.
 pub fn analyse(
     scenario: &Scenario,
     options: &topology::AnalysisOptions<'_>,
@@ -97,11 +94,10 @@ pub fn analyse(
             Some(&schedule),
             scenario.run.dt(),
             options.initial,
+            &options.ignored,
         )
         .context("cannot analyse the switching set")?;
         return Ok(TopologyReport::Switching(report));
     }
-    let report =
-        GraphReport::new(&topo.graphs()[0], options).context("cannot analyse the graph")?;
-    Ok(TopologyReport::Fixed(report))
+    TopologyReport::fixed(&topo.graphs()[0], options).context("cannot analyse the graph")
 }

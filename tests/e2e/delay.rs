@@ -86,7 +86,7 @@ fn topology_prints_the_delayed_prediction_and_the_margins() {
         "link delay of 7 ticks (0.07 s), hγ = 0.05:",
         "self delayed: converges, factor 0.995802 per tick, rate 0.420704 /s; equilibrium [0.483333]",
         "converges iff hγ < 0.052264 at this delay; at this hγ up to 7 ticks; continuous law τ* = 0.078540 s",
-        "the scenario's agents run the self-delayed law",
+        "the agents run: the sampled law (3.3) with every link 7 ticks late, own value delayed as much (self-delayed)",
     ] {
         assert!(
             out.stdout.contains(part),

@@ -19,6 +19,7 @@ mod shipped;
 mod signals;
 mod study;
 mod support;
+mod theory;
 mod topologies;
 mod uavs;
 mod wall;

@@ -179,29 +179,63 @@ impl LawSpec for DoubleIntegratorLaw {
     }
 
     fn theory<'a>(&'a self, scenario: &'a Scenario) -> Theory<'a> {
+        if scenario.topology.is_switching() {
+            return Theory::None(
+                "the double-integrator analysis is of one fixed graph; this scenario switches \
+                 between graphs"
+                    .to_string(),
+            );
+        }
         let options = topology::AnalysisOptions {
-            scheme: topology::Scheme::Continuous { gamma: 1.0 },
-            dt: scenario
-                .timing
-                .periods_secs()
-                .first()
-                .copied()
-                .unwrap_or(scenario.run.dt()),
-            initial: None,
             tolerance: Some(
                 scenario
                     .expect
                     .consensus_within()
                     .unwrap_or(information::DEFAULT_TOLERANCE),
             ),
-            double_integrator: Some(topology::DoubleIntegratorOptions {
-                gamma: Some(self.double_integrator.gamma()),
-            }),
-            delay_ticks: None,
+            updates: crate::consensus::update_schedule(scenario),
+            ignored: crate::consensus::ignored(scenario, false),
+            ..topology::AnalysisOptions::new(
+                topology::Scheme::DoubleIntegrator {
+                    gamma: self.double_integrator.gamma(),
+                },
+                scenario.run.dt(),
+            )
         };
         Theory::Graph {
             options,
             notes: Vec::new(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::AnyLaw;
+
+    #[test]
+    fn the_theory_is_the_double_integrator_law_at_its_own_gain() {
+        let path = format!(
+            "{}/../../scenarios/double-integrator-below.toml",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let text = std::fs::read_to_string(path).unwrap();
+        let s = Scenario::from_toml_str(&text, "double-integrator-below.toml").unwrap();
+        let AnyLaw::DoubleIntegrator(law) = &s.law else {
+            panic!("not a double integrator")
+        };
+        let Theory::Graph { options, .. } = law.theory(&s) else {
+            panic!("no theory")
+        };
+        assert_eq!(
+            options.scheme,
+            topology::Scheme::DoubleIntegrator { gamma: 0.5 }
+        );
+        let report = topology::TopologyReport::fixed(&s.topology.graphs()[0], &options).unwrap();
+        let topology::TopologyReport::DoubleIntegrator(r) = report else {
+            panic!("not the double integrator's report")
+        };
+        assert!(!r.prediction.unwrap().converges);
     }
 }

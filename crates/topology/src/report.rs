@@ -70,7 +70,7 @@ pub struct InputIntegral {
 }
 
 /// What a fixed-graph report needs besides the graph.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct AnalysisOptions<'a> {
     /// The law and its parameter.
     pub scheme: Scheme,
@@ -81,15 +81,15 @@ pub struct AnalysisOptions<'a> {
     /// A disagreement tolerance, for the predicted time to reach it.
     pub tolerance: Option<f64>,
     /// When each agent updates ([`UpdateSchedule`]); `None`: every agent at every tick.
-    pub updates: Option<&'a UpdateSchedule>,
+    pub updates: Option<UpdateSchedule>,
     /// One fixed delay on every link and the delayed law the agents run ([`DelayAnalysis`],
     /// [`SelfDelayMargins`]); continuous scheme, every agent at every tick, dense.
     pub delay: Option<LinkDelay>,
     /// The common input of (3.7), for the continuous scheme.
-    pub input: Option<&'a InputIntegral>,
+    pub input: Option<InputIntegral>,
     /// What the scenario has that no prediction here models, one plain phrase each (link
     /// dropout, noise, faults, the wall clock's timing).
-    pub ignored: &'a [String],
+    pub ignored: Vec<String>,
 }
 
 impl<'a> AnalysisOptions<'a> {
@@ -113,7 +113,7 @@ impl<'a> AnalysisOptions<'a> {
             updates: None,
             delay: None,
             input: None,
-            ignored: &[],
+            ignored: Vec::new(),
         }
     }
 }
@@ -512,7 +512,7 @@ impl GraphReport {
         }
         let n = graph.agents();
         let every = UpdateSchedule::every_tick(n);
-        let updates = options.updates.unwrap_or(&every);
+        let updates = options.updates.as_ref().unwrap_or(&every);
         if updates.agents() != n {
             return Err(AnalysisError::ScheduleAgents {
                 schedule: updates.agents(),
@@ -697,7 +697,7 @@ impl GraphReport {
         nu: Option<&[f64]>,
     ) -> Result<(), AnalysisError> {
         let dt = options.dt;
-        let ignored = options.ignored;
+        let ignored = options.ignored.as_slice();
         let initial = options.initial;
         let law = match options.scheme {
             Scheme::Continuous { .. } if options.input.is_some() => {
@@ -770,7 +770,10 @@ impl GraphReport {
         }
         match *clock {
             Clock::Periodic => {
-                let updates = options.updates.ok_or(AnalysisError::NotAConsensusScheme)?;
+                let updates = options
+                    .updates
+                    .as_ref()
+                    .ok_or(AnalysisError::NotAConsensusScheme)?;
                 self.runs = format!("{law}, each agent on its own period and offset");
                 if options.input.is_some() {
                     self.no_prediction = Some(
@@ -912,7 +915,7 @@ impl GraphReport {
                     time_to_tolerance_secs: time.filter(|_| converges),
                     assumptions,
                 };
-                if let (Some(input), Some(zeta_0)) = (options.input, value) {
+                if let (Some(input), Some(zeta_0)) = (&options.input, value) {
                     let section = InputReport::new(zeta_0, input, &prediction.assumptions);
                     prediction.equilibrium =
                         Some(section.predicted_sampled.clone()).filter(|_| converges);
@@ -967,8 +970,15 @@ fn synchronous(h: f64, start_secs: f64) -> String {
     }
 }
 
+/// `a/b/c`, each to nine decimals without trailing zeros (times that are whole ticks).
 fn join(values: &[f64]) -> String {
-    let parts: Vec<String> = values.iter().map(|v| format!("{v}")).collect();
+    let parts: Vec<String> = values
+        .iter()
+        .map(|v| {
+            let text = format!("{v:.9}");
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        })
+        .collect();
     parts.join("/")
 }
 
@@ -1052,7 +1062,7 @@ impl DoubleIntegratorGraphReport {
             },
         };
         let every = UpdateSchedule::every_tick(n);
-        let updates = options.updates.unwrap_or(&every);
+        let updates = options.updates.as_ref().unwrap_or(&every);
         if !updates.is_synchronous() {
             report.runs = format!(
                 "the sampled double-integrator law at γ = {gamma}, each agent on its own period and offset"

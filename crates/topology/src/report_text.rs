@@ -50,7 +50,7 @@ fn write_prediction(
             p.equilibrium_basis,
             list(x)
         )?,
-        (_, false, _) => writeln!(f, "  does not converge: no equilibrium")?,
+        (_, false, _) => writeln!(f, "  does not converge: no final value to predict")?,
         (None, true, _) => {}
     }
     if let (Some(factor), Some(rate)) = (p.factor, p.rate_per_sec) {

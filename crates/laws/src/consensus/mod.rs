@@ -8,8 +8,9 @@ mod prediction;
 
 pub use formula::{Formula, FormulaError};
 pub use prediction::{
-    DelayMargins, DelayPrediction, Prediction, predicted_delay, predicted_final, predicted_rate,
-    predicted_sampled_rate,
+    DelayMargins, DelayPrediction, Prediction, analysis_options, ignored, input_integral,
+    predicted_delay, predicted_final, predicted_rate, predicted_sampled_rate, run_prediction,
+    update_schedule,
 };
 
 use std::sync::Arc;
@@ -400,48 +401,13 @@ pub(crate) fn predictions(scenario: &Scenario, law: &Consensus) -> Predictions {
     }
 }
 
-/// Chapter 3's analysis of the graph for this law, with what it assumes.
+/// Chapter 3's analysis of the graph for this law: the options the summary's prediction uses
+/// too, so that both say the same.
 pub(crate) fn theory<'a>(scenario: &'a Scenario, law: &'a Consensus) -> Theory<'a> {
-    let scheme = match law.scheme {
-        Scheme::Discrete => topology::Scheme::Discrete {
-            self_weight: law.self_weight(),
-        },
-        Scheme::Continuous => topology::Scheme::Continuous { gamma: law.gamma() },
-    };
-    let dt = scenario
-        .timing
-        .periods_secs()
-        .first()
-        .copied()
-        .unwrap_or(scenario.run.dt());
-    let delay_ticks = scenario
-        .uniform_delay_ticks()
-        .filter(|&d| d > 0 && law.scheme == Scheme::Continuous)
-        .map(|d| d as usize);
-    let notes = match delay_ticks {
-        Some(_) if law.self_delay() => vec![
-            "the scenario's agents run the self-delayed law ([consensus] self_delay)".to_string(),
-        ],
-        Some(_) => vec![
-            "the scenario's agents run the neighbours-delayed law ([consensus] self_delay)"
-                .to_string(),
-        ],
-        None => Vec::new(),
-    };
-    let options = topology::AnalysisOptions {
-        scheme,
-        dt,
-        initial: Some(law.initial()),
-        tolerance: Some(
-            scenario
-                .expect
-                .consensus_within()
-                .unwrap_or(information::DEFAULT_TOLERANCE),
-        ),
-        double_integrator: None,
-        delay_ticks,
-    };
-    Theory::Graph { options, notes }
+    Theory::Graph {
+        options: analysis_options(scenario, law),
+        notes: Vec::new(),
+    }
 }
 
 impl LawSpec for ConsensusLaw {

@@ -182,7 +182,7 @@ fn the_delay_section_reports_both_laws_and_the_margins() {
             ticks: 4,
             law: DelayedLaw::NeighboursDelayed,
         }),
-        ..plain
+        ..plain.clone()
     };
     let report = GraphReport::new(&g, &asked).unwrap();
     let json = serde_json::to_value(&report).unwrap();
@@ -236,7 +236,7 @@ fn the_delay_section_reports_both_laws_and_the_margins() {
     );
     let discrete = AnalysisOptions {
         scheme: Scheme::Discrete { self_weight: 1.0 },
-        ..asked
+        ..asked.clone()
     };
     assert_eq!(
         GraphReport::new(&g, &discrete),
@@ -313,7 +313,7 @@ fn without_a_spanning_tree_the_report_predicts_nothing() {
     assert!(report.to_string().contains("spanning tree: no"));
     let bad = AnalysisOptions {
         scheme: Scheme::Continuous { gamma: -1.0 },
-        ..options
+        ..options.clone()
     };
     assert_eq!(
         GraphReport::new(&g, &bad),
@@ -321,7 +321,7 @@ fn without_a_spanning_tree_the_report_predicts_nothing() {
     );
     let bad = AnalysisOptions {
         initial: Some(&initial[..2]),
-        ..options
+        ..options.clone()
     };
     assert!(GraphReport::new(&g, &bad).is_err());
 }
@@ -407,8 +407,8 @@ fn an_asynchronous_schedule_gets_its_own_prediction_never_the_synchronous_one() 
     let options = AnalysisOptions {
         initial: Some(&initial),
         tolerance: Some(1e-4),
-        updates: Some(&schedule),
-        ignored: &ignored,
+        updates: Some(schedule.clone()),
+        ignored: ignored.to_vec(),
         ..AnalysisOptions::new(Scheme::Continuous { gamma: 1.0 }, 0.01)
     };
     let report = GraphReport::new(&graph, &options).unwrap();
@@ -457,7 +457,7 @@ fn the_common_input_is_predicted_with_how_the_sampling_integrates_it() {
     };
     let options = AnalysisOptions {
         initial: Some(&initial),
-        input: Some(&input),
+        input: Some(input),
         ..AnalysisOptions::new(Scheme::Continuous { gamma: 5.0 }, 0.01)
     };
     let report = GraphReport::new(&examples::six_vehicles(), &options).unwrap();
