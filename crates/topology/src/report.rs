@@ -414,6 +414,9 @@ impl DelayReport {
     }
 }
 
+/// What a continuous-time prediction leaves out of the law the agents run.
+const SAMPLING: &str = "the sampling: the agents run forward Euler at their step";
+
 fn every_tick(h: f64) -> String {
     format!("synchronous: every agent at every tick of {h} s")
 }
@@ -609,12 +612,10 @@ impl GraphReport {
                     ),
                     schedule: "continuous time, every agent at every instant".into(),
                     delays: "none".into(),
-                    ignored: [format!(
-                        "the sampling: the agents run forward Euler at their step"
-                    )]
-                    .into_iter()
-                    .chain(left_out.iter().cloned())
-                    .collect(),
+                    ignored: [SAMPLING.to_string()]
+                        .into_iter()
+                        .chain(left_out.iter().cloned())
+                        .collect(),
                 };
                 if let Clock::Synchronous {
                     step_secs: h,
@@ -1053,12 +1054,10 @@ impl DoubleIntegratorGraphReport {
                 ),
                 schedule: "continuous time, every agent at every instant".into(),
                 delays: "none".into(),
-                ignored: [String::from(
-                    "the sampling: the agents run forward Euler at their step",
-                )]
-                .into_iter()
-                .chain(options.ignored.iter().cloned())
-                .collect(),
+                ignored: [SAMPLING.to_string()]
+                    .into_iter()
+                    .chain(options.ignored.iter().cloned())
+                    .collect(),
             },
         };
         let every = UpdateSchedule::every_tick(n);
