@@ -685,7 +685,12 @@ impl GraphReport {
         if let Some(nu) = &nu {
             report.nu = Some(nu.iter().copied().collect());
         }
-        report.predict(graph, options, &clock, nu.as_ref().map(|v| v.as_slice()))?;
+        report.predict(
+            graph,
+            options,
+            (updates, &clock),
+            nu.as_ref().map(|v| v.as_slice()),
+        )?;
         Ok(report)
     }
 
@@ -694,7 +699,7 @@ impl GraphReport {
         &mut self,
         graph: &Digraph,
         options: &AnalysisOptions<'_>,
-        clock: &Clock,
+        (updates, clock): (&UpdateSchedule, &Clock),
         nu: Option<&[f64]>,
     ) -> Result<(), AnalysisError> {
         let dt = options.dt;
@@ -771,10 +776,6 @@ impl GraphReport {
         }
         match *clock {
             Clock::Periodic => {
-                let updates = options
-                    .updates
-                    .as_ref()
-                    .ok_or(AnalysisError::NotAConsensusScheme)?;
                 self.runs = format!("{law}, each agent on its own period and offset");
                 if options.input.is_some() {
                     self.no_prediction = Some(
@@ -785,7 +786,17 @@ impl GraphReport {
                     );
                     return Ok(());
                 }
-                let analysis = AsynchronousAnalysis::new(graph, options.scheme, dt, updates)?;
+                let analysis = match AsynchronousAnalysis::new(graph, options.scheme, dt, updates) {
+                    Ok(analysis) => analysis,
+                    Err(
+                        too_large @ (AnalysisError::WholeSpectrumTooLarge { .. }
+                        | AnalysisError::HyperperiodTooLong { .. }),
+                    ) => {
+                        self.no_prediction = Some(too_large.to_string());
+                        return Ok(());
+                    }
+                    Err(e) => return Err(e),
+                };
                 let secs =
                     |ticks: &[u64]| -> Vec<f64> { ticks.iter().map(|&k| k as f64 * dt).collect() };
                 let (periods, offsets) =

@@ -526,3 +526,23 @@ fn a_diverging_law_predicts_no_equilibrium() {
         "{text}"
     );
 }
+
+#[test]
+fn a_schedule_too_long_to_analyse_gets_no_prediction_and_the_reason() {
+    let ring = Digraph::ring(3, 1.0).unwrap();
+    let initial = vec![vec![0.0], vec![1.0], vec![2.0]];
+    let options = AnalysisOptions {
+        initial: Some(&initial),
+        updates: Some(UpdateSchedule::new(vec![997, 991, 983], vec![0, 0, 0]).unwrap()),
+        ..AnalysisOptions::new(Scheme::Continuous { gamma: 1.0 }, 1e-4)
+    };
+    let report = GraphReport::new(&ring, &options).unwrap();
+    assert!(report.prediction.is_none() && report.sampled.is_none());
+    let why = report.no_prediction.as_deref().unwrap();
+    assert!(why.contains("hyperperiod"), "{why}");
+    assert!(
+        report
+            .to_string()
+            .contains("  no prediction: the asynchronous prediction needs")
+    );
+}
