@@ -2,6 +2,7 @@
 //! its router, supervisor and agent processes — in a fresh run folder, waits on events (exits,
 //! files, log lines; never a fixed sleep) and checks what it wrote and that no process is left.
 
+mod bounded;
 mod cli;
 mod consensus;
 mod delay;

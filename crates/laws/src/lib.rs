@@ -26,6 +26,7 @@ registry::laws! {
     UavTrail => uav_trail::UavTrailLaw,
     DoubleIntegrator => double_integrator::DoubleIntegratorLaw,
     VirtualStructure => virtual_structure::VirtualStructureLaw,
+    BoundedConsensus => bounded::BoundedConsensusLaw,
     Study => study::StudyLaw,
 }
 
