@@ -23,8 +23,8 @@ pub use bench_plot::{BenchPoint, bench as bench_plot};
 pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
 pub use folder::{Access, FolderDir, RecordError, RunFolder, private_folder, write_run_folder};
 pub use fonts::ensure_font;
-pub use recording::{CHANNELS, Live, Recording, RecordingError, StatusEntry, Tap};
-pub use replay::{ReplayError, Replayed, run_record};
+pub use recording::{CHANNELS, Live, Recording, RecordingError, StatusEntry, Tap, run_record};
+pub use replay::{ReplayError, Replayed};
 pub use summary::{
     ExpectSummary, FaultSummary, LawBlocks, RunData, RunEnd, Summary, claim_lines, summarize,
 };

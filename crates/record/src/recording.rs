@@ -24,11 +24,12 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use laws::Scenario;
-use rundata::{Event, Sample};
+use rundata::{Event, RunRecord, Sample, TimingsRecord};
 use serde::Serialize;
 use wire::{Counters, Decision, Phase, Sender};
 
 use crate::scene::{self, Body};
+use crate::{RunData, RunEnd, Timings};
 
 /// The telemetry channel's topic.
 pub const TELEMETRY: &str = "/flotilla/telemetry";
@@ -72,6 +73,39 @@ pub trait Tap: Send {
     /// One message: its channel's topic (one of [`CHANNELS`]), log time (simulated, ns) and
     /// JSON text.
     fn message(&mut self, topic: &'static str, log_time_ns: u64, json: &[u8]);
+}
+
+/// The name of the attachment that holds the resolved scenario.
+pub const SCENARIO_ATTACHMENT: &str = "scenario.toml";
+/// The name of the metadata record that holds the [`RunRecord`] (as JSON, key `json`).
+pub const RUN_METADATA: &str = "flotilla.run";
+
+/// The signals that stop a launch (`RunEnd::Interrupted`), by name.
+pub const SIGNALS: [&str; 3] = ["SIGINT", "SIGTERM", "SIGHUP"];
+
+/// The record of a run, for its recording.
+pub fn run_record(run: &RunData<'_>) -> RunRecord {
+    RunRecord {
+        detections: run.detections.to_vec(),
+        counters: run.counters,
+        wall_seconds: run.wall_seconds,
+        timings: match run.timings {
+            Timings::Reference => TimingsRecord::Reference,
+            Timings::Launched { lives, run_seconds } => TimingsRecord::Launched {
+                lives: lives.to_vec(),
+                run_seconds,
+            },
+        },
+        compared_with_reference: run.reference.is_some(),
+        interrupted_by: match run.end {
+            RunEnd::Complete | RunEnd::Stopped { .. } => None,
+            RunEnd::Interrupted { signal } => Some(signal.to_owned()),
+        },
+        stopped_by: match run.end {
+            RunEnd::Complete | RunEnd::Interrupted { .. } => None,
+            RunEnd::Stopped { reason } => Some(reason.to_owned()),
+        },
+    }
 }
 
 /// Why `run.mcap` could not be written.
@@ -184,7 +218,7 @@ impl Recording {
             .attach(&mcap::Attachment {
                 log_time: 0,
                 create_time: 0,
-                name: crate::replay::SCENARIO_ATTACHMENT.to_owned(),
+                name: SCENARIO_ATTACHMENT.to_owned(),
                 media_type: "application/toml".to_owned(),
                 data: std::borrow::Cow::Owned(scenario.to_resolved_toml().into_bytes()),
             })
@@ -282,12 +316,12 @@ impl Recording {
             source,
         };
         if let Some(run) = run {
-            let record = crate::replay::run_record(run);
+            let record = run_record(run);
             let json = serde_json::to_string(&record)
                 .map_err(|e| failed(std::io::Error::other(e).into()))?;
             self.writer
                 .write_metadata(&mcap::records::Metadata {
-                    name: crate::replay::RUN_METADATA.to_owned(),
+                    name: RUN_METADATA.to_owned(),
                     metadata: BTreeMap::from([("json".to_owned(), json)]),
                 })
                 .map_err(failed)?;
@@ -504,7 +538,7 @@ mod tests {
                 _ => None,
             })
             .collect();
-        assert_eq!(attachments, [crate::replay::SCENARIO_ATTACHMENT]);
+        assert_eq!(attachments, [SCENARIO_ATTACHMENT]);
         std::fs::remove_dir_all(&dir).expect("clean up");
     }
 

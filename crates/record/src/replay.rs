@@ -8,41 +8,8 @@ use std::collections::BTreeMap;
 
 use rundata::{Event, RunRecord, Sample, TimingsRecord};
 
-use crate::recording::{EVENTS, TELEMETRY};
-use crate::{RunData, RunEnd, Timings};
-
-/// The name of the attachment that holds the resolved scenario.
-pub const SCENARIO_ATTACHMENT: &str = "scenario.toml";
-/// The name of the metadata record that holds the [`RunRecord`] (as JSON, key `json`).
-pub const RUN_METADATA: &str = "flotilla.run";
-
-/// The signals that stop a launch (`RunEnd::Interrupted`), by name.
-pub const SIGNALS: [&str; 3] = ["SIGINT", "SIGTERM", "SIGHUP"];
-
-/// The record of a run, for its recording.
-pub fn run_record(run: &RunData<'_>) -> RunRecord {
-    RunRecord {
-        detections: run.detections.to_vec(),
-        counters: run.counters,
-        wall_seconds: run.wall_seconds,
-        timings: match run.timings {
-            Timings::Reference => TimingsRecord::Reference,
-            Timings::Launched { lives, run_seconds } => TimingsRecord::Launched {
-                lives: lives.to_vec(),
-                run_seconds,
-            },
-        },
-        compared_with_reference: run.reference.is_some(),
-        interrupted_by: match run.end {
-            RunEnd::Complete | RunEnd::Stopped { .. } => None,
-            RunEnd::Interrupted { signal } => Some(signal.to_owned()),
-        },
-        stopped_by: match run.end {
-            RunEnd::Complete | RunEnd::Interrupted { .. } => None,
-            RunEnd::Stopped { reason } => Some(reason.to_owned()),
-        },
-    }
-}
+use crate::recording::{EVENTS, RUN_METADATA, SCENARIO_ATTACHMENT, SIGNALS, TELEMETRY};
+use crate::{RunEnd, Timings};
 
 /// Why a recording cannot be read back as a run.
 #[derive(Debug, thiserror::Error)]
@@ -221,6 +188,7 @@ fn differences(
 mod tests {
     use super::*;
     use crate::Recording;
+    use crate::{RunData, run_record};
     use laws::Scenario;
     use rundata::EventKind;
     use wire::{AgentTiming, Counters};
