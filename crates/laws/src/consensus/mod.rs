@@ -7,8 +7,9 @@ mod formula;
 mod prediction;
 
 pub use formula::{Formula, FormulaError};
+pub use crate::information::{DelayMargins, DelayPrediction, Prediction};
 pub use prediction::{
-    DelayMargins, DelayPrediction, Prediction, analysis_options, ignored, input_integral,
+    analysis_options, ignored, input_integral,
     predicted_delay, predicted_final, predicted_rate, predicted_sampled_rate, run_prediction,
     update_schedule,
 };

@@ -5,15 +5,16 @@
 //! hands [`report`] its [`Predictions`], or none.
 
 mod disagreement;
+mod prediction;
 
 pub use disagreement::Disagreement;
+pub use prediction::{DelayMargins, DelayPrediction, Prediction};
 
 use rundata::figure::{BLACK, Line, Panel, RED, color};
 use rundata::{Figure, Sample};
 use serde::Serialize;
 use wire::AgentId;
 
-use crate::consensus::{DelayPrediction, Prediction};
 use crate::{LawReport, RunView};
 
 /// The tolerance `time_to_tolerance` uses when `[expect] consensus_within` is absent.
