@@ -13,7 +13,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::at::At;
 use crate::error::{ScenarioError, Source};
-use crate::law_set::LawSet;
 
 /// One case of Sec. 4.2.4, from the saturation and formation-feedback settings of a formation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -300,18 +299,20 @@ impl Claims {
         &self.checks
     }
 
-    /// Checks every key: known, listed once, and checkable by `law`; `span` is where
+    /// Checks every key: known, listed once, and checkable by the law (`refused` is the law's
+    /// reason to take no claims at all, `checkable` its verdict on one); `span` is where
     /// `[claims]` is written.
-    pub(crate) fn resolve<L: LawSet>(
+    pub(crate) fn resolve(
         mut self,
         span: Option<Range<usize>>,
-        law: &L,
+        refused: Option<String>,
+        checkable: impl Fn(ClaimId) -> Result<(), String>,
         src: &Source,
     ) -> Result<Self, ScenarioError> {
         let Some(span) = span else {
             return Ok(self);
         };
-        if let Some(why) = law.refuses_claims() {
+        if let Some(why) = refused {
             return Err(src.error(span, why));
         }
         let mut checks: Vec<ClaimCheck> = Vec::new();
@@ -337,8 +338,7 @@ impl Claims {
                         ),
                     ));
                 }
-                law.check_claim(id)
-                    .map_err(|why| src.error(key.span(), why))?;
+                checkable(id).map_err(|why| src.error(key.span(), why))?;
                 checks.push(ClaimCheck { id, held });
             }
         }

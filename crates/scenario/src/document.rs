@@ -268,7 +268,12 @@ fn resolve<L: LawSet>(raw: RunLevel, law: L, src: &Source) -> Result<Scenario<L>
     };
     let law = partial.law.resolve(&partial, src)?;
     partial.expect.check_measures(law.measures(), src)?;
-    let claims = claims.resolve(claims_span, &law, src)?;
+    let claims = claims.resolve(
+        claims_span,
+        law.refuses_claims(),
+        |id| law.check_claim(id),
+        src,
+    )?;
     Ok(Scenario {
         law,
         claims,

@@ -52,7 +52,7 @@ impl<'a> Source<'a> {
 
     /// What the key at the dotted `path` means, phrased to follow "expected".
     fn meaning(&self, path: &str) -> Option<String> {
-        crate::schema::meaning(&(self.schema)(), path)
+        crate::meaning::meaning(&(self.schema)(), path)
     }
 
     /// The 1-based (line, column) of byte offset `offset`, clamped to the text.
@@ -104,14 +104,14 @@ impl<'a> Source<'a> {
             format!("{table}.{key}")
         };
         let schema = (self.schema)();
-        let mut m = if crate::schema::is_table(&schema, &path) {
+        let mut m = if crate::meaning::is_table(&schema, &path) {
             format!("missing table [{path}]")
         } else if table.is_empty() {
             format!("missing key `{key}`")
         } else {
             format!("missing key `{key}` in [{table}]")
         };
-        if let Some(meaning) = crate::schema::meaning(&schema, &path) {
+        if let Some(meaning) = crate::meaning::meaning(&schema, &path) {
             m.push_str(&format!(": give {meaning}"));
         }
         self.error(span, m)

@@ -15,6 +15,7 @@ mod claims;
 mod document;
 mod error;
 mod law_set;
+mod meaning;
 mod schema;
 mod sections;
 mod value;

@@ -32,7 +32,7 @@ use crate::error::AnalysisError;
 use crate::graph::Digraph;
 use crate::laplacian::WHOLE_SPECTRUM_LIMIT;
 use crate::matrices::discrete_matrix;
-use crate::report::Scheme;
+use crate::scheme::Scheme;
 
 /// The most multiply-adds building the hyperperiod map may take; a longer hyperperiod is
 /// refused (about a second of work).

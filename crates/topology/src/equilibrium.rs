@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::AnalysisError;
 use crate::graph::Digraph;
 use crate::matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
-use crate::rate::DENSE_LIMIT;
+use crate::sparse::DENSE_LIMIT;
 use crate::sparse::{Generator, GroundedLu};
 
 /// ν of the continuous scheme (3.3)/(3.4): νᵀC = 0, ν ≥ 0, Σν = 1, so that

@@ -33,6 +33,7 @@ mod rate;
 mod report;
 mod report_text;
 mod schedule;
+mod scheme;
 mod spanning;
 mod sparse;
 mod switching_analysis;
@@ -48,16 +49,18 @@ pub use graph::{Digraph, Edge, GraphError};
 pub use laplacian::WHOLE_SPECTRUM_LIMIT;
 pub use matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
 pub use rate::{
-    Certainty, ContinuousSpectrum, DENSE_LIMIT, DiscreteSpectrum, Estimate, SpectrumMethod,
+    Certainty, ContinuousSpectrum, DiscreteSpectrum, Estimate, SpectrumMethod,
     ZERO_RELATIVE_TOLERANCE, complex_eigenvalues, rate_of_factor, steps_to_tolerance,
     time_to_tolerance,
 };
 pub use report::{
     AnalysisOptions, Assumptions, AsynchronousReport, DelayReport, DelayedLawReport,
     DoubleIntegratorGraphReport, DoubleIntegratorReport, GraphReport, InputIntegral, InputReport,
-    LinkDelay, LinkReport, RunPrediction, SampledReport, Scheme, SwitchingReport, TopologyReport,
+    LinkDelay, LinkReport, RunPrediction, SampledReport, SwitchingReport, TopologyReport,
     VerdictReport, WindowReport,
 };
 pub use schedule::{Schedule, Segment, Switching};
+pub use scheme::Scheme;
 pub use spanning::SpanningVerdict;
+pub use sparse::DENSE_LIMIT;
 pub use switching_analysis::{SwitchingVerdict, TickSpan, WindowCheck};

@@ -25,6 +25,7 @@ use crate::error::AnalysisError;
 use crate::graph::Digraph;
 use crate::krylov::{Bounds, NearZero, near_zero_spectrum};
 use crate::matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
+use crate::sparse::DENSE_LIMIT;
 use crate::sparse::Generator;
 
 /// An eigenvalue of C counts as zero when |λ| ≤ `ZERO_RELATIVE_TOLERANCE` · ‖C‖_∞ (the largest
@@ -33,10 +34,6 @@ use crate::sparse::Generator;
 /// eigenvalues of graphs with weights of comparable size are many orders larger. The same
 /// tolerance (relative to ‖D‖_∞ = 1) tells D's eigenvalue 1 apart.
 pub const ZERO_RELATIVE_TOLERANCE: f64 = 1e-9;
-
-/// Graphs of at most this many agents are analysed densely (every eigenvalue, O(n³)); larger
-/// ones by sparse shift-invert Arnoldi (the eigenvalues nearest zero).
-pub const DENSE_LIMIT: usize = 256;
 
 /// Iteration limit for nalgebra's Schur decomposition.
 const SCHUR_MAX_ITERATIONS: usize = 10_000;

@@ -5,8 +5,9 @@ use std::fmt;
 use crate::rate::{Certainty, SpectrumMethod};
 use crate::report::{
     Assumptions, DelayReport, DoubleIntegratorGraphReport, GraphReport, LinkReport, RunPrediction,
-    Scheme, SwitchingReport, TopologyReport,
+    SwitchingReport, TopologyReport,
 };
+use crate::scheme::Scheme;
 
 /// `[a, b, c]` with six significant digits.
 fn list(values: &[f64]) -> String {

@@ -16,6 +16,10 @@ use std::collections::{BTreeSet, BinaryHeap};
 use crate::error::AnalysisError;
 use crate::graph::Digraph;
 
+/// Graphs of at most this many agents are analysed densely (every eigenvalue, O(n³)); larger
+/// ones by sparse shift-invert Arnoldi (the eigenvalues nearest zero).
+pub const DENSE_LIMIT: usize = 256;
+
 /// A generator G (zero row sums, nonnegative off-diagonal) stored by rows: row i lists the
 /// senders j with G_ij > 0, sorted, and the diagonal is −Σ_j G_ij.
 #[derive(Debug, Clone, PartialEq)]

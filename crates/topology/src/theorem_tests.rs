@@ -15,8 +15,8 @@ use crate::matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
 use crate::rate::{
     Certainty, ContinuousSpectrum, DiscreteSpectrum, SpectrumMethod, complex_eigenvalues,
 };
-use crate::report::Scheme;
 use crate::schedule::{Schedule, Switching};
+use crate::scheme::Scheme;
 use crate::switching_analysis::{SwitchingVerdict, WindowCheck};
 
 /// A random digraph: n in 2..8, each ordered pair present with a random density, weights in

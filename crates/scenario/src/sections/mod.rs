@@ -11,9 +11,8 @@ mod topology;
 
 pub use expect::{Expect, Record};
 pub use faults::{Fault, FaultKind, FaultName};
+pub use graph::{Edge, Graph, GraphKind, Matrix};
 pub use links::{DelayRange, DelayValue, LinkOverride, Links};
 pub use run::{DEFAULT_DT, MAX_TELEMETRY_ROWS, MAX_TICKS, Mode, Run};
 pub use timing::Timing;
-pub use topology::{
-    Edge, Graph, GraphKind, Heal, MAX_AGENTS, Matrix, SwitchMode, SwitchingRule, Topology,
-};
+pub use topology::{Heal, MAX_AGENTS, SwitchMode, SwitchingRule, Topology};

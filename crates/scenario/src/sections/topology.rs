@@ -1,27 +1,23 @@
 //! `[topology]`: one graph, or a set of graphs with a switching rule (Sec. 3.4), and healing.
 
-use std::borrow::Cow;
 use std::ops::Range;
 
-use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use topology::{Digraph, Schedule, Switching};
 
-use super::graph;
+use super::graph::{self, Edge, Graph, GraphKeys, GraphKind, Matrix};
 use super::run::Run;
 use crate::at::At;
 use crate::check;
 use crate::error::{ScenarioError, Source};
-use crate::value::{Count, EdgeWeight, Finite, NoMore, NonNegative, Positive};
+use crate::value::{Count, Finite, Positive};
 
 /// The most agents a scenario may have: what this machine kind runs and analyses in a working
 /// session (docs/PERFORMANCE.md: a 10,000-agent ring simulates in about a second and its
 /// topology is analysed in hundredths of one). Refused before anything of size N is built;
 /// whether a launch of N processes fits on a host is the launcher's check against its memory.
 pub const MAX_AGENTS: usize = 10_000;
-
-/// A matrix written as rows of numbers.
-pub type Matrix = At<Vec<At<Vec<At<NonNegative>>>>>;
 
 /// `[topology]`: who listens to whom. One graph written directly (`adjacency`, `kind` or
 /// `edges`), or a set of them in `graphs` with a `switching` rule. Without any graph the agents
@@ -79,86 +75,6 @@ impl Default for Built {
     }
 }
 
-/// One entry of `graphs = [ … ]`: the graph keys of `[topology]`, without `agents`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Graph {
-    /// A weight σ_ij (0 = no link): the adjacency matrix, row i the links into agent i.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub adjacency: Option<Matrix>,
-    /// A graph by its shape: "ring", "bidirectional-ring", "line", "star" or "complete".
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kind: Option<At<GraphKind>>,
-    /// The weight of every link of the graph.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub weight: Option<At<Positive>>,
-    /// Whether a "line" or "star" has its links both ways.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bidirectional: Option<At<bool>>,
-    /// The graph as directed links [from, to, weight]: `to` listens to `from` (1-based).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub edges: Option<At<Vec<At<Edge>>>>,
-}
-
-/// One edge `[from, to, weight]` of an edge list, 1-based agents (checked against N); a fourth
-/// entry is refused.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(expecting = "an edge [from, to, weight]")]
-pub struct Edge(
-    pub At<i64>,
-    pub At<i64>,
-    pub At<EdgeWeight>,
-    #[serde(default, skip_serializing)] pub NoMore,
-);
-
-impl JsonSchema for Edge {
-    fn schema_name() -> Cow<'static, str> {
-        "Edge".into()
-    }
-    fn json_schema(_: &mut SchemaGenerator) -> Schema {
-        json_schema!({
-            "description": "A directed link [from, to, weight]: agent `to` listens to agent `from` (1-based) with weight σ > 0.",
-            "type": "array",
-            "items": [
-                { "type": "integer", "minimum": 1 },
-                { "type": "integer", "minimum": 1 },
-                { "type": "number", "exclusiveMinimum": 0 }
-            ],
-            "minItems": 3,
-            "maxItems": 3
-        })
-    }
-}
-
-/// `kind = "ring" | …`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "kebab-case")]
-pub enum GraphKind {
-    /// Agent i listens to agent i − 1 (1 to N).
-    Ring,
-    /// Agent i listens to agents i − 1 and i + 1.
-    BidirectionalRing,
-    /// Agent i listens to agent i − 1, and agent 1 to nobody.
-    Line,
-    /// Every agent listens to agent 1.
-    Star,
-    /// Every agent listens to every other.
-    Complete,
-}
-
-impl GraphKind {
-    /// The name as written in the file.
-    pub fn name(self) -> &'static str {
-        match self {
-            GraphKind::Ring => "ring",
-            GraphKind::BidirectionalRing => "bidirectional-ring",
-            GraphKind::Line => "line",
-            GraphKind::Star => "star",
-            GraphKind::Complete => "complete",
-        }
-    }
-}
-
 /// `switching = { mode = …, … }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -209,16 +125,6 @@ pub enum Heal {
     Bypass,
     /// Leave the graph as it is, minus the dead agents' links.
     None,
-}
-
-/// The keys that describe one graph, wherever they are written.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct GraphKeys<'a> {
-    pub adjacency: Option<&'a Matrix>,
-    pub kind: Option<&'a At<GraphKind>>,
-    pub weight: Option<&'a At<Positive>>,
-    pub bidirectional: Option<&'a At<bool>>,
-    pub edges: Option<&'a At<Vec<At<Edge>>>>,
 }
 
 impl Topology {
@@ -573,19 +479,6 @@ fn switching(
                 at: times,
                 sequence: order,
             })
-        }
-    }
-}
-
-impl Graph {
-    /// The graph keys of this entry.
-    fn graph_keys(&self) -> GraphKeys<'_> {
-        GraphKeys {
-            adjacency: self.adjacency.as_ref(),
-            kind: self.kind.as_ref(),
-            weight: self.weight.as_ref(),
-            bidirectional: self.bidirectional.as_ref(),
-            edges: self.edges.as_ref(),
         }
     }
 }
