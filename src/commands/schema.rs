@@ -6,6 +6,6 @@ use crate::exit::{Failure, Outcome};
 
 /// Prints the schema to stdout.
 pub fn run() -> Result<Outcome, Failure> {
-    crate::out::say!("{}", laws::schema_text())?;
+    crate::out::write(format_args!("{}", laws::schema_text()))?;
     Ok(Outcome::Done)
 }

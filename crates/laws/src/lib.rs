@@ -66,12 +66,14 @@ pub fn state_len(scenario: &Scenario) -> Option<usize> {
     }
 }
 
-/// The JSON Schema of a scenario file of this build, pretty-printed: `flotilla schema`, and
-/// `docs/scenario.schema.json`.
+/// The JSON Schema of a scenario file of this build, pretty-printed and ending in a newline:
+/// what `flotilla schema` prints, and the text of `docs/scenario.schema.json`.
 pub fn schema_text() -> String {
     let schema = Scenario::json_schema();
-    serde_json::to_string_pretty(&schema).unwrap_or_else(|e| {
+    let mut text = serde_json::to_string_pretty(&schema).unwrap_or_else(|e| {
         // Invariant: a schema is plain JSON.
         unreachable!("the schema does not serialize: {e}")
-    })
+    });
+    text.push('\n');
+    text
 }

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 use laws::Scenario;
 
-fn fixtures(kind: &str) -> Vec<PathBuf> {
+/// The fixtures of `kind` (`valid` or `invalid`), sorted.
+pub(crate) fn fixtures(kind: &str) -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
         .join(kind);

@@ -2,9 +2,19 @@
 //! the exact boundary of the step-size bound.
 
 use control::links::{Delay, LinkId, LinkModel};
-use scenario::{FaultKind, Heal, Mode, Scenario, Scheme};
+use laws::consensus::{Consensus, Scheme};
+use laws::{AnyLaw, Scenario};
+use scenario::{FaultKind, Heal, Mode};
 use topology::{Digraph, Edge, Switching};
 use wire::AgentId;
+
+/// The `[consensus]` of `s`.
+fn consensus(s: &Scenario) -> &Consensus {
+    match &s.law {
+        AnyLaw::Consensus(c) => &c.consensus,
+        other => panic!("not a [consensus] scenario: {other:?}"),
+    }
+}
 
 fn parse(text: &str) -> Scenario {
     Scenario::from_toml_str(text, "test.toml").unwrap_or_else(|e| panic!("{e}"))
@@ -17,31 +27,31 @@ fn defaults_fill_every_section() {
     let s = parse(&format!("{BASE}[consensus]\ninitial = [0, 1, 2, 3]\n"));
     assert_eq!(s.run.mode, Mode::Stepped);
     assert_eq!(
-        (s.run.dt, s.run.seed, s.run.time_scale, s.run.ticks()),
+        (s.run.dt(), s.run.seed, s.run.time_scale(), s.run.ticks()),
         (0.01, 0, 1.0, 1000)
     );
-    assert_eq!(s.topology.agents, 4);
+    assert_eq!(s.topology.agents(), 4);
     assert_eq!(
-        s.topology.graphs,
-        vec![Digraph::bidirectional_ring(4, 1.0).unwrap()]
+        s.topology.graphs(),
+        [Digraph::bidirectional_ring(4, 1.0).unwrap()]
     );
     assert_eq!(
-        (s.topology.switching.clone(), s.topology.heal),
+        (s.topology.switching().clone(), s.topology.heal),
         (Switching::Fixed, Heal::Bypass)
     );
-    assert_eq!(s.links.default, LinkModel::PERFECT);
-    assert!(s.links.overrides.is_empty());
-    assert_eq!(s.timing.periods_secs, vec![0.01; 4]);
-    assert_eq!(s.timing.start_offsets_secs, vec![0.0; 4]);
-    let c = s.agents.consensus().unwrap();
+    assert_eq!(s.links.default_model(), &LinkModel::PERFECT);
+    assert!(s.links.overrides().is_empty());
+    assert_eq!(s.timing.periods_secs(), [0.01; 4]);
+    assert_eq!(s.timing.start_offsets_secs(), [0.0; 4]);
+    let c = consensus(&s);
     assert_eq!(
-        (c.scheme, c.gamma, c.self_weight, c.components()),
+        (c.scheme(), c.gamma(), c.self_weight(), c.components()),
         (Scheme::Continuous, 1.0, 1.0, 1)
     );
-    assert!(c.input.is_none());
+    assert!(!c.has_input());
     assert!(s.faults.is_empty());
     assert_eq!(s.expect, Default::default());
-    assert_eq!(s.record.every, 1);
+    assert_eq!(s.record.every(), 1);
 }
 
 #[test]
@@ -52,7 +62,7 @@ fn edges_and_overrides_are_converted_to_zero_based_and_inherit() {
          [[links.override]]\nfrom = 3\nto = 1\ndelay = 0.05\n\
          [consensus]\ninitial = [0, 1, 2]\n"
     ));
-    let g = &s.topology.graphs[0];
+    let g = &s.topology.graphs()[0];
     assert_eq!(
         g.in_neighbours(0),
         &[Edge {
@@ -78,7 +88,7 @@ fn edges_and_overrides_are_converted_to_zero_based_and_inherit() {
         jitter_secs: 0.0,
         noise_std: 0.1,
     };
-    assert_eq!(s.links.default, base);
+    assert_eq!(s.links.default_model(), &base);
     let over = LinkModel {
         delay: Delay::Fixed { secs: 0.05 },
         ..base
@@ -98,13 +108,13 @@ fn schedules_are_zero_based_and_faults_sorted_by_time() {
          [[fault]]\nkind = \"kill-supervisor\"\nat = 3.0\n"
     ));
     assert_eq!(
-        s.topology.switching,
-        Switching::Schedule {
+        s.topology.switching(),
+        &Switching::Schedule {
             at: vec![0.0, 4.0],
             sequence: vec![1, 0]
         }
     );
-    let kinds: Vec<(FaultKind, f64)> = s.faults.iter().map(|f| (f.kind, f.at)).collect();
+    let kinds: Vec<(FaultKind, f64)> = s.faults.iter().map(|f| (f.kind(), f.at())).collect();
     assert_eq!(
         kinds,
         vec![
@@ -135,8 +145,8 @@ fn kinds_build_the_topology_crate_graphs() {
             "{BASE}[topology]\nagents = 4\ngraphs = [{{ {keys} }}]\n[consensus]\ninitial = [0, 1, 2, 3]\n"
         );
         assert_eq!(
-            parse(&text).topology.graphs,
-            vec![expected.unwrap()],
+            parse(&text).topology.graphs(),
+            [expected.unwrap()],
             "{keys}"
         );
     }
@@ -169,7 +179,7 @@ fn a_graph_without_a_spanning_tree_is_not_an_error() {
     let s = parse(&format!(
         "{BASE}[topology]\nagents = 3\nedges = []\n[consensus]\ninitial = [0, 1, 2]\n"
     ));
-    assert!(!s.topology.graphs[0].has_spanning_tree());
+    assert!(!s.topology.graphs()[0].has_spanning_tree());
 }
 
 #[test]
@@ -209,7 +219,7 @@ fn integers_are_accepted_where_numbers_are_expected() {
         "name = \"t\"\n[run]\ndt = 1\nduration = 10\n[links]\ndelay = 2\n\
          [consensus]\nscheme = \"discrete\"\nself_weight = 3\ninitial = [1, 2]\n",
     );
-    assert_eq!(s.agents.consensus().unwrap().self_weight, 3.0);
-    assert_eq!((s.run.dt, s.run.duration), (1.0, 10.0));
-    assert_eq!(s.links.default.delay, Delay::Fixed { secs: 2.0 });
+    assert_eq!(consensus(&s).self_weight(), 3.0);
+    assert_eq!((s.run.dt(), s.run.duration()), (1.0, 10.0));
+    assert_eq!(s.links.default_model().delay, Delay::Fixed { secs: 2.0 });
 }

@@ -3,33 +3,43 @@
 //! dissertation's data.
 
 use std::fs;
-use std::path::{Path, PathBuf};
 
-use scenario::{Scenario, Scheme};
+use laws::consensus::{Consensus, Scheme};
+use laws::{AnyLaw, Scenario};
 use topology::{Digraph, Edge, Switching};
 
-fn shipped_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
-}
+use crate::shipped as load;
 
-fn load(file: &str) -> Scenario {
-    let path = shipped_dir().join(file);
-    let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    Scenario::from_toml_str(&text, &format!("scenarios/{file}")).unwrap_or_else(|e| panic!("{e}"))
+/// The `[consensus]` of `s`.
+fn consensus(s: &Scenario) -> &Consensus {
+    match &s.law {
+        AnyLaw::Consensus(c) => &c.consensus,
+        other => panic!("{}: not a [consensus] scenario: {other:?}", s.name),
+    }
 }
 
 #[test]
 fn every_shipped_scenario_loads_round_trips_and_explains_itself() {
-    let mut files = Vec::new();
-    collect_toml(&shipped_dir(), &mut files);
-    files.sort();
+    let files = crate::shipped_files();
     assert!(files.len() >= 9, "only {} shipped scenarios", files.len());
     for path in files {
         let file = path.file_name().unwrap().to_string_lossy().to_string();
         let text = fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        let schema_line = lines.next().unwrap_or_default();
+        let schema = schema_line.strip_prefix("#:schema ").unwrap_or_else(|| {
+            panic!(
+                "{file}: must start with `#:schema <path to docs/scenario.schema.json>`, the line editors read, not {schema_line:?}"
+            )
+        });
+        assert_eq!(
+            path.parent().unwrap().join(schema).canonicalize().ok(),
+            crate::schema_path().canonicalize().ok(),
+            "{file}: `#:schema {schema}` must name docs/scenario.schema.json relative to the file"
+        );
         assert!(
-            text.starts_with("# "),
-            "{file}: must start with a header comment saying what it reproduces"
+            lines.next().is_some_and(|l| l.starts_with("# ")),
+            "{file}: the schema line must be followed by a header comment saying what it reproduces"
         );
         let s = Scenario::from_toml_str(&text, &file).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
@@ -41,18 +51,6 @@ fn every_shipped_scenario_loads_round_trips_and_explains_itself() {
         let again = Scenario::from_toml_str(&resolved, "resolved.toml")
             .unwrap_or_else(|e| panic!("{file}: {e}\n{resolved}"));
         assert_eq!(again, s, "{file}: the resolved TOML changes the scenario");
-    }
-}
-
-/// Every `.toml` file under `dir`, subfolders included (`scenarios/bench/` …).
-fn collect_toml(dir: &Path, files: &mut Vec<PathBuf>) {
-    for entry in fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.is_dir() {
-            collect_toml(&path, files);
-        } else if path.extension().is_some_and(|x| x == "toml") {
-            files.push(path);
-        }
     }
 }
 
@@ -75,8 +73,8 @@ fn six_graph(without_2_to_1: bool) -> Digraph {
 }
 
 fn assert_six_initial(s: &Scenario) {
-    let c = s.agents.consensus().unwrap();
-    for (k, row) in c.initial.iter().enumerate() {
+    let c = consensus(s);
+    for (k, row) in c.initial().iter().enumerate() {
         let i = (k + 1) as f64;
         assert!((row[0] - (0.2 * i - 0.1)).abs() < 1e-12, "tau_{}(0)", k + 1);
         assert!((row[1] - 0.2 * i).abs() < 1e-12, "s_{}(0)", k + 1);
@@ -93,24 +91,28 @@ fn the_six_agent_examples_use_the_data_of_section_3_3_1() {
         ("dynamic-consensus-gamma5.toml", 5.0, false, true),
     ] {
         let s = load(file);
-        let c = s.agents.consensus().unwrap();
-        assert_eq!(s.topology.graphs, vec![six_graph(leader)], "{file}");
+        let c = consensus(&s);
+        assert_eq!(s.topology.graphs(), [six_graph(leader)], "{file}");
         assert!(!s.topology.is_switching(), "{file}");
         assert!(
-            s.topology.graphs[0].has_spanning_tree(),
+            s.topology.graphs()[0].has_spanning_tree(),
             "{file}: Fig. 3.5 has a spanning tree"
         );
-        assert_eq!((c.scheme, c.gamma), (Scheme::Continuous, gamma), "{file}");
+        assert_eq!(
+            (c.scheme(), c.gamma()),
+            (Scheme::Continuous, gamma),
+            "{file}"
+        );
         assert_six_initial(&s);
-        assert_eq!(c.input.is_some(), input, "{file}");
-        assert!(s.expect.consensus_within.is_some(), "{file}");
+        assert_eq!(c.has_input(), input, "{file}");
+        assert!(s.expect.consensus_within().is_some(), "{file}");
         if leader {
             // Fig. 3.7: A1 hears no one and is the only root.
-            assert!(s.topology.graphs[0].in_neighbours(0).is_empty());
-            assert_eq!(s.topology.graphs[0].roots(), vec![0]);
+            assert!(s.topology.graphs()[0].in_neighbours(0).is_empty());
+            assert_eq!(s.topology.graphs()[0].roots(), vec![0]);
         } else {
             // Only A1 and A2 reach everyone (Sec. 3.3.1).
-            assert_eq!(s.topology.graphs[0].roots(), vec![0, 1]);
+            assert_eq!(s.topology.graphs()[0].roots(), vec![0, 1]);
         }
         if input {
             let u = c.input.as_ref().unwrap();
@@ -120,7 +122,7 @@ fn the_six_agent_examples_use_the_data_of_section_3_3_1() {
             }
         } else {
             assert!(
-                s.expect.equilibrium_within.is_some(),
+                s.expect.equilibrium_within().is_some(),
                 "{file}: the fixed-graph examples check νᵀξ(0)"
             );
         }
@@ -132,8 +134,8 @@ fn the_switching_set_has_no_spanning_tree_per_graph_but_its_union_does() {
     for file in ["switching-five.toml", "switching-five-discrete.toml"] {
         let s = load(file);
         let t = &s.topology;
-        assert_eq!((t.agents, t.graphs.len()), (5, 5), "{file}");
-        for (k, g) in t.graphs.iter().enumerate() {
+        assert_eq!((t.agents(), t.graphs().len()), (5, 5), "{file}");
+        for (k, g) in t.graphs().iter().enumerate() {
             assert!(
                 !g.has_spanning_tree(),
                 "{file}: G_{} has a spanning tree",
@@ -152,7 +154,7 @@ fn the_switching_set_has_no_spanning_tree_per_graph_but_its_union_does() {
         );
         // G_1 holds the only link into agent 1, and it is 3 → 1.
         let into_1: Vec<(usize, Edge)> = t
-            .graphs
+            .graphs()
             .iter()
             .enumerate()
             .flat_map(|(k, g)| g.in_neighbours(0).iter().map(move |e| (k, *e)))
@@ -164,9 +166,9 @@ fn the_switching_set_has_no_spanning_tree_per_graph_but_its_union_does() {
             "{file}: expected 3 → 1 in G_1"
         );
         assert_eq!(t.leader(), None, "{file}: with G_1 there is no leader");
-        let c = s.agents.consensus().unwrap();
+        let c = consensus(&s);
         assert_eq!(c.components(), 1, "{file}: scalar information states");
-        for (k, row) in c.initial.iter().enumerate() {
+        for (k, row) in c.initial().iter().enumerate() {
             assert!(
                 (row[0] - 0.2 * (k + 1) as f64).abs() < 1e-12,
                 "{file}: xi_{}(0) = 0.2 i",
@@ -188,18 +190,18 @@ fn the_leader_sets_are_the_switching_set_without_g1() {
         let s = load(file);
         let full = load(base);
         assert_eq!(
-            s.topology.graphs,
-            full.topology.graphs[1..].to_vec(),
+            s.topology.graphs(),
+            &full.topology.graphs()[1..],
             "{file}: G'_s = G_s without G_1"
         );
         assert!(s.topology.union().has_spanning_tree(), "{file}");
         assert_eq!(s.topology.leader(), Some(0), "{file}: agent 1 leads");
         assert_eq!(
-            s.agents, full.agents,
+            s.law, full.law,
             "{file}: same law and initial values as {base}"
         );
         assert!(
-            s.expect.equilibrium_within.is_some(),
+            s.expect.equilibrium_within().is_some(),
             "{file}: checks convergence to xi_1(0)"
         );
     }
@@ -209,13 +211,16 @@ fn the_leader_sets_are_the_switching_set_without_g1() {
 fn the_switching_rules_follow_section_3_4_4() {
     // Continuous: random graphs, dwell times from a finite set (Thm 3.4.2).
     let s = load("switching-five.toml");
-    assert_eq!(s.agents.consensus().unwrap().scheme, Scheme::Continuous);
-    assert!(matches!(&s.topology.switching, Switching::Random { dwell } if dwell.len() > 1));
+    assert_eq!(consensus(&s).scheme(), Scheme::Continuous);
+    assert!(matches!(s.topology.switching(), Switching::Random { dwell } if dwell.len() > 1));
     // Discrete (3.1) with T = 0.5 s: one tick per period and a new draw every tick.
     let d = load("switching-five-discrete.toml");
-    assert_eq!(d.agents.consensus().unwrap().scheme, Scheme::Discrete);
-    assert_eq!(d.run.dt, 0.5);
-    assert_eq!(d.topology.switching, Switching::Random { dwell: vec![0.5] });
+    assert_eq!(consensus(&d).scheme(), Scheme::Discrete);
+    assert_eq!(d.run.dt(), 0.5);
+    assert_eq!(
+        d.topology.switching(),
+        &Switching::Random { dwell: vec![0.5] }
+    );
     let schedule = d.topology.schedule(&d.run);
     let starts: Vec<u64> = schedule
         .segments()
