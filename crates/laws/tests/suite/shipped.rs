@@ -22,6 +22,9 @@ fn consensus(s: &Scenario) -> &Consensus {
 fn every_shipped_scenario_loads_round_trips_and_explains_itself() {
     let files = crate::shipped_files();
     assert!(files.len() >= 9, "only {} shipped scenarios", files.len());
+    let schema_file = crate::schema_path()
+        .canonicalize()
+        .expect("docs/scenario.schema.json");
     for path in files {
         let file = path.file_name().unwrap().to_string_lossy().to_string();
         let text = fs::read_to_string(&path).unwrap();
@@ -34,7 +37,7 @@ fn every_shipped_scenario_loads_round_trips_and_explains_itself() {
         });
         assert_eq!(
             path.parent().unwrap().join(schema).canonicalize().ok(),
-            crate::schema_path().canonicalize().ok(),
+            Some(schema_file.clone()),
             "{file}: `#:schema {schema}` must name docs/scenario.schema.json relative to the file"
         );
         assert!(
