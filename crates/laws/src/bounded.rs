@@ -189,10 +189,7 @@ impl LawSpec for BoundedConsensusLaw {
     }
 
     fn measures(&self) -> Measures {
-        Measures {
-            consensus: true,
-            formation: false,
-        }
+        Measures::Information
     }
 
     fn processes(&self) -> Processes {
@@ -221,12 +218,6 @@ impl LawSpec for BoundedConsensusLaw {
             None => b.rows[agent.index()].clone(),
         };
         Ok(Box::new(BoundedAgent::new(xi, b.bound.get())))
-    }
-
-    fn columns(&self, _: &Scenario) -> Vec<String> {
-        (1..=self.bounded_consensus.components())
-            .map(|c| format!("xi_{c}"))
-            .collect()
     }
 
     fn compared(&self) -> Compared {

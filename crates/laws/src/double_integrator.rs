@@ -112,10 +112,7 @@ impl LawSpec for DoubleIntegratorLaw {
     }
 
     fn measures(&self) -> Measures {
-        Measures {
-            consensus: true,
-            formation: false,
-        }
+        Measures::Information
     }
 
     fn processes(&self) -> Processes {
@@ -149,12 +146,6 @@ impl LawSpec for DoubleIntegratorLaw {
                 r.xi.len()
             ))),
         }
-    }
-
-    fn columns(&self, _: &Scenario) -> Vec<String> {
-        (1..=2 * self.double_integrator.components())
-            .map(|c| format!("xi_{c}"))
-            .collect()
     }
 
     fn compared(&self) -> Compared {

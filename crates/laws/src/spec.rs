@@ -296,8 +296,15 @@ pub trait LawSpec: fmt::Debug + Send + Sync {
         None
     }
 
-    /// The telemetry columns after `time`, `tick`, `agent`.
-    fn columns(&self, scenario: &Scenario) -> Vec<String>;
+    /// The telemetry columns after `time`, `tick`, `agent`: by default the components of the
+    /// state the agents publish, `xi_1 …` (what an information-only agent's row holds).
+    fn columns(&self, _scenario: &Scenario) -> Vec<String> {
+        let len = match self.processes() {
+            Processes::Agents { state_len } => state_len,
+            Processes::OneProcess { .. } => 0,
+        };
+        (1..=len).map(|c| format!("xi_{c}")).collect()
+    }
 
     /// The body the 3D scene draws for each agent, if any.
     fn body(&self) -> Option<Body> {

@@ -273,10 +273,7 @@ impl LawSpec for UavTrailLaw {
     }
 
     fn measures(&self) -> Measures {
-        Measures {
-            consensus: true,
-            formation: false,
-        }
+        Measures::Information
     }
 
     fn processes(&self) -> Processes {

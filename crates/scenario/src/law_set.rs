@@ -70,15 +70,17 @@ pub struct Checks {
     pub lookahead: u64,
 }
 
-/// The families of `[expect]` checks a law's runs produce numbers for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Measures {
+/// The family of `[expect]` checks a law's runs produce numbers for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measures {
     /// Disagreement and equilibrium of information states (`consensus_within`,
     /// `equilibrium_within`, `disagreement_above`).
-    pub consensus: bool,
+    Information,
     /// Patterns, coordination and tracking of vehicles in formation (`patterns_completed`,
     /// `coordination_within`, `tracking_within`).
-    pub formation: bool,
+    Formation,
+    /// Neither: the law checks its runs its own way (a worked example's claims).
+    Own,
 }
 
 /// The law tables of a scenario file, as parsed, for [`LawSet::read`].

@@ -425,10 +425,7 @@ impl LawSpec for ConsensusLaw {
     }
 
     fn measures(&self) -> Measures {
-        Measures {
-            consensus: true,
-            formation: false,
-        }
+        Measures::Information
     }
 
     fn processes(&self) -> Processes {
@@ -448,12 +445,6 @@ impl LawSpec for ConsensusLaw {
             .consensus
             .agent(agent, resumed, scenario.uniform_delay_ticks())?;
         Ok(Box::new(law))
-    }
-
-    fn columns(&self, _: &Scenario) -> Vec<String> {
-        (1..=self.consensus.components())
-            .map(|c| format!("xi_{c}"))
-            .collect()
     }
 
     fn compared(&self) -> Compared {

@@ -275,10 +275,7 @@ impl LawSpec for FormationLaw {
     }
 
     fn measures(&self) -> Measures {
-        Measures {
-            consensus: false,
-            formation: true,
-        }
+        Measures::Formation
     }
 
     fn check_claim(&self, id: ClaimId) -> Result<(), String> {

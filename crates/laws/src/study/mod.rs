@@ -551,7 +551,7 @@ impl LawSpec for StudyLaw {
     }
 
     fn measures(&self) -> Measures {
-        Measures::default()
+        Measures::Own
     }
 
     fn refuses_claims(&self) -> Option<String> {

@@ -99,108 +99,63 @@ fn five_cm() -> Positive {
 
 /// `[study.robot.vehicle]`: mass and inertia of (5.44).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct RobotVehicle {
     /// The robot's mass m in kg (5.44).
-    #[serde(default = "mass")]
     pub mass: Positive,
     /// The robot's moment of inertia J in kg·m² (5.44).
-    #[serde(default = "inertia")]
     pub inertia: Positive,
 }
 
 fn table() -> RobotParams {
     RobotParams::table_5_2()
 }
-fn mass() -> Positive {
-    Positive::known(table().mass_kg)
-}
-fn inertia() -> Positive {
-    Positive::known(table().inertia_kg_m2)
-}
 
 impl Default for RobotVehicle {
     fn default() -> Self {
         Self {
-            mass: mass(),
-            inertia: inertia(),
+            mass: Positive::known(table().mass_kg),
+            inertia: Positive::known(table().inertia_kg_m2),
         }
     }
 }
 
 /// `[study.robot.limits]`: (5.45), the margins of (5.47) and the actuator limits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct RobotLimits {
     /// The smallest speed v_min > 0 in m/s (5.45).
-    #[serde(default = "v_min")]
     pub v_min: Positive,
     /// The largest speed v_max > v_min in m/s (5.45).
-    #[serde(default = "v_max")]
     pub v_max: At<Finite>,
     /// The largest turn rate in rad/s (5.45).
-    #[serde(default = "omega_max")]
     pub omega_max: Positive,
     /// ε_v1 of (5.47) in m/s, with v_r ≥ v_min + ε_v1.
-    #[serde(default = "eps_v1")]
     pub eps_v1: Positive,
     /// ε_v2 of (5.47) in m/s, with v_r ≤ v_max − ε_v2.
-    #[serde(default = "eps_v2")]
     pub eps_v2: Positive,
     /// ε_ω1 of (5.47) in rad/s, with ω_r ≥ −ω_max + ε_ω1.
-    #[serde(default = "eps_omega1")]
     pub eps_omega1: Positive,
     /// ε_ω2 of (5.47) in rad/s, with ω_r ≤ ω_max − ε_ω2.
-    #[serde(default = "eps_omega2")]
     pub eps_omega2: Positive,
     /// The largest force |F| in N.
-    #[serde(default = "force_max")]
     pub force_max: Positive,
     /// The largest torque |τ| in N·m.
-    #[serde(default = "torque_max")]
     pub torque_max: Positive,
-}
-
-fn v_min() -> Positive {
-    Positive::known(table().limits.v_min)
-}
-fn v_max() -> At<Finite> {
-    At::unwritten(Finite::known(table().limits.v_max))
-}
-fn omega_max() -> Positive {
-    Positive::known(table().limits.omega_max)
-}
-fn eps_v1() -> Positive {
-    Positive::known(table().margins.eps_v_low)
-}
-fn eps_v2() -> Positive {
-    Positive::known(table().margins.eps_v_high)
-}
-fn eps_omega1() -> Positive {
-    Positive::known(table().margins.eps_omega_low)
-}
-fn eps_omega2() -> Positive {
-    Positive::known(table().margins.eps_omega_high)
-}
-fn force_max() -> Positive {
-    Positive::known(table().actuators.force_n)
-}
-fn torque_max() -> Positive {
-    Positive::known(table().actuators.torque_n_m)
 }
 
 impl Default for RobotLimits {
     fn default() -> Self {
         Self {
-            v_min: v_min(),
-            v_max: v_max(),
-            omega_max: omega_max(),
-            eps_v1: eps_v1(),
-            eps_v2: eps_v2(),
-            eps_omega1: eps_omega1(),
-            eps_omega2: eps_omega2(),
-            force_max: force_max(),
-            torque_max: torque_max(),
+            v_min: Positive::known(table().limits.v_min),
+            v_max: At::unwritten(Finite::known(table().limits.v_max)),
+            omega_max: Positive::known(table().limits.omega_max),
+            eps_v1: Positive::known(table().margins.eps_v_low),
+            eps_v2: Positive::known(table().margins.eps_v_high),
+            eps_omega1: Positive::known(table().margins.eps_omega_low),
+            eps_omega2: Positive::known(table().margins.eps_omega_high),
+            force_max: Positive::known(table().actuators.force_n),
+            torque_max: Positive::known(table().actuators.torque_n_m),
         }
     }
 }
@@ -208,75 +163,44 @@ impl Default for RobotLimits {
 /// `[study.robot.controller]`: λ of (5.53), k of (5.55), the gains of (5.58)/(5.59) and K of
 /// (5.61).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct RobotGains {
     /// λ > 0 of x̄₀ = λ x₀ + x₁/√(x₁² + x₂² + 1) (5.53).
-    #[serde(default = "lambda")]
     pub lambda: Positive,
     /// k > 1/2 of the CLF V₀ (5.55).
-    #[serde(default = "k")]
     pub k: AboveHalf,
     /// γ₀ > 0 of W (5.14).
-    #[serde(default = "gamma0")]
     pub gamma0: Positive,
     /// γ₁ ∈ (0, 1) of W (5.14).
-    #[serde(default = "gamma1")]
     pub gamma1: OpenUnit,
     /// γ₂ ∈ (0, 1) of W (5.14).
-    #[serde(default = "gamma2")]
     pub gamma2: OpenUnit,
     /// The turn-rate gain η_ω of (5.59).
-    #[serde(default = "eta_omega")]
     pub eta_omega: Positive,
     /// The speed gain η_v of (5.58).
-    #[serde(default = "eta_v")]
     pub eta_v: Positive,
     /// A number k (K = kI) or the diagonal [k_v, k_ω] of K in (5.61), each > 0.
-    #[serde(default = "backstepping_gain")]
     pub backstepping_gain: At<OneOrList<Positive>>,
-}
-
-fn lambda() -> Positive {
-    Positive::known(table().clf.m)
-}
-fn k() -> AboveHalf {
-    AboveHalf::known(table().clf.k1)
-}
-fn gamma0() -> Positive {
-    Positive::known(table().clf.gamma0)
-}
-fn gamma1() -> OpenUnit {
-    OpenUnit::known(table().clf.gamma1)
-}
-fn gamma2() -> OpenUnit {
-    OpenUnit::known(table().clf.gamma2)
-}
-fn eta_omega() -> Positive {
-    Positive::known(table().gains.eta_omega)
-}
-fn eta_v() -> Positive {
-    Positive::known(table().gains.eta_v)
-}
-fn backstepping_gain() -> At<OneOrList<Positive>> {
-    let k = table().backstepping_gain;
-    At::unwritten(OneOrList::List(
-        [k[0][0], k[1][1]]
-            .map(|x| At::unwritten(Positive::known(x)))
-            .to_vec(),
-    ))
 }
 
 impl Default for RobotGains {
     fn default() -> Self {
         Self {
-            lambda: lambda(),
-            k: k(),
-            gamma0: gamma0(),
-            gamma1: gamma1(),
-            gamma2: gamma2(),
-            eta_omega: eta_omega(),
-            eta_v: eta_v(),
-            backstepping_gain: backstepping_gain(),
+            lambda: Positive::known(table().clf.m),
+            k: AboveHalf::known(table().clf.k1),
+            gamma0: Positive::known(table().clf.gamma0),
+            gamma1: OpenUnit::known(table().clf.gamma1),
+            gamma2: OpenUnit::known(table().clf.gamma2),
+            eta_omega: Positive::known(table().gains.eta_omega),
+            eta_v: Positive::known(table().gains.eta_v),
+            backstepping_gain: {
+                let k = table().backstepping_gain;
+                At::unwritten(OneOrList::List(
+                    [k[0][0], k[1][1]]
+                        .map(|x| At::unwritten(Positive::known(x)))
+                        .to_vec(),
+                ))
+            },
         }
     }
 }
@@ -286,68 +210,39 @@ impl Default for RobotGains {
 // A key's meaning in messages is its doc up to the first ". ": where it cites a figure, "Fig."
 // ends the line, so that the meaning runs on to the figure's number.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Wheels {
     /// The distance b between the wheels in m (Fig.
     /// 5.11).
-    #[serde(default = "track_width")]
     pub track_width: Positive,
     /// K_1 of Fig.
     /// 5.11, volts per m/s of wheel rim speed.
-    #[serde(default = "volts_per_speed")]
     pub volts_per_speed: Positive,
     /// The time constant of each wheel motor in s.
-    #[serde(default = "time_constant")]
     pub time_constant: Positive,
     /// The proportional gain of the wheel PID loop (Fig.
     /// 5.11).
-    #[serde(default = "kp")]
     pub kp: NonNegative,
     /// The integral gain of the wheel PID loop in 1/s (Fig.
     /// 5.11).
-    #[serde(default = "ki")]
     pub ki: NonNegative,
     /// The derivative gain of the wheel PID loop in s (Fig.
     /// 5.11).
-    #[serde(default = "kd")]
     pub kd: NonNegative,
     /// The largest motor voltage in V.
-    #[serde(default = "voltage_limit")]
     pub voltage_limit: Positive,
-}
-
-fn track_width() -> Positive {
-    Positive::known(DEFAULT_WHEELS.track_width_m)
-}
-fn volts_per_speed() -> Positive {
-    Positive::known(DEFAULT_WHEELS.volts_per_mps)
-}
-fn time_constant() -> Positive {
-    Positive::known(DEFAULT_WHEELS.time_constant_s)
-}
-fn kp() -> NonNegative {
-    NonNegative::known(DEFAULT_WHEELS.kp)
-}
-fn ki() -> NonNegative {
-    NonNegative::known(DEFAULT_WHEELS.ki)
-}
-fn kd() -> NonNegative {
-    NonNegative::known(DEFAULT_WHEELS.kd)
-}
-fn voltage_limit() -> Positive {
-    Positive::known(DEFAULT_WHEELS.voltage_limit_v)
 }
 
 impl Default for Wheels {
     fn default() -> Self {
         Self {
-            track_width: track_width(),
-            volts_per_speed: volts_per_speed(),
-            time_constant: time_constant(),
-            kp: kp(),
-            ki: ki(),
-            kd: kd(),
-            voltage_limit: voltage_limit(),
+            track_width: Positive::known(DEFAULT_WHEELS.track_width_m),
+            volts_per_speed: Positive::known(DEFAULT_WHEELS.volts_per_mps),
+            time_constant: Positive::known(DEFAULT_WHEELS.time_constant_s),
+            kp: NonNegative::known(DEFAULT_WHEELS.kp),
+            ki: NonNegative::known(DEFAULT_WHEELS.ki),
+            kd: NonNegative::known(DEFAULT_WHEELS.kd),
+            voltage_limit: Positive::known(DEFAULT_WHEELS.voltage_limit_v),
         }
     }
 }

@@ -124,10 +124,7 @@ impl LawSpec for VirtualStructureLaw {
     }
 
     fn measures(&self) -> Measures {
-        Measures {
-            consensus: true,
-            formation: false,
-        }
+        Measures::Information
     }
 
     fn check_claim(&self, id: ClaimId) -> Result<(), String> {
@@ -183,12 +180,6 @@ impl LawSpec for VirtualStructureLaw {
                     ))
                 }),
         }
-    }
-
-    fn columns(&self, _: &Scenario) -> Vec<String> {
-        (1..=INSTANTIATION_STATE_LEN)
-            .map(|c| format!("xi_{c}"))
-            .collect()
     }
 
     fn compared(&self) -> Compared {

@@ -69,7 +69,7 @@ fn the_least_formation_takes_its_agents_from_its_places_and_designs_its_gains() 
     );
     assert_eq!(c.thresholds.goal, 0.1);
     let m = s.law.spec().measures();
-    assert!(m.formation && !m.consensus);
+    assert_eq!(m, scenario::Measures::Formation);
 }
 
 #[test]

@@ -112,49 +112,36 @@ impl Expect {
         measures: Measures,
         src: &Source,
     ) -> Result<(), ScenarioError> {
-        let consensus = [
-            (
-                "consensus_within",
-                self.consensus_within.as_ref().map(At::span),
-            ),
-            (
-                "equilibrium_within",
-                self.equilibrium_within.as_ref().map(At::span),
-            ),
-            (
-                "disagreement_above",
-                self.disagreement_above.as_ref().map(At::span),
-            ),
-        ];
-        if !measures.consensus
-            && let Some((key, Some(span))) = consensus.into_iter().find(|(_, s)| s.is_some())
-        {
-            return Err(src.error(
-                span,
-                format!("{key} checks information-only agents ([consensus] and the laws that extend it); this scenario's agents report no consensus measures: remove it"),
-            ));
+        fn span<T>(key: &Option<At<T>>) -> Option<std::ops::Range<usize>> {
+            key.as_ref().map(At::span)
         }
-        let formation = [
+        let families = [
             (
-                "coordination_within",
-                self.coordination_within.as_ref().map(At::span),
+                Measures::Information,
+                [
+                    ("consensus_within", span(&self.consensus_within)),
+                    ("equilibrium_within", span(&self.equilibrium_within)),
+                    ("disagreement_above", span(&self.disagreement_above)),
+                ],
+                "checks information-only agents ([consensus] and the laws that extend it); this scenario's agents report no consensus measures: remove it",
             ),
             (
-                "tracking_within",
-                self.tracking_within.as_ref().map(At::span),
-            ),
-            (
-                "patterns_completed",
-                self.patterns_completed.as_ref().map(At::span),
+                Measures::Formation,
+                [
+                    ("coordination_within", span(&self.coordination_within)),
+                    ("tracking_within", span(&self.tracking_within)),
+                    ("patterns_completed", span(&self.patterns_completed)),
+                ],
+                "checks a formation of vehicles ([vehicle]); this scenario has none",
             ),
         ];
-        if !measures.formation
-            && let Some((key, Some(span))) = formation.into_iter().find(|(_, s)| s.is_some())
-        {
-            return Err(src.error(
-                span,
-                format!("{key} checks a formation of vehicles ([vehicle]); this scenario has none"),
-            ));
+        for (family, keys, why) in families {
+            if family == measures {
+                continue;
+            }
+            if let Some((key, Some(span))) = keys.into_iter().find(|(_, s)| s.is_some()) {
+                return Err(src.error(span, format!("{key} {why}")));
+            }
         }
         Ok(())
     }

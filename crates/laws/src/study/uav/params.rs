@@ -29,140 +29,81 @@ pub enum UavPlant {
 
 /// `[*.limits]`: 𝒰₁ (5.4) and the margins ε_v, ε_ω of the reference range (5.5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct UavLimits {
     /// The stall speed v_min > 0 in m/s (5.4).
-    #[serde(default = "v_min")]
     pub v_min: Positive,
     /// The largest speed v_max > v_min in m/s (5.4).
-    #[serde(default = "v_max")]
     pub v_max: At<Finite>,
     /// The largest heading rate in rad/s (5.4).
-    #[serde(default = "omega_max")]
     pub omega_max: Positive,
     /// The speed margin ε_v of (5.5) in m/s.
-    #[serde(default = "eps_v")]
     pub eps_v: Positive,
     /// The heading-rate margin ε_ω of (5.5) in rad/s.
-    #[serde(default = "eps_omega")]
     pub eps_omega: Positive,
-}
-
-fn v_min() -> Positive {
-    Positive::known(TABLE.limits.v_min)
-}
-fn v_max() -> At<Finite> {
-    At::unwritten(Finite::known(TABLE.limits.v_max))
-}
-fn omega_max() -> Positive {
-    Positive::known(TABLE.limits.omega_max)
-}
-fn eps_v() -> Positive {
-    Positive::known(TABLE.margins.eps_v_low)
-}
-fn eps_omega() -> Positive {
-    Positive::known(TABLE.margins.eps_omega_low)
 }
 
 impl Default for UavLimits {
     fn default() -> Self {
         Self {
-            v_min: v_min(),
-            v_max: v_max(),
-            omega_max: omega_max(),
-            eps_v: eps_v(),
-            eps_omega: eps_omega(),
+            v_min: Positive::known(TABLE.limits.v_min),
+            v_max: At::unwritten(Finite::known(TABLE.limits.v_max)),
+            omega_max: Positive::known(TABLE.limits.omega_max),
+            eps_v: Positive::known(TABLE.margins.eps_v_low),
+            eps_omega: Positive::known(TABLE.margins.eps_omega_low),
         }
     }
 }
 
 /// `[*.controller]`: the CLF constants of Theorem 5.2.2 and the gains of Lemma 5.2.3.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct UavGains {
     /// m > 0 of x̄₀ = m x₀ + x₁/π₁ (5.11).
-    #[serde(default = "m")]
     pub m: Positive,
     /// k₁ > 1/2 of the CLF of Theorem 5.2.2.
-    #[serde(default = "k1")]
     pub k1: AboveHalf,
     /// γ₀ > 0 of W (5.14).
-    #[serde(default = "gamma0")]
     pub gamma0: Positive,
     /// γ₁ ∈ (0, 1) of W (5.14).
-    #[serde(default = "gamma1")]
     pub gamma1: OpenUnit,
     /// γ₂ ∈ (0, 1) of W (5.14).
-    #[serde(default = "gamma2")]
     pub gamma2: OpenUnit,
     /// The heading-channel gain η_ω (Table 5.1's η₀) of (5.34).
-    #[serde(default = "eta_omega")]
     pub eta_omega: Positive,
     /// The speed-channel gain η_v (Table 5.1's η₁) of (5.35).
-    #[serde(default = "eta_v")]
     pub eta_v: Positive,
-}
-
-fn m() -> Positive {
-    Positive::known(TABLE.clf.m)
-}
-fn k1() -> AboveHalf {
-    AboveHalf::known(TABLE.clf.k1)
-}
-fn gamma0() -> Positive {
-    Positive::known(TABLE.clf.gamma0)
-}
-fn gamma1() -> OpenUnit {
-    OpenUnit::known(TABLE.clf.gamma1)
-}
-fn gamma2() -> OpenUnit {
-    OpenUnit::known(TABLE.clf.gamma2)
-}
-fn eta_omega() -> Positive {
-    Positive::known(TABLE.gains.eta_omega)
-}
-fn eta_v() -> Positive {
-    Positive::known(TABLE.gains.eta_v)
 }
 
 impl Default for UavGains {
     fn default() -> Self {
         Self {
-            m: m(),
-            k1: k1(),
-            gamma0: gamma0(),
-            gamma1: gamma1(),
-            gamma2: gamma2(),
-            eta_omega: eta_omega(),
-            eta_v: eta_v(),
+            m: Positive::known(TABLE.clf.m),
+            k1: AboveHalf::known(TABLE.clf.k1),
+            gamma0: Positive::known(TABLE.clf.gamma0),
+            gamma1: OpenUnit::known(TABLE.clf.gamma1),
+            gamma2: OpenUnit::known(TABLE.clf.gamma2),
+            eta_omega: Positive::known(TABLE.gains.eta_omega),
+            eta_v: Positive::known(TABLE.gains.eta_v),
         }
     }
 }
 
 /// `[*.autopilot]`: the first-order holds of (5.1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Autopilot {
     /// The heading-hold constant α_ψ of (5.1) in 1/s.
-    #[serde(default = "alpha_psi")]
     pub alpha_psi: Positive,
     /// The speed-hold constant α_v of (5.1) in 1/s.
-    #[serde(default = "alpha_v")]
     pub alpha_v: Positive,
-}
-
-fn alpha_psi() -> Positive {
-    Positive::known(TABLE.autopilot.alpha_psi)
-}
-fn alpha_v() -> Positive {
-    Positive::known(TABLE.autopilot.alpha_v)
 }
 
 impl Default for Autopilot {
     fn default() -> Self {
         Self {
-            alpha_psi: alpha_psi(),
-            alpha_v: alpha_v(),
+            alpha_psi: Positive::known(TABLE.autopilot.alpha_psi),
+            alpha_v: Positive::known(TABLE.autopilot.alpha_v),
         }
     }
 }
