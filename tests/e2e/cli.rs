@@ -138,27 +138,79 @@ fn a_launch_that_cannot_fit_on_this_machine_is_refused_before_anything_starts() 
     assert!(!out.exists(), "no run folder, no process: nothing started");
 }
 
-/// `build.rs` links the executable at a fixed address on Linux with glibc unless `FLOTILLA_PIE=1`
-/// was set at build time: the ELF header's type is `ET_EXEC` (2), not `ET_DYN` (3,
-/// position-independent).
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
+/// The executable is position-independent, so address-space randomisation moves its code and
+/// data too (docs/SECURITY.md): the ELF header's type is `ET_DYN` (3), not `ET_EXEC` (2, linked
+/// at a fixed address).
+#[cfg(target_os = "linux")]
 #[test]
-fn the_executable_is_linked_at_a_fixed_address_unless_built_with_flotilla_pie() {
+fn the_executable_is_position_independent() {
     let mut header = [0_u8; 18];
     std::fs::File::open(env!("CARGO_BIN_EXE_flotilla"))
         .and_then(|mut file| file.read_exact(&mut header))
         .expect("the ELF header of this build's executable");
     assert_eq!(&header[..4], b"\x7fELF", "not an ELF file");
     let elf_type = u16::from_le_bytes([header[16], header[17]]);
-    let expected = if option_env!("FLOTILLA_PIE") == Some("1") {
-        3
-    } else {
-        2
-    };
     assert_eq!(
         elf_type,
-        expected,
+        3,
         "ELF type of {}",
         env!("CARGO_BIN_EXE_flotilla")
     );
+}
+
+/// A successful launch writes no warning and no error, and no process of it colours its log
+/// lines when they go to a pipe (the launcher's stderr here) or a file (every child's log).
+/// The log filter is the default one (warnings and errors; the Unix-socket link's errors only)
+/// with our own crates' information lines added, so that there are lines to look at.
+#[test]
+fn a_successful_launch_warns_of_nothing_and_logs_no_colour_codes_into_pipes_or_files() {
+    let dir = fresh_dir("quiet");
+    let scenario = write_scenario(
+        &dir,
+        "ring.toml",
+        "name = \"quiet\"\n[run]\nmode = \"stepped\"\ndt = 0.01\nduration = 2.0\n\
+         [topology]\nkind = \"bidirectional-ring\"\nagents = 3\n\
+         [consensus]\ninitial = [1.0, 2.0, 3.0]\n",
+    );
+    let out = dir.join("run");
+    let child = Command::new(flotilla())
+        .args(["launch", scenario.to_str().expect("utf-8"), "--out"])
+        .arg(&out)
+        .args(["--progress", "none"])
+        .env(
+            "FLOTILLA_LOG",
+            "warn,zenoh_link_unixsock_stream=error,launch=info,supervisor=info,flotilla=info",
+        )
+        // Colour codes must stay out of pipes by themselves, not because of `NO_COLOR`.
+        .env_remove("NO_COLOR")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start flotilla launch");
+    let finished = finish(child);
+    assert_eq!(finished.code(), 0, "{}", finished.stderr);
+    assert_no_process_left(&out);
+    let mut logs = vec![("the launcher's stderr".to_owned(), finished.stderr.clone())];
+    for entry in std::fs::read_dir(out.join("logs")).expect("the run's logs") {
+        let path = entry.expect("a log").path();
+        if path.extension().is_some_and(|e| e == "log") {
+            let text = std::fs::read_to_string(&path).expect("a log file");
+            logs.push((path.display().to_string(), text));
+        }
+    }
+    // The launcher, the supervisor and three agents, each with its information lines.
+    assert_eq!(logs.len(), 5, "{logs:#?}");
+    for (name, text) in &logs {
+        assert!(!text.contains('\x1b'), "colour codes in {name}:\n{text:?}");
+        assert!(text.contains(" INFO "), "{name} has no log line:\n{text}");
+        let loud: Vec<&str> = text
+            .lines()
+            .filter(|line| line.contains(" WARN ") || line.contains(" ERROR "))
+            .collect();
+        assert!(
+            loud.is_empty(),
+            "{name} of a run that went right: {loud:#?}"
+        );
+    }
 }

@@ -1,4 +1,4 @@
-//! How the executable is linked: what a running `flotilla` process maps (build.rs, src/maths.rs).
+//! How the executable is linked: what a running `flotilla` process maps (src/maths.rs).
 
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 #[test]

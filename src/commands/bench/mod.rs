@@ -521,19 +521,6 @@ mod tests {
     }
 
     #[test]
-    fn the_hot_text_profile_runs_the_bench_s_own_rings() {
-        let profiled = include_str!("../../../tools/hot-text/bench-ring.toml");
-        assert_eq!(profiled, ring_scenario("bench-ring", 4, 200, false));
-        let stepped_100 = include_str!("../../../tools/hot-text/bench-ring-100.toml");
-        assert_eq!(
-            stepped_100,
-            ring_scenario("bench-ring-100", 100, 2000, false)
-        );
-        let wall_100 = include_str!("../../../tools/hot-text/bench-wall-100.toml");
-        assert_eq!(wall_100, ring_scenario("bench-wall-100", 100, 200, true));
-    }
-
-    #[test]
     fn the_baseline_payload_is_the_size_of_a_ring_agents_state_frame() {
         let bytes = state_frame_bytes("ring-10", 10);
         let frame = wire::encode(&wire::Message::State {
