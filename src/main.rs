@@ -9,6 +9,7 @@ mod load;
 mod maths;
 mod out;
 
+use std::io::IsTerminal;
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -26,6 +27,10 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        .with_ansi(colour_logs(
+            std::io::stderr().is_terminal(),
+            std::env::var_os("NO_COLOR"),
+        ))
         .init();
     let cli = cli::Cli::parse();
     match commands::run(cli.command) {
@@ -36,5 +41,26 @@ fn main() -> ExitCode {
             }
             failure.code()
         }
+    }
+}
+
+/// Whether log lines carry ANSI colour codes: only on a terminal, where someone reads them as
+/// colours; never into a pipe or a file (a child's log, `| grep`), and never when `NO_COLOR`
+/// is set to anything but the empty string (no-color.org).
+fn colour_logs(stderr_is_a_terminal: bool, no_color: Option<std::ffi::OsString>) -> bool {
+    stderr_is_a_terminal && no_color.is_none_or(|value| value.is_empty())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::colour_logs;
+
+    #[test]
+    fn logs_are_coloured_only_on_a_terminal_without_no_color() {
+        assert!(colour_logs(true, None));
+        assert!(colour_logs(true, Some("".into())));
+        assert!(!colour_logs(true, Some("1".into())));
+        assert!(!colour_logs(false, None));
+        assert!(!colour_logs(false, Some("".into())));
     }
 }

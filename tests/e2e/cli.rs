@@ -1,5 +1,6 @@
 //! The command line as a new user meets it: each error says its cause once, a closed pipe ends
-//! a command quietly, and a run too long to hold is refused with the limit named.
+//! a command quietly, a run too long to hold is refused with the limit named, and a run that
+//! went right warns of nothing, with no colour codes in logs that go to a pipe or a file.
 
 use std::io::Read;
 use std::process::{Command, Stdio};

@@ -323,12 +323,17 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     };
     progress.finish().await;
     children.kill_all(EXIT_GRACE).await;
+    // The launcher's events go into the recording, and so out on the watch keys, while the
+    // session is still open: a put on a closed session fails.
+    if let Ok((_, events, _, _)) = &outcome {
+        let mut state = recorder::lock(&state);
+        for event in events {
+            state.recording.write(|r| r.event(event));
+        }
+    }
     network.close();
     let (end, events, detections, exit_problem) = outcome?;
     let mut state = recorder::lock(&state);
-    for event in &events {
-        state.recording.write(|r| r.event(event));
-    }
     let mut recording = std::mem::replace(&mut state.recording, record::Live::Closed);
     let counters = sum_counters(&state);
     let wall_seconds = started.elapsed().as_secs_f64();
