@@ -3,10 +3,11 @@
 //! Every figure is measured here, in one invocation: the stepped consensus ring against bare
 //! Zenoh clients doing the same message pattern (same router, one process per agent, the same
 //! payload size, publish then wait for every ring neighbour's value of the same round); the
-//! CPU of a wall ring at 20 Hz against the baseline's; resident memory and threads per process;
-//! an agent's memory after a short and after a long run; the default scenario's bytes per agent
-//! per simulated second against 38·B·L (Sec. 4.2.2); kill-detection latency; start-up. It
-//! prints a table and writes `bench.json` and `bench.png`. It reports; it never fails on a time.
+//! CPU of a wall ring at 20 Hz against the baseline's; resident memory, proportional share,
+//! private memory and threads per process; an agent's memory after a short and after a long
+//! run; the default scenario's bytes per agent per simulated second against 38·B·L
+//! (Sec. 4.2.2); kill-detection latency; start-up. It prints a table and writes `bench.json`
+//! and `bench.png`. It reports; it never fails on a time.
 
 mod procs;
 mod runs;
@@ -244,26 +245,13 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
             flotilla.elapsed_s - flotilla.number(&["timing", "wall_seconds"]).unwrap_or(0.0),
             base.start_s,
         ));
-        rows.push(row(
-            &format!("  N = {n}: peak resident memory (VmHWM) per process, median [MiB]"),
-            flotilla.agents.median_rss_mib,
-            base.peers.median_rss_mib,
-        ));
-        rows.push(row(
-            &format!("  N = {n}: of which anonymous (the process's own), median [MiB]"),
-            flotilla.agents.median_anon_mib,
-            base.peers.median_anon_mib,
-        ));
-        rows.push(row(
-            &format!("  N = {n}: proportional share (PSS) per process at its peak, median [MiB]"),
-            flotilla.agents.median_pss_mib,
-            base.peers.median_pss_mib,
-        ));
-        rows.push(row(
-            &format!("  N = {n}: threads per process, most"),
-            flotilla.agents.max_threads as f64,
-            base.peers.max_threads as f64,
-        ));
+        memory_rows(
+            &mut rows,
+            &format!("N = {n}"),
+            &flotilla.agents,
+            &base.peers,
+            false,
+        );
         stepped.push(Stepped {
             agents: n,
             flotilla_per_s: per_s,
@@ -316,6 +304,7 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
                 .unwrap_or(f64::NAN),
         f64::NAN,
     ));
+    memory_rows(&mut rows, "wall ring", &wall.agents, &wall_base.peers, true);
     progress("agent memory after 1,000 ticks and after the long run (N = 2)");
     // The short run may end within a tenth of a second: both are sampled finely, alike.
     let short = runs::launch(
@@ -341,6 +330,19 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
             args.long_ticks
         ),
         long.agents.peak_rss_mib,
+        f64::NAN,
+    ));
+    rows.push(row(
+        "agent private memory, largest: 1,000 ticks [MiB]",
+        short.agents.private.max_mib,
+        f64::NAN,
+    ));
+    rows.push(row(
+        &format!(
+            "agent private memory, largest: {} ticks [MiB]",
+            args.long_ticks
+        ),
+        long.agents.private.max_mib,
         f64::NAN,
     ));
     progress("kill detection (stepped ring of 10, agent 3 killed at 0.5 s)");
@@ -392,6 +394,54 @@ type Row = (String, f64, f64);
 
 fn row(what: &str, flotilla: f64, baseline: f64) -> Row {
     (what.to_owned(), flotilla, baseline)
+}
+
+/// The memory rows of one ring, agents beside peers: the resident set, which counts every page
+/// a process maps, shared or not, and what a process costs the machine (its proportional share
+/// and its private memory); `spread` adds the median and the largest of those two.
+fn memory_rows(
+    rows: &mut Vec<Row>,
+    ring: &str,
+    agents: &procs::Footprint,
+    peers: &procs::Footprint,
+    spread: bool,
+) {
+    rows.push(row(
+        &format!("  {ring}: peak resident memory (VmHWM) per process, median [MiB]"),
+        agents.median_rss_mib,
+        peers.median_rss_mib,
+    ));
+    for (what, of) in [
+        (
+            "proportional share (Pss)",
+            (|f| f.pss) as fn(&procs::Footprint) -> procs::Spread,
+        ),
+        ("private memory", |f| f.private),
+    ] {
+        let (a, p) = (of(agents), of(peers));
+        rows.push(row(
+            &format!("  {ring}: {what} per process, mean [MiB]"),
+            a.mean_mib,
+            p.mean_mib,
+        ));
+        if spread {
+            rows.push(row(
+                &format!("  {ring}: {what} per process, median [MiB]"),
+                a.median_mib,
+                p.median_mib,
+            ));
+            rows.push(row(
+                &format!("  {ring}: {what} per process, largest [MiB]"),
+                a.max_mib,
+                p.max_mib,
+            ));
+        }
+    }
+    rows.push(row(
+        &format!("  {ring}: threads per process, most"),
+        agents.max_threads as f64,
+        peers.max_threads as f64,
+    ));
 }
 
 fn print_table(rows: &[Row]) -> Result<(), Failure> {
@@ -464,8 +514,8 @@ fn write_outputs(
             "flotilla_agent": wall.0.agents, "baseline_peer": wall.1.peers,
         },
         "memory": {
-            "short_ticks": 1000, "short_peak_rss_mib": finite(memory.0.agents.peak_rss_mib),
-            "long_ticks": args.long_ticks, "long_peak_rss_mib": finite(memory.1.agents.peak_rss_mib),
+            "short_ticks": 1000, "short_agent": memory.0.agents,
+            "long_ticks": args.long_ticks, "long_agent": memory.1.agents,
         },
         "kill_detection_s": finite(detected_s),
         "default_bytes_per_agent_per_second": default_bytes.map(finite),

@@ -1,6 +1,6 @@
-//! What the bench measures of processes, from `/proc`: resident memory, proportional share and
-//! threads of the processes a run starts (sampled while they live), and the CPU time of the
-//! children this process has waited for.
+//! What the bench measures of processes, from `/proc`: resident memory, proportional share,
+//! private memory and threads of the processes a run starts (sampled while they live), and the
+//! CPU time of the children this process has waited for.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -17,8 +17,15 @@ pub const ROUTINE_SAMPLING: Duration = Duration::from_millis(100);
 /// 1,000-tick ring of two), so that it sees them at all and close to their end.
 pub const FINE_SAMPLING: Duration = Duration::from_millis(5);
 
-/// The largest resident set and thread count seen per process, and which processes were seen.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+/// Every how many samples the sampler reads the `smaps_rollup` of every process: the kernel
+/// walks the page tables for it, which for a hundred processes at every sample would take the
+/// run's CPU.
+const SAMPLES_PER_SHARE_READING: u32 = 10;
+
+/// What the processes of a run took: their resident sets and threads (the largest seen per
+/// process), and their proportional shares and private memory at one moment when the most of
+/// them ran at once.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Footprint {
     /// Processes sampled at least once; with none, every figure below is NaN.
     pub processes: usize,
@@ -28,16 +35,54 @@ pub struct Footprint {
     /// The median over processes of each one's peak resident set (`VmHWM`), MiB.
     pub median_rss_mib: f64,
     /// The median over processes of each one's largest anonymous resident memory (`RssAnon`:
-    /// heap, stacks — what each process adds; the rest of the resident set is the binary's and
-    /// the libraries' pages, which every process of the run shares), MiB.
+    /// heap, stacks), MiB.
     pub median_anon_mib: f64,
-    /// The median over processes of each one's proportional set size when its resident set was
-    /// largest (`Pss` of `smaps_rollup`: its own pages plus, of each page it shares with k
-    /// processes, 1/k — what the process costs the machine's memory, which its resident set
-    /// does not say), MiB.
-    pub median_pss_mib: f64,
+    /// The processes alive at the reading of `pss` and `private`: of the readings of every
+    /// live process's `smaps_rollup`, the last one with the most processes alive.
+    pub read_together: usize,
+    /// Proportional set size (`Pss`: the process's own pages plus, of each page it shares with
+    /// k processes, 1/k). Summed over the processes of a run it is the memory they take
+    /// together, which the resident set, counting every shared page in full, does not say.
+    pub pss: Spread,
+    /// Private memory (`Private_Clean` + `Private_Dirty`): the pages no other process maps,
+    /// what ending this one process would give back.
+    pub private: Spread,
     /// The most threads any of them had.
     pub max_threads: u64,
+}
+
+/// One figure over processes, MiB (NaN when no process had it).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Spread {
+    /// The mean over processes.
+    pub mean_mib: f64,
+    /// The median over processes.
+    pub median_mib: f64,
+    /// The largest.
+    pub max_mib: f64,
+}
+
+impl Spread {
+    /// Of `kib`, one figure per process; the median of an even count is the upper middle one.
+    fn of_kib(kib: impl Iterator<Item = u64>) -> Self {
+        let mut mib: Vec<f64> = kib.map(|k| k as f64 / 1024.0).collect();
+        mib.sort_by(f64::total_cmp);
+        let mean_mib = if mib.is_empty() {
+            f64::NAN
+        } else {
+            mib.iter().sum::<f64>() / mib.len() as f64
+        };
+        Spread {
+            mean_mib,
+            median_mib: median_of_sorted(&mib),
+            max_mib: mib.last().copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
+/// The middle value of sorted `mib` (the upper middle one of an even count; NaN when empty).
+fn median_of_sorted(mib: &[f64]) -> f64 {
+    mib.get(mib.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// Which processes a sampler watches.
@@ -53,15 +98,15 @@ pub enum Watch {
 /// Samples `/proc` on a thread until stopped.
 pub struct Sampler {
     stop: Arc<AtomicBool>,
-    thread: JoinHandle<BTreeMap<u32, Peaks>>,
+    thread: JoinHandle<Samples>,
 }
 
-/// What the sampler keeps of one process: the largest of each status field, and the
-/// proportional set size at the sample where the resident set was largest.
+/// What the sampler keeps: each process's largest status figures, and the reading of shares
+/// with the most processes alive (the latest of equals).
 #[derive(Debug, Default)]
-struct Peaks {
-    status: Status,
-    pss_at_peak_kib: Option<u64>,
+struct Samples {
+    peaks: BTreeMap<u32, Status>,
+    shares: BTreeMap<u32, Share>,
 }
 
 impl Sampler {
@@ -70,29 +115,39 @@ impl Sampler {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = stop.clone();
         let thread = std::thread::spawn(move || {
-            let mut peaks: BTreeMap<u32, Peaks> = BTreeMap::new();
+            let mut samples = Samples::default();
+            let mut since_shares = SAMPLES_PER_SHARE_READING;
             while !flag.load(Ordering::Relaxed) {
-                for pid in watched(&watch) {
+                let pids = watched(&watch);
+                for &pid in &pids {
                     if let Some(now) = status_of(pid) {
-                        let seen = peaks.entry(pid).or_default();
-                        // `smaps_rollup` walks the page tables: read only when the resident
-                        // set grows, which after the start is seldom.
-                        if now.rss_kib > seen.status.rss_kib
-                            && let Some(pss) = pss_kib_of(pid)
-                        {
-                            seen.pss_at_peak_kib = Some(pss);
-                        }
-                        seen.status = Status {
-                            rss_kib: seen.status.rss_kib.max(now.rss_kib),
-                            peak_rss_kib: seen.status.peak_rss_kib.max(now.peak_rss_kib),
-                            anon_kib: seen.status.anon_kib.max(now.anon_kib),
-                            threads: seen.status.threads.max(now.threads),
+                        let seen = samples.peaks.entry(pid).or_default();
+                        *seen = Status {
+                            rss_kib: seen.rss_kib.max(now.rss_kib),
+                            peak_rss_kib: seen.peak_rss_kib.max(now.peak_rss_kib),
+                            anon_kib: seen.anon_kib.max(now.anon_kib),
+                            threads: seen.threads.max(now.threads),
                         };
+                    }
+                }
+                // The first sample that sees processes reads their shares at once (a short
+                // run may not last until the next reading).
+                since_shares += 1;
+                if since_shares >= SAMPLES_PER_SHARE_READING
+                    || (samples.shares.is_empty() && !pids.is_empty())
+                {
+                    since_shares = 0;
+                    let reading: BTreeMap<u32, Share> = pids
+                        .iter()
+                        .filter_map(|&pid| Some((pid, share_of(pid)?)))
+                        .collect();
+                    if !reading.is_empty() && reading.len() >= samples.shares.len() {
+                        samples.shares = reading;
                     }
                 }
                 std::thread::sleep(every);
             }
-            peaks
+            samples
         });
         Self { stop, thread }
     }
@@ -100,34 +155,33 @@ impl Sampler {
     /// Stops and summarises.
     pub fn finish(self) -> Footprint {
         self.stop.store(true, Ordering::Relaxed);
-        let peaks = self.thread.join().unwrap_or_default();
-        summarise(&peaks)
+        let samples = self.thread.join().unwrap_or_default();
+        summarise(&samples)
     }
 }
 
 /// The footprint of what the sampler kept: medians over processes, and the largest.
-fn summarise(peaks: &BTreeMap<u32, Peaks>) -> Footprint {
-    // Sorted, of the processes that have the figure (a process that ended between its status
-    // and its `smaps_rollup` has no share).
-    let sorted_mib = |kib: &dyn Fn(&Peaks) -> Option<u64>| {
-        let mut mib: Vec<f64> = peaks
+fn summarise(samples: &Samples) -> Footprint {
+    let sorted_mib = |kib: &dyn Fn(&Status) -> u64| {
+        let mut mib: Vec<f64> = samples
+            .peaks
             .values()
-            .filter_map(|p| Some(kib(p)? as f64 / 1024.0))
+            .map(|p| kib(p) as f64 / 1024.0)
             .collect();
         mib.sort_by(f64::total_cmp);
         mib
     };
-    let median_of = |mib: &[f64]| mib.get(mib.len() / 2).copied().unwrap_or(f64::NAN);
-    let rss = sorted_mib(&|p| Some(p.status.peak_rss_kib));
-    let anon = sorted_mib(&|p| Some(p.status.anon_kib));
-    let pss = sorted_mib(&|p| p.pss_at_peak_kib);
+    let rss = sorted_mib(&|p| p.peak_rss_kib);
+    let anon = sorted_mib(&|p| p.anon_kib);
     Footprint {
-        processes: peaks.len(),
+        processes: samples.peaks.len(),
         peak_rss_mib: rss.last().copied().unwrap_or(f64::NAN),
-        median_rss_mib: median_of(&rss),
-        median_anon_mib: median_of(&anon),
-        median_pss_mib: median_of(&pss),
-        max_threads: peaks.values().map(|p| p.status.threads).max().unwrap_or(0),
+        median_rss_mib: median_of_sorted(&rss),
+        median_anon_mib: median_of_sorted(&anon),
+        read_together: samples.shares.len(),
+        pss: Spread::of_kib(samples.shares.values().map(|s| s.pss_kib)),
+        private: Spread::of_kib(samples.shares.values().map(|s| s.private_kib)),
+        max_threads: samples.peaks.values().map(|p| p.threads).max().unwrap_or(0),
     }
 }
 
@@ -184,9 +238,22 @@ fn status_of(pid: u32) -> Option<Status> {
     })
 }
 
-/// `Pss` of `/proc/<pid>/smaps_rollup`, KiB.
-fn pss_kib_of(pid: u32) -> Option<u64> {
-    field(&proc_file(pid, "smaps_rollup")?, "Pss:")
+/// One reading of `/proc/<pid>/smaps_rollup`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Share {
+    /// `Pss`, KiB.
+    pss_kib: u64,
+    /// `Private_Clean` + `Private_Dirty`, KiB.
+    private_kib: u64,
+}
+
+/// `Pss` and private memory from `/proc/<pid>/smaps_rollup`, if the process still exists.
+fn share_of(pid: u32) -> Option<Share> {
+    let rollup = proc_file(pid, "smaps_rollup")?;
+    Some(Share {
+        pss_kib: field(&rollup, "Pss:")?,
+        private_kib: field(&rollup, "Private_Clean:")? + field(&rollup, "Private_Dirty:")?,
+    })
 }
 
 /// `/proc/<pid>/<name>`, if the process still exists.
@@ -234,62 +301,84 @@ mod tests {
     use super::*;
 
     #[test]
-    fn this_process_has_a_proportional_share_within_its_resident_set() {
+    fn this_process_has_a_proportional_share_between_its_private_memory_and_its_resident_set() {
         let me = std::process::id();
         let status = status_of(me).expect("/proc/self/status");
-        let pss = pss_kib_of(me).expect("/proc/self/smaps_rollup");
-        assert!(pss > 0, "{pss}");
+        let share = share_of(me).expect("/proc/self/smaps_rollup");
+        assert!(share.private_kib > 0, "{share:?}");
         // A proportional share counts each private page once and each shared page in part;
-        // the resident set counts every page in full (the two reads are moments apart, so
-        // allow the heap a little growth in between).
+        // the resident set counts every page in full (the reads are moments apart, so allow
+        // the heap a little growth in between).
+        assert!(share.private_kib <= share.pss_kib + 1024, "{share:?}");
         assert!(
-            pss <= status.rss_kib + 1024,
-            "pss {pss} KiB, rss {} KiB",
+            share.pss_kib <= status.rss_kib + 1024,
+            "{share:?}, rss {} KiB",
             status.rss_kib
         );
         assert!(
-            pss >= status.anon_kib / 2,
-            "pss {pss} KiB, anon {} KiB",
+            share.private_kib >= status.anon_kib / 2,
+            "{share:?}, anon {} KiB",
             status.anon_kib
         );
     }
 
     #[test]
-    fn the_footprint_is_the_median_process_and_its_share_at_its_peak() {
-        let process = |rss_kib: u64, anon_kib: u64, threads: u64, pss_kib: Option<u64>| Peaks {
-            status: Status {
-                // A sample that missed the peak: the kernel's peak is what counts.
-                rss_kib: rss_kib - 512,
-                peak_rss_kib: rss_kib,
-                anon_kib,
-                threads,
-            },
-            pss_at_peak_kib: pss_kib,
+    fn the_footprint_is_the_median_peak_and_the_spread_of_the_shares_read_together() {
+        let status = |rss_kib: u64, anon_kib: u64, threads: u64| Status {
+            // A sample that missed the peak: the kernel's peak is what counts.
+            rss_kib: rss_kib - 512,
+            peak_rss_kib: rss_kib,
+            anon_kib,
+            threads,
         };
-        let peaks = BTreeMap::from([
-            (10, process(16 * 1024, 1024, 5, Some(3 * 1024))),
-            (11, process(17 * 1024, 2048, 6, Some(4 * 1024))),
-            (12, process(20 * 1024, 3072, 4, None)),
-        ]);
-        let footprint = summarise(&peaks);
+        let share = |pss_mib: u64, private_mib: u64| Share {
+            pss_kib: pss_mib * 1024,
+            private_kib: private_mib * 1024,
+        };
+        let samples = Samples {
+            peaks: BTreeMap::from([
+                (10, status(16 * 1024, 1024, 5)),
+                (11, status(17 * 1024, 2048, 6)),
+                (12, status(20 * 1024, 3072, 4)),
+            ]),
+            // Process 12 had ended before the reading.
+            shares: BTreeMap::from([(10, share(3, 1)), (11, share(5, 2))]),
+        };
+        let footprint = summarise(&samples);
         assert_eq!(footprint.processes, 3);
         assert_eq!(footprint.peak_rss_mib, 20.0);
         assert_eq!(footprint.median_rss_mib, 17.0);
         assert_eq!(footprint.median_anon_mib, 2.0);
-        // Shares of 3 and 4 MiB, the third never read; of two, the upper.
-        assert_eq!(footprint.median_pss_mib, 4.0);
+        assert_eq!(footprint.read_together, 2);
+        assert_eq!(
+            footprint.pss,
+            Spread {
+                mean_mib: 4.0,
+                // Of two, the upper.
+                median_mib: 5.0,
+                max_mib: 5.0
+            }
+        );
+        assert_eq!(footprint.private.mean_mib, 1.5);
+        assert_eq!(footprint.private.max_mib, 2.0);
         assert_eq!(footprint.max_threads, 6);
     }
 
     #[test]
     fn a_run_whose_processes_were_never_sampled_has_no_figures_not_zeros() {
-        let footprint = summarise(&BTreeMap::new());
+        let footprint = summarise(&Samples::default());
         assert_eq!(footprint.processes, 0);
+        assert_eq!(footprint.read_together, 0);
         for figure in [
             footprint.peak_rss_mib,
             footprint.median_rss_mib,
             footprint.median_anon_mib,
-            footprint.median_pss_mib,
+            footprint.pss.mean_mib,
+            footprint.pss.median_mib,
+            footprint.pss.max_mib,
+            footprint.private.mean_mib,
+            footprint.private.median_mib,
+            footprint.private.max_mib,
         ] {
             assert!(figure.is_nan(), "{footprint:?}");
         }
