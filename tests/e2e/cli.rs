@@ -139,9 +139,9 @@ fn a_launch_that_cannot_fit_on_this_machine_is_refused_before_anything_starts() 
     assert!(!out.exists(), "no run folder, no process: nothing started");
 }
 
-/// The executable is position-independent, so address-space randomisation moves its code and
-/// data too (docs/SECURITY.md): the ELF header's type is `ET_DYN` (3), not `ET_EXEC` (2, linked
-/// at a fixed address).
+/// The executable is position-independent, so that address-space randomisation moves its code
+/// and data too, not only the stack, the heap and the libraries: the ELF header's type is
+/// `ET_DYN` (3), not `ET_EXEC` (2, linked at a fixed address).
 #[cfg(target_os = "linux")]
 #[test]
 fn the_executable_is_position_independent() {
