@@ -1,7 +1,7 @@
 //! `flotilla`: the one binary. `main` only sets up logging and parses the command line; each
 //! subcommand lives in `commands/` and returns an [`exit::Outcome`] or an [`exit::Failure`].
 
-mod cli;
+mod args;
 mod commands;
 mod connect;
 mod exit;
@@ -32,7 +32,7 @@ fn main() -> ExitCode {
             std::env::var_os("NO_COLOR"),
         ))
         .init();
-    let cli = cli::Cli::parse();
+    let cli = commands::Cli::parse();
     match commands::run(cli.command) {
         Ok(outcome) => outcome.code(),
         Err(failure) => {

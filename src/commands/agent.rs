@@ -12,7 +12,7 @@ use transport::Transport;
 use wire::AgentId;
 use wire::keys::RunId;
 
-use crate::cli::ProcessArgs;
+use crate::args::ProcessArgs;
 use crate::connect;
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
 use crate::load;
@@ -38,7 +38,7 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
             process.zenoh_config.as_deref(),
             process.tls_dir.as_deref(),
             transport::tls::Identity::Agent(id),
-            process.lease.map(crate::cli::Seconds::get),
+            process.lease.map(crate::args::Seconds::get),
         )
         .await?;
         let transport: Arc<dyn Transport> = match config.scenario().run.mode {

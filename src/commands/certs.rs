@@ -17,7 +17,7 @@ pub enum CertsCommand {
         /// The folder to write (created; it must not hold a certificate authority yet).
         dir: PathBuf,
         /// How many agents the runs have (at most `scenario::MAX_AGENTS`).
-        #[arg(long, value_parser = crate::cli::agent_count)]
+        #[arg(long, value_parser = crate::args::agent_count)]
         agents: u32,
         /// A name or address clients reach the router by (repeatable; its certificate must
         /// name it). Default: 127.0.0.1 and localhost.

@@ -10,7 +10,7 @@ use launch::external::shell_word;
 use launch::{ExternalHook, ExternalPlan, LaunchOptions, ProgressMode, Security};
 
 use super::simulate::print_summary;
-use crate::cli::Seconds;
+use crate::args::Seconds;
 use crate::connect;
 use crate::exit::{Failure, Outcome, RuntimeContext};
 use crate::load;

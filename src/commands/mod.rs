@@ -1,4 +1,5 @@
-//! One module per subcommand.
+//! The command line, one subcommand per job (README.md, "Commands"), and one module per
+//! subcommand.
 
 mod agent;
 pub mod bench;
@@ -14,8 +15,95 @@ mod timing_report;
 mod topology;
 mod validate;
 
-use crate::cli::Command;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use crate::args::{ProcessArgs, agent_count};
 use crate::exit::{Failure, Outcome};
+
+/// Flotilla: multi-vehicle cooperative control as a real distributed system.
+#[derive(Debug, Parser)]
+#[command(name = "flotilla", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Launch a distributed run: a Zenoh router, the supervisor and one process per agent.
+    Launch(launch::LaunchArgs),
+    /// Run the centralized reference: the same laws for all agents in one process.
+    Simulate {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// The run folder (default: runs/<name>-<timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Recompute a finished run's summary.json and plots from its run.mcap alone and say
+    /// whether they equal the recorded ones (exit 0 equal, 1 not, 2 not a run folder).
+    Replay {
+        /// The run folder.
+        folder: PathBuf,
+    },
+    /// What theory says of the scenario's law on its graph: spanning tree, roots, ν, predicted
+    /// equilibrium and rate where chapter 3 applies; otherwise that no prediction applies.
+    Topology {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Check a scenario file and print the resolved scenario, defaults filled in.
+    Validate {
+        /// The scenario file.
+        scenario: PathBuf,
+    },
+    /// Print the JSON Schema of a scenario file, for editors (docs/scenario.schema.json).
+    Schema,
+    /// One agent process, as `launch` starts it; on other hosts, the command `launch --external`
+    /// prints.
+    Agent {
+        /// Where the process finds the scenario and the router.
+        #[command(flatten)]
+        process: ProcessArgs,
+        /// This agent's id, 1…N (N at most `scenario::MAX_AGENTS`).
+        #[arg(long, value_parser = agent_count)]
+        id: u32,
+        /// Rejoin after a kill from this resume file (JSON: tick, xi, vehicle_state, dead,
+        /// join_stamps, decision — as `launch` writes it).
+        #[arg(long)]
+        resume: Option<PathBuf>,
+    },
+    /// The supervisor process, as `launch` starts it.
+    Supervisor {
+        /// Where the process finds the scenario and the router.
+        #[command(flatten)]
+        process: ProcessArgs,
+        /// Restarted after a kill: recover the run's position from the agents.
+        #[arg(long)]
+        recover: bool,
+    },
+    /// A standalone Zenoh router for runs spread over several hosts.
+    Router(router::RouterArgs),
+    /// Measure Flotilla beside a bare-Zenoh baseline on this machine: round rate, CPU, memory,
+    /// bytes, kill detection, start-up (prints a table; writes bench.json and bench.png).
+    Bench(bench::BenchArgs),
+    /// One peer of the bench's bare-Zenoh baseline ring (started by `flotilla bench`).
+    #[command(hide = true)]
+    BenchPeer(bench::BenchPeerArgs),
+    /// Certificates for secure multi-host runs (TLS with mutual authentication).
+    Certs {
+        /// What to do.
+        #[command(subcommand)]
+        command: certs::CertsCommand,
+    },
+}
 
 /// Runs one subcommand.
 pub fn run(command: Command) -> Result<Outcome, Failure> {

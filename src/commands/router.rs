@@ -33,11 +33,11 @@ pub struct RouterArgs {
     #[arg(long, value_name = "DIR", requires = "agents")]
     pub tls_dir: Option<PathBuf>,
     /// With --tls-dir: the runs' number of agents (access control for agent-1 … agent-N).
-    #[arg(long, requires = "tls_dir", value_parser = crate::cli::agent_count)]
+    #[arg(long, requires = "tls_dir", value_parser = crate::args::agent_count)]
     pub agents: Option<u32>,
     /// The Zenoh link lease in seconds (default: Zenoh's 10); give the run's processes the same.
-    #[arg(long, value_name = "SECS", value_parser = crate::cli::Seconds::parse)]
-    pub lease: Option<crate::cli::Seconds>,
+    #[arg(long, value_name = "SECS", value_parser = crate::args::Seconds::parse)]
+    pub lease: Option<crate::args::Seconds>,
 }
 
 /// Runs the router until SIGINT, SIGTERM or SIGHUP.
@@ -62,7 +62,7 @@ pub fn run(args: &RouterArgs) -> Result<Outcome, Failure> {
         };
         let options = transport::RouterOptions {
             tls,
-            lease: args.lease.map(crate::cli::Seconds::get),
+            lease: args.lease.map(crate::args::Seconds::get),
         };
         let opened = match transport::open_router_with_options(&listen, &options).await {
             Ok(opened) => opened,

@@ -6,7 +6,7 @@ use anyhow::Context;
 use supervisor::SupervisorConfig;
 use wire::keys::RunId;
 
-use crate::cli::ProcessArgs;
+use crate::args::ProcessArgs;
 use crate::connect;
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
 use crate::load;
@@ -29,7 +29,7 @@ pub fn run(process: &ProcessArgs, recover: bool) -> Result<Outcome, Failure> {
             process.zenoh_config.as_deref(),
             process.tls_dir.as_deref(),
             transport::tls::Identity::Supervisor,
-            process.lease.map(crate::cli::Seconds::get),
+            process.lease.map(crate::args::Seconds::get),
         )
         .await?;
         let report = supervisor::run(config, Arc::new(transport))
