@@ -117,7 +117,10 @@ impl UpdateSchedule {
         self.period_ticks.iter().try_fold(1u64, |t, &m| {
             (t / gcd(t, m))
                 .checked_mul(m)
-                .ok_or(AnalysisError::HyperperiodTooLong { work: u64::MAX })
+                .ok_or(AnalysisError::HyperperiodTooLong {
+                    work: u64::MAX,
+                    limit: ASYNCHRONOUS_WORK_LIMIT,
+                })
         })
     }
 }
@@ -195,7 +198,10 @@ impl AsynchronousAnalysis {
                 u64::saturating_add,
             );
         if work > ASYNCHRONOUS_WORK_LIMIT {
-            return Err(AnalysisError::HyperperiodTooLong { work });
+            return Err(AnalysisError::HyperperiodTooLong {
+                work,
+                limit: ASYNCHRONOUS_WORK_LIMIT,
+            });
         }
         let mut analysis = Self {
             hyperperiod_ticks: period,

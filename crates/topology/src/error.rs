@@ -154,12 +154,13 @@ pub enum AnalysisError {
     #[error(
         "the asynchronous prediction needs the map of one hyperperiod (the least common multiple \
          of the periods in ticks), here {work} multiply-adds, above the limit of {limit}; choose \
-         periods with a shorter common multiple",
-        limit = crate::asynchronous::ASYNCHRONOUS_WORK_LIMIT
+         periods with a shorter common multiple"
     )]
     HyperperiodTooLong {
         /// Multiply-adds needed (saturated).
         work: u64,
+        /// The most multiply-adds the analysis does.
+        limit: u64,
     },
     /// A consensus analysis asked of the double-integrator law, which has its own report.
     #[error(
