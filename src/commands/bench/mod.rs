@@ -80,6 +80,9 @@ const BITS_PER_NUMBER: f64 = 64.0;
 /// Updates per second in that estimate (L = 2 Hz: a 0.5 s period).
 const UPDATES_PER_SECOND: f64 = 2.0;
 
+/// Ticks of the short run whose agent memory the long run's (`--long-ticks`) is set against.
+const MEMORY_SHORT_TICKS: u64 = 1000;
+
 /// Runs one baseline peer and prints its report as one JSON line.
 pub fn run_peer(args: &BenchPeerArgs) -> Result<Outcome, Failure> {
     let peer = transport::bare::BarePeer {
@@ -305,12 +308,15 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
         f64::NAN,
     ));
     memory_rows(&mut rows, "wall ring", &wall.agents, &wall_base.peers, true);
-    progress("agent memory after 1,000 ticks and after the long run (N = 2)");
+    progress(&format!(
+        "agent memory after {MEMORY_SHORT_TICKS} ticks and after {} (N = 2)",
+        args.long_ticks
+    ));
     // The short run may end within a tenth of a second: both are sampled finely, alike.
     let short = runs::launch(
         dir,
         "memory-short",
-        Some(&ring_scenario("memory-short", 2, 1000, false)),
+        Some(&ring_scenario("memory-short", 2, MEMORY_SHORT_TICKS, false)),
         FINE_SAMPLING,
     )?;
     let long = runs::launch(
@@ -320,7 +326,7 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
         FINE_SAMPLING,
     )?;
     rows.push(row(
-        "agent resident memory, peak: 1,000 ticks [MiB]",
+        &format!("agent resident memory, peak: {MEMORY_SHORT_TICKS} ticks [MiB]"),
         short.agents.peak_rss_mib,
         f64::NAN,
     ));
@@ -333,7 +339,7 @@ fn measure(args: &BenchArgs, dir: &Path) -> anyhow::Result<Vec<Row>> {
         f64::NAN,
     ));
     rows.push(row(
-        "agent private memory, largest: 1,000 ticks [MiB]",
+        &format!("agent private memory, largest: {MEMORY_SHORT_TICKS} ticks [MiB]"),
         short.agents.private.max_mib,
         f64::NAN,
     ));
