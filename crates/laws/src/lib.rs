@@ -27,6 +27,7 @@ registry::laws! {
     DoubleIntegrator => double_integrator::DoubleIntegratorLaw,
     VirtualStructure => virtual_structure::VirtualStructureLaw,
     BoundedConsensus => bounded::BoundedConsensusLaw,
+    Python => python::PythonLaw,
     Study => study::StudyLaw,
 }
 

@@ -203,6 +203,9 @@ pub enum LawError {
     /// A study could not run.
     #[error("{0}")]
     Study(String),
+    /// A law in Python could not be loaded or built (the Python file, line and message).
+    #[error("{0}")]
+    Python(String),
 }
 
 /// What theory says about a law on the scenario's graph, for `flotilla topology`.

@@ -129,7 +129,25 @@ impl<L: LawSet> Scenario<L> {
     /// Parses and validates a scenario written in TOML. `file_name` only labels errors
     /// (`file:line:column: message`); nothing is read from disk.
     pub fn from_toml_str(text: &str, file_name: &str) -> Result<Self, ScenarioError> {
-        let src = Source::new(file_name, text, Self::json_schema);
+        Self::parse(Source::new(file_name, text, Self::json_schema), text)
+    }
+
+    /// [`Scenario::from_toml_str`] for a file whose folder is `dir`: the paths the file gives
+    /// (a Python law's module) are relative to it, and the resolved scenario names them joined
+    /// to it (absolute when `dir` is), so that it reads the same from anywhere. `file_name`
+    /// only labels errors.
+    pub fn from_toml_str_in(
+        text: &str,
+        file_name: &str,
+        dir: &std::path::Path,
+    ) -> Result<Self, ScenarioError> {
+        Self::parse(
+            Source::new(file_name, text, Self::json_schema).in_dir(dir),
+            text,
+        )
+    }
+
+    fn parse(src: Source<'_>, text: &str) -> Result<Self, ScenarioError> {
         if text.len() > MAX_SCENARIO_BYTES {
             return Err(src.error(
                 0..0,

@@ -7,6 +7,7 @@
 
 use std::fmt;
 use std::ops::Range;
+use std::path::{Path, PathBuf};
 
 use toml::de::{DeTable, DeValue};
 
@@ -31,6 +32,8 @@ pub struct ScenarioError {
 #[derive(Clone, Copy)]
 pub struct Source<'a> {
     file: &'a str,
+    /// The folder that relative paths in the file are relative to (the file's own).
+    dir: &'a Path,
     text: &'a str,
     /// The JSON Schema of the file's keys, where their meanings are read from.
     schema: fn() -> serde_json::Value,
@@ -45,9 +48,27 @@ impl std::fmt::Debug for Source<'_> {
 }
 
 impl<'a> Source<'a> {
-    /// A source named `file` with contents `text`, whose keys `schema` describes.
+    /// A source named `file` with contents `text`, whose keys `schema` describes; relative
+    /// paths in it are relative to `file`'s folder.
     pub(crate) fn new(file: &'a str, text: &'a str, schema: fn() -> serde_json::Value) -> Self {
-        Self { file, text, schema }
+        let dir = Path::new(file).parent().unwrap_or(Path::new(""));
+        Self {
+            file,
+            dir,
+            text,
+            schema,
+        }
+    }
+
+    /// The same source, with relative paths relative to `dir`.
+    pub(crate) fn in_dir(self, dir: &'a Path) -> Self {
+        Self { dir, ..self }
+    }
+
+    /// `path` as written in the file, read against the file's folder (an absolute path stays
+    /// as it is): a pure join, nothing is looked up.
+    pub fn path(&self, path: &str) -> PathBuf {
+        self.dir.join(path)
     }
 
     /// What the key at the dotted `path` means, phrased to follow "expected".
