@@ -10,7 +10,7 @@
 
 mod agents;
 
-pub use agents::{AgentsOutcome, PatternSpan, simulate_agents};
+pub use agents::{AgentsOutcome, PatternSpan, Stopped, simulate_agents};
 
 use laws::{LawReport, Scenario};
 use rundata::Observer;

@@ -27,4 +27,4 @@
 mod history;
 mod run;
 
-pub use run::{AgentsOutcome, PatternSpan, simulate_agents};
+pub use run::{AgentsOutcome, PatternSpan, Stopped, simulate_agents};

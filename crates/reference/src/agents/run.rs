@@ -43,6 +43,30 @@ pub struct AgentsOutcome {
     pub patterns: Vec<PatternSpan>,
     /// Formations: the number of patterns completed.
     pub patterns_completed: usize,
+    /// Why the run stopped before its end, if it did: a law that cannot go on.
+    pub stopped: Option<Stopped>,
+}
+
+/// A law that could not go on (`Law::failure`): the run stops at the first tick that finds it,
+/// as that agent's process stops there (docs/PROTOCOL.md §9.12).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Stopped {
+    /// The agent whose law failed.
+    pub agent: AgentId,
+    /// The tick the run stopped at, before anything of it was published.
+    pub tick: u64,
+    /// Why, in the law's words.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Stopped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "agent {} stopped at tick {}: {}",
+            self.agent, self.tick, self.reason
+        )
+    }
 }
 
 /// Runs every agent of `scenario` to the end in one loop, reporting to `observer`.
@@ -93,6 +117,7 @@ struct Simulation<'a> {
     supervision: Option<Supervision>,
     gathered: Gathered,
     counters: Counters,
+    stopped: Option<Stopped>,
 }
 
 impl<'a> Simulation<'a> {
@@ -130,6 +155,7 @@ impl<'a> Simulation<'a> {
             supervision,
             gathered: Gathered::default(),
             counters: Counters::default(),
+            stopped: None,
             schedule,
         })
     }
@@ -142,6 +168,10 @@ impl<'a> Simulation<'a> {
             kind: EventKind::Start { agents: self.n },
         });
         for k in 0..=ticks {
+            if let Some(stopped) = self.failed_at(k) {
+                self.stopped = Some(stopped);
+                return;
+            }
             let t = self.schedule.time(k);
             let pattern = self.pattern_at(k, t, observer);
             for agent in AgentId::all(self.n) {
@@ -167,6 +197,20 @@ impl<'a> Simulation<'a> {
             tick: ticks,
             kind: EventKind::End,
         });
+    }
+
+    /// The first live agent whose law cannot go on at the start of tick `k`, as its process
+    /// would find it there.
+    fn failed_at(&self, k: u64) -> Option<Stopped> {
+        AgentId::all(self.n)
+            .filter(|a| self.history.alive[a.index()])
+            .find_map(|agent| {
+                self.laws[agent.index()].failure().map(|reason| Stopped {
+                    agent,
+                    tick: k,
+                    reason,
+                })
+            })
     }
 
     /// The pattern in force at `k` (0 without a supervisor), with a `pattern-start` event when
@@ -398,6 +442,7 @@ impl<'a> Simulation<'a> {
             ticks: self.schedule.ticks(),
             patterns,
             patterns_completed,
+            stopped: self.stopped.clone(),
         }
     }
 }
