@@ -23,6 +23,12 @@
 //! the build no longer has (after a toolchain or dependency update) is skipped: the build stays
 //! correct, only less compact, until the list is made again.
 
+//!
+//! **`flotilla-python` finds the libpython it was linked with**: an rpath to the library of the
+//! interpreter PyO3 built against (`PYO3_PYTHON`, else `python3` on the PATH), so the dynamic
+//! loader does not pick another installation's library of the same name first. `flotilla`
+//! itself links no libpython.
+
 use std::path::Path;
 
 /// The list of functions agent processes execute, relative to the package's root.
@@ -38,6 +44,10 @@ fn main() {
     if linux_glibc && !position_independent {
         println!("cargo:rustc-link-arg-bins=-no-pie");
     }
+    if let Some(lib_dir) = pyo3_build_config::get().lib_dir() {
+        println!("cargo:rustc-link-arg-bin=flotilla-python=-Wl,-rpath,{lib_dir}");
+    }
+    println!("cargo:rerun-if-env-changed=PYO3_PYTHON");
     // LLD and mold read a symbol ordering file; GNU ld, if a user's flags choose it, does not.
     let rustflags = std::env::var("CARGO_ENCODED_RUSTFLAGS").unwrap_or_default();
     let linker_reads_orderings = !rustflags.split('\x1f').any(|flag| {

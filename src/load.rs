@@ -14,13 +14,54 @@ use scenario::MAX_SCENARIO_BYTES;
 use crate::exit::{Failure, UsageContext};
 
 /// Reads and validates a scenario file; every failure is a usage error (exit 2) that names
-/// the file, and for content errors the line and column.
+/// the file, and for content errors the line and column. The paths the file gives (a Python
+/// law's module) are read against its folder, made absolute, so that the resolved scenario of
+/// a run folder names the same files. A scenario whose law is a Python class, read by the
+/// executable without Python (`flotilla`), re-executes this command as `flotilla-python`.
 pub fn scenario_file(path: &Path) -> Result<Scenario, Failure> {
     let text = regular_file(path, Some(SCENARIO_LIMIT))
         .and_then(|bytes| String::from_utf8(bytes).context("it is not UTF-8 text"))
         .with_context(|| format!("cannot read scenario file {}", path.display()))
         .or_usage()?;
-    Scenario::from_toml_str(&text, &path.display().to_string()).or_usage()
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let folder = std::fs::canonicalize(if folder.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        folder
+    })
+    .unwrap_or_else(|_| folder.to_path_buf());
+    let scenario =
+        Scenario::from_toml_str_in(&text, &path.display().to_string(), &folder).or_usage()?;
+    if laws::python::needs_host(&scenario) && !laws::python::has_host() {
+        return Err(run_as_flotilla_python());
+    }
+    Ok(scenario)
+}
+
+/// [`scenario_file`] for a command that runs it (`validate`, `simulate`, `launch`): a law in
+/// Python is loaded and checked as well — its module imported, its class and methods found,
+/// every agent constructed — so that a law that cannot start is a usage error (exit 2), naming
+/// the Python file, the line and the message, before any process starts.
+pub fn scenario_to_run(path: &Path) -> Result<Scenario, Failure> {
+    laws::python::checked(scenario_file(path)?).or_usage()
+}
+
+/// Replaces this process by `flotilla-python` (beside this executable) with the same
+/// arguments; returns only if that fails, with what to do.
+fn run_as_flotilla_python() -> Failure {
+    let sibling = std::env::current_exe()
+        .map(|exe| exe.with_file_name("flotilla-python"))
+        .unwrap_or_else(|_| PathBuf::from("flotilla-python"));
+    let mut command = std::process::Command::new(&sibling);
+    command.args(std::env::args_os().skip(1));
+    #[cfg(unix)]
+    let error = std::os::unix::process::CommandExt::exec(&mut command);
+    #[cfg(not(unix))]
+    let error = std::io::Error::other("re-executing needs Unix");
+    Failure::Usage(anyhow!(
+        "the scenario's law is a Python class, which {} runs, and it cannot be started ({error}): build it with `cargo build` (it is built beside flotilla)",
+        sibling.display()
+    ))
 }
 
 /// At most how many bytes [`regular_file`] reads, and how the limit is named.

@@ -7,7 +7,7 @@ fn main() {
     let config = pyo3_build_config::get();
     println!(
         "cargo:rustc-env=FLOTILLA_PYTHON_EXECUTABLE={}",
-        config.executable.as_deref().unwrap_or_default()
+        config.executable().unwrap_or_default()
     );
     pyo3_build_config::add_libpython_rpath_link_args();
     println!("cargo:rerun-if-env-changed=PYO3_PYTHON");

@@ -126,7 +126,7 @@ impl From<ProgressArg> for ProgressMode {
 /// failed (every child process is stopped in every case).
 pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
     let (path, scenario) = match &args.scenario {
-        Some(path) => (path.clone(), load::scenario_file(path)?),
+        Some(path) => (path.clone(), load::scenario_to_run(path)?),
         None => (PathBuf::from(DEFAULT_SCENARIO_NAME), default_scenario()?),
     };
     let folder = args

@@ -15,7 +15,7 @@ use crate::out::say;
 
 /// Runs the reference and writes the run folder; exit 1 if an `[expect]` check failed.
 pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
-    let scenario = load::scenario_file(path)?;
+    let scenario = load::scenario_to_run(path)?;
     let dir = out.map_or_else(|| load::default_run_folder(&scenario), Path::to_path_buf);
     // The folder first, so that an occupied or unwritable one is said before the run.
     let folder = match record::RunFolder::create(&dir) {
@@ -38,6 +38,11 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         },
         Simulated::Alone(_) => Counters::default(),
     };
+    // A law that could not go on stopped the run: the folder holds it up to that tick.
+    let stopped = match &simulated {
+        Simulated::Agents(end) => end.stopped.as_ref().map(ToString::to_string),
+        Simulated::Alone(_) => None,
+    };
     let alone = match &simulated {
         Simulated::Agents(_) => None,
         Simulated::Alone(report) => Some(&**report),
@@ -51,13 +56,23 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         wall_seconds: started.elapsed().as_secs_f64(),
         timings: record::Timings::Reference,
         reference: None,
-        end: record::RunEnd::Complete,
+        end: stopped
+            .as_deref()
+            .map_or(record::RunEnd::Complete, |reason| record::RunEnd::Stopped {
+                reason,
+            }),
         alone,
         simulate: &reference::collect,
     };
     collect.recording.finish(Some(&run)).or_runtime()?;
     let summary = folder.write(&run).or_runtime()?;
     print_summary(&summary, &dir)?;
+    if let Some(reason) = stopped {
+        return Err(Failure::Runtime(anyhow::anyhow!(
+            "{reason}; the run folder {} holds the run up to that tick",
+            dir.display()
+        )));
+    }
     Ok(Outcome::from_checks(summary.expect.passed))
 }
 

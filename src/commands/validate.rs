@@ -7,7 +7,7 @@ use crate::load;
 
 /// Prints the resolved scenario (defaults filled in) to stdout.
 pub fn run(path: &Path) -> Result<Outcome, Failure> {
-    let scenario = load::scenario_file(path)?;
+    let scenario = load::scenario_to_run(path)?;
     crate::out::write(format_args!("{}", scenario.to_resolved_toml()))?;
     eprintln!(
         "{}: valid ({} agents)",

@@ -15,6 +15,7 @@ mod formation;
 mod hostile;
 mod linking;
 mod multihost;
+mod python;
 mod recording;
 mod router;
 mod secure;
