@@ -49,7 +49,7 @@ class Bounded:
 /// The line of `raise ValueError` in [`BOUNDED`].
 const RAISE_LINE: usize = 21;
 
-/// A ring of four agents running `class` of `module` with `params` for 4 s of 0.05 s ticks.
+/// A ring of four agents running `class` of `module` with `params` for 10 s of 0.05 s ticks.
 fn ring(dir: &Path, name: &str, module: &str, class: &str, params: &str) -> PathBuf {
     write_scenario(
         dir,
@@ -59,7 +59,7 @@ fn ring(dir: &Path, name: &str, module: &str, class: &str, params: &str) -> Path
 [run]
 mode = "stepped"
 dt = 0.05
-duration = 4.0
+duration = 10.0
 [topology]
 kind = "ring"
 agents = 4
@@ -114,7 +114,9 @@ fn the_worked_example_is_the_rust_law_to_1e_12_in_every_row() {
     assert!(largest <= 1e-12, "largest difference {largest:e}");
     let topology = run(&[
         "topology",
-        repo("scenarios/python-consensus-six.toml").to_str().unwrap(),
+        repo("scenarios/python-consensus-six.toml")
+            .to_str()
+            .unwrap(),
     ]);
     assert_eq!(topology.code(), 0, "{}", topology.stderr);
     assert!(
@@ -127,7 +129,7 @@ fn the_worked_example_is_the_rust_law_to_1e_12_in_every_row() {
 #[test]
 fn an_outside_law_converges_and_a_stepped_launch_is_simulate_byte_for_byte() {
     let law = outside_law("py-outside");
-    let scenario = ring(&law, "bounded", "bounded.py", "Bounded", "bound = 0.5");
+    let scenario = ring(&law, "bounded", "bounded.py", "Bounded", "bound = 2.0");
     let launched = fresh_dir("py-outside-launch");
     let simulated = fresh_dir("py-outside-simulate");
     launch(&scenario, &launched, 0);
@@ -147,10 +149,13 @@ fn a_law_that_raises_at_tick_50_in_agent_2_ends_with_exit_3_naming_file_line_and
         "raises",
         "bounded.py",
         "Bounded",
-        "bound = 0.5\nfail = \"raise\"",
+        "bound = 2.0\nfail = \"raise\"",
     );
     let file = law.join("bounded.py");
-    let said = format!("{}:{RAISE_LINE}: ValueError: agent two gives up at tick {RAISING_TICK}", file.display());
+    let said = format!(
+        "{}:{RAISE_LINE}: ValueError: agent two gives up at tick {RAISING_TICK}",
+        file.display()
+    );
     let launched = fresh_dir("py-raises-launch");
     let finished = launch(&scenario, &launched, 3);
     assert!(
@@ -183,7 +188,7 @@ fn a_state_of_the_wrong_length_or_not_finite_ends_the_run_with_exit_3() {
             fail,
             "bounded.py",
             "Bounded",
-            &format!("bound = 0.5\nfail = \"{fail}\""),
+            &format!("bound = 2.0\nfail = \"{fail}\""),
         );
         let simulated = fresh_dir("py-bad-state-simulate");
         let finished = simulate(&scenario, &simulated, 3);
@@ -208,7 +213,10 @@ fn a_state_of_the_wrong_length_or_not_finite_ends_the_run_with_exit_3() {
 fn a_law_that_cannot_start_exits_2_from_validate_simulate_and_launch_before_any_process() {
     let law = outside_law("py-cannot-start");
     let write = |name: &str, text: &str| std::fs::write(law.join(name), text).expect("write");
-    write("syntax.py", "class Bounded:\n    def state(self)\n        return []\n");
+    write(
+        "syntax.py",
+        "class Bounded:\n    def state(self)\n        return []\n",
+    );
     write("imports.py", "import flotilla_no_such_module\n");
     write(
         "missing.py",
@@ -226,11 +234,19 @@ fn a_law_that_cannot_start_exits_2_from_validate_simulate_and_launch_before_any_
             "imports.py:1: ModuleNotFoundError: No module named 'flotilla_no_such_module'",
         ),
         ("bounded.py", "Nowhere", "no class named Nowhere"),
-        ("missing.py", "Bounded", "missing.py:1: class Bounded has no method update(self, step, heard)"),
-        ("raises.py", "Bounded", "raises.py:3: RuntimeError: no agent 1"),
+        (
+            "missing.py",
+            "Bounded",
+            "missing.py:1: class Bounded has no method update(self, step, heard)",
+        ),
+        (
+            "raises.py",
+            "Bounded",
+            "raises.py:3: RuntimeError: no agent 1",
+        ),
     ];
     for (module, class, said) in cases {
-        let scenario = ring(&law, "cannot", module, class, "bound = 0.5");
+        let scenario = ring(&law, "cannot", module, class, "bound = 2.0");
         let path = scenario.to_str().unwrap();
         let out = law.join("run");
         for args in [
@@ -245,7 +261,10 @@ fn a_law_that_cannot_start_exits_2_from_validate_simulate_and_launch_before_any_
                 "{args:?}: expected {said:?} in\n{}",
                 finished.stderr
             );
-            assert!(!out.exists(), "{args:?} made a run folder: nothing may start");
+            assert!(
+                !out.exists(),
+                "{args:?} made a run folder: nothing may start"
+            );
         }
     }
 }
@@ -277,7 +296,11 @@ fn an_active_virtual_environment_s_packages_are_importable() {
     let path = scenario.to_str().unwrap();
     let without = run(&["validate", path]);
     assert_eq!(without.code(), 2, "importable without the venv?");
-    assert!(without.stderr.contains("No module named 'flotilla_venv_only'"));
+    assert!(
+        without
+            .stderr
+            .contains("No module named 'flotilla_venv_only'")
+    );
     let out = fresh_dir("py-venv-simulate");
     let finished = std::process::Command::new(flotilla())
         .args(["simulate", path, "--out", out.to_str().unwrap()])

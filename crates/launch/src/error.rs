@@ -133,7 +133,7 @@ pub enum LaunchError {
         source: std::io::Error,
     },
     /// A child process ended when it should not have.
-    #[error("{name} exited unexpectedly ({status}) while {during}; see {log}")]
+    #[error("{name} exited unexpectedly ({status}) while {during}{said}; see {log}")]
     ChildExited {
         /// The child's name.
         name: String,
@@ -141,6 +141,8 @@ pub enum LaunchError {
         status: String,
         /// What the launcher was waiting for.
         during: String,
+        /// The last error its log says, after ": " (empty if none).
+        said: String,
         /// Its log file.
         log: PathBuf,
     },

@@ -494,11 +494,13 @@ impl<'a> Orchestrator<'a> {
             self.unscheduled_kill(exit.role);
             return Ok(());
         }
+        let log = self.children.log_of(exit.role);
         Err(LaunchError::ChildExited {
             name: exit.role.name(),
             status: exit.status_text(),
             during: during.to_owned(),
-            log: self.children.log_of(exit.role),
+            said: last_error(&log).map_or_else(String::new, |e| format!(": {e}")),
+            log,
         })
     }
 
@@ -795,4 +797,18 @@ mod tests {
         status(&mut state, 1, Phase::Finished, 9, 0);
         assert_eq!(end_of_run(&state), Ok(()));
     }
+}
+
+/// The last error a child's log says (the line its `main` ends with, `error: …`, without the
+/// prefix), so that the launcher's own message says why — a law's file, line and message.
+fn last_error(log: &std::path::Path) -> Option<String> {
+    let text = std::fs::read(log).ok()?;
+    String::from_utf8_lossy(&text)
+        .lines()
+        .rev()
+        .find_map(|line| {
+            let line = line.trim();
+            let lower = line.get(..6)?.to_ascii_lowercase();
+            (lower == "error:").then(|| line[6..].trim().to_owned())
+        })
 }

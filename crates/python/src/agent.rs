@@ -108,7 +108,11 @@ impl PythonAgent {
         })?;
         let object = class
             .class
-            .call1((agent.get(), PyList::new(py, xi).map_err(|e| e.to_string())?, params))
+            .call1((
+                agent.get(),
+                PyList::new(py, xi).map_err(|e| e.to_string())?,
+                params,
+            ))
             .map_err(|e| said("constructor", Failure::of(py, &e, &class.file)))?;
         let method = |name: &str| {
             object
@@ -221,9 +225,13 @@ impl PythonAgent {
                 &Failure::of(py, &e, &self.file),
             ));
         }
-        self.xi = self
-            .read_state(py, self.xi.len())
-            .map_err(|f| said(self.agent, &format!("state() after the update at tick {tick}"), &f))?;
+        self.xi = self.read_state(py, self.xi.len()).map_err(|f| {
+            said(
+                self.agent,
+                &format!("state() after the update at tick {tick}"),
+                &f,
+            )
+        })?;
         self.extras = self.read_snapshot(py).map_err(|f| {
             said(
                 self.agent,

@@ -47,7 +47,8 @@ impl Failure {
     /// through it.
     pub fn of(py: Python<'_>, error: &PyErr, law_file: &Path) -> Self {
         let located = interpreter::helper(py).and_then(|helper| {
-            let exc = error.value(py);
+            // The exception with its traceback attached (a fetched error keeps it apart).
+            let exc = &error.clone_ref(py).into_value(py).into_bound(py);
             let (file, line, message) = helper
                 .call_method1("where", (exc, law_file))
                 .and_then(|w| w.extract::<(String, Option<u32>, String)>())

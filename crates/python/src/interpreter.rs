@@ -46,13 +46,9 @@ pub fn start() -> Result<(), String> {
         .get_or_init(|| {
             initialize()?;
             Python::attach(|py| {
-                let helper = PyModule::from_code(
-                    py,
-                    &cstring(HOST_CODE)?,
-                    HOST_FILE,
-                    c"flotilla_host",
-                )
-                .map_err(|e| format!("cannot load Flotilla's Python helper: {e}"))?;
+                let helper =
+                    PyModule::from_code(py, &cstring(HOST_CODE)?, HOST_FILE, c"flotilla_host")
+                        .map_err(|e| format!("cannot load Flotilla's Python helper: {e}"))?;
                 if let Some(venv) = std::env::var_os("VIRTUAL_ENV").filter(|v| !v.is_empty()) {
                     let warning = helper
                         .call_method1("activate", (PathBuf::from(venv),))
@@ -143,5 +139,7 @@ pub fn module<'py>(py: Python<'py>, path: &Path) -> Result<Bound<'py, PyModule>,
 
 /// The module cache, never left poisoned (it holds no invariant a panic could break).
 fn lock() -> std::sync::MutexGuard<'static, Option<HashMap<PathBuf, Py<PyModule>>>> {
-    MODULES.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    MODULES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
