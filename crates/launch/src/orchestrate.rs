@@ -756,6 +756,20 @@ fn end_of_run(s: &RecordState) -> Result<(), String> {
     }
 }
 
+/// The last error a child's log says (the line its `main` ends with, `error: …`, without the
+/// prefix), so that the launcher's own message says why — a law's file, line and message.
+fn last_error(log: &std::path::Path) -> Option<String> {
+    let text = std::fs::read(log).ok()?;
+    String::from_utf8_lossy(&text)
+        .lines()
+        .rev()
+        .find_map(|line| {
+            let line = line.trim();
+            let lower = line.get(..6)?.to_ascii_lowercase();
+            (lower == "error:").then(|| line[6..].trim().to_owned())
+        })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -797,18 +811,4 @@ mod tests {
         status(&mut state, 1, Phase::Finished, 9, 0);
         assert_eq!(end_of_run(&state), Ok(()));
     }
-}
-
-/// The last error a child's log says (the line its `main` ends with, `error: …`, without the
-/// prefix), so that the launcher's own message says why — a law's file, line and message.
-fn last_error(log: &std::path::Path) -> Option<String> {
-    let text = std::fs::read(log).ok()?;
-    String::from_utf8_lossy(&text)
-        .lines()
-        .rev()
-        .find_map(|line| {
-            let line = line.trim();
-            let lower = line.get(..6)?.to_ascii_lowercase();
-            (lower == "error:").then(|| line[6..].trim().to_owned())
-        })
 }
