@@ -18,8 +18,8 @@ use tokio::time::Instant;
 
 use control::law::{Law, Step};
 use rules::{
-    Gathered, GraphCache, Graphs, Receiver, Schedule, UpdateVerdict, Waiting, WallClock,
-    longest_delay_ticks,
+    Gathered, GraphCache, Graphs, InjectedLateness, Receiver, Schedule, UpdateVerdict, Waiting,
+    WallClock, longest_delay_ticks,
 };
 use wire::{AgentEvent, AgentId, Command, Decision, Measures, Phase, RunOrigin};
 
@@ -159,6 +159,8 @@ pub(crate) struct TickLoop {
     last_update: Option<u64>,
     /// Whether this life's latest update due was missed.
     last_missed: bool,
+    /// Wall mode: the updates `[timing] lateness` holds back.
+    lateness: Option<InjectedLateness>,
 }
 
 impl TickLoop {
@@ -177,6 +179,10 @@ impl TickLoop {
         let decision = cfg.resume.as_ref().and_then(|r| r.decision);
         let schedule = Schedule::of(scenario);
         let longest_delay = longest_delay_ticks(&scenario.links, scenario.run.dt());
+        let lateness = match pace {
+            Pace::Wall(_) => InjectedLateness::of(scenario),
+            Pace::Stepped => None,
+        };
         Self {
             window: longest_delay + schedule.longest_period_ticks(),
             schedule,
@@ -200,6 +206,7 @@ impl TickLoop {
             waited_ns: 0,
             last_update: None,
             last_missed: false,
+            lateness,
         }
     }
 
@@ -531,7 +538,9 @@ impl TickLoop {
         let (verdict, late_by) = match self.pace {
             Pace::Stepped => (UpdateVerdict::OnTime, None),
             Pace::Wall(clock) => {
-                self.await_instant(k, clock.update_due_ns(k)).await?;
+                let hold_ns = self.lateness.map_or(0, |l| l.hold_wall_ns(me, k));
+                self.await_instant(k, clock.update_due_ns(k) + hold_ns)
+                    .await?;
                 let now = self.io.clock.elapsed_ns();
                 let period = self.schedule.period_ticks(me);
                 (

@@ -63,6 +63,7 @@ enum Stream {
     Drop = 1,
     Delay = 2,
     Noise = 3,
+    Lateness = 4,
 }
 
 impl LinkModel {
@@ -162,6 +163,19 @@ impl LinkModel {
             *v += self.noise_std * z;
         }
     }
+}
+
+/// Two independent uniform draws in [0, 1) for the update of agent `agent` (0-based) at tick
+/// `tick`: whether and how long `[timing] lateness` holds it back in a wall run
+/// (`rules::InjectedLateness`). A stream of their own, so that injecting lateness changes no
+/// link's decisions.
+pub fn lateness_draws(seed: u64, agent: usize, tick: u64) -> [f64; 2] {
+    let link = LinkId {
+        from: agent,
+        to: agent,
+    };
+    let mut rng = draw(seed, Stream::Lateness, link, tick);
+    [rng.random(), rng.random()]
 }
 
 /// A generator seeded by (seed, stream, link, index) through SplitMix64 mixing, so that every

@@ -24,4 +24,4 @@ pub use graphs::{GraphCache, Graphs, Watched, healed};
 pub use reception::{Gathered, Inbox, Lookup, Receiver, Waiting, longest_delay_ticks};
 pub use resume::{Resume, Resumed};
 pub use schedule::{Checks, Schedule, TimedFault};
-pub use wall::{LATE_AFTER_PERIOD_SHARE, UpdateVerdict, WallClock};
+pub use wall::{InjectedLateness, LATE_AFTER_PERIOD_SHARE, UpdateVerdict, WallClock};

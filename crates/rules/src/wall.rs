@@ -12,9 +12,13 @@
 //! - **late** if it starts more than a tenth of its period after it was due;
 //! - on time otherwise.
 //!
+//! A run may hold updates back on purpose (`[timing] lateness`, [`InjectedLateness`]): the
+//! update of tick k is then due that much later, reproducibly by the run's seed.
+//!
 //! Pure: the caller reads the clock and passes the instant in.
 
 use scenario::Scenario;
+use wire::AgentId;
 
 /// How an update went on the wall clock (module doc).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -121,10 +125,114 @@ impl WallClock {
     }
 }
 
+/// The lateness a wall run injects (`[timing] lateness`): which updates are held back and by
+/// how much, each a pure function of the run's seed, the agent and the tick, so that a rerun
+/// holds back the same updates by the same delays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InjectedLateness {
+    seed: u64,
+    share: f64,
+    min_secs: f64,
+    max_secs: f64,
+    time_scale: f64,
+}
+
+impl InjectedLateness {
+    /// The injected lateness of `scenario`, if it has any (stepped runs and the reference run
+    /// on time whatever it says).
+    ///
+    /// ```
+    /// # let text = "name = \"w\"\n[run]\nmode = \"wall\"\ndt = 0.1\nduration = 2.0\n[timing]\nlateness = { share = 0.25, min = 0.1, max = 0.3 }\n[consensus]\ninitial = [0.0, 1.0]\n";
+    /// let scenario = laws::Scenario::from_toml_str(text, "w.toml").unwrap();
+    /// let lateness = rules::InjectedLateness::of(&scenario).expect("given");
+    /// let first = wire::AgentId::from_index(0);
+    /// let held: Vec<f64> = (0..400).map(|k| lateness.hold_secs(first, k)).filter(|&h| h > 0.0).collect();
+    /// assert!((70..130).contains(&held.len()));
+    /// assert!(held.iter().all(|h| (0.1..=0.3).contains(h)));
+    /// ```
+    pub fn of<L>(scenario: &Scenario<L>) -> Option<Self> {
+        let lateness = scenario.timing.lateness()?;
+        let [min_secs, max_secs] = lateness.hold_secs();
+        (lateness.share() > 0.0 && max_secs > 0.0).then_some(Self {
+            seed: scenario.run.seed,
+            share: lateness.share(),
+            min_secs,
+            max_secs,
+            time_scale: scenario.run.time_scale(),
+        })
+    }
+
+    /// How long, in simulated seconds, `agent`'s update of tick `k` is held back after it is
+    /// due: 0 for an update on time, else a delay drawn uniformly from [min, max].
+    pub fn hold_secs(&self, agent: AgentId, k: u64) -> f64 {
+        let [held, amount] = control::links::lateness_draws(self.seed, agent.index(), k);
+        if held < self.share {
+            self.min_secs + (self.max_secs - self.min_secs) * amount
+        } else {
+            0.0
+        }
+    }
+
+    /// [`InjectedLateness::hold_secs`] on the wall clock, nanoseconds (simulated seconds over
+    /// `time_scale`).
+    pub fn hold_wall_ns(&self, agent: AgentId, k: u64) -> u64 {
+        (self.hold_secs(agent, k) / self.time_scale * 1e9).round() as u64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    fn lateness(seed: u64, share: f64, min: f64, max: f64) -> InjectedLateness {
+        InjectedLateness {
+            seed,
+            share,
+            min_secs: min,
+            max_secs: max,
+            time_scale: 1.0,
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn the_share_of_updates_held_back_is_the_share_asked_for_on_average(
+            seed: u64, share in 0.0f64..=1.0, agent in 0usize..100,
+        ) {
+            let l = lateness(seed, share, 0.05, 0.2);
+            let n = 4_000u64;
+            let id = AgentId::from_index(agent);
+            let held = (0..n).filter(|&k| l.hold_secs(id, k) > 0.0).count() as f64;
+            // Four standard deviations of a binomial count, and one draw either way.
+            let spread = 4.0 * (n as f64 * share * (1.0 - share)).sqrt() + 1.0;
+            prop_assert!((held - n as f64 * share).abs() <= spread, "{held} of {n} held for share {share}");
+        }
+
+        #[test]
+        fn a_hold_lies_in_its_range_and_is_the_same_on_every_ask(
+            seed: u64, agent in 0usize..1000, k: u64, min in 0.0f64..1.0, extra in 0.0f64..1.0,
+        ) {
+            let l = lateness(seed, 0.5, min, min + extra);
+            let id = AgentId::from_index(agent);
+            let hold = l.hold_secs(id, k);
+            prop_assert!(hold == 0.0 || (min..=min + extra).contains(&hold));
+            prop_assert_eq!(hold, l.hold_secs(id, k));
+        }
+    }
+
+    #[test]
+    fn agents_and_seeds_draw_apart() {
+        let held = |seed: u64, agent: usize| -> Vec<u64> {
+            let l = lateness(seed, 0.2, 0.1, 0.2);
+            (0..200u64)
+                .filter(|&k| l.hold_secs(AgentId::from_index(agent), k) > 0.0)
+                .collect()
+        };
+        assert_ne!(held(7, 0), held(7, 1));
+        assert_ne!(held(7, 0), held(8, 0));
+        assert_eq!(held(7, 0), held(7, 0));
+    }
 
     proptest! {
         #[test]
