@@ -155,10 +155,6 @@ pub(crate) struct TickLoop {
     timing: TimingRecorder,
     /// Nanoseconds waited for messages in the current tick.
     waited_ns: u64,
-    /// The tick of this life's latest update done (wall mode skips missed ones).
-    last_update: Option<u64>,
-    /// Whether this life's latest update due was missed.
-    last_missed: bool,
     /// Wall mode: the updates `[timing] lateness` holds back.
     lateness: Option<InjectedLateness>,
 }
@@ -204,8 +200,6 @@ impl TickLoop {
             supervisor: SupervisorToken::Up,
             timing: TimingRecorder::new(),
             waited_ns: 0,
-            last_update: None,
-            last_missed: false,
             lateness,
         }
     }
@@ -355,7 +349,7 @@ impl TickLoop {
                 }));
                 let k = self.life_start;
                 self.io.publish_join(k, self.schedule.time(k))?;
-                self.hear(k, "to rejoin with").await?;
+                self.hear(k, "to rejoin with", u64::MAX).await?;
             }
             Pace::Wall(clock) => {
                 let origin = resume.run_origin.unwrap_or_else(|| {
@@ -376,7 +370,8 @@ impl TickLoop {
                     .min(self.schedule.ticks());
                 self.life_start = k;
                 self.io.publish_join(k, self.schedule.time(k))?;
-                self.hear(k, "to rejoin with").await?;
+                // It has waited for a value from everyone: the latest arrived, at once.
+                self.hear(k, "to rejoin with", 0).await?;
             }
         }
         let heard = self.gathered.heard();
@@ -495,8 +490,10 @@ impl TickLoop {
     }
 
     /// The values this agent hears at tick `k` by the reception rule, into `self.gathered`:
-    /// stepped, waiting for whatever has not arrived; wall, the latest arrived.
-    async fn hear(&mut self, k: u64, what: &str) -> Result<(), AgentError> {
+    /// stepped, waiting for whatever has not arrived; wall, waiting for it until
+    /// `wait_until_ns` after the origin (`rules::WallClock::wait_for_values_until_ns`), then
+    /// the latest arrived.
+    async fn hear(&mut self, k: u64, what: &str, wait_until_ns: u64) -> Result<(), AgentError> {
         let started = Instant::now();
         let mut warned = false;
         loop {
@@ -512,11 +509,12 @@ impl TickLoop {
                 schedule: &self.schedule,
             };
             let in_links = graph.in_neighbours(self.me().index());
+            let left_ns = wait_until_ns.saturating_sub(self.io.clock.elapsed_ns());
             let gathered = match self.pace {
-                Pace::Stepped => receiver.gather(k, in_links, &self.mailbox, &mut self.gathered),
-                Pace::Wall(_) => {
+                Pace::Wall(_) if left_ns == 0 => {
                     receiver.gather(k, in_links, &Latest(&self.mailbox), &mut self.gathered)
                 }
+                _ => receiver.gather(k, in_links, &self.mailbox, &mut self.gathered),
             };
             let Waiting { sender, stamp } = match gathered {
                 Ok(()) => return Ok(()),
@@ -527,12 +525,16 @@ impl TickLoop {
                 stamp,
                 purpose: what,
             };
-            self.wait_once(k, &awaited, started, &mut warned, WARN_AFTER)
+            let timeout = match self.pace {
+                Pace::Stepped => WARN_AFTER,
+                Pace::Wall(_) => Duration::from_nanos(left_ns).min(WARN_AFTER),
+            };
+            self.wait_once(k, &awaited, started, &mut warned, timeout)
                 .await?;
         }
     }
 
-    /// The update of tick `k`: wall mode skips it if it is missed.
+    /// The update of tick `k` (wall mode: late or missed, it is made all the same).
     async fn update(&mut self, k: u64, pattern: usize) -> Result<(), AgentError> {
         let me = self.me();
         let (verdict, late_by) = match self.pace {
@@ -544,18 +546,16 @@ impl TickLoop {
                 let now = self.io.clock.elapsed_ns();
                 let period = self.schedule.period_ticks(me);
                 (
-                    clock.verdict(k, period, now, self.last_missed),
+                    clock.verdict(k, period, now),
                     Some(now.saturating_sub(clock.update_due_ns(k))),
                 )
             }
         };
-        self.last_missed = verdict == UpdateVerdict::Missed;
-        if verdict == UpdateVerdict::Missed {
-            self.timing
-                .update(verdict, self.io.clock.elapsed_ns(), late_by);
-            return Ok(());
-        }
-        self.hear(k, "for the update").await?;
+        let wait_until_ns = match self.pace {
+            Pace::Stepped => u64::MAX,
+            Pace::Wall(clock) => clock.wait_for_values_until_ns(k, self.schedule.period_ticks(me)),
+        };
+        self.hear(k, "for the update", wait_until_ns).await?;
         let now_ns = self.io.clock.elapsed_ns();
         self.timing.update(verdict, now_ns, late_by);
         for (sender, stamp) in self.gathered.stamps() {
@@ -566,18 +566,10 @@ impl TickLoop {
         }
         self.io.counters.received += self.gathered.received();
         self.io.counters.dropped += self.gathered.dropped;
-        // After skipped updates the step covers every period since the last one done.
-        let periods = self
-            .last_update
-            .map_or(1, |last| {
-                k.saturating_sub(last) / self.schedule.period_ticks(me).max(1)
-            })
-            .max(1);
-        self.last_update = Some(k);
         let step = Step {
             tick: k,
             time: self.schedule.time(k),
-            h: self.schedule.step_secs(me) * periods as f64,
+            h: self.schedule.step_secs(me),
             pattern,
         };
         let heard = self.gathered.heard();

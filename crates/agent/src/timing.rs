@@ -97,10 +97,7 @@ impl TimingRecorder {
     ) {
         self.updates.due += 1;
         match verdict {
-            UpdateVerdict::Missed => {
-                self.updates.missed += 1;
-                return;
-            }
+            UpdateVerdict::Missed => self.updates.missed += 1,
             UpdateVerdict::Late => self.updates.late += 1,
             UpdateVerdict::OnTime => {}
         }
@@ -177,15 +174,16 @@ mod tests {
             r.updates,
             UpdateCounts {
                 due: 4,
-                done: 3,
+                done: 4,
                 late: 1,
                 missed: 1
             }
         );
-        assert_eq!(r.period_s.count, 2);
+        // A missed update is made all the same: its period and lateness count.
+        assert_eq!(r.period_s.count, 3);
         assert!((r.period_s.p50_s - 0.05).abs() < 0.001, "{:?}", r.period_s);
-        assert!((r.period_s.max_s - 0.1).abs() < 0.001, "{:?}", r.period_s);
-        assert!((r.lateness_s.max_s - 0.007).abs() < 0.0001);
+        assert!((r.period_s.max_s - 0.05).abs() < 0.001, "{:?}", r.period_s);
+        assert!((r.lateness_s.max_s - 0.06).abs() < 0.001);
     }
 
     #[test]

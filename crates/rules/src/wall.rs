@@ -6,9 +6,10 @@
 //! tick k); a message slower than that is heard a tick late. An agent that falls behind runs
 //! the ticks it owes back to back, its plant integrating every one. Its update of tick k is
 //!
-//! - **missed** (skipped: the law holds its value) if, when the agent reaches it, its next
-//!   update (tick k + m_i) is already due — unless its previous update was missed: an agent
-//!   that stays behind still updates at least every other period, late;
+//! - **missed** if, when the agent reaches it, its next update (tick k + m_i) is already due;
+//!   it is made all the same, with the values the reception rule names, so that the law
+//!   integrates every period as the reference does (skipping it froze ξ_i for a period, and
+//!   the jump in the desired state set off the formation feedback: docs/RELIABILITY.md);
 //! - **late** if it starts more than a tenth of its period after it was due;
 //! - on time otherwise.
 //!
@@ -27,7 +28,7 @@ pub enum UpdateVerdict {
     OnTime,
     /// Started later than that, but before the next update was due.
     Late,
-    /// Not made: the next update was already due.
+    /// Started after the next update was already due (made all the same, late).
     Missed,
 }
 
@@ -77,6 +78,21 @@ impl WallClock {
         ((k as f64 + 0.5) * self.tick_ns).round() as u64
     }
 
+    /// Until when, in nanoseconds after the origin, the update of tick `k` of an agent with a
+    /// period of `period_ticks` waits for the publications the reception rule names before it
+    /// takes the latest arrived instead: until its next update is due. A neighbour that runs
+    /// behind (a loaded machine) then delays this update instead of feeding it an older value,
+    /// so that the run falls behind the clock together and keeps the reference's values; only
+    /// a neighbour more than a period behind (or gone) is heard stale.
+    ///
+    /// ```
+    /// let clock = rules::WallClock::new(0.01);
+    /// assert_eq!(clock.wait_for_values_until_ns(10, 5), clock.update_due_ns(15));
+    /// ```
+    pub fn wait_for_values_until_ns(&self, k: u64, period_ticks: u64) -> u64 {
+        self.update_due_ns(k + period_ticks.max(1))
+    }
+
     /// The latest tick due at `elapsed_ns` after the origin: where a restarted agent's clock
     /// stands.
     pub fn tick_at(&self, elapsed_ns: u64) -> u64 {
@@ -92,28 +108,19 @@ impl WallClock {
     }
 
     /// The verdict on the update of tick `k` of an agent with a period of `period_ticks`,
-    /// reached at `now_ns` after the origin, when its previous update was missed or not
-    /// (module doc).
+    /// reached at `now_ns` after the origin (module doc).
     ///
     /// ```
     /// use rules::{UpdateVerdict, WallClock};
     /// let clock = WallClock::new(0.01); // 10 ms ticks; a period of 5 ticks is 50 ms
     /// let due = clock.update_due_ns(10); // 105 ms
-    /// assert_eq!(clock.verdict(10, 5, due + 4_000_000, false), UpdateVerdict::OnTime);
-    /// assert_eq!(clock.verdict(10, 5, due + 6_000_000, false), UpdateVerdict::Late);
-    /// assert_eq!(clock.verdict(10, 5, due + 50_000_000, false), UpdateVerdict::Missed);
-    /// // Never two missed in a row:
-    /// assert_eq!(clock.verdict(10, 5, due + 50_000_000, true), UpdateVerdict::Late);
+    /// assert_eq!(clock.verdict(10, 5, due + 4_000_000), UpdateVerdict::OnTime);
+    /// assert_eq!(clock.verdict(10, 5, due + 6_000_000), UpdateVerdict::Late);
+    /// assert_eq!(clock.verdict(10, 5, due + 50_000_000), UpdateVerdict::Missed);
     /// ```
-    pub fn verdict(
-        &self,
-        k: u64,
-        period_ticks: u64,
-        now_ns: u64,
-        previous_missed: bool,
-    ) -> UpdateVerdict {
+    pub fn verdict(&self, k: u64, period_ticks: u64, now_ns: u64) -> UpdateVerdict {
         let period_ticks = period_ticks.max(1);
-        if !previous_missed && now_ns >= self.update_due_ns(k + period_ticks) {
+        if now_ns >= self.update_due_ns(k + period_ticks) {
             return UpdateVerdict::Missed;
         }
         let late_after = LATE_AFTER_PERIOD_SHARE * period_ticks as f64 * self.tick_ns;
@@ -244,16 +251,15 @@ mod tests {
         }
 
         #[test]
-        fn an_update_is_missed_exactly_when_the_next_is_due_and_the_last_was_made(
+        fn an_update_is_missed_exactly_when_the_next_is_due(
             tick_us in 1u64..100_000, k in 0u64..1_000_000, period in 1u64..50, after_ns in 0u64..1 << 40,
-            previous_missed: bool,
         ) {
             let clock = WallClock::new(tick_us as f64 * 1e-6);
             let now = clock.update_due_ns(k) + after_ns;
-            let verdict = clock.verdict(k, period, now, previous_missed);
+            let verdict = clock.verdict(k, period, now);
             prop_assert_eq!(
                 verdict == UpdateVerdict::Missed,
-                !previous_missed && now >= clock.update_due_ns(k + period)
+                now >= clock.update_due_ns(k + period)
             );
             if verdict == UpdateVerdict::OnTime {
                 prop_assert!(after_ns as f64 <= 0.1 * period as f64 * tick_us as f64 * 1e3 + 1.0);
