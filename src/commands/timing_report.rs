@@ -38,6 +38,9 @@ pub fn print(summary: &Summary) -> Result<(), Failure> {
             percent(missed)
         )?;
     }
+    if let Some(behind) = t.behind.filter(record::Behind::is_behind) {
+        say!("    behind: {}", behind.advice())?;
+    }
     if let Some(s) = t.slowest_tick {
         say!(
             "    slowest tick: {} (agent {} worked {} ms in it)",

@@ -349,7 +349,7 @@ impl TickLoop {
                 }));
                 let k = self.life_start;
                 self.io.publish_join(k, self.schedule.time(k))?;
-                self.hear(k, "to rejoin with", u64::MAX).await?;
+                self.hear(k, "to rejoin with").await?;
             }
             Pace::Wall(clock) => {
                 let origin = resume.run_origin.unwrap_or_else(|| {
@@ -370,8 +370,7 @@ impl TickLoop {
                     .min(self.schedule.ticks());
                 self.life_start = k;
                 self.io.publish_join(k, self.schedule.time(k))?;
-                // It has waited for a value from everyone: the latest arrived, at once.
-                self.hear(k, "to rejoin with", 0).await?;
+                self.hear(k, "to rejoin with").await?;
             }
         }
         let heard = self.gathered.heard();
@@ -490,10 +489,8 @@ impl TickLoop {
     }
 
     /// The values this agent hears at tick `k` by the reception rule, into `self.gathered`:
-    /// stepped, waiting for whatever has not arrived; wall, waiting for it until
-    /// `wait_until_ns` after the origin (`rules::WallClock::wait_for_values_until_ns`), then
-    /// the latest arrived.
-    async fn hear(&mut self, k: u64, what: &str, wait_until_ns: u64) -> Result<(), AgentError> {
+    /// stepped, waiting for whatever has not arrived; wall, the latest arrived.
+    async fn hear(&mut self, k: u64, what: &str) -> Result<(), AgentError> {
         let started = Instant::now();
         let mut warned = false;
         loop {
@@ -509,12 +506,11 @@ impl TickLoop {
                 schedule: &self.schedule,
             };
             let in_links = graph.in_neighbours(self.me().index());
-            let left_ns = wait_until_ns.saturating_sub(self.io.clock.elapsed_ns());
             let gathered = match self.pace {
-                Pace::Wall(_) if left_ns == 0 => {
+                Pace::Stepped => receiver.gather(k, in_links, &self.mailbox, &mut self.gathered),
+                Pace::Wall(_) => {
                     receiver.gather(k, in_links, &Latest(&self.mailbox), &mut self.gathered)
                 }
-                _ => receiver.gather(k, in_links, &self.mailbox, &mut self.gathered),
             };
             let Waiting { sender, stamp } = match gathered {
                 Ok(()) => return Ok(()),
@@ -525,11 +521,7 @@ impl TickLoop {
                 stamp,
                 purpose: what,
             };
-            let timeout = match self.pace {
-                Pace::Stepped => WARN_AFTER,
-                Pace::Wall(_) => Duration::from_nanos(left_ns).min(WARN_AFTER),
-            };
-            self.wait_once(k, &awaited, started, &mut warned, timeout)
+            self.wait_once(k, &awaited, started, &mut warned, WARN_AFTER)
                 .await?;
         }
     }
@@ -551,11 +543,7 @@ impl TickLoop {
                 )
             }
         };
-        let wait_until_ns = match self.pace {
-            Pace::Stepped => u64::MAX,
-            Pace::Wall(clock) => clock.wait_for_values_until_ns(k, self.schedule.period_ticks(me)),
-        };
-        self.hear(k, "for the update", wait_until_ns).await?;
+        self.hear(k, "for the update").await?;
         let now_ns = self.io.clock.elapsed_ns();
         self.timing.update(verdict, now_ns, late_by);
         for (sender, stamp) in self.gathered.stamps() {

@@ -41,9 +41,8 @@ pub struct Step {
     pub tick: u64,
     /// Simulated time of the update, seconds.
     pub time: f64,
-    /// The agent's step h in seconds: the time since its previous update. Its own control
-    /// period, or (wall mode, after skipped updates) a whole multiple of it, so that a law that
-    /// integrates (ξ̇ = u − …) keeps up with the clock.
+    /// The agent's step h in seconds: the time since its previous update, its own control
+    /// period (wall mode makes every update, late or not: docs/PROTOCOL.md §9.6).
     pub h: f64,
     /// The formation pattern in force (0-based; 0 for laws without patterns).
     pub pattern: usize,

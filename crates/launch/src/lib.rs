@@ -280,12 +280,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         recording.add_tap(Box::new(view.tap()));
     }
     recorder::lock(&state).recording = record::Live::Writing(Box::new(recording));
-    let progress = Progress::start(
-        options.progress,
-        Arc::clone(&state),
-        scenario.run.ticks(),
-        scenario.topology.agents(),
-    );
+    let progress = Progress::start(options.progress, Arc::clone(&state), &scenario);
     let mut network = None;
     let mut children = None;
     let run = Run {

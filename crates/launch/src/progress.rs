@@ -4,7 +4,9 @@
 //!
 //! The figures come from the recorder: the ticks done are the lowest latest stamp among the
 //! live agents; the state messages are estimated from the stamps (one `State` per agent per
-//! tick, docs/PROTOCOL.md §9.2), so the rate needs no extra traffic.
+//! tick, docs/PROTOCOL.md §9.2), so the rate needs no extra traffic. A wall run that falls
+//! behind its clock says so from the agents' latest timing reports (`record::Behind`): the
+//! late share, how far behind, and the `time_scale` to set.
 
 use std::io::IsTerminal;
 use std::sync::{Arc, Mutex};
@@ -13,6 +15,10 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
+
+use laws::Scenario;
+use record::Behind;
+use scenario::Mode;
 
 use crate::recorder::{RecordState, lock};
 
@@ -37,8 +43,32 @@ const RATE_WINDOW: Duration = Duration::from_secs(1);
 /// How often a line is printed.
 const LINE_INTERVAL: Duration = Duration::from_secs(2);
 
+/// A wall run's pace, to say how far behind it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallPace {
+    /// `[run] time_scale`.
+    pub time_scale: f64,
+    /// The shortest update period, simulated seconds.
+    pub shortest_period_s: f64,
+}
+
+impl WallPace {
+    /// The pace of `scenario` if it runs on the wall clock.
+    pub fn of(scenario: &Scenario) -> Option<Self> {
+        (scenario.run.mode == Mode::Wall).then(|| Self {
+            time_scale: scenario.run.time_scale(),
+            shortest_period_s: scenario
+                .timing
+                .periods_secs()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min),
+        })
+    }
+}
+
 /// What the display shows at one instant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Snapshot {
     /// Ticks every live agent has reached (the lowest latest stamp among them).
     pub ticks_done: u64,
@@ -46,11 +76,18 @@ pub struct Snapshot {
     pub alive: usize,
     /// `State` messages published so far, estimated from the stamps.
     pub states: u64,
+    /// A wall run: how far behind its clock, from the latest timing reports.
+    pub behind: Option<Behind>,
 }
 
 impl Snapshot {
     /// The figures of `state`.
     pub fn of(state: &RecordState) -> Self {
+        Self::of_paced(state, None)
+    }
+
+    /// The figures of `state`, and for a wall run at `pace` how far behind it is.
+    pub fn of_paced(state: &RecordState, pace: Option<WallPace>) -> Self {
         let ticks_done = state
             .agents
             .iter()
@@ -64,10 +101,19 @@ impl Snapshot {
             .flat_map(|a| a.lives.iter())
             .filter_map(|l| l.latest_stamp.map(|s| s + 1))
             .sum();
+        let behind = pace.and_then(|p| {
+            let reports = state
+                .agents
+                .iter()
+                .flat_map(|a| a.lives.iter())
+                .filter_map(|l| l.timing.as_ref());
+            Behind::of(reports, p.time_scale, p.shortest_period_s)
+        });
         Self {
             ticks_done,
             alive: state.agents.iter().filter(|a| a.alive).count(),
             states,
+            behind,
         }
     }
 }
@@ -78,13 +124,11 @@ pub struct Progress {
 }
 
 impl Progress {
-    /// Starts showing the progress of a run of `total_ticks` ticks and `agents` agents.
-    pub fn start(
-        mode: ProgressMode,
-        state: Arc<Mutex<RecordState>>,
-        total_ticks: u64,
-        agents: usize,
-    ) -> Self {
+    /// Starts showing the progress of a run of `scenario`.
+    pub fn start(mode: ProgressMode, state: Arc<Mutex<RecordState>>, scenario: &Scenario) -> Self {
+        let total_ticks = scenario.run.ticks();
+        let agents = scenario.topology.agents();
+        let pace = WallPace::of(scenario);
         let mode = match mode {
             ProgressMode::Auto if std::io::stderr().is_terminal() => ProgressMode::Bar,
             ProgressMode::Auto => ProgressMode::Lines,
@@ -109,7 +153,7 @@ impl Progress {
                     () = tokio::time::sleep(interval) => {}
                 }
                 let now = Instant::now();
-                let snapshot = Snapshot::of(&lock(&state));
+                let snapshot = Snapshot::of_paced(&lock(&state), pace);
                 match previous {
                     // The rate is measured over at least RATE_WINDOW, so the bar's figure
                     // does not jump with every refresh.
@@ -125,9 +169,10 @@ impl Progress {
                     Some(bar) => {
                         bar.set_position(snapshot.ticks_done);
                         bar.set_message(format!(
-                            "{}/{agents} agents alive, {} states/s",
+                            "{}/{agents} agents alive, {} states/s{}",
                             snapshot.alive,
-                            format_rate(rate)
+                            format_rate(rate),
+                            behind_note(&snapshot)
                         ));
                     }
                     None => eprintln!("{}", line(&snapshot, total_ticks, agents, rate)),
@@ -165,11 +210,20 @@ fn new_bar(total_ticks: u64) -> ProgressBar {
 pub fn line(snapshot: &Snapshot, total_ticks: u64, agents: usize, rate: Option<f64>) -> String {
     let percent = snapshot.ticks_done * 100 / total_ticks.max(1);
     format!(
-        "launch: tick {}/{total_ticks} ({percent} %), {}/{agents} agents alive, {} states/s",
+        "launch: tick {}/{total_ticks} ({percent} %), {}/{agents} agents alive, {} states/s{}",
         snapshot.ticks_done,
         snapshot.alive,
-        format_rate(rate)
+        format_rate(rate),
+        behind_note(snapshot)
     )
+}
+
+/// "; behind: …" when a wall run falls behind its clock, else nothing.
+fn behind_note(snapshot: &Snapshot) -> String {
+    match snapshot.behind {
+        Some(b) if b.is_behind() => format!("; behind: {}", b.advice()),
+        _ => String::new(),
+    }
 }
 
 fn format_rate(rate: Option<f64>) -> String {
@@ -187,6 +241,46 @@ mod tests {
     use transport::Alive;
     use wire::keys::{self, RunId};
     use wire::{Header, Message, Sender};
+
+    #[test]
+    fn a_wall_run_behind_its_clock_says_how_far_and_what_to_set() {
+        let pace = WallPace {
+            time_scale: 20.0,
+            shortest_period_s: 0.4,
+        };
+        let mut state = RecordState::new(RunId::new("p").expect("run id"), 2);
+        let at = |late, p99_s| wire::AgentTiming {
+            updates: wire::UpdateCounts {
+                due: 100,
+                done: 100,
+                late,
+                missed: 0,
+            },
+            lateness_s: wire::Quantiles {
+                count: 100,
+                p50_s: 0.0,
+                p99_s,
+                max_s: 0.01,
+            },
+            ..wire::AgentTiming::default()
+        };
+        state.agents[0].lives[0].timing = Some(at(1, 0.0001));
+        let quiet = Snapshot::of_paced(&state, Some(pace));
+        assert!(!line(&quiet, 10, 2, None).contains("behind"));
+        state.agents[1].lives[0].timing = Some(at(29, 0.004));
+        let late = Snapshot::of_paced(&state, Some(pace));
+        let text = line(&late, 10, 2, None);
+        // 30 of 200 late; 10 ms wall at 20× is 0.2 s; p99 4 ms within 40 ms: time_scale 10.
+        assert!(
+            text.ends_with(
+                "; behind: 15.0 % of updates late, up to 0.20 s behind the clock: set [run] time_scale to at most 10 (now 20)"
+            ),
+            "{text}"
+        );
+        // A stepped run never says so.
+        let stepped = Snapshot::of(&state);
+        assert!(!line(&stepped, 10, 2, None).contains("behind"));
+    }
 
     #[test]
     fn the_slowest_live_agent_sets_the_ticks_done() {

@@ -28,4 +28,7 @@ pub use replay::{ReplayError, Replayed};
 pub use summary::{
     ExpectSummary, FaultSummary, LawBlocks, RunData, RunEnd, Summary, claim_lines, summarize,
 };
-pub use timing::{AgentTimingSummary, LinkTimingSummary, SlowestTick, TimingSummary, Timings};
+pub use timing::{
+    AgentTimingSummary, BEHIND_LATE_SHARE, Behind, LinkTimingSummary, SlowestTick, TimingSummary,
+    Timings,
+};

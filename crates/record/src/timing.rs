@@ -28,12 +28,110 @@ pub struct TimingSummary {
     /// Of all updates due, the share missed (launched runs).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub missed_share: Option<f64>,
+    /// Wall runs: how far the run fell behind its clock and what to change ([`Behind`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub behind: Option<Behind>,
     /// Per agent (launched runs).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub agents: Vec<AgentTimingSummary>,
     /// Per directed link that carried values (launched runs).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub links: Vec<LinkTimingSummary>,
+}
+
+/// How far a wall run fell behind its clock (docs/PROTOCOL.md §9.10), from the agents' timing
+/// reports: what the launcher shows while the run goes and the summary keeps.
+///
+/// A late update is still made with the values the reception rule names (§9.6), so falling
+/// behind costs the run its pace first; only a neighbour more than a period behind is heard
+/// stale. The way out is a smaller `time_scale`: the machine's delays (scheduling, other
+/// work) are wall seconds, which a smaller scale makes a smaller share of each period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Behind {
+    /// Of the updates due so far, the share late or missed.
+    pub late_share: f64,
+    /// The latest an update started after its due instant, in simulated seconds (wall
+    /// lateness × `time_scale`): how far behind its clock the run fell at worst.
+    pub lag_s: f64,
+    /// The run's `time_scale`.
+    pub time_scale: f64,
+    /// The `time_scale` at which the updates' p99 lateness (in wall seconds, as measured)
+    /// would be a tenth of the shortest period, so that 99 % of updates start on time; `None`
+    /// when no update started late at all.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_scale_at_most: Option<f64>,
+}
+
+/// Above this late share the launcher says that a run falls behind, and what to change.
+pub const BEHIND_LATE_SHARE: f64 = 0.01;
+
+impl Behind {
+    /// From the latest timing report of each agent life, for a run at `time_scale` whose
+    /// shortest period is `shortest_period_s` simulated seconds; `None` before any update was
+    /// due.
+    ///
+    /// ```
+    /// use wire::{AgentTiming, Quantiles, UpdateCounts};
+    /// let report = AgentTiming {
+    ///     updates: UpdateCounts { due: 100, done: 100, late: 8, missed: 2 },
+    ///     lateness_s: Quantiles { count: 100, p50_s: 0.001, p99_s: 0.004, max_s: 0.02 },
+    ///     ..AgentTiming::default()
+    /// };
+    /// let behind = record::Behind::of([&report], 10.0, 0.4).expect("updates were due");
+    /// assert_eq!(behind.late_share, 0.1);
+    /// assert!((behind.lag_s - 0.2).abs() < 1e-12); // 20 ms of wall at 10× is 0.2 s
+    /// // p99 of 4 ms wall within a tenth of 0.4 s simulated: time_scale 10 at most.
+    /// assert!((behind.time_scale_at_most.unwrap() - 10.0).abs() < 1e-9);
+    /// ```
+    pub fn of<'a>(
+        reports: impl IntoIterator<Item = &'a AgentTiming>,
+        time_scale: f64,
+        shortest_period_s: f64,
+    ) -> Option<Self> {
+        let (mut due, mut late, mut p99_s, mut max_s) = (0u64, 0u64, 0.0f64, 0.0f64);
+        for r in reports {
+            due += r.updates.due;
+            late += r.updates.late + r.updates.missed;
+            p99_s = p99_s.max(r.lateness_s.p99_s);
+            max_s = max_s.max(r.lateness_s.max_s);
+        }
+        (due > 0).then(|| Self {
+            late_share: late as f64 / due as f64,
+            lag_s: max_s * time_scale,
+            time_scale,
+            time_scale_at_most: (p99_s > 0.0)
+                .then(|| rules::LATE_AFTER_PERIOD_SHARE * shortest_period_s / p99_s),
+        })
+    }
+
+    /// Whether the run falls behind enough to say so ([`BEHIND_LATE_SHARE`]).
+    pub fn is_behind(&self) -> bool {
+        self.late_share > BEHIND_LATE_SHARE
+    }
+
+    /// The run's state and what to change, in words.
+    ///
+    /// ```
+    /// let b = record::Behind { late_share: 0.12, lag_s: 0.45, time_scale: 22.0, time_scale_at_most: Some(7.96) };
+    /// assert_eq!(b.advice(), "12.0 % of updates late, up to 0.45 s behind the clock: set [run] time_scale to at most 7.9 (now 22)");
+    /// ```
+    pub fn advice(&self) -> String {
+        let time_scale = self.time_scale;
+        let state = format!(
+            "{:.1} % of updates late, up to {:.2} s behind the clock",
+            self.late_share * 100.0,
+            self.lag_s
+        );
+        match self.time_scale_at_most {
+            Some(most) if most < time_scale => {
+                // Rounded down to two significant digits: advice that keeps inside the bound.
+                let digits = 10f64.powi(most.log10().floor() as i32 - 1);
+                let most = (most / digits).floor() * digits;
+                format!("{state}: set [run] time_scale to at most {most} (now {time_scale})")
+            }
+            _ => state,
+        }
+    }
 }
 
 /// The slowest tick of a launched run.
@@ -113,6 +211,7 @@ fn pace(clock: &'static str, scenario: &Scenario, wall_seconds: f64) -> TimingSu
         slowest_tick: None,
         late_or_missed_share: None,
         missed_share: None,
+        behind: None,
         agents: Vec::new(),
         links: Vec::new(),
     }
@@ -215,6 +314,15 @@ impl TimingSummary {
                     injected_delay_wall_s: wall_scale.map(|s| injected.map(|d| d / s)),
                 });
             }
+        }
+        if let Some(time_scale) = wall_scale {
+            let shortest = scenario
+                .timing
+                .periods_secs()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            summary.behind = Behind::of(lives.iter().flatten(), time_scale, shortest);
         }
         if totals.due > 0 {
             let due = totals.due as f64;

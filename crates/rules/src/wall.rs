@@ -78,21 +78,6 @@ impl WallClock {
         ((k as f64 + 0.5) * self.tick_ns).round() as u64
     }
 
-    /// Until when, in nanoseconds after the origin, the update of tick `k` of an agent with a
-    /// period of `period_ticks` waits for the publications the reception rule names before it
-    /// takes the latest arrived instead: until its next update is due. A neighbour that runs
-    /// behind (a loaded machine) then delays this update instead of feeding it an older value,
-    /// so that the run falls behind the clock together and keeps the reference's values; only
-    /// a neighbour more than a period behind (or gone) is heard stale.
-    ///
-    /// ```
-    /// let clock = rules::WallClock::new(0.01);
-    /// assert_eq!(clock.wait_for_values_until_ns(10, 5), clock.update_due_ns(15));
-    /// ```
-    pub fn wait_for_values_until_ns(&self, k: u64, period_ticks: u64) -> u64 {
-        self.update_due_ns(k + period_ticks.max(1))
-    }
-
     /// The latest tick due at `elapsed_ns` after the origin: where a restarted agent's clock
     /// stands.
     pub fn tick_at(&self, elapsed_ns: u64) -> u64 {
