@@ -49,24 +49,39 @@ pub fn print(summary: &Summary) -> Result<(), Failure> {
             ms(s.busy_s)
         )?;
     }
-    if !t.agents.is_empty() {
-        say!(
-            "    agent   due  done  late  missed  period p50/p99/max (nominal {} ms)",
-            t.agents
-                .first()
-                .map_or(String::new(), |a| ms(a.nominal_period_s))
-        )?;
+    // Like with like (docs/PROTOCOL.md §9.10): a stepped run's ticks wait for each other, so
+    // its wall periods say nothing against the simulated ones; it shows the work per tick.
+    let stepped = t.clock == "stepped";
+    if let Some(first) = t.agents.first() {
+        if stepped {
+            say!("    agent   due  done  work per tick (wall, mean)")?;
+        } else {
+            say!(
+                "    agent   due  done  late  missed  period p50/p99/max (nominal {} ms wall)",
+                ms(first.nominal_period_s)
+            )?;
+        }
     }
     for a in t.agents.iter().take(AGENT_LINES) {
-        say!(
-            "    {:>5} {:>5} {:>5} {:>5} {:>7}  {}",
-            a.agent.get(),
-            a.updates.due,
-            a.updates.done,
-            a.updates.late,
-            a.updates.missed,
-            spread(&a.period_s)
-        )?;
+        if stepped {
+            say!(
+                "    {:>5} {:>5} {:>5}  {} ms",
+                a.agent.get(),
+                a.updates.due,
+                a.updates.done,
+                ms(a.busy_per_tick_s())
+            )?;
+        } else {
+            say!(
+                "    {:>5} {:>5} {:>5} {:>5} {:>7}  {}",
+                a.agent.get(),
+                a.updates.due,
+                a.updates.done,
+                a.updates.late,
+                a.updates.missed,
+                spread(&a.period_s)
+            )?;
+        }
     }
     if t.agents.len() > AGENT_LINES {
         say!(
@@ -77,6 +92,7 @@ pub fn print(summary: &Summary) -> Result<(), Failure> {
     if let Some(worst) = t
         .links
         .iter()
+        .filter(|_| !stepped)
         .max_by(|a, b| a.age_s.max_s.total_cmp(&b.age_s.max_s))
     {
         let median = t.links.iter().map(|l| l.age_s.p50_s).fold(0.0, f64::max);
@@ -84,7 +100,7 @@ pub fn print(summary: &Summary) -> Result<(), Failure> {
             .injected_delay_wall_s
             .unwrap_or(worst.injected_delay_s);
         say!(
-            "    message age at use: largest p50 {} ms; oldest {} ms on link {}→{} (p99 {} ms), injected delay there {}–{} ms",
+            "    message age at use (wall): largest p50 {} ms; oldest {} ms on link {}→{} (p99 {} ms), injected delay there {}–{} ms wall",
             ms(median),
             ms(worst.age_s.max_s),
             worst.from,

@@ -33,6 +33,14 @@ fn consensus_six_launch_equals_simulate_and_is_reproducible() {
         "{}",
         launched.stdout
     );
+    // Stepped: the table shows the work per tick, not wall periods beside simulated ones.
+    assert!(
+        launched.stdout.contains("work per tick (wall, mean)")
+            && !launched.stdout.contains("period p50/p99/max")
+            && !launched.stdout.contains("message age at use"),
+        "{}",
+        launched.stdout
+    );
 
     launch(&scenario, &second, 0);
     let two = summary(&second);

@@ -55,8 +55,8 @@ fn assert_timing_filled(s: &Value, agents: usize) {
     for a in per_agent {
         let due = a["updates"]["due"].as_u64().expect("due");
         let done = a["updates"]["done"].as_u64().expect("done");
-        let missed = a["updates"]["missed"].as_u64().expect("missed");
-        assert!(due > 0 && done + missed == due, "{a}");
+        // Late or missed, every update is made (docs/PROTOCOL.md §9.6).
+        assert!(due > 0 && done == due, "{a}");
         assert!(a["period_s"]["count"].as_u64().expect("periods") > 0, "{a}");
     }
     assert!(!t["links"].as_array().expect("links").is_empty());
@@ -80,6 +80,49 @@ fn a_wall_formation_completes_every_pattern_beside_the_reference_and_reports_its
     assert_eq!(reference["agents"].as_array().map(Vec::len), Some(9));
     assert!(reference["compared_rows"].as_u64().expect("rows") > 0);
     assert_no_process_left(&out);
+}
+
+#[test]
+fn a_wall_formation_with_fifteen_percent_of_updates_held_back_completes_both_patterns() {
+    // `[timing] lateness` holds 15 % of the updates back by up to a period: every update is
+    // still made (skipping them stalled the formation, docs/RELIABILITY.md), and the launcher
+    // says how far behind the run is and what to change.
+    let text = quick_wall_formation(20.0, "").replace(
+        "[timing]",
+        "[timing]\nlateness = { share = 0.15, min = 0.1, max = 0.5 }",
+    );
+    let dir = fresh_dir("wall-lateness");
+    let file = write_scenario(&dir, "wall-lateness.toml", &text);
+    let out = dir.join("launch");
+    let finished = launch(&file, &out, 0);
+    let s = summary(&out);
+    assert_eq!(s["formation"]["patterns_completed"], 2);
+    assert_every_pattern_once_in_order(&out);
+    assert_timing_filled(&s, 9);
+    let behind = &s["timing"]["behind"];
+    let late = behind["late_share"]
+        .as_f64()
+        .expect("timing.behind.late_share");
+    // Every held update is at least 0.1 s late, more than a tenth of any period.
+    assert!(late >= 0.1, "{behind}");
+    assert!(behind["lag_s"].as_f64().expect("lag") >= 0.1, "{behind}");
+    assert!(behind["time_scale_at_most"].as_f64().is_some(), "{behind}");
+    // Wall: periods and message ages beside their nominal values, all in wall seconds.
+    // Agent 1's 0.5 s period at 20 times real time is 25 ms of wall.
+    assert!(
+        finished
+            .stdout
+            .contains("period p50/p99/max (nominal 25.00 ms wall)")
+            && finished.stdout.contains("message age at use (wall)"),
+        "{}",
+        finished.stdout
+    );
+    assert!(
+        finished.stderr.contains("; behind: ") && finished.stdout.contains("    behind: "),
+        "the progress lines and the summary say so\nstdout:\n{}\nstderr:\n{}",
+        finished.stdout,
+        finished.stderr
+    );
 }
 
 #[test]

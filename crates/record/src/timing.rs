@@ -167,6 +167,18 @@ pub struct AgentTimingSummary {
     pub lateness_s: Quantiles,
 }
 
+impl AgentTimingSummary {
+    /// Wall seconds of work per tick, on average: what a stepped run's pace is made of (its
+    /// ticks wait for each other, so its periods are not the scenario's).
+    pub fn busy_per_tick_s(&self) -> f64 {
+        if self.ticks == 0 {
+            0.0
+        } else {
+            self.busy_s / self.ticks as f64
+        }
+    }
+}
+
 /// The age of one directed link's values at use, beside the delay the scenario injects.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LinkTimingSummary {

@@ -1,6 +1,9 @@
-//! `plots/timing.png`: the `timing` block drawn — per agent, the achieved period (p50, p99,
-//! max) against the nominal one; per directed link, the age of its values at use (p50, p99,
-//! max) against the delay the scenario injects (wall seconds).
+//! `plots/timing.png`: the `timing` block drawn, like against like (docs/PROTOCOL.md §9.10).
+//! A wall run: per agent, the achieved period (p50, p99, max) against the nominal one; per
+//! directed link, the age of its values at use (p50, p99, max) against the delay the scenario
+//! injects, all in wall seconds (simulated / time_scale). A stepped run, whose ticks wait for
+//! each other and so have no nominal wall period: per agent, the work per tick (wall seconds),
+//! with the run's ticks per second in the title.
 
 use std::path::Path;
 
@@ -28,6 +31,9 @@ struct Row {
 
 /// Draws `timing.png` when the run has agent timing (launched runs).
 pub fn timing(path: &Path, summary: &TimingSummary, title: &str) -> PlotResult {
+    if summary.clock == "stepped" {
+        return stepped(path, summary, title);
+    }
     let periods: Vec<Row> = summary
         .agents
         .iter()
@@ -66,6 +72,57 @@ pub fn timing(path: &Path, summary: &TimingSummary, title: &str) -> PlotResult {
         "message age at use [wall s]",
         "injected delay",
     )?;
+    root.present().map_err(err)
+}
+
+/// A stepped run: the work per tick of each agent, bars (module doc).
+fn stepped(path: &Path, summary: &TimingSummary, title: &str) -> PlotResult {
+    let work: Vec<(String, f64)> = summary
+        .agents
+        .iter()
+        .map(|a| (format!("{}", a.agent), a.busy_per_tick_s()))
+        .collect();
+    let root = BitMapBackend::new(path, (1100, 420)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let title = format!(
+        "{title} — stepped: {:.0} ticks per second",
+        summary.ticks_per_second
+    );
+    let root = root.titled(&title, (FAMILY, 22)).map_err(err)?;
+    let n = work.len().max(1);
+    let top = work.iter().map(|(_, w)| *w).fold(0.0, f64::max).max(1e-9) * 1.1;
+    let mut chart = ChartBuilder::on(&root)
+        .margin(14)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(-0.5..n as f64 - 0.5, 0.0..top)
+        .map_err(err)?;
+    let step = n.div_ceil(40);
+    chart
+        .configure_mesh()
+        .x_desc("agent")
+        .y_desc("work per tick, mean [wall s]")
+        .x_labels(n.min(40))
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            if i < 0.0 || (i as usize) >= work.len() || !(i as usize).is_multiple_of(step) {
+                String::new()
+            } else {
+                work[i as usize].0.clone()
+            }
+        })
+        .y_label_formatter(&|v| format!("{v:.1e}"))
+        .label_style((FAMILY, 13))
+        .draw()
+        .map_err(err)?;
+    chart
+        .draw_series(work.iter().enumerate().map(|(i, (_, w))| {
+            Rectangle::new(
+                [(i as f64 - 0.4, 0.0), (i as f64 + 0.4, *w)],
+                BLUE.mix(0.6).filled(),
+            )
+        }))
+        .map_err(err)?;
     root.present().map_err(err)
 }
 

@@ -46,11 +46,11 @@ pub struct Timing {
 /// is, with probability `share`, held back after it is due by a delay drawn uniformly from
 /// [min, max] simulated seconds (min/time_scale to max/time_scale wall seconds), the agent
 /// processing messages meanwhile; whether and how long are draws of the run's seed, the agent
-/// and the tick (`rules::Lateness`). The held update starts that late (late, or missed if the
-/// next one is due by then) and the agent's later ticks run behind until it has caught up:
-/// what its neighbours hear of it is older meanwhile. Stepped runs and `flotilla simulate`
-/// ignore it, so a stepped launch still equals the reference and a wall run is compared with
-/// the reference run on time.
+/// and the tick (`rules::InjectedLateness`). The held update starts that late (late, or missed
+/// if the next one is due by then; made all the same) and the agent's later ticks run behind
+/// until it has caught up: what its neighbours hear of it is older meanwhile. Stepped runs and
+/// `flotilla simulate` ignore it, so a stepped launch still equals the reference and a wall
+/// run is compared with the reference run on time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Lateness {
