@@ -17,8 +17,7 @@ use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
 
 use laws::Scenario;
-use record::Behind;
-use scenario::Mode;
+use record::{Behind, WallPace};
 
 use crate::recorder::{RecordState, lock};
 
@@ -42,30 +41,6 @@ const BAR_INTERVAL: Duration = Duration::from_millis(200);
 const RATE_WINDOW: Duration = Duration::from_secs(1);
 /// How often a line is printed.
 const LINE_INTERVAL: Duration = Duration::from_secs(2);
-
-/// A wall run's pace, to say how far behind it is.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WallPace {
-    /// `[run] time_scale`.
-    pub time_scale: f64,
-    /// The shortest update period, simulated seconds.
-    pub shortest_period_s: f64,
-}
-
-impl WallPace {
-    /// The pace of `scenario` if it runs on the wall clock.
-    pub fn of(scenario: &Scenario) -> Option<Self> {
-        (scenario.run.mode == Mode::Wall).then(|| Self {
-            time_scale: scenario.run.time_scale(),
-            shortest_period_s: scenario
-                .timing
-                .periods_secs()
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min),
-        })
-    }
-}
 
 /// What the display shows at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,7 +82,7 @@ impl Snapshot {
                 .iter()
                 .flat_map(|a| a.lives.iter())
                 .filter_map(|l| l.timing.as_ref());
-            Behind::of(reports, p.time_scale, p.shortest_period_s)
+            Behind::of(reports, p)
         });
         Self {
             ticks_done,

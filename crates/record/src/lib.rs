@@ -30,5 +30,5 @@ pub use summary::{
 };
 pub use timing::{
     AgentTimingSummary, BEHIND_LATE_SHARE, Behind, LinkTimingSummary, SlowestTick, TimingSummary,
-    Timings,
+    Timings, WallPace,
 };

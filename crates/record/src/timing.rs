@@ -62,13 +62,36 @@ pub struct Behind {
     pub time_scale_at_most: Option<f64>,
 }
 
+/// A wall run's pace, to say how far behind it is ([`Behind`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallPace {
+    /// `[run] time_scale`.
+    pub time_scale: f64,
+    /// The shortest update period, simulated seconds.
+    pub shortest_period_s: f64,
+}
+
+impl WallPace {
+    /// The pace of `scenario` if it runs on the wall clock.
+    pub fn of(scenario: &Scenario) -> Option<Self> {
+        (scenario.run.mode == Mode::Wall).then(|| Self {
+            time_scale: scenario.run.time_scale(),
+            shortest_period_s: scenario
+                .timing
+                .periods_secs()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min),
+        })
+    }
+}
+
 /// Above this late share the launcher says that a run falls behind, and what to change.
 pub const BEHIND_LATE_SHARE: f64 = 0.01;
 
 impl Behind {
-    /// From the latest timing report of each agent life, for a run at `time_scale` whose
-    /// shortest period is `shortest_period_s` simulated seconds; `None` before any update was
-    /// due.
+    /// From the latest timing report of each agent life of a run at `pace`; `None` before
+    /// any update was due.
     ///
     /// ```
     /// use wire::{AgentTiming, Quantiles, UpdateCounts};
@@ -77,7 +100,8 @@ impl Behind {
     ///     lateness_s: Quantiles { count: 100, p50_s: 0.001, p99_s: 0.004, max_s: 0.02 },
     ///     ..AgentTiming::default()
     /// };
-    /// let behind = record::Behind::of([&report], 10.0, 0.4).expect("updates were due");
+    /// let pace = record::WallPace { time_scale: 10.0, shortest_period_s: 0.4 };
+    /// let behind = record::Behind::of([&report], pace).expect("updates were due");
     /// assert_eq!(behind.late_share, 0.1);
     /// assert!((behind.lag_s - 0.2).abs() < 1e-12); // 20 ms of wall at 10× is 0.2 s
     /// // p99 of 4 ms wall within a tenth of 0.4 s simulated: time_scale 10 at most.
@@ -85,9 +109,12 @@ impl Behind {
     /// ```
     pub fn of<'a>(
         reports: impl IntoIterator<Item = &'a AgentTiming>,
-        time_scale: f64,
-        shortest_period_s: f64,
+        pace: WallPace,
     ) -> Option<Self> {
+        let WallPace {
+            time_scale,
+            shortest_period_s,
+        } = pace;
         let (mut due, mut late, mut p99_s, mut max_s) = (0u64, 0u64, 0.0f64, 0.0f64);
         for r in reports {
             due += r.updates.due;
@@ -327,14 +354,8 @@ impl TimingSummary {
                 });
             }
         }
-        if let Some(time_scale) = wall_scale {
-            let shortest = scenario
-                .timing
-                .periods_secs()
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
-            summary.behind = Behind::of(lives.iter().flatten(), time_scale, shortest);
+        if let Some(pace) = WallPace::of(scenario) {
+            summary.behind = Behind::of(lives.iter().flatten(), pace);
         }
         if totals.due > 0 {
             let due = totals.due as f64;
