@@ -141,6 +141,10 @@ impl Behind {
     /// ```
     /// let b = record::Behind { late_share: 0.12, lag_s: 0.45, time_scale: 22.0, time_scale_at_most: Some(7.96) };
     /// assert_eq!(b.advice(), "12.0 % of updates late, up to 0.45 s behind the clock: set [run] time_scale to at most 7.9 (now 22)");
+    /// let b = record::Behind { time_scale_at_most: Some(1.7000000000000002), ..b };
+    /// assert!(b.advice().ends_with("at most 1.7 (now 22)"));
+    /// let b = record::Behind { time_scale_at_most: Some(0.0567), ..b };
+    /// assert!(b.advice().ends_with("at most 0.056 (now 22)"));
     /// ```
     pub fn advice(&self) -> String {
         let time_scale = self.time_scale;
@@ -152,9 +156,12 @@ impl Behind {
         match self.time_scale_at_most {
             Some(most) if most < time_scale => {
                 // Rounded down to two significant digits: advice that keeps inside the bound.
-                let digits = 10f64.powi(most.log10().floor() as i32 - 1);
-                let most = (most / digits).floor() * digits;
-                format!("{state}: set [run] time_scale to at most {most} (now {time_scale})")
+                let exponent = most.log10().floor() as i32 - 1;
+                let most = (most / 10f64.powi(exponent)).floor() * 10f64.powi(exponent);
+                let decimals = usize::try_from(-exponent).unwrap_or(0);
+                format!(
+                    "{state}: set [run] time_scale to at most {most:.decimals$} (now {time_scale})"
+                )
             }
             _ => state,
         }
