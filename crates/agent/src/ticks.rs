@@ -18,8 +18,8 @@ use tokio::time::Instant;
 
 use control::law::{Law, Step};
 use rules::{
-    Gathered, GraphCache, Graphs, Receiver, Schedule, UpdateVerdict, Waiting, WallClock,
-    longest_delay_ticks,
+    Gathered, GraphCache, Graphs, InjectedLateness, Receiver, Schedule, UpdateVerdict, Waiting,
+    WallClock, longest_delay_ticks,
 };
 use wire::{AgentEvent, AgentId, Command, Decision, Measures, Phase, RunOrigin};
 
@@ -155,10 +155,8 @@ pub(crate) struct TickLoop {
     timing: TimingRecorder,
     /// Nanoseconds waited for messages in the current tick.
     waited_ns: u64,
-    /// The tick of this life's latest update done (wall mode skips missed ones).
-    last_update: Option<u64>,
-    /// Whether this life's latest update due was missed.
-    last_missed: bool,
+    /// Wall mode: the updates `[timing] lateness` holds back.
+    lateness: Option<InjectedLateness>,
 }
 
 impl TickLoop {
@@ -177,6 +175,10 @@ impl TickLoop {
         let decision = cfg.resume.as_ref().and_then(|r| r.decision);
         let schedule = Schedule::of(scenario);
         let longest_delay = longest_delay_ticks(&scenario.links, scenario.run.dt());
+        let lateness = match pace {
+            Pace::Wall(_) => InjectedLateness::of(scenario),
+            Pace::Stepped => None,
+        };
         Self {
             window: longest_delay + schedule.longest_period_ticks(),
             schedule,
@@ -198,8 +200,7 @@ impl TickLoop {
             supervisor: SupervisorToken::Up,
             timing: TimingRecorder::new(),
             waited_ns: 0,
-            last_update: None,
-            last_missed: false,
+            lateness,
         }
     }
 
@@ -525,27 +526,23 @@ impl TickLoop {
         }
     }
 
-    /// The update of tick `k`: wall mode skips it if it is missed.
+    /// The update of tick `k` (wall mode: late or missed, it is made all the same).
     async fn update(&mut self, k: u64, pattern: usize) -> Result<(), AgentError> {
         let me = self.me();
         let (verdict, late_by) = match self.pace {
             Pace::Stepped => (UpdateVerdict::OnTime, None),
             Pace::Wall(clock) => {
-                self.await_instant(k, clock.update_due_ns(k)).await?;
+                let hold_ns = self.lateness.map_or(0, |l| l.hold_wall_ns(me, k));
+                self.await_instant(k, clock.update_due_ns(k) + hold_ns)
+                    .await?;
                 let now = self.io.clock.elapsed_ns();
                 let period = self.schedule.period_ticks(me);
                 (
-                    clock.verdict(k, period, now, self.last_missed),
+                    clock.verdict(k, period, now),
                     Some(now.saturating_sub(clock.update_due_ns(k))),
                 )
             }
         };
-        self.last_missed = verdict == UpdateVerdict::Missed;
-        if verdict == UpdateVerdict::Missed {
-            self.timing
-                .update(verdict, self.io.clock.elapsed_ns(), late_by);
-            return Ok(());
-        }
         self.hear(k, "for the update").await?;
         let now_ns = self.io.clock.elapsed_ns();
         self.timing.update(verdict, now_ns, late_by);
@@ -557,18 +554,10 @@ impl TickLoop {
         }
         self.io.counters.received += self.gathered.received();
         self.io.counters.dropped += self.gathered.dropped;
-        // After skipped updates the step covers every period since the last one done.
-        let periods = self
-            .last_update
-            .map_or(1, |last| {
-                k.saturating_sub(last) / self.schedule.period_ticks(me).max(1)
-            })
-            .max(1);
-        self.last_update = Some(k);
         let step = Step {
             tick: k,
             time: self.schedule.time(k),
-            h: self.schedule.step_secs(me) * periods as f64,
+            h: self.schedule.step_secs(me),
             pattern,
         };
         let heard = self.gathered.heard();

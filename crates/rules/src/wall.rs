@@ -6,15 +6,20 @@
 //! tick k); a message slower than that is heard a tick late. An agent that falls behind runs
 //! the ticks it owes back to back, its plant integrating every one. Its update of tick k is
 //!
-//! - **missed** (skipped: the law holds its value) if, when the agent reaches it, its next
-//!   update (tick k + m_i) is already due — unless its previous update was missed: an agent
-//!   that stays behind still updates at least every other period, late;
+//! - **missed** if, when the agent reaches it, its next update (tick k + m_i) is already due;
+//!   it is made all the same, with the values the reception rule names, so that the law
+//!   integrates every period as the reference does (skipping it froze ξ_i for a period, and
+//!   the jump in the desired state set off the formation feedback: docs/RELIABILITY.md);
 //! - **late** if it starts more than a tenth of its period after it was due;
 //! - on time otherwise.
+//!
+//! A run may hold updates back on purpose (`[timing] lateness`, [`InjectedLateness`]): the
+//! update of tick k is then due that much later, reproducibly by the run's seed.
 //!
 //! Pure: the caller reads the clock and passes the instant in.
 
 use scenario::Scenario;
+use wire::AgentId;
 
 /// How an update went on the wall clock (module doc).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -23,7 +28,7 @@ pub enum UpdateVerdict {
     OnTime,
     /// Started later than that, but before the next update was due.
     Late,
-    /// Not made: the next update was already due.
+    /// Started after the next update was already due (made all the same, late).
     Missed,
 }
 
@@ -88,28 +93,19 @@ impl WallClock {
     }
 
     /// The verdict on the update of tick `k` of an agent with a period of `period_ticks`,
-    /// reached at `now_ns` after the origin, when its previous update was missed or not
-    /// (module doc).
+    /// reached at `now_ns` after the origin (module doc).
     ///
     /// ```
     /// use rules::{UpdateVerdict, WallClock};
     /// let clock = WallClock::new(0.01); // 10 ms ticks; a period of 5 ticks is 50 ms
     /// let due = clock.update_due_ns(10); // 105 ms
-    /// assert_eq!(clock.verdict(10, 5, due + 4_000_000, false), UpdateVerdict::OnTime);
-    /// assert_eq!(clock.verdict(10, 5, due + 6_000_000, false), UpdateVerdict::Late);
-    /// assert_eq!(clock.verdict(10, 5, due + 50_000_000, false), UpdateVerdict::Missed);
-    /// // Never two missed in a row:
-    /// assert_eq!(clock.verdict(10, 5, due + 50_000_000, true), UpdateVerdict::Late);
+    /// assert_eq!(clock.verdict(10, 5, due + 4_000_000), UpdateVerdict::OnTime);
+    /// assert_eq!(clock.verdict(10, 5, due + 6_000_000), UpdateVerdict::Late);
+    /// assert_eq!(clock.verdict(10, 5, due + 50_000_000), UpdateVerdict::Missed);
     /// ```
-    pub fn verdict(
-        &self,
-        k: u64,
-        period_ticks: u64,
-        now_ns: u64,
-        previous_missed: bool,
-    ) -> UpdateVerdict {
+    pub fn verdict(&self, k: u64, period_ticks: u64, now_ns: u64) -> UpdateVerdict {
         let period_ticks = period_ticks.max(1);
-        if !previous_missed && now_ns >= self.update_due_ns(k + period_ticks) {
+        if now_ns >= self.update_due_ns(k + period_ticks) {
             return UpdateVerdict::Missed;
         }
         let late_after = LATE_AFTER_PERIOD_SHARE * period_ticks as f64 * self.tick_ns;
@@ -121,10 +117,114 @@ impl WallClock {
     }
 }
 
+/// The lateness a wall run injects (`[timing] lateness`): which updates are held back and by
+/// how much, each a pure function of the run's seed, the agent and the tick, so that a rerun
+/// holds back the same updates by the same delays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InjectedLateness {
+    seed: u64,
+    share: f64,
+    min_secs: f64,
+    max_secs: f64,
+    time_scale: f64,
+}
+
+impl InjectedLateness {
+    /// The injected lateness of `scenario`, if it has any (stepped runs and the reference run
+    /// on time whatever it says).
+    ///
+    /// ```
+    /// # let text = "name = \"w\"\n[run]\nmode = \"wall\"\ndt = 0.1\nduration = 2.0\n[timing]\nlateness = { share = 0.25, min = 0.1, max = 0.3 }\n[consensus]\ninitial = [0.0, 1.0]\n";
+    /// let scenario = laws::Scenario::from_toml_str(text, "w.toml").unwrap();
+    /// let lateness = rules::InjectedLateness::of(&scenario).expect("given");
+    /// let first = wire::AgentId::from_index(0);
+    /// let held: Vec<f64> = (0..400).map(|k| lateness.hold_secs(first, k)).filter(|&h| h > 0.0).collect();
+    /// assert!((70..130).contains(&held.len()));
+    /// assert!(held.iter().all(|h| (0.1..=0.3).contains(h)));
+    /// ```
+    pub fn of<L>(scenario: &Scenario<L>) -> Option<Self> {
+        let lateness = scenario.timing.lateness()?;
+        let [min_secs, max_secs] = lateness.hold_secs();
+        (lateness.share() > 0.0 && max_secs > 0.0).then_some(Self {
+            seed: scenario.run.seed,
+            share: lateness.share(),
+            min_secs,
+            max_secs,
+            time_scale: scenario.run.time_scale(),
+        })
+    }
+
+    /// How long, in simulated seconds, `agent`'s update of tick `k` is held back after it is
+    /// due: 0 for an update on time, else a delay drawn uniformly from [min, max].
+    pub fn hold_secs(&self, agent: AgentId, k: u64) -> f64 {
+        let [held, amount] = control::links::lateness_draws(self.seed, agent.index(), k);
+        if held < self.share {
+            self.min_secs + (self.max_secs - self.min_secs) * amount
+        } else {
+            0.0
+        }
+    }
+
+    /// [`InjectedLateness::hold_secs`] on the wall clock, nanoseconds (simulated seconds over
+    /// `time_scale`).
+    pub fn hold_wall_ns(&self, agent: AgentId, k: u64) -> u64 {
+        (self.hold_secs(agent, k) / self.time_scale * 1e9).round() as u64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    fn lateness(seed: u64, share: f64, min: f64, max: f64) -> InjectedLateness {
+        InjectedLateness {
+            seed,
+            share,
+            min_secs: min,
+            max_secs: max,
+            time_scale: 1.0,
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn the_share_of_updates_held_back_is_the_share_asked_for_on_average(
+            seed: u64, share in 0.0f64..=1.0, agent in 0usize..100,
+        ) {
+            let l = lateness(seed, share, 0.05, 0.2);
+            let n = 4_000u64;
+            let id = AgentId::from_index(agent);
+            let held = (0..n).filter(|&k| l.hold_secs(id, k) > 0.0).count() as f64;
+            // Four standard deviations of a binomial count, and one draw either way.
+            let spread = 4.0 * (n as f64 * share * (1.0 - share)).sqrt() + 1.0;
+            prop_assert!((held - n as f64 * share).abs() <= spread, "{held} of {n} held for share {share}");
+        }
+
+        #[test]
+        fn a_hold_lies_in_its_range_and_is_the_same_on_every_ask(
+            seed: u64, agent in 0usize..1000, k: u64, min in 0.0f64..1.0, extra in 0.0f64..1.0,
+        ) {
+            let l = lateness(seed, 0.5, min, min + extra);
+            let id = AgentId::from_index(agent);
+            let hold = l.hold_secs(id, k);
+            prop_assert!(hold == 0.0 || (min..=min + extra).contains(&hold));
+            prop_assert_eq!(hold, l.hold_secs(id, k));
+        }
+    }
+
+    #[test]
+    fn agents_and_seeds_draw_apart() {
+        let held = |seed: u64, agent: usize| -> Vec<u64> {
+            let l = lateness(seed, 0.2, 0.1, 0.2);
+            (0..200u64)
+                .filter(|&k| l.hold_secs(AgentId::from_index(agent), k) > 0.0)
+                .collect()
+        };
+        assert_ne!(held(7, 0), held(7, 1));
+        assert_ne!(held(7, 0), held(8, 0));
+        assert_eq!(held(7, 0), held(7, 0));
+    }
 
     proptest! {
         #[test]
@@ -136,16 +236,15 @@ mod tests {
         }
 
         #[test]
-        fn an_update_is_missed_exactly_when_the_next_is_due_and_the_last_was_made(
+        fn an_update_is_missed_exactly_when_the_next_is_due(
             tick_us in 1u64..100_000, k in 0u64..1_000_000, period in 1u64..50, after_ns in 0u64..1 << 40,
-            previous_missed: bool,
         ) {
             let clock = WallClock::new(tick_us as f64 * 1e-6);
             let now = clock.update_due_ns(k) + after_ns;
-            let verdict = clock.verdict(k, period, now, previous_missed);
+            let verdict = clock.verdict(k, period, now);
             prop_assert_eq!(
                 verdict == UpdateVerdict::Missed,
-                !previous_missed && now >= clock.update_due_ns(k + period)
+                now >= clock.update_due_ns(k + period)
             );
             if verdict == UpdateVerdict::OnTime {
                 prop_assert!(after_ns as f64 <= 0.1 * period as f64 * tick_us as f64 * 1e3 + 1.0);
