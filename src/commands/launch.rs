@@ -72,6 +72,10 @@ pub struct LaunchArgs {
     /// docs/foxglove-layout.json.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = launch::live::DEFAULT_LIVE_ADDR)]
     pub live: Option<std::net::SocketAddr>,
+    /// Every agent in a network namespace of its own, joined to the router by a veth pair, so
+    /// that `partition` faults cut its link (root and iproute2's `ip`; docs/PROTOCOL.md §9.13).
+    #[arg(long, conflicts_with_all = ["router", "listen", "external"])]
+    pub netns: bool,
 }
 
 fn parse_run_id(text: &str) -> Result<wire::keys::RunId, String> {
@@ -147,6 +151,7 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
     options.lease = args.lease.map(Seconds::get);
     options.run_id = args.run_id.clone();
     options.live = args.live;
+    options.netns = args.netns;
     options.on_live = Some(launch::live::LiveHook(Arc::new(|addr| {
         let _ = say!(
             "live view: ws://{addr} (in Foxglove: Open connection → Foxglove WebSocket; layout docs/foxglove-layout.json)"

@@ -302,6 +302,17 @@ impl Children {
     /// PID. Its environment has [`CHILD_ENVIRONMENT`] where the launcher's own does not set
     /// those keys: Zenoh on one worker thread, no backtraces in library errors.
     pub fn spawn(&mut self, role: Role, args: &[String]) -> Result<u32, LaunchError> {
+        self.spawn_wrapped(role, &[], args)
+    }
+
+    /// [`Children::spawn`] through `wrapper`, a command that runs the program it is given
+    /// (`ip netns exec NS`, which enters a namespace and then executes it: the same PID).
+    pub fn spawn_wrapped(
+        &mut self,
+        role: Role,
+        wrapper: &[String],
+        args: &[String],
+    ) -> Result<u32, LaunchError> {
         let life = self.entries.iter().filter(|e| e.role == role).count() as u32 + 1;
         let name = Self::life_name(role, life);
         let log_name = format!("{name}.log");
@@ -312,7 +323,14 @@ impl Children {
             path: log.clone(),
             source,
         })?;
-        let mut command = Command::new(&self.program);
+        let mut command = match wrapper.split_first() {
+            Some((wrapper, wrapper_args)) => {
+                let mut command = Command::new(wrapper);
+                command.args(wrapper_args).arg(&self.program);
+                command
+            }
+            None => Command::new(&self.program),
+        };
         command
             .args(args)
             .stdin(Stdio::piped())
@@ -374,7 +392,8 @@ impl Children {
             });
         });
         tracing::info!(
-            "started {name} (pid {pid:?}): {} {}",
+            "started {name} (pid {pid:?}): {}{} {}",
+            wrapper.iter().map(|w| format!("{w} ")).collect::<String>(),
             self.program.display(),
             args.join(" ")
         );
@@ -461,6 +480,26 @@ impl Children {
             .filter(|e| e.role == role && e.running)
         {
             entry.request_kill();
+        }
+    }
+
+    /// Sends `signal` to `role`'s running life (SIGSTOP and SIGCONT for a freeze); `false` if
+    /// it does not run.
+    pub fn signal(&self, role: Role, signal: rustix::process::Signal) -> bool {
+        let pid = self
+            .entries
+            .iter()
+            .rev()
+            .find(|e| e.role == role && e.running)
+            .and_then(|e| e.pid)
+            .and_then(|pid| rustix::process::Pid::from_raw(i32::try_from(pid).ok()?));
+        match pid.map(|pid| rustix::process::kill_process(pid, signal)) {
+            Some(Ok(())) => true,
+            Some(Err(e)) => {
+                tracing::warn!("cannot send {signal:?} to {}: {e}", role.name());
+                false
+            }
+            None => false,
         }
     }
 

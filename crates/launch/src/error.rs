@@ -212,6 +212,23 @@ pub enum LaunchError {
         /// The fault's time.
         at: f64,
     },
+    /// The scenario cuts an agent's link (`kind = "partition"`), which needs the agents in
+    /// network namespaces of their own.
+    #[error(
+        "the scenario has partition faults, which cut an agent's network link: run it with `flotilla launch --netns` (as root, with iproute2's `ip`), or remove the partitions (and partitions_per_minute of [chaos])"
+    )]
+    PartitionWithoutNetns,
+    /// `--netns` goes with options that put processes or routers elsewhere.
+    #[error("--netns: {0}")]
+    NetnsOptions(String),
+    /// The agents' network namespaces could not be made or changed.
+    #[error(
+        "--netns: {reason}; the agents' namespaces need root (CAP_NET_ADMIN, CAP_SYS_ADMIN) and iproute2's `ip`"
+    )]
+    Netns {
+        /// What failed.
+        reason: String,
+    },
     /// The external agents did not all show up in time.
     #[error(
         "external agents {missing} did not connect within {secs} s (no liveliness token); start each with the command printed above, on a host that reaches the router at {endpoints}"
@@ -284,6 +301,8 @@ impl LaunchError {
                 | LaunchError::RouterEndpoints { .. }
                 | LaunchError::ExternalIds { .. }
                 | LaunchError::ExternalFault { .. }
+                | LaunchError::PartitionWithoutNetns
+                | LaunchError::NetnsOptions(_)
                 | LaunchError::SecurityOptions(_)
                 | LaunchError::Certificates(transport::tls::TlsError::Missing { .. })
                 | LaunchError::Live(_)

@@ -14,7 +14,6 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use laws::Scenario;
-use scenario::FaultKind;
 use wire::AgentId;
 
 use crate::error::LaunchError;
@@ -102,9 +101,8 @@ pub(crate) fn check(scenario: &Scenario, external: &[AgentId]) -> Result<(), Lau
         });
     }
     for fault in &scenario.faults {
-        let agent = match fault.kind() {
-            FaultKind::Kill(a) | FaultKind::Restart(a) => a,
-            FaultKind::KillSupervisor | FaultKind::RestartSupervisor => continue,
+        let Some(agent) = fault.kind().agent() else {
+            continue;
         };
         if external.contains(&agent) {
             return Err(LaunchError::ExternalFault {

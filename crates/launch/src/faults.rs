@@ -23,7 +23,7 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use rules::{Resume, Schedule};
+use rules::{Resume, Schedule, TimedFault};
 use rundata::EventKind;
 use scenario::FaultKind;
 use tokio::time::Instant;
@@ -33,6 +33,17 @@ use crate::children::Role;
 use crate::detection::PendingDetection;
 use crate::error::LaunchError;
 use crate::orchestrate::Orchestrator;
+
+/// The end of a freeze or a partition under way.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StretchEnd {
+    /// When it is due.
+    pub due: Instant,
+    /// The thaw or the heal.
+    pub kind: FaultKind,
+    /// The tick its event carries (the schedule's).
+    pub tick: u64,
+}
 
 /// Whether the agents hold while a fault is applied.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,7 +57,8 @@ enum Hold {
 impl Orchestrator<'_> {
     /// Stepped mode: hold, apply, resume, for every fault tick.
     pub(crate) async fn run_stepped_faults(&mut self) -> Result<(), LaunchError> {
-        for (tick, kinds) in Schedule::of(self.scenario).fault_groups() {
+        let schedule = Schedule::of(self.scenario);
+        for (tick, _) in schedule.fault_groups() {
             self.wait_for(&format!("every live agent to hold at tick {tick}"), |s| {
                 let missing: Vec<String> = s
                     .roster
@@ -67,8 +79,8 @@ impl Orchestrator<'_> {
                 }
             })
             .await?;
-            for kind in kinds {
-                self.apply_fault(tick, kind, Hold::Stepped).await?;
+            for fault in schedule.faults_at(tick) {
+                self.apply_fault(&schedule, fault, Hold::Stepped).await?;
             }
             self.publish(Command::Resume { stamp: tick }, tick)?;
             tracing::info!("resumed the agents after the faults of tick {tick}");
@@ -94,18 +106,25 @@ impl Orchestrator<'_> {
             let due = started + Duration::from_secs_f64(at / time_scale);
             self.sleep_until(due, &format!("the fault at {at} s"))
                 .await?;
-            self.apply_fault(fault.tick, fault.kind, Hold::Wall).await?;
+            self.apply_fault(&schedule, fault, Hold::Wall).await?;
         }
         Ok(())
     }
 
     async fn apply_fault(
         &mut self,
-        tick: u64,
-        kind: FaultKind,
+        schedule: &Schedule,
+        fault: &TimedFault,
         hold: Hold,
     ) -> Result<(), LaunchError> {
+        let (tick, kind) = (fault.tick, fault.kind);
         match kind {
+            FaultKind::Freeze(_) | FaultKind::Partition(_) => {
+                self.begin_stretch(schedule, fault).await
+            }
+            FaultKind::Thaw(_) | FaultKind::Heal(_) => {
+                self.wait_for_stretch_end(kind, tick).await
+            }
             FaultKind::Kill(a) => self.kill_agent(tick, a, hold).await,
             FaultKind::Restart(a) => self.restart_agent(tick, a, hold).await,
             FaultKind::KillSupervisor => {
@@ -252,6 +271,120 @@ impl Orchestrator<'_> {
             }
         })
         .await
+    }
+
+    /// Freezes an agent (SIGSTOP) or cuts its link (`--netns`), and sets the time of its end:
+    /// the stretch's simulated length over the time scale, in wall seconds from now. In stepped
+    /// mode the end is the next fault of the same hold, which waits for it (docs/PROTOCOL.md
+    /// §9.13); in wall mode [`Orchestrator::end_due_stretches`] applies it on time whatever the
+    /// launcher is waiting for meanwhile.
+    async fn begin_stretch(
+        &mut self,
+        schedule: &Schedule,
+        fault: &TimedFault,
+    ) -> Result<(), LaunchError> {
+        let (tick, kind) = (fault.tick, fault.kind);
+        let Some(agent) = kind.agent() else {
+            return Ok(());
+        };
+        let end_kind = match kind {
+            FaultKind::Freeze(a) => FaultKind::Thaw(a),
+            _ => FaultKind::Heal(agent),
+        };
+        let Some(end) = schedule
+            .faults()
+            .iter()
+            .find(|f| f.kind == end_kind && f.at_secs >= fault.at_secs)
+        else {
+            return Ok(());
+        };
+        if !self.recorder.lock().roster.is_live(agent) {
+            tracing::warn!(
+                "the {} of agent {agent} at tick {tick} is skipped: the agent is not in the run",
+                kind.name()
+            );
+            return Ok(());
+        }
+        let wall = Duration::from_secs_f64(
+            ((end.at_secs - fault.at_secs) / self.scenario.run.time_scale()).max(0.0),
+        );
+        match kind {
+            FaultKind::Freeze(a) => {
+                if !self
+                    .children
+                    .signal(Role::Agent(a), rustix::process::Signal::STOP)
+                {
+                    tracing::warn!("agent {a} could not be frozen at tick {tick}: its process is gone");
+                    return Ok(());
+                }
+                self.timeline.fault(tick, EventKind::Freeze { agent: a });
+            }
+            _ => {
+                self.set_link(agent, false)?;
+                self.timeline.fault(tick, EventKind::Partition { agent });
+            }
+        }
+        tracing::info!(
+            "{} of agent {agent} at tick {tick}, for {:.3} wall seconds",
+            kind.name(),
+            wall.as_secs_f64()
+        );
+        self.stretch_ends.push(StretchEnd {
+            due: Instant::now() + wall,
+            kind: end_kind,
+            tick: end.tick,
+        });
+        Ok(())
+    }
+
+    /// Waits until the stretch that `kind` (a thaw or a heal) ends has been ended.
+    async fn wait_for_stretch_end(&mut self, kind: FaultKind, tick: u64) -> Result<(), LaunchError> {
+        loop {
+            self.end_due_stretches()?;
+            let Some(due) = self.stretch_ends.iter().find(|e| e.kind == kind).map(|e| e.due)
+            else {
+                return Ok(());
+            };
+            self.sleep_until(due, &format!("the {} of tick {tick}", kind.name()))
+                .await?;
+        }
+    }
+
+    /// Ends every stretch whose time has come: SIGCONT a frozen agent, bring a cut link up.
+    pub(crate) fn end_due_stretches(&mut self) -> Result<(), LaunchError> {
+        let now = Instant::now();
+        let (due, later): (Vec<StretchEnd>, Vec<StretchEnd>) =
+            self.stretch_ends.drain(..).partition(|e| e.due <= now);
+        self.stretch_ends = later;
+        for end in due {
+            match end.kind {
+                FaultKind::Thaw(a) => {
+                    self.children
+                        .signal(Role::Agent(a), rustix::process::Signal::CONT);
+                    self.timeline.fault(end.tick, EventKind::Thaw { agent: a });
+                }
+                FaultKind::Heal(a) => {
+                    self.set_link(a, true)?;
+                    self.timeline.fault(end.tick, EventKind::Heal { agent: a });
+                }
+                _ => {}
+            }
+            tracing::info!("{} of agent {:?} (tick {})", end.kind.name(), end.kind.agent().map(|a| a.get()), end.tick);
+        }
+        Ok(())
+    }
+
+    /// The earliest time a stretch ends, if one is under way.
+    pub(crate) fn next_stretch_end(&self) -> Option<Instant> {
+        self.stretch_ends.iter().map(|e| e.due).min()
+    }
+
+    /// Cuts or heals agent `agent`'s link (`--netns`).
+    fn set_link(&self, agent: AgentId, up: bool) -> Result<(), LaunchError> {
+        match self.netns {
+            Some(networks) => networks.set_link(agent, up),
+            None => Err(LaunchError::PartitionWithoutNetns),
+        }
     }
 
     /// Writes `<logs>/agent-<id>-resume-<tick>.json` from the agent's last recorded telemetry;

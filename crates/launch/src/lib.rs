@@ -36,6 +36,7 @@ pub mod external;
 pub mod faults;
 pub mod lingering;
 pub mod live;
+pub mod netns;
 mod orchestrate;
 pub mod progress;
 pub mod recorder;
@@ -58,7 +59,7 @@ use laws::Scenario;
 use record::{RunData, RunEnd, RunFolder, Summary, Timings};
 use rundata::{Detection, Event};
 use scenario::Mode;
-use wire::Counters;
+use wire::{AgentId, Counters};
 
 pub use error::LaunchError;
 use error::error_text;
@@ -121,6 +122,9 @@ pub struct LaunchOptions {
     pub live: Option<std::net::SocketAddr>,
     /// Told where the live view listens, once it does (the terminal says what to open).
     pub on_live: Option<live::LiveHook>,
+    /// `--netns`: every agent in a network namespace of its own, joined to the router by a
+    /// veth pair, so that `partition` faults can cut its link ([`netns`]).
+    pub netns: bool,
 }
 
 /// How the run's processes authenticate (docs/SECURITY.md).
@@ -174,6 +178,7 @@ impl LaunchOptions {
             run_id: None,
             live: None,
             on_live: None,
+            netns: false,
         }
     }
 }
@@ -220,6 +225,26 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         &options.security,
     )?;
     external::check(&options.scenario, &options.external)?;
+    let partitions = options
+        .scenario
+        .faults
+        .iter()
+        .any(|f| matches!(f.kind(), scenario::FaultKind::Partition(_)));
+    if partitions && !options.netns {
+        return Err(LaunchError::PartitionWithoutNetns);
+    }
+    if options.netns {
+        let clash = [
+            (!options.routers.is_empty(), "--router"),
+            (!options.listen.is_empty(), "--listen"),
+            (!options.external.is_empty(), "--external"),
+        ];
+        if let Some((_, flag)) = clash.iter().find(|(given, _)| *given) {
+            return Err(LaunchError::NetnsOptions(format!(
+                "{flag} cannot go with it: the launcher's router listens on the agents' bridge, and every agent runs here; leave one of them out"
+            )));
+        }
+    }
     let local = options
         .scenario
         .topology
@@ -253,6 +278,14 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
             Some(view)
         }
         None => None,
+    };
+    // The agents' namespaces before the folder: a machine that cannot make them is told so
+    // before anything exists. Dropped after the children (declared before them): deleted last.
+    let agent_networks = match options.netns {
+        true => Some(netns::AgentNetworks::create(
+            &AgentId::all(options.scenario.topology.agents()).collect::<Vec<_>>(),
+        )?),
+        false => None,
     };
     let folder = RunFolder::create(&options.run_folder)?;
     let scenario_file =
@@ -289,6 +322,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     let mut network = None;
     let mut children = None;
     let run = Run {
+        netns: agent_networks.as_ref(),
         options: &options,
         scenario: &scenario,
         scenario_file: &scenario_file,
@@ -305,6 +339,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
         children.kill_all(EXIT_GRACE).await;
     }
     drop(children);
+    drop(agent_networks);
     let Ended {
         end,
         events,
@@ -485,6 +520,7 @@ impl Ended {
 /// What the part of a launch that runs processes works with.
 struct Run<'a> {
     options: &'a LaunchOptions,
+    netns: Option<&'a netns::AgentNetworks>,
     scenario: &'a Scenario,
     scenario_file: &'a Path,
     scenario_for_children: PathBuf,
@@ -505,9 +541,21 @@ impl Run<'_> {
         signals: &mut signals::Signals,
     ) -> Ended {
         let options = self.options;
+        // With --netns the router listens on the agents' bridge only.
+        let listen = match self.netns {
+            Some(networks) => {
+                let scheme = if options.security == Security::Plain {
+                    "tcp"
+                } else {
+                    "tls"
+                };
+                vec![format!("{scheme}/{}:0", networks.router_address())]
+            }
+            None => options.listen.clone(),
+        };
         let opened = Network::open(
             &options.routers,
-            &options.listen,
+            &listen,
             options.zenoh_config.as_deref(),
             &options.security,
             self.folder,
@@ -555,7 +603,14 @@ impl Run<'_> {
             lease: options.lease,
         };
         let mut orchestrator =
-            match Orchestrator::new(self.scenario, settings, network, children, recorder) {
+            match Orchestrator::new(
+                self.scenario,
+                settings,
+                network,
+                self.netns,
+                children,
+                recorder,
+            ) {
                 Ok(orchestrator) => orchestrator,
                 Err(e) => return Ended::early(e),
             };

@@ -29,6 +29,7 @@ use crate::children::{ChildExit, Children, Role};
 use crate::detection::{Detected, PendingDetection};
 use crate::error::LaunchError;
 use crate::external::{ExternalHook, ExternalPlan};
+use crate::netns::AgentNetworks;
 use crate::recorder::{RecordState, Recorder};
 use crate::router::Network;
 use crate::start_window::{STARTING_AT_ONCE, StartWindow};
@@ -91,6 +92,10 @@ pub struct Orchestrator<'a> {
     /// have exited; when to look again whether it did ([`EXIT_REPORT_GRACE`]).
     suspects: Vec<Option<Instant>>,
     lease: Option<Duration>,
+    /// The ends of the freezes and partitions under way.
+    pub(crate) stretch_ends: Vec<crate::faults::StretchEnd>,
+    /// `--netns`: the agents' namespaces.
+    pub(crate) netns: Option<&'a AgentNetworks>,
 }
 
 /// How long after a local agent's token vanished its exit may still be on its way: a process
@@ -112,6 +117,7 @@ impl<'a> Orchestrator<'a> {
         scenario: &'a Scenario,
         settings: Settings,
         network: &'a Network,
+        netns: Option<&'a AgentNetworks>,
         children: &'a mut Children,
         recorder: Recorder,
     ) -> Result<Self, LaunchError> {
@@ -138,6 +144,8 @@ impl<'a> Orchestrator<'a> {
             external_timeout: settings.external_timeout,
             on_external: settings.on_external,
             lease: settings.lease,
+            stretch_ends: Vec::new(),
+            netns,
         })
     }
 
@@ -194,7 +202,10 @@ impl<'a> Orchestrator<'a> {
         if let Some(file) = resume {
             args.extend(["--resume".to_owned(), file.display().to_string()]);
         }
-        self.children.spawn(Role::Agent(id), &args).map(|_| ())
+        let wrapper = self.netns.and_then(|n| n.wrapper(id)).unwrap_or_default();
+        self.children
+            .spawn_wrapped(Role::Agent(id), &wrapper, &args)
+            .map(|_| ())
     }
 
     /// Starts the supervisor, with `--recover` after a kill.
@@ -290,7 +301,13 @@ impl<'a> Orchestrator<'a> {
     /// child's exit (handled by [`Orchestrator::on_exit`]), a due check of a vanished token,
     /// or `deadline`. Fails if a child crashed or the link to the router closed. Cancel-safe.
     async fn watch_until(&mut self, deadline: Instant, what: &str) -> Result<Woke, LaunchError> {
-        let check = self.suspects.iter().flatten().min().copied();
+        let check = self
+            .suspects
+            .iter()
+            .flatten()
+            .copied()
+            .chain(self.next_stretch_end())
+            .min();
         tokio::select! {
             () = self.recorder.changed() => Ok(Woke::Changed),
             exit = self.children.next_exit() => {
@@ -305,12 +322,15 @@ impl<'a> Orchestrator<'a> {
         }
     }
 
-    /// What every wait does before it looks at the recorded state again: settle the detections
-    /// of kills by hand, and handle vanished and returned tokens.
-    fn look_around(&mut self) {
+    /// What every wait does before it looks at the recorded state again: end the freezes and
+    /// partitions that are due, settle the detections of kills by hand, and handle vanished
+    /// and returned tokens.
+    fn look_around(&mut self) -> Result<(), LaunchError> {
+        self.end_due_stretches()?;
         self.recorder.mark_seen();
         self.settle_detections();
         self.watch_losses();
+        Ok(())
     }
 
     /// Agents whose token vanished outside the fault schedule while their process runs are
@@ -431,7 +451,7 @@ impl<'a> Orchestrator<'a> {
         let mut fingerprint = None;
         let mut deadline = Instant::now() + self.stall;
         loop {
-            self.look_around();
+            self.look_around()?;
             let detail = {
                 let mut state = self.recorder.lock();
                 if let Some(failure) = state.recording.take_failure() {
@@ -468,7 +488,7 @@ impl<'a> Orchestrator<'a> {
         what: &str,
     ) -> Result<(), LaunchError> {
         loop {
-            self.look_around();
+            self.look_around()?;
             if let Woke::Deadline = self.watch_until(until, what).await? {
                 return Ok(());
             }

@@ -206,6 +206,10 @@ mod tests {
                 scenario::FaultKind::Restart(agent) => vec![EventKind::Restart { agent }],
                 scenario::FaultKind::KillSupervisor => vec![EventKind::KillSupervisor],
                 scenario::FaultKind::RestartSupervisor => vec![EventKind::RestartSupervisor],
+                scenario::FaultKind::Freeze(agent) => vec![EventKind::Freeze { agent }],
+                scenario::FaultKind::Thaw(agent) => vec![EventKind::Thaw { agent }],
+                scenario::FaultKind::Partition(agent) => vec![EventKind::Partition { agent }],
+                scenario::FaultKind::Heal(agent) => vec![EventKind::Heal { agent }],
             };
             for kind in kinds {
                 timeline.fault(fault.tick, kind);

@@ -293,6 +293,10 @@ fn fault_summaries(events: &[Event], detections: &[Detection]) -> Vec<FaultSumma
             EventKind::RestartSupervisor => ("restart-supervisor", None),
             EventKind::Lost { agent } => ("lost", Some(agent)),
             EventKind::Rejoin { agent } => ("rejoin", Some(agent)),
+            EventKind::Freeze { agent } => ("freeze", Some(agent)),
+            EventKind::Thaw { agent } => ("thaw", Some(agent)),
+            EventKind::Partition { agent } => ("partition", Some(agent)),
+            EventKind::Heal { agent } => ("heal", Some(agent)),
             EventKind::Start { .. }
             | EventKind::Switch { .. }
             | EventKind::Detection { .. }

@@ -1,8 +1,9 @@
 //! **The reception rule** of a stepped update (docs/PROTOCOL.md §9.1): which neighbour values
 //! agent i hears at tick k.
 //!
-//! For each in-link j → i of the graph in force, in increasing j:
-//! - if j is dead: skip it;
+//! Nothing is heard while i's link is cut (a partition, [`crate::Schedule::cut_at`]). For
+//! each in-link j → i of the graph in force, in increasing j:
+//! - if j is dead, or its link is cut: skip it;
 //! - d = the link's delay in ticks at k ([`control::links::LinkModel::delay_ticks`]); if d > k:
 //!   skip (before the start); s = k − d is the stamp wanted; if s precedes j's join stamp (0,
 //!   or its rejoin tick): skip;
@@ -155,9 +156,13 @@ impl Receiver<'_> {
         out: &mut Gathered,
     ) -> Result<(), Waiting> {
         out.clear();
+        // The partition rule: a cut link carries nothing, either way.
+        if self.schedule.cut_at(self.me, k) {
+            return Ok(());
+        }
         for edge in in_links {
             let sender = AgentId::from_index(edge.from);
-            if inbox.is_dead(sender) {
+            if inbox.is_dead(sender) || self.schedule.cut_at(sender, k) {
                 continue;
             }
             let link = LinkId {

@@ -9,7 +9,9 @@
 //! fault at `at` seconds happens at tick round(at/dt) (docs/PROTOCOL.md §9.1, §9.4).
 
 pub use scenario::Checks;
-use scenario::{FaultKind, LawSet, Scenario};
+use std::ops::Range;
+
+use scenario::{FaultKind, LawSet, Mode, Scenario};
 use wire::AgentId;
 
 /// A fault resolved to its tick.
@@ -32,6 +34,10 @@ pub struct Schedule {
     period_ticks: Vec<u64>,
     offset_ticks: Vec<u64>,
     faults: Vec<TimedFault>,
+    /// Per agent, the ticks at which it is frozen, in order.
+    frozen: Vec<Vec<Range<u64>>>,
+    /// Per agent, the ticks at which its link is cut, in order.
+    cut: Vec<Vec<Range<u64>>>,
     checks: Option<Checks>,
     telemetry_every_tick: bool,
 }
@@ -53,16 +59,37 @@ impl Schedule {
     pub fn of<L: LawSet>(scenario: &Scenario<L>) -> Self {
         let dt = scenario.run.dt();
         let to_ticks = |secs: f64| (secs / dt).round().max(0.0) as u64;
-        let mut faults: Vec<TimedFault> = scenario
-            .faults
-            .iter()
-            .map(|f| TimedFault {
-                tick: to_ticks(f.at()),
+        let stepped = scenario.run.mode == Mode::Stepped;
+        let mut faults: Vec<TimedFault> = Vec::with_capacity(scenario.faults.len());
+        for f in &scenario.faults {
+            let tick = to_ticks(f.at());
+            faults.push(TimedFault {
+                tick,
                 at_secs: f.at(),
                 kind: f.kind(),
-            })
-            .collect();
+            });
+            if let Some((kind, at_secs)) = f.end() {
+                // Stepped: the stretch is wall time spent in the hold of its tick.
+                let end = if stepped { tick } else { to_ticks(at_secs) };
+                faults.push(TimedFault {
+                    tick: end,
+                    at_secs,
+                    kind,
+                });
+            }
+        }
         faults.sort_by_key(|f| f.tick);
+        let n = scenario.topology.agents();
+        let frozen = stretches(&faults, n, |k| match k {
+            FaultKind::Freeze(a) => Some((a, true)),
+            FaultKind::Thaw(a) => Some((a, false)),
+            _ => None,
+        });
+        let cut = stretches(&faults, n, |k| match k {
+            FaultKind::Partition(a) => Some((a, true)),
+            FaultKind::Heal(a) => Some((a, false)),
+            _ => None,
+        });
         let (checks, telemetry_every_tick) =
             (scenario.law.checks(), scenario.law.telemetry_every_tick());
         Self {
@@ -82,6 +109,8 @@ impl Schedule {
                 .map(|&o| to_ticks(o))
                 .collect(),
             faults,
+            frozen,
+            cut,
             checks,
             telemetry_every_tick,
         }
@@ -215,10 +244,43 @@ impl Schedule {
             match f.kind {
                 FaultKind::KillSupervisor => alive = false,
                 FaultKind::RestartSupervisor => alive = true,
-                FaultKind::Kill(_) | FaultKind::Restart(_) => {}
+                FaultKind::Kill(_)
+                | FaultKind::Restart(_)
+                | FaultKind::Freeze(_)
+                | FaultKind::Thaw(_)
+                | FaultKind::Partition(_)
+                | FaultKind::Heal(_) => {}
             }
         }
         alive
+    }
+
+    /// **The freeze rule** (docs/PROTOCOL.md §9.13): whether `agent` is frozen at tick `k` —
+    /// from its freeze's tick to its thaw's, in wall mode. A frozen agent neither updates nor
+    /// publishes (its neighbours hear its last state); its vehicle moves on with its controls
+    /// held, as a wall process catching up on its ticks integrates it. In stepped mode the
+    /// stretch is spent inside the hold of its tick, the barrier waits, and no tick is frozen.
+    /// The reference applies it; an agent process that is frozen applies nothing.
+    ///
+    /// ```
+    /// # let run = |mode: &str| format!("name = \"s\"\n[run]\nmode = \"{mode}\"\ndt = 0.1\nduration = 2.0\n[consensus]\ninitial = [0.0, 1.0]\n[[fault]]\nkind = \"freeze\"\nagent = 2\nat = 0.5\nfor = 0.3\n");
+    /// let second = wire::AgentId::from_index(1);
+    /// let wall = rules::Schedule::of(&laws::Scenario::from_toml_str(&run("wall"), "s.toml").unwrap());
+    /// let frozen: Vec<u64> = (0..20).filter(|&k| wall.frozen_at(second, k)).collect();
+    /// assert_eq!(frozen, [5, 6, 7]);
+    /// let stepped = rules::Schedule::of(&laws::Scenario::from_toml_str(&run("stepped"), "s.toml").unwrap());
+    /// assert!((0..20).all(|k| !stepped.frozen_at(second, k)));
+    /// ```
+    pub fn frozen_at(&self, agent: AgentId, k: u64) -> bool {
+        within(&self.frozen, agent, k)
+    }
+
+    /// **The partition rule** (docs/PROTOCOL.md §9.13): whether `agent`'s link is cut at tick
+    /// `k` — from its partition's tick to its heal's, in wall mode (in stepped mode, as for a
+    /// freeze, never). The reception rule hears nothing over a cut link, in either direction,
+    /// as over a dead agent's ([`crate::Receiver::gather`]); both loops apply it.
+    pub fn cut_at(&self, agent: AgentId, k: u64) -> bool {
+        within(&self.cut, agent, k)
     }
 
     /// The supervisor's rhythm, for formations.
@@ -253,6 +315,40 @@ impl Schedule {
     pub fn publishes_telemetry_at(&self, k: u64, life_start: u64) -> bool {
         self.telemetry_every_tick || self.records_at(k, life_start)
     }
+}
+
+/// Per agent, the stretches [start, end) between the faults `edge` calls starts (`true`) and
+/// ends (`false`), from the ordered schedule; an empty stretch (stepped mode) is left out.
+fn stretches(
+    faults: &[TimedFault],
+    n: usize,
+    edge: impl Fn(FaultKind) -> Option<(AgentId, bool)>,
+) -> Vec<Vec<Range<u64>>> {
+    let mut out: Vec<Vec<Range<u64>>> = vec![Vec::new(); n];
+    let mut open: Vec<Option<u64>> = vec![None; n];
+    for f in faults {
+        let Some((agent, starts)) = edge(f.kind) else {
+            continue;
+        };
+        let Some(slot) = open.get_mut(agent.index()) else {
+            continue;
+        };
+        match (starts, slot.take()) {
+            (true, _) => *slot = Some(f.tick),
+            (false, Some(start)) if start < f.tick => out[agent.index()].push(start..f.tick),
+            (false, _) => {}
+        }
+    }
+    out
+}
+
+/// Whether tick `k` lies in one of `agent`'s stretches (ordered, apart).
+fn within(stretches: &[Vec<Range<u64>>], agent: AgentId, k: u64) -> bool {
+    let Some(list) = stretches.get(agent.index()) else {
+        return false;
+    };
+    let after = list.partition_point(|r| r.start <= k);
+    after > 0 && list[after - 1].contains(&k)
 }
 
 #[cfg(test)]

@@ -95,6 +95,26 @@ pub enum EventKind {
         /// The agent.
         agent: AgentId,
     },
+    /// Agent `agent`'s process was stopped (SIGSTOP) by the fault schedule.
+    Freeze {
+        /// The agent.
+        agent: AgentId,
+    },
+    /// Agent `agent`'s process was continued (SIGCONT) after its freeze.
+    Thaw {
+        /// The agent.
+        agent: AgentId,
+    },
+    /// Agent `agent`'s network link was cut by the fault schedule.
+    Partition {
+        /// The agent.
+        agent: AgentId,
+    },
+    /// Agent `agent`'s network link was brought back after its partition.
+    Heal {
+        /// The agent.
+        agent: AgentId,
+    },
 }
 
 /// How long the survivors took to notice a kill: from the kill to the last survivor's report,

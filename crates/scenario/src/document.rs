@@ -15,7 +15,7 @@ use crate::at::At;
 use crate::claims::Claims;
 use crate::error::{Invalid, ScenarioError, Source};
 use crate::law_set::{LawSet, LawTables};
-use crate::sections::{Expect, Fault, Links, Record, Run, Timing, Topology, faults};
+use crate::sections::{Chaos, Expect, Fault, Links, Record, Run, Timing, Topology, faults};
 
 /// The largest scenario text [`Scenario::from_toml_str`] parses: 4 MiB. Parsing holds several
 /// times the text's size (every value with its place in the file), so the bound keeps a
@@ -42,7 +42,9 @@ pub struct Scenario<L> {
     pub timing: Timing,
     /// What the agents run: the law and its tables.
     pub law: L,
-    /// `[[fault]]`: the fault schedule, sorted by time.
+    /// `[[fault]]`: the fault schedule, sorted by time — the file's entries and those its
+    /// `[chaos]` expands into (the scenario keeps no `[chaos]`: its resolved form holds the
+    /// faults it made).
     pub faults: Vec<At<Fault>>,
     /// `[expect]`: self-checks.
     pub expect: Expect,
@@ -76,6 +78,10 @@ struct RunLevel {
     /// The fault schedule: kills and restarts of agents and the supervisor.
     #[serde(rename = "fault", default, skip_serializing_if = "Vec::is_empty")]
     faults: Vec<At<Fault>>,
+    /// Random faults at given rates, expanded from a seed into `[[fault]]` entries (the
+    /// resolved scenario holds those and no `[chaos]`).
+    #[serde(default)]
+    chaos: Option<At<Chaos>>,
     /// The run's self-checks; a failed one makes the run exit 1.
     #[serde(default)]
     expect: Option<Expect>,
@@ -112,7 +118,7 @@ impl<'de> Deserialize<'de> for Name {
 }
 
 /// The keys of the run-level part, in the order the file is written.
-const RUN_LEVEL: [&str; 10] = [
+const RUN_LEVEL: [&str; 11] = [
     "name",
     "description",
     "run",
@@ -120,6 +126,7 @@ const RUN_LEVEL: [&str; 10] = [
     "links",
     "timing",
     "fault",
+    "chaos",
     "expect",
     "record",
     "claims",
@@ -237,7 +244,11 @@ fn resolve<L: LawSet>(raw: RunLevel, law: L, src: &Source) -> Result<Scenario<L>
     let n = topology.agents();
     let links = raw.links.unwrap_or_default().resolve(n, src)?;
     let timing = raw.timing.unwrap_or_default().resolve(n, &run, src)?;
-    let faults = faults::resolve(raw.faults, n, &run, src)?;
+    let mut faults = faults::resolve(raw.faults, n, &run, src)?;
+    if let Some(chaos) = &raw.chaos {
+        faults.extend(chaos.expand(n, &run, &faults, src)?);
+        faults = faults::resolve(faults, n, &run, src)?;
+    }
     let expect = raw.expect.unwrap_or_default();
     expect.validate(&topology, src)?;
     let record = raw.record.map_or_else(Record::default, At::into_inner);

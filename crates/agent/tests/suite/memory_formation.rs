@@ -237,6 +237,11 @@ async fn distributed(scenario: Scenario) -> Vec<Sample> {
                     .until("the supervisor's token", |s| s.supervisor_up)
                     .await;
             }
+            // No freeze or partition in this test's scenarios: the launcher's e2e tests run them.
+            FaultKind::Freeze(_)
+            | FaultKind::Thaw(_)
+            | FaultKind::Partition(_)
+            | FaultKind::Heal(_) => {}
         }
         let header = wire::Header::new(run.as_str(), Sender::Launcher, k, schedule.time(k));
         command

@@ -339,7 +339,12 @@ fn stability(c: &Consensus, s: &Scenario, src: &Source) -> Result<(), ScenarioEr
                 }
             }
             FaultKind::Restart(a) => dead[a.index()] = false,
-            FaultKind::KillSupervisor | FaultKind::RestartSupervisor => {}
+            FaultKind::KillSupervisor
+            | FaultKind::RestartSupervisor
+            | FaultKind::Freeze(_)
+            | FaultKind::Thaw(_)
+            | FaultKind::Partition(_)
+            | FaultKind::Heal(_) => {}
         }
     }
     for (dead, how) in &states {

@@ -196,7 +196,16 @@ fn faults(scenario: &Scenario) -> Vec<String> {
         .filter_map(|f| match f.kind() {
             FaultKind::Kill(a) => Some(format!("the kill of agent {a} at {} s", f.at())),
             FaultKind::Restart(a) => Some(format!("the restart of agent {a} at {} s", f.at())),
-            FaultKind::KillSupervisor | FaultKind::RestartSupervisor => None,
+            FaultKind::Freeze(a) | FaultKind::Partition(a) => Some(format!(
+                "the {} of agent {a} at {} s{}",
+                f.kind.name(),
+                f.at(),
+                f.lasts.as_ref().map_or(String::new(), |d| format!(" for {} s", d.get()))
+            )),
+            FaultKind::KillSupervisor
+            | FaultKind::RestartSupervisor
+            | FaultKind::Thaw(_)
+            | FaultKind::Heal(_) => None,
         })
         .collect()
 }

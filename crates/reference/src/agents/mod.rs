@@ -16,10 +16,12 @@
 //!    rule, its telemetry;
 //! 3. the faults of tick k happen: a killed agent stops, frozen; a restarted one is built again
 //!    from its last recorded telemetry, rejoins with the values its first update would hear,
-//!    publishes and records; the supervisor dies or comes back;
+//!    publishes and records; the supervisor dies or comes back; a freeze or a partition
+//!    begins or ends (wall mode: `rules::Schedule::frozen_at`, `cut_at`);
 //! 4. the supervisor checks (at check ticks), from the measures published at k;
-//! 5. every live agent that updates at k hears its in-neighbours by the reception rule and
-//!    updates; 6. every live agent advances its plant one tick.
+//! 5. every live agent that updates at k and is not frozen hears its in-neighbours by the
+//!    reception rule (nothing over a cut link) and updates; 6. every live agent advances its
+//!    plant one tick (a frozen one with its controls held).
 //!
 //! Cost per tick is O(edges): neighbour lists, no dense matrix (those live in `topology`, for
 //! prediction only).

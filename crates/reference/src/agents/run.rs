@@ -205,8 +205,11 @@ impl<'a> Simulation<'a> {
         let law = &self.laws[i];
         let life_start = self.history.join_stamp[i];
         if self.schedule.publishes_state_at(agent, k, life_start) {
+            // Frozen, it publishes nothing, and its neighbours hear its last, held, state.
             self.history.publish(agent, k, law.state());
-            self.counters.sent += 1;
+            if !self.schedule.frozen_at(agent, k) {
+                self.counters.sent += 1;
+            }
         }
         let check = self.schedule.is_check_tick(k);
         let record = self.schedule.records_at(k, self.history.join_stamp[i]);
@@ -273,6 +276,11 @@ impl<'a> Simulation<'a> {
                     }
                     emit(observer, EventKind::RestartSupervisor);
                 }
+                // A freeze or a partition acts through the schedule's rules (frozen_at, cut_at).
+                FaultKind::Freeze(agent) => emit(observer, EventKind::Freeze { agent }),
+                FaultKind::Thaw(agent) => emit(observer, EventKind::Thaw { agent }),
+                FaultKind::Partition(agent) => emit(observer, EventKind::Partition { agent }),
+                FaultKind::Heal(agent) => emit(observer, EventKind::Heal { agent }),
                 // Killing the dead or restarting the living changes nothing.
                 FaultKind::Kill(_) | FaultKind::Restart(_) => {}
             }
@@ -358,7 +366,8 @@ impl<'a> Simulation<'a> {
         let graph = self.graph_at(k, t, observer);
         for agent in AgentId::all(self.n) {
             let i = agent.index();
-            if !self.history.alive[i] || !self.schedule.updates_at(agent, k) {
+            let frozen = self.schedule.frozen_at(agent, k);
+            if !self.history.alive[i] || frozen || !self.schedule.updates_at(agent, k) {
                 continue;
             }
             if !self.gather(agent, k, &graph) {

@@ -1,6 +1,7 @@
 //! The run-level sections of a scenario file, each one serde type that is both what the file
 //! says and, resolved, what the run uses.
 
+mod chaos;
 mod expect;
 pub(crate) mod faults;
 mod graph;
@@ -9,6 +10,7 @@ mod run;
 mod timing;
 mod topology;
 
+pub use chaos::{Chaos, MAX_CHAOS_FAULTS};
 pub use expect::{Expect, Record};
 pub use faults::{Fault, FaultKind, FaultName};
 pub use graph::{Edge, Graph, GraphKind, Matrix};

@@ -1,0 +1,198 @@
+//! `flotilla launch --netns`: every agent process in a network namespace of its own, joined to
+//! the launcher's by a veth pair, so that a `partition` fault can cut an agent's link for real
+//! (docs/PROTOCOL.md §9.13).
+//!
+//! In the launcher's namespace a bridge holds the router's address, `10.X.0.1/16`, with X the
+//! first of 213…228 whose /16 no interface of that namespace uses yet; agent i's namespace
+//! (`flt-<tag>-<i>`) has one end of its veth pair, `flt0`, with `10.X.(i + 1) / 256.(i + 1) mod 256`
+//! … — the address [`AgentNetworks::agent_address`] — and the other end on the bridge. The
+//! embedded router listens on TCP (TLS with `--secure`) on the bridge's address only; the
+//! supervisor connects there from the launcher's namespace, each agent over its own veth. A
+//! partition sets the agent's end of its veth down; the heal sets it up again: nothing reaches
+//! the agent or leaves it meanwhile, and its TCP connection to the router, unclosed, carries on
+//! when the link is back (or the lease ends it, §9.11).
+//!
+//! The namespaces and links are made and deleted with iproute2's `ip` command (one `ip -batch`
+//! each way): no well-kept Rust crate both creates named network namespaces (a bind mount under
+//! `/run/netns`, which `ip netns exec` then enters) and manages veths without running code in
+//! a forked child of this multi-threaded process. Needs root (CAP_NET_ADMIN and CAP_SYS_ADMIN).
+//! Everything made is deleted when [`AgentNetworks`] is dropped, however the run ended; the
+//! children are killed before (`crate::launch`).
+
+use std::io::Write;
+use std::net::Ipv4Addr;
+use std::process::{Command, Stdio};
+
+use wire::AgentId;
+
+use crate::error::LaunchError;
+
+/// The second octet of the first /16 the networks may use; up to [`SUBNETS`] are tried.
+const FIRST_SUBNET: u8 = 213;
+/// How many /16 subnets are tried.
+const SUBNETS: u8 = 16;
+/// The name of an agent's end of its veth pair, in its namespace.
+pub const AGENT_LINK: &str = "flt0";
+
+/// The namespaces, veths and bridge of one launch (module doc).
+#[derive(Debug)]
+pub struct AgentNetworks {
+    tag: String,
+    subnet: u8,
+    agents: Vec<AgentId>,
+}
+
+/// Runs `ip` with `args`; its stderr in the error.
+fn ip(args: &[&str]) -> Result<String, String> {
+    let output = Command::new("ip")
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| format!("cannot run `ip` (iproute2): {e}"))?;
+    if output.status.success() {
+        Ok(String::from_utf8_lossy(&output.stdout).into_owned())
+    } else {
+        Err(format!(
+            "ip {}: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&output.stderr).trim()
+        ))
+    }
+}
+
+/// Runs `lines` as one `ip -batch -` (with `-force`: every line is tried, the first failure
+/// reported).
+fn ip_batch(lines: &[String]) -> Result<(), String> {
+    let mut child = Command::new("ip")
+        .args(["-force", "-batch", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot run `ip` (iproute2): {e}"))?;
+    if let Some(mut stdin) = child.stdin.take() {
+        stdin
+            .write_all((lines.join("\n") + "\n").as_bytes())
+            .map_err(|e| format!("cannot write to `ip -batch`: {e}"))?;
+    }
+    let output = child
+        .wait_with_output()
+        .map_err(|e| format!("cannot wait for `ip -batch`: {e}"))?;
+    if output.status.success() {
+        Ok(())
+    } else {
+        Err(String::from_utf8_lossy(&output.stderr).trim().to_owned())
+    }
+}
+
+impl AgentNetworks {
+    /// Makes a namespace for each of `agents`, their veths and the bridge (module doc). On a
+    /// failure whatever was made is deleted.
+    pub fn create(agents: &[AgentId]) -> Result<Self, LaunchError> {
+        let failed = |reason: String| LaunchError::Netns { reason };
+        let used = ip(&["-o", "-4", "addr", "show"]).map_err(failed)?;
+        let subnet = (FIRST_SUBNET..FIRST_SUBNET + SUBNETS)
+            .find(|x| !used.contains(&format!(" 10.{x}.")))
+            .ok_or_else(|| {
+                failed(format!(
+                    "every subnet from 10.{FIRST_SUBNET}.0.0/16 to 10.{}.0.0/16 is in use here",
+                    FIRST_SUBNET + SUBNETS - 1
+                ))
+            })?;
+        let networks = Self {
+            tag: format!("{:x}", std::process::id()),
+            subnet,
+            agents: agents.to_vec(),
+        };
+        let bridge = networks.bridge();
+        let mut lines = vec![
+            format!("link add {bridge} type bridge"),
+            format!("addr add {}/16 dev {bridge}", networks.router_address()),
+            format!("link set {bridge} up"),
+        ];
+        for &agent in agents {
+            let ns = networks.namespace(agent);
+            let host = networks.host_link(agent);
+            lines.extend([
+                format!("netns add {ns}"),
+                format!("link add {host} type veth peer name {AGENT_LINK} netns {ns}"),
+                format!("link set {host} master {bridge} up"),
+                format!(
+                    "-n {ns} addr add {}/16 dev {AGENT_LINK}",
+                    networks.agent_address(agent)
+                ),
+                format!("-n {ns} link set lo up"),
+                format!("-n {ns} link set {AGENT_LINK} up"),
+            ]);
+        }
+        // Dropped on failure: what was made is deleted.
+        ip_batch(&lines).map_err(failed)?;
+        tracing::info!(
+            "made {} network namespaces (flt-{}-*) on the bridge {bridge} at {}/16",
+            agents.len(),
+            networks.tag,
+            networks.router_address()
+        );
+        Ok(networks)
+    }
+
+    /// The router's address, on the bridge.
+    pub fn router_address(&self) -> Ipv4Addr {
+        Ipv4Addr::new(10, self.subnet, 0, 1)
+    }
+
+    /// Agent `agent`'s address, in its namespace.
+    pub fn agent_address(&self, agent: AgentId) -> Ipv4Addr {
+        let n = agent.index() + 2;
+        Ipv4Addr::new(10, self.subnet, (n >> 8) as u8, (n & 0xff) as u8)
+    }
+
+    /// Agent `agent`'s namespace.
+    pub fn namespace(&self, agent: AgentId) -> String {
+        format!("flt-{}-{agent}", self.tag)
+    }
+
+    fn bridge(&self) -> String {
+        format!("f{}br", self.tag)
+    }
+
+    fn host_link(&self, agent: AgentId) -> String {
+        format!("f{}h{agent}", self.tag)
+    }
+
+    /// The command that runs `program args…` in `agent`'s namespace: `ip netns exec NS`, which
+    /// enters it and then executes the program (same process, same PID).
+    pub fn wrapper(&self, agent: AgentId) -> Option<Vec<String>> {
+        self.agents.contains(&agent).then(|| {
+            ["ip", "netns", "exec"]
+                .iter()
+                .map(|s| (*s).to_owned())
+                .chain([self.namespace(agent)])
+                .collect()
+        })
+    }
+
+    /// Cuts (`up = false`) or heals agent `agent`'s link.
+    pub fn set_link(&self, agent: AgentId, up: bool) -> Result<(), LaunchError> {
+        let state = if up { "up" } else { "down" };
+        ip(&["-n", &self.namespace(agent), "link", "set", AGENT_LINK, state])
+            .map(|_| ())
+            .map_err(|reason| LaunchError::Netns { reason })
+    }
+}
+
+impl Drop for AgentNetworks {
+    /// Deletes the namespaces (their veths go with them) and the bridge.
+    fn drop(&mut self) {
+        let mut lines: Vec<String> = self
+            .agents
+            .iter()
+            .map(|&a| format!("netns del {}", self.namespace(a)))
+            .collect();
+        lines.push(format!("link del {}", self.bridge()));
+        match ip_batch(&lines) {
+            Ok(()) => tracing::info!("deleted the run's network namespaces and bridge"),
+            Err(e) => tracing::warn!("deleting the run's network namespaces: {e}"),
+        }
+    }
+}
