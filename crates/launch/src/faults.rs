@@ -11,6 +11,8 @@
 //! | restart x | writes x's resume file, starts `flotilla agent --resume FILE` | x holds at k and every other live agent reported `NeighbourJoined { x }` |
 //! | kill-supervisor | SIGKILL the supervisor | its token is gone |
 //! | restart-supervisor | starts `flotilla supervisor --recover` | its token is back |
+//! | freeze x for d | SIGSTOP x; d/time_scale wall seconds later SIGCONT x (the thaw, the next fault of the same hold) | the thaw |
+//! | partition x for d | sets x's veth down (`--netns`); d/time_scale later up (the heal) | the heal |
 //!
 //! So a fault takes effect at exactly tick k for everyone, as in the reference simulator.
 //!
@@ -18,7 +20,8 @@
 //! same actions and waits, and nobody holds. A kill waits for the victim's telemetry of its
 //! fault tick first, and a restarted agent is told the run's origin on this host's clock, so
 //! that it rejoins at the tick the run stands at with the state it had at the kill
-//! (docs/PROTOCOL.md §9.6).
+//! (docs/PROTOCOL.md §9.6). The end of a freeze or a partition comes on time whatever the
+//! launcher waits for meanwhile (§9.13).
 
 use std::path::PathBuf;
 use std::time::Duration;

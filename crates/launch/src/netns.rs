@@ -2,15 +2,15 @@
 //! the launcher's by a veth pair, so that a `partition` fault can cut an agent's link for real
 //! (docs/PROTOCOL.md §9.13).
 //!
-//! In the launcher's namespace a bridge holds the router's address, `10.X.0.1/16`, with X the
-//! first of 213…228 whose /16 no interface of that namespace uses yet; agent i's namespace
-//! (`flt-<tag>-<i>`) has one end of its veth pair, `flt0`, with `10.X.(i + 1) / 256.(i + 1) mod 256`
-//! … — the address [`AgentNetworks::agent_address`] — and the other end on the bridge. The
-//! embedded router listens on TCP (TLS with `--secure`) on the bridge's address only; the
-//! supervisor connects there from the launcher's namespace, each agent over its own veth. A
-//! partition sets the agent's end of its veth down; the heal sets it up again: nothing reaches
-//! the agent or leaves it meanwhile, and its TCP connection to the router, unclosed, carries on
-//! when the link is back (or the lease ends it, §9.11).
+//! In the launcher's namespace a bridge holds the router's address, `10.X.0.1/16`, X the first
+//! of 213…228 that no address of that namespace uses yet; agent i's namespace
+//! (`flt-<launcher pid in hex>-<i>`) holds its end of its veth pair, `flt0`, with the address
+//! [`AgentNetworks::agent_address`], and the other end is on the bridge. The embedded router
+//! listens on TCP (TLS with `--secure`) on the bridge's address only; the supervisor connects
+//! there from the launcher's namespace, each agent over its own veth. A partition sets the
+//! agent's end of its veth down, the heal sets it up again: meanwhile nothing reaches the agent
+//! or leaves it, and its TCP connection to the router, never closed, carries on when the link is
+//! back (or the lease ends it, §9.11).
 //!
 //! The namespaces and links are made and deleted with iproute2's `ip` command (one `ip -batch`
 //! each way): no well-kept Rust crate both creates named network namespaces (a bind mount under

@@ -12,3 +12,4 @@ mod spacecraft_faults;
 mod spacecraft_lyapunov;
 mod spacecraft_scenarios;
 mod spacecraft_support;
+mod stretches;
