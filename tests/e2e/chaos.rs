@@ -195,7 +195,11 @@ fn run_seeds(scenario: &str, seeds: &[u64], at_once: usize, tracking_within: f64
             })
             .collect();
         for handle in handles {
-            runs.push(handle.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+            runs.push(
+                handle
+                    .join()
+                    .unwrap_or_else(|e| std::panic::resume_unwind(e)),
+            );
         }
     }
     for r in &runs {
@@ -367,10 +371,19 @@ fn a_partitioned_agent_is_cut_off_lost_healed_and_back_and_every_namespace_is_de
         std::process::id(),
         LABS.fetch_add(1, Ordering::SeqCst)
     ));
-    let made = Command::new("ip")
-        .args(["netns", "add", &lab.0])
-        .status()
-        .is_ok_and(|s| s.success());
+    // A new namespace's loopback is down, and the launcher's own connections to the bridge's
+    // address (the supervisor's) go over it.
+    let made = [
+        vec!["netns", "add", &lab.0],
+        vec!["-n", &lab.0, "link", "set", "lo", "up"],
+    ]
+    .iter()
+    .all(|args| {
+        Command::new("ip")
+            .args(args)
+            .status()
+            .is_ok_and(|s| s.success())
+    });
     if !made {
         eprintln!("skipped: cannot create a network namespace here");
         return;

@@ -3,6 +3,7 @@
 //! files, log lines; never a fixed sleep) and checks what it wrote and that no process is left.
 
 mod bounded;
+mod chaos;
 mod cli;
 mod consensus;
 mod delay;

@@ -125,9 +125,7 @@ impl Orchestrator<'_> {
             FaultKind::Freeze(_) | FaultKind::Partition(_) => {
                 self.begin_stretch(schedule, fault).await
             }
-            FaultKind::Thaw(_) | FaultKind::Heal(_) => {
-                self.wait_for_stretch_end(kind, tick).await
-            }
+            FaultKind::Thaw(_) | FaultKind::Heal(_) => self.wait_for_stretch_end(kind, tick).await,
             FaultKind::Kill(a) => self.kill_agent(tick, a, hold).await,
             FaultKind::Restart(a) => self.restart_agent(tick, a, hold).await,
             FaultKind::KillSupervisor => {
@@ -317,7 +315,9 @@ impl Orchestrator<'_> {
                     .children
                     .signal(Role::Agent(a), rustix::process::Signal::STOP)
                 {
-                    tracing::warn!("agent {a} could not be frozen at tick {tick}: its process is gone");
+                    tracing::warn!(
+                        "agent {a} could not be frozen at tick {tick}: its process is gone"
+                    );
                     return Ok(());
                 }
                 self.timeline.fault(tick, EventKind::Freeze { agent: a });
@@ -341,10 +341,18 @@ impl Orchestrator<'_> {
     }
 
     /// Waits until the stretch that `kind` (a thaw or a heal) ends has been ended.
-    async fn wait_for_stretch_end(&mut self, kind: FaultKind, tick: u64) -> Result<(), LaunchError> {
+    async fn wait_for_stretch_end(
+        &mut self,
+        kind: FaultKind,
+        tick: u64,
+    ) -> Result<(), LaunchError> {
         loop {
             self.end_due_stretches()?;
-            let Some(due) = self.stretch_ends.iter().find(|e| e.kind == kind).map(|e| e.due)
+            let Some(due) = self
+                .stretch_ends
+                .iter()
+                .find(|e| e.kind == kind)
+                .map(|e| e.due)
             else {
                 return Ok(());
             };
@@ -372,7 +380,12 @@ impl Orchestrator<'_> {
                 }
                 _ => {}
             }
-            tracing::info!("{} of agent {:?} (tick {})", end.kind.name(), end.kind.agent().map(|a| a.get()), end.tick);
+            tracing::info!(
+                "{} of agent {:?} (tick {})",
+                end.kind.name(),
+                end.kind.agent().map(|a| a.get()),
+                end.tick
+            );
         }
         Ok(())
     }

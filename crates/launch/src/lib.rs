@@ -602,18 +602,17 @@ impl Run<'_> {
             on_external: options.on_external.clone(),
             lease: options.lease,
         };
-        let mut orchestrator =
-            match Orchestrator::new(
-                self.scenario,
-                settings,
-                network,
-                self.netns,
-                children,
-                recorder,
-            ) {
-                Ok(orchestrator) => orchestrator,
-                Err(e) => return Ended::early(e),
-            };
+        let mut orchestrator = match Orchestrator::new(
+            self.scenario,
+            settings,
+            network,
+            self.netns,
+            children,
+            recorder,
+        ) {
+            Ok(orchestrator) => orchestrator,
+            Err(e) => return Ended::early(e),
+        };
         // The run to its end, until a signal, or until it fails; in every case the
         // orchestrator's record of events is kept for the run folder.
         let (end, problem) = tokio::select! {

@@ -12,8 +12,7 @@
 //! or leaves it, and its TCP connection to the router, never closed, carries on when the link is
 //! back (or the lease ends it, §9.11).
 //!
-//! The namespaces and links are made and deleted with iproute2's `ip` command (one `ip -batch`
-//! each way): no well-kept Rust crate both creates named network namespaces (a bind mount under
+//! The namespaces and links are made and deleted with iproute2's `ip` command (`ip -batch`): no well-kept Rust crate both creates named network namespaces (a bind mount under
 //! `/run/netns`, which `ip netns exec` then enters) and manages veths without running code in
 //! a forked child of this multi-threaded process. Needs root (CAP_NET_ADMIN and CAP_SYS_ADMIN).
 //! Everything made is deleted when [`AgentNetworks`] is dropped, however the run ended; the
@@ -61,9 +60,14 @@ fn ip(args: &[&str]) -> Result<String, String> {
 }
 
 /// Runs `lines` as one `ip -batch -` (with `-force`: every line is tried, the first failure
-/// reported).
-fn ip_batch(lines: &[String]) -> Result<(), String> {
-    let mut child = Command::new("ip")
+/// reported), in network namespace `namespace` if given (`ip -n NS`: a batch line cannot name
+/// one).
+fn ip_batch(namespace: Option<&str>, lines: &[String]) -> Result<(), String> {
+    let mut command = Command::new("ip");
+    if let Some(namespace) = namespace {
+        command.args(["-n", namespace]);
+    }
+    let mut child = command
         .args(["-force", "-batch", "-"])
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
@@ -117,16 +121,21 @@ impl AgentNetworks {
                 format!("netns add {ns}"),
                 format!("link add {host} type veth peer name {AGENT_LINK} netns {ns}"),
                 format!("link set {host} master {bridge} up"),
-                format!(
-                    "-n {ns} addr add {}/16 dev {AGENT_LINK}",
-                    networks.agent_address(agent)
-                ),
-                format!("-n {ns} link set lo up"),
-                format!("-n {ns} link set {AGENT_LINK} up"),
             ]);
         }
         // Dropped on failure: what was made is deleted.
-        ip_batch(&lines).map_err(failed)?;
+        ip_batch(None, &lines).map_err(failed)?;
+        for &agent in agents {
+            let inside = [
+                format!(
+                    "addr add {}/16 dev {AGENT_LINK}",
+                    networks.agent_address(agent)
+                ),
+                "link set lo up".to_owned(),
+                format!("link set {AGENT_LINK} up"),
+            ];
+            ip_batch(Some(&networks.namespace(agent)), &inside).map_err(failed)?;
+        }
         tracing::info!(
             "made {} network namespaces (flt-{}-*) on the bridge {bridge} at {}/16",
             agents.len(),
@@ -175,9 +184,16 @@ impl AgentNetworks {
     /// Cuts (`up = false`) or heals agent `agent`'s link.
     pub fn set_link(&self, agent: AgentId, up: bool) -> Result<(), LaunchError> {
         let state = if up { "up" } else { "down" };
-        ip(&["-n", &self.namespace(agent), "link", "set", AGENT_LINK, state])
-            .map(|_| ())
-            .map_err(|reason| LaunchError::Netns { reason })
+        ip(&[
+            "-n",
+            &self.namespace(agent),
+            "link",
+            "set",
+            AGENT_LINK,
+            state,
+        ])
+        .map(|_| ())
+        .map_err(|reason| LaunchError::Netns { reason })
     }
 }
 
@@ -190,7 +206,7 @@ impl Drop for AgentNetworks {
             .map(|&a| format!("netns del {}", self.namespace(a)))
             .collect();
         lines.push(format!("link del {}", self.bridge()));
-        match ip_batch(&lines) {
+        match ip_batch(None, &lines) {
             Ok(()) => tracing::info!("deleted the run's network namespaces and bridge"),
             Err(e) => tracing::warn!("deleting the run's network namespaces: {e}"),
         }

@@ -125,7 +125,10 @@ fn a_chaos_section_that_cannot_be_is_refused_with_its_place() {
     let cases = [
         ("max_down = 4", "would let chaos take down all 4 agents"),
         ("until = 500.0", "is outside the run"),
-        ("from = 50.0\nuntil = 40.0", "the window of [chaos] is empty"),
+        (
+            "from = 50.0\nuntil = 40.0",
+            "the window of [chaos] is empty",
+        ),
         ("agents = [5]", "is not an agent"),
         ("agents = []", "leaves chaos nobody to hit"),
         ("kills_per_minute = 1e9", "MAX_CHAOS_FAULTS"),
@@ -182,8 +185,14 @@ fn a_wall_freeze_and_partition_are_stretches_of_ticks_a_stepped_one_is_none() {
     let wall = Schedule::of(&scenario("wall"));
     let (two, three) = (AgentId::from_index(1), AgentId::from_index(2));
     let ticks = |f: &dyn Fn(u64) -> bool| (0..100).filter(|&k| f(k)).collect::<Vec<u64>>();
-    assert_eq!(ticks(&|k| wall.frozen_at(two, k)), (10..15).collect::<Vec<_>>());
-    assert_eq!(ticks(&|k| wall.cut_at(three, k)), (20..23).collect::<Vec<_>>());
+    assert_eq!(
+        ticks(&|k| wall.frozen_at(two, k)),
+        (10..15).collect::<Vec<_>>()
+    );
+    assert_eq!(
+        ticks(&|k| wall.cut_at(three, k)),
+        (20..23).collect::<Vec<_>>()
+    );
     assert!(ticks(&|k| wall.frozen_at(three, k) || wall.cut_at(two, k)).is_empty());
     let ends: Vec<(u64, FaultKind)> = wall.faults().iter().map(|f| (f.tick, f.kind)).collect();
     assert_eq!(
@@ -201,7 +210,10 @@ fn a_wall_freeze_and_partition_are_stretches_of_ticks_a_stepped_one_is_none() {
         stepped.fault_groups(),
         [
             (10, vec![FaultKind::Freeze(two), FaultKind::Thaw(two)]),
-            (20, vec![FaultKind::Partition(three), FaultKind::Heal(three)]),
+            (
+                20,
+                vec![FaultKind::Partition(three), FaultKind::Heal(three)]
+            ),
         ]
     );
 }
@@ -241,11 +253,17 @@ fn a_cut_link_carries_nothing_either_way() {
         receiver
             .gather(k, graph.in_neighbours(me), &Everyone, &mut got)
             .expect("nothing to wait for");
-        got.heard().iter().map(|h| h.sender.get()).collect::<Vec<u32>>()
+        got.heard()
+            .iter()
+            .map(|h| h.sender.get())
+            .collect::<Vec<u32>>()
     };
     assert_eq!(heard(0, 5), [2, 3]);
     assert_eq!(heard(0, 15), [3], "agent 2 is cut off at tick 15");
-    assert!(heard(1, 15).is_empty(), "agent 2 hears nobody while cut off");
+    assert!(
+        heard(1, 15).is_empty(),
+        "agent 2 hears nobody while cut off"
+    );
     assert_eq!(heard(1, 20), [1, 3], "healed at tick 20");
 }
 

@@ -45,7 +45,10 @@ fn a_frozen_agent_holds_its_state_and_its_neighbours_hear_it_there() {
     assert_ne!(xi_of(&free, 2)[20], two[20]);
     let kinds: Vec<&EventKind> = out.events.iter().map(|e| &e.kind).collect();
     let agent = AgentId::new(2).expect("an id");
-    assert!(kinds.contains(&&EventKind::Freeze { agent }) && kinds.contains(&&EventKind::Thaw { agent }));
+    assert!(
+        kinds.contains(&&EventKind::Freeze { agent })
+            && kinds.contains(&&EventKind::Thaw { agent })
+    );
 }
 
 #[test]
@@ -75,6 +78,11 @@ fn in_stepped_mode_a_freeze_and_a_partition_change_no_number() {
     let without = simulate(&ring("stepped", ""));
     // The rows at the fault ticks (10, 20) are extra: the telemetry rule records fault ticks.
     let mut rows = with.samples.clone();
-    rows.retain(|s| without.samples.iter().any(|w| w.tick == s.tick && w.agent == s.agent));
+    rows.retain(|s| {
+        without
+            .samples
+            .iter()
+            .any(|w| w.tick == s.tick && w.agent == s.agent)
+    });
     assert_eq!(rows, without.samples);
 }

@@ -106,7 +106,12 @@ enum Kind {
 }
 
 impl Kind {
-    const ALL: [Kind; 4] = [Kind::Kill, Kind::Freeze, Kind::Partition, Kind::KillSupervisor];
+    const ALL: [Kind; 4] = [
+        Kind::Kill,
+        Kind::Freeze,
+        Kind::Partition,
+        Kind::KillSupervisor,
+    ];
 
     /// The random stream of the kind's times, and of the agents it hits.
     fn stream(self) -> u64 {
@@ -185,10 +190,8 @@ impl Chaos {
         }
         candidates.sort_by(|a, b| a.from.total_cmp(&b.from).then(a.kind.cmp(&b.kind)));
         let mut down = down_stretches(faults, n, run.duration());
-        let mut picks: Vec<ChaCha8Rng> = Kind::ALL
-            .iter()
-            .map(|k| rng(seed, k.stream(), 1))
-            .collect();
+        let mut picks: Vec<ChaCha8Rng> =
+            Kind::ALL.iter().map(|k| rng(seed, k.stream(), 1)).collect();
         let mut made = Vec::new();
         for c in candidates {
             // Touching counts as overlapping: a process is up for a tick between two faults.
@@ -224,7 +227,12 @@ impl Chaos {
                 ],
                 Kind::Freeze => vec![Fault::made(FaultName::Freeze, agent, c.from, Some(lasts))],
                 Kind::Partition => {
-                    vec![Fault::made(FaultName::Partition, agent, c.from, Some(lasts))]
+                    vec![Fault::made(
+                        FaultName::Partition,
+                        agent,
+                        c.from,
+                        Some(lasts),
+                    )]
                 }
                 Kind::KillSupervisor => vec![
                     Fault::made(FaultName::KillSupervisor, None, c.from, None),

@@ -29,11 +29,7 @@ pub struct Fault {
     /// `[run] time_scale`; in stepped mode the stretch is spent inside the hold of its tick,
     /// docs/PROTOCOL.md §9.13). Keep it shorter than the Zenoh lease in wall seconds (10 s by
     /// default), or the agent is lost (§9.12).
-    #[serde(
-        rename = "for",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "for", default, skip_serializing_if = "Option::is_none")]
     pub lasts: Option<At<Positive>>,
 }
 
@@ -76,7 +72,10 @@ impl FaultName {
 
     /// Whether the fault names an agent.
     pub fn takes_agent(self) -> bool {
-        !matches!(self, FaultName::KillSupervisor | FaultName::RestartSupervisor)
+        !matches!(
+            self,
+            FaultName::KillSupervisor | FaultName::RestartSupervisor
+        )
     }
 }
 
@@ -258,7 +257,11 @@ pub(crate) fn resolve(
 /// The stretches of simulated time in which each process is down under `faults` (checked and
 /// sorted): (slot, from, until), slot n the supervisor; a kill never followed by a restart is
 /// down until `run_end`.
-pub(crate) fn down_stretches(faults: &[At<Fault>], n: usize, run_end: f64) -> Vec<(usize, f64, f64)> {
+pub(crate) fn down_stretches(
+    faults: &[At<Fault>],
+    n: usize,
+    run_end: f64,
+) -> Vec<(usize, f64, f64)> {
     let mut stretches = Vec::new();
     let mut killed: Vec<Option<f64>> = vec![None; n + 1];
     for f in faults {
