@@ -483,24 +483,50 @@ impl Children {
         }
     }
 
-    /// Sends `signal` to `role`'s running life (SIGSTOP and SIGCONT for a freeze); `false` if
-    /// it does not run.
-    pub fn signal(&self, role: Role, signal: rustix::process::Signal) -> bool {
-        let pid = self
+    /// Stops `role`'s running life (SIGSTOP) and continues it (SIGCONT) `stretch` later, from
+    /// a thread of its own: a frozen client can hold up the router that the launcher's tasks
+    /// wait on (congestion control *block*), so the thaw must not wait for them. The process is
+    /// held by a pidfd, so the SIGCONT reaches it or nobody (never a recycled PID). `false`
+    /// if it does not run.
+    pub fn freeze(&self, role: Role, stretch: std::time::Duration) -> bool {
+        use rustix::process::{PidfdFlags, Signal, pidfd_open, pidfd_send_signal};
+        let Some(pid) = self
             .entries
             .iter()
             .rev()
             .find(|e| e.role == role && e.running)
             .and_then(|e| e.pid)
-            .and_then(|pid| rustix::process::Pid::from_raw(i32::try_from(pid).ok()?));
-        match pid.map(|pid| rustix::process::kill_process(pid, signal)) {
-            Some(Ok(())) => true,
-            Some(Err(e)) => {
-                tracing::warn!("cannot send {signal:?} to {}: {e}", role.name());
-                false
+            .and_then(|pid| rustix::process::Pid::from_raw(i32::try_from(pid).ok()?))
+        else {
+            return false;
+        };
+        let name = role.name();
+        let stopped = pidfd_open(pid, PidfdFlags::empty()).and_then(|pidfd| {
+            pidfd_send_signal(&pidfd, Signal::STOP)?;
+            Ok(pidfd)
+        });
+        let pidfd = match stopped {
+            Ok(pidfd) => pidfd,
+            Err(e) => {
+                tracing::warn!("cannot freeze {name}: {e}");
+                return false;
             }
-            None => false,
+        };
+        let thawed = name.clone();
+        let thaw = std::thread::Builder::new()
+            .name(format!("thaw-{name}"))
+            .spawn(move || {
+                std::thread::sleep(stretch);
+                if let Err(e) = pidfd_send_signal(&pidfd, Signal::CONT) {
+                    tracing::warn!("cannot thaw {thawed} (SIGCONT): {e}");
+                }
+            });
+        if let Err(e) = thaw {
+            tracing::warn!("cannot start the thaw of {name}, continuing it now: {e}");
+            // The pidfd went with the closure that could not run: signal by PID, still running.
+            let _ = rustix::process::kill_process(pid, Signal::CONT);
         }
+        true
     }
 
     /// The next child exit. Also closes the child's stdin pipe. Cancel-safe.

@@ -11,7 +11,7 @@
 //! | restart x | writes x's resume file, starts `flotilla agent --resume FILE` | x holds at k and every other live agent reported `NeighbourJoined { x }` |
 //! | kill-supervisor | SIGKILL the supervisor | its token is gone |
 //! | restart-supervisor | starts `flotilla supervisor --recover` | its token is back |
-//! | freeze x for d | SIGSTOP x; d/time_scale wall seconds later SIGCONT x (the thaw, the next fault of the same hold) | the thaw |
+//! | freeze x for d | SIGSTOP x; d/time_scale wall seconds later, on a timer of its own, SIGCONT x (the thaw, the next fault of the same hold) | the thaw |
 //! | partition x for d | sets x's veth down (`--netns`); d/time_scale later up (the heal) | the heal |
 //!
 //! So a fault takes effect at exactly tick k for everyone, as in the reference simulator.
@@ -311,10 +311,7 @@ impl Orchestrator<'_> {
         );
         match kind {
             FaultKind::Freeze(a) => {
-                if !self
-                    .children
-                    .signal(Role::Agent(a), rustix::process::Signal::STOP)
-                {
+                if !self.children.freeze(Role::Agent(a), wall) {
                     tracing::warn!(
                         "agent {a} could not be frozen at tick {tick}: its process is gone"
                     );
@@ -369,11 +366,8 @@ impl Orchestrator<'_> {
         self.stretch_ends = later;
         for end in due {
             match end.kind {
-                FaultKind::Thaw(a) => {
-                    self.children
-                        .signal(Role::Agent(a), rustix::process::Signal::CONT);
-                    self.timeline.fault(end.tick, EventKind::Thaw { agent: a });
-                }
+                // The SIGCONT itself is on a timer of its own (`Children::freeze`).
+                FaultKind::Thaw(a) => self.timeline.fault(end.tick, EventKind::Thaw { agent: a }),
                 FaultKind::Heal(a) => {
                     self.set_link(a, true)?;
                     self.timeline.fault(end.tick, EventKind::Heal { agent: a });
