@@ -183,36 +183,54 @@ fn run_seed(scenario: &str, seed: u64, tracking_within: f64) -> SeedRun {
     }
 }
 
-/// Runs `seeds` of `scenario`, `at_once` at a time, and prints one line per seed and the total.
-fn run_seeds(scenario: &str, seeds: &[u64], at_once: usize, tracking_within: f64) -> Vec<SeedRun> {
+/// Runs `seeds` of `scenario`, `at_once` at a time, and prints one line per seed as it ends
+/// and the total. A seed that fails a check fails the caller at once, unless `measuring`: then
+/// its failure is printed, the other seeds run, and the caller gets the seeds that passed.
+fn run_seeds(
+    scenario: &str,
+    seeds: &[u64],
+    at_once: usize,
+    tracking_within: f64,
+    measuring: bool,
+) -> Vec<SeedRun> {
     let mut runs = Vec::new();
     for batch in seeds.chunks(at_once) {
         let handles: Vec<_> = batch
             .iter()
             .map(|&seed| {
                 let scenario = scenario.to_owned();
-                std::thread::spawn(move || run_seed(&scenario, seed, tracking_within))
+                (
+                    seed,
+                    std::thread::spawn(move || run_seed(&scenario, seed, tracking_within)),
+                )
             })
             .collect();
-        for handle in handles {
-            runs.push(
-                handle
-                    .join()
-                    .unwrap_or_else(|e| std::panic::resume_unwind(e)),
-            );
+        for (seed, handle) in handles {
+            match handle.join() {
+                Ok(r) => {
+                    eprintln!(
+                        "chaos {scenario} seed {}: exit {}, patterns {}, faults {:?}, worst recovery {}, {:.1} s wall",
+                        r.seed,
+                        r.code,
+                        r.patterns_completed,
+                        r.faults,
+                        r.worst_recovery_s
+                            .map_or("none".to_owned(), |s| format!("{s:.1} s")),
+                        r.wall_s
+                    );
+                    runs.push(r);
+                }
+                Err(e) if measuring => {
+                    let why = e
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| e.downcast_ref::<&str>().map(|s| (*s).to_owned()))
+                        .unwrap_or_default();
+                    eprintln!("chaos {scenario} seed {seed}: FAILED: {why}");
+                }
+                Err(e) => std::panic::resume_unwind(e),
+            }
         }
-    }
-    for r in &runs {
-        eprintln!(
-            "chaos {scenario} seed {}: exit {}, patterns {}, faults {:?}, worst recovery {}, {:.1} s wall",
-            r.seed,
-            r.code,
-            r.patterns_completed,
-            r.faults,
-            r.worst_recovery_s
-                .map_or("none".to_owned(), |s| format!("{s:.1} s")),
-            r.wall_s
-        );
     }
     let mut total: BTreeMap<&str, usize> = BTreeMap::new();
     for r in &runs {
@@ -225,8 +243,9 @@ fn run_seeds(scenario: &str, seeds: &[u64], at_once: usize, tracking_within: f64
         .filter_map(|r| r.worst_recovery_s)
         .fold(0.0, f64::max);
     eprintln!(
-        "chaos {scenario}: {} seeds, faults {total:?}, patterns completed {}, worst recovery {worst:.1} s",
+        "chaos {scenario}: {} of {} seeds passed, their faults {total:?}, patterns completed {}, worst recovery {worst:.1} s",
         runs.len(),
+        seeds.len(),
         runs.iter().map(|r| r.patterns_completed).sum::<u64>()
     );
     runs
@@ -235,7 +254,13 @@ fn run_seeds(scenario: &str, seeds: &[u64], at_once: usize, tracking_within: f64
 #[test]
 fn ten_chaos_seeds_of_a_wall_formation_recover_and_write_their_folders() {
     let seeds: Vec<u64> = (1..=10).collect();
-    let runs = run_seeds("tests/fixtures/chaos-wall-formation.toml", &seeds, 2, 1.0);
+    let runs = run_seeds(
+        "tests/fixtures/chaos-wall-formation.toml",
+        &seeds,
+        2,
+        1.0,
+        false,
+    );
     let injected: usize = runs.iter().map(|r| r.faults.values().sum::<usize>()).sum();
     assert!(
         runs.iter().all(|r| r.faults.values().sum::<usize>() > 0),
@@ -250,13 +275,19 @@ fn ten_chaos_seeds_of_a_wall_formation_recover_and_write_their_folders() {
     assert!(injected >= 30, "{injected} faults over ten seeds");
 }
 
-/// Measures the figures of docs/RELIABILITY.md: `cargo test --release --test e2e
+/// Measures the figures of docs/RELIABILITY.md, one seed at a time: `cargo test --test e2e
 /// chaos_figures -- --ignored --nocapture`.
 #[test]
 #[ignore = "minutes of wall time: run by hand for docs/RELIABILITY.md"]
 fn chaos_figures_of_the_shipped_scenario() {
     let seeds: Vec<u64> = (1..=10).collect();
-    run_seeds("scenarios/spacecraft-nine-wall-chaos.toml", &seeds, 1, 1.0);
+    run_seeds(
+        "scenarios/spacecraft-nine-wall-chaos.toml",
+        &seeds,
+        1,
+        1.0,
+        true,
+    );
 }
 
 #[test]
