@@ -302,6 +302,17 @@ impl Children {
     /// PID. Its environment has [`CHILD_ENVIRONMENT`] where the launcher's own does not set
     /// those keys: Zenoh on one worker thread, no backtraces in library errors.
     pub fn spawn(&mut self, role: Role, args: &[String]) -> Result<u32, LaunchError> {
+        self.spawn_wrapped(role, &[], args)
+    }
+
+    /// [`Children::spawn`] through `wrapper`, a command that runs the program it is given
+    /// (`ip netns exec NS`, which enters a namespace and then executes it: the same PID).
+    pub fn spawn_wrapped(
+        &mut self,
+        role: Role,
+        wrapper: &[String],
+        args: &[String],
+    ) -> Result<u32, LaunchError> {
         let life = self.entries.iter().filter(|e| e.role == role).count() as u32 + 1;
         let name = Self::life_name(role, life);
         let log_name = format!("{name}.log");
@@ -312,7 +323,14 @@ impl Children {
             path: log.clone(),
             source,
         })?;
-        let mut command = Command::new(&self.program);
+        let mut command = match wrapper.split_first() {
+            Some((wrapper, wrapper_args)) => {
+                let mut command = Command::new(wrapper);
+                command.args(wrapper_args).arg(&self.program);
+                command
+            }
+            None => Command::new(&self.program),
+        };
         command
             .args(args)
             .stdin(Stdio::piped())
@@ -374,7 +392,8 @@ impl Children {
             });
         });
         tracing::info!(
-            "started {name} (pid {pid:?}): {} {}",
+            "started {name} (pid {pid:?}): {}{} {}",
+            wrapper.iter().map(|w| format!("{w} ")).collect::<String>(),
             self.program.display(),
             args.join(" ")
         );
@@ -462,6 +481,52 @@ impl Children {
         {
             entry.request_kill();
         }
+    }
+
+    /// Stops `role`'s running life (SIGSTOP) and continues it (SIGCONT) `stretch` later, from
+    /// a thread of its own: a frozen client can hold up the router that the launcher's tasks
+    /// wait on (congestion control *block*), so the thaw must not wait for them. The process is
+    /// held by a pidfd, so the SIGCONT reaches it or nobody (never a recycled PID). `false`
+    /// if it does not run.
+    pub fn freeze(&self, role: Role, stretch: std::time::Duration) -> bool {
+        use rustix::process::{PidfdFlags, Signal, pidfd_open, pidfd_send_signal};
+        let Some(pid) = self
+            .entries
+            .iter()
+            .rev()
+            .find(|e| e.role == role && e.running)
+            .and_then(|e| e.pid)
+            .and_then(|pid| rustix::process::Pid::from_raw(i32::try_from(pid).ok()?))
+        else {
+            return false;
+        };
+        let name = role.name();
+        let stopped = pidfd_open(pid, PidfdFlags::empty()).and_then(|pidfd| {
+            pidfd_send_signal(&pidfd, Signal::STOP)?;
+            Ok(pidfd)
+        });
+        let pidfd = match stopped {
+            Ok(pidfd) => pidfd,
+            Err(e) => {
+                tracing::warn!("cannot freeze {name}: {e}");
+                return false;
+            }
+        };
+        let thawed = name.clone();
+        let thaw = std::thread::Builder::new()
+            .name(format!("thaw-{name}"))
+            .spawn(move || {
+                std::thread::sleep(stretch);
+                if let Err(e) = pidfd_send_signal(&pidfd, Signal::CONT) {
+                    tracing::warn!("cannot thaw {thawed} (SIGCONT): {e}");
+                }
+            });
+        if let Err(e) = thaw {
+            tracing::warn!("cannot start the thaw of {name}, continuing it now: {e}");
+            // The pidfd went with the closure that could not run: signal by PID, still running.
+            let _ = rustix::process::kill_process(pid, Signal::CONT);
+        }
+        true
     }
 
     /// The next child exit. Also closes the child's stdin pipe. Cancel-safe.
