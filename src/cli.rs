@@ -28,6 +28,9 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run a grid of a scenario's keys (--set KEY=V1,V2,…, --seeds N) as run folders under
+    /// DIR/runs/ and tabulate their measures: points.csv, sweep.json, plots/.
+    Sweep(crate::commands::sweep::SweepArgs),
     /// Recompute a finished run's summary.json and plots from its run.mcap alone and say
     /// whether they equal the recorded ones (exit 0 equal, 1 not, 2 not a run folder).
     Replay {

@@ -16,11 +16,16 @@ use crate::exit::{Failure, UsageContext};
 /// Reads and validates a scenario file; every failure is a usage error (exit 2) that names
 /// the file, and for content errors the line and column.
 pub fn scenario_file(path: &Path) -> Result<Scenario, Failure> {
-    let text = regular_file(path, Some(SCENARIO_LIMIT))
+    let text = scenario_text(path)?;
+    Scenario::from_toml_str(&text, &path.display().to_string()).or_usage()
+}
+
+/// The text of a scenario file, read as [`scenario_file`] reads it (not yet parsed).
+pub fn scenario_text(path: &Path) -> Result<String, Failure> {
+    regular_file(path, Some(SCENARIO_LIMIT))
         .and_then(|bytes| String::from_utf8(bytes).context("it is not UTF-8 text"))
         .with_context(|| format!("cannot read scenario file {}", path.display()))
-        .or_usage()?;
-    Scenario::from_toml_str(&text, &path.display().to_string()).or_usage()
+        .or_usage()
 }
 
 /// At most how many bytes [`regular_file`] reads, and how the limit is named.

@@ -10,6 +10,7 @@ pub mod router;
 mod schema;
 mod simulate;
 mod supervisor;
+pub mod sweep;
 mod timing_report;
 mod topology;
 mod validate;
@@ -36,5 +37,6 @@ pub fn run(command: Command) -> Result<Outcome, Failure> {
         Command::Bench(args) => bench::run(&args),
         Command::BenchPeer(args) => bench::run_peer(&args),
         Command::Certs { command } => certs::run(&command),
+        Command::Sweep(args) => sweep::run(&args),
     }
 }

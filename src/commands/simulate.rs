@@ -17,8 +17,16 @@ use crate::out::say;
 pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     let scenario = load::scenario_file(path)?;
     let dir = out.map_or_else(|| load::default_run_folder(&scenario), Path::to_path_buf);
+    let summary = write_run(&scenario, &dir, true)?;
+    print_summary(&summary, &dir)?;
+    Ok(Outcome::from_checks(summary.expect.passed))
+}
+
+/// Runs the reference of `scenario` into the new run folder `dir` and returns its summary;
+/// with `progress`, a line on stderr every [`PROGRESS_EVERY`] of a long run.
+pub fn write_run(scenario: &Scenario, dir: &Path, progress: bool) -> Result<Summary, Failure> {
     // The folder first, so that an occupied or unwritable one is said before the run.
-    let folder = match record::RunFolder::create(&dir) {
+    let folder = match record::RunFolder::create(dir) {
         Ok(folder) => folder,
         Err(e) if e.is_usage() => return Err(Failure::Usage(e.into())),
         Err(e) => return Err(Failure::Runtime(e.into())),
@@ -26,14 +34,15 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
     let started = Instant::now();
     let mut collect = Progress {
         inner: Collect::default(),
-        recording: record::Live::Writing(Box::new(folder.recording(&scenario).or_runtime()?)),
+        recording: record::Live::Writing(Box::new(folder.recording(scenario).or_runtime()?)),
         started,
         last_print: started,
+        print: progress,
     };
-    let simulated = reference::simulate(&scenario, &mut collect).or_usage()?;
+    let simulated = reference::simulate(scenario, &mut collect).or_usage()?;
     let counters = match &simulated {
         Simulated::Agents(end) => Counters {
-            bytes_sent: state_bytes(&scenario, end.counters.sent),
+            bytes_sent: state_bytes(scenario, end.counters.sent),
             ..end.counters
         },
         Simulated::Alone(_) => Counters::default(),
@@ -43,7 +52,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         Simulated::Alone(report) => Some(&**report),
     };
     let run = RunData {
-        scenario: &scenario,
+        scenario,
         samples: &collect.inner.samples,
         events: &collect.inner.events,
         detections: &collect.inner.detections,
@@ -56,9 +65,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<Outcome, Failure> {
         simulate: &reference::collect,
     };
     collect.recording.finish(Some(&run)).or_runtime()?;
-    let summary = folder.write(&run).or_runtime()?;
-    print_summary(&summary, &dir)?;
-    Ok(Outcome::from_checks(summary.expect.passed))
+    folder.write(&run).or_runtime()
 }
 
 /// The encoded bytes of the `State` messages a launch of this scenario sends, for the
@@ -87,12 +94,13 @@ fn state_bytes(scenario: &Scenario, sent: u64) -> u64 {
 const PROGRESS_EVERY: Duration = Duration::from_secs(2);
 
 /// Collects everything and records it in `run.mcap` as it comes; on runs longer than a couple
-/// of seconds, prints a progress line every [`PROGRESS_EVERY`].
+/// of seconds, prints a progress line every [`PROGRESS_EVERY`] if `print`.
 struct Progress {
     inner: Collect,
     recording: record::Live,
     started: Instant,
     last_print: Instant,
+    print: bool,
 }
 
 impl Observer for Progress {
@@ -108,7 +116,7 @@ impl Observer for Progress {
         self.inner.detection(detection);
     }
     fn progress(&mut self, tick: u64, total: u64) {
-        if self.last_print.elapsed() >= PROGRESS_EVERY {
+        if self.print && self.last_print.elapsed() >= PROGRESS_EVERY {
             self.last_print = Instant::now();
             let percent = (tick + 1) * 100 / total.max(1);
             let secs = self.started.elapsed().as_secs();

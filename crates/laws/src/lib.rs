@@ -16,8 +16,8 @@ mod spec;
 pub mod information;
 
 pub use spec::{
-    Body, Compared, LawError, LawReport, LawSpec, Processes, Rebuilt, RunView, Simulator, Tables,
-    Theory,
+    Body, Compared, LawError, LawReport, LawSpec, MEASURES_BLOCK, Processes, Rebuilt, RunView,
+    Simulator, Tables, Theory,
 };
 
 registry::laws! {

@@ -124,7 +124,30 @@ pub struct LawReport {
     pub figures: Vec<Figure>,
 }
 
+/// The `summary.json` block of [`LawReport::measure`].
+pub const MEASURES_BLOCK: &str = "measures";
+
 impl LawReport {
+    /// Adds `value` as the measure `name` of the run: what `flotilla sweep` tabulates, one
+    /// column each (docs/EXPERIMENTS.md). The measures are one flat block of `summary.json`,
+    /// [`MEASURES_BLOCK`], in the order they are added: a number, a boolean, or null for
+    /// nothing measured (a number that is not finite is null).
+    pub fn measure(&mut self, name: impl Into<String>, value: impl Into<serde_json::Value>) {
+        let at = match self.blocks.iter().position(|(k, _)| *k == MEASURES_BLOCK) {
+            Some(at) => at,
+            None => {
+                self.blocks.push((
+                    MEASURES_BLOCK,
+                    serde_json::Value::Object(Default::default()),
+                ));
+                self.blocks.len() - 1
+            }
+        };
+        if let serde_json::Value::Object(measures) = &mut self.blocks[at].1 {
+            measures.insert(name.into(), value.into());
+        }
+    }
+
     /// Adds the block `key` (anything that serializes).
     pub fn block(&mut self, key: &'static str, value: &impl Serialize) {
         let value = serde_json::to_value(value).unwrap_or_else(|e| {

@@ -24,6 +24,7 @@ pub use deviation::{AgentDeviation, ReferenceDeviation, reference_deviation};
 pub use folder::{Access, FolderDir, RecordError, RunFolder, private_folder, write_run_folder};
 pub use fonts::ensure_font;
 pub use recording::{CHANNELS, Live, Recording, RecordingError, StatusEntry, Tap, run_record};
+pub use render::draw_figure;
 pub use replay::{ReplayError, Replayed};
 pub use summary::{
     ExpectSummary, FaultSummary, LawBlocks, RunData, RunEnd, Summary, claim_lines, summarize,

@@ -1,13 +1,16 @@
 //! Drawing a law's figures ([`rundata::Figure`]): stacked time panels sharing the time axis
-//! (a logarithmic y axis where a panel asks), and a plane view with equal axes (trajectories
-//! seen from above, with markers).
+//! (a logarithmic y axis where a panel asks), a plane view with equal axes (trajectories
+//! seen from above, with markers), and a chart of a measure against a parameter (a sweep's:
+//! bands, lines, markers).
 
 use std::path::Path;
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use rundata::Figure;
-use rundata::figure::{Line, Marker, Panel, Rgb, Shape};
+use rundata::figure::{Band, Line, Marker, Panel, Rgb, Shape};
 
 use crate::fonts::FAMILY;
 
@@ -22,7 +25,35 @@ pub(crate) fn draw(path: &Path, figure: &Figure) -> PlotResult {
             markers,
             ..
         } => plane(path, title, (&axes.0, &axes.1), lines, markers),
+        Figure::Chart {
+            title,
+            axes,
+            bands,
+            lines,
+            markers,
+            categories,
+            log_y,
+            ..
+        } => chart(
+            path,
+            title,
+            (&axes.0, &axes.1),
+            Layers {
+                bands,
+                lines,
+                markers,
+            },
+            categories,
+            *log_y,
+        ),
     }
+}
+
+/// Draws `figure` into `path` (a PNG), once a font for its labels is found: for figures
+/// outside a run folder (a sweep's plots).
+pub fn draw_figure(path: &Path, figure: &Figure) -> Result<(), String> {
+    crate::fonts::ensure_font()?;
+    draw(path, figure)
 }
 
 fn rgb(c: Rgb) -> RGBColor {
@@ -288,4 +319,173 @@ fn plane(
     }
     legend(&mut chart)?;
     root.present().map_err(err)
+}
+
+/// What a chart draws, bottom to top.
+struct Layers<'a> {
+    bands: &'a [Band],
+    lines: &'a [Line],
+    markers: &'a [Marker],
+}
+
+/// A measure against a parameter: translucent bands, lines and markers, on a linear or
+/// logarithmic y axis; the x ticks named by `categories` when there are any.
+fn chart(
+    path: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    layers: Layers<'_>,
+    categories: &[(f64, String)],
+    log_y: bool,
+) -> PlotResult {
+    let xs = layers
+        .bands
+        .iter()
+        .flat_map(|b| b.points.iter().map(|p| p.0))
+        .chain(
+            layers
+                .lines
+                .iter()
+                .flat_map(|l| l.points.iter().map(|p| p.0)),
+        )
+        .chain(layers.markers.iter().map(|m| m.at.0))
+        .chain(categories.iter().map(|c| c.0));
+    let ys: Vec<f64> = layers
+        .bands
+        .iter()
+        .flat_map(|b| b.points.iter().flat_map(|p| [p.1, p.2]))
+        .chain(
+            layers
+                .lines
+                .iter()
+                .flat_map(|l| l.points.iter().map(|p| p.1)),
+        )
+        .chain(layers.markers.iter().map(|m| m.at.1))
+        .collect();
+    let (x0, x1) = bounds(xs);
+    let root = BitMapBackend::new(path, (900, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let mut builder = ChartBuilder::on(&root);
+    builder
+        .caption(title, (FAMILY, 18))
+        .margin(14)
+        .margin_right(30)
+        .x_label_area_size(42)
+        .y_label_area_size(78);
+    let axes = Axes {
+        labels: (x_label, y_label),
+        categories,
+    };
+    if log_y {
+        let hi = ys.iter().copied().fold(LOG_FLOOR, f64::max);
+        let lo = ys.iter().copied().filter(|v| *v > 0.0).fold(hi, f64::min);
+        let mut chart = builder
+            .build_cartesian_2d(x0..x1, (lo * 0.5..hi * 2.0).log_scale())
+            .map_err(err)?;
+        axes.draw(&mut chart, &|v| format!("{v:.0e}"))?;
+        on_chart(&mut chart, &layers, lo * 0.5)?;
+    } else {
+        let (y0, y1) = bounds(ys.into_iter());
+        let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
+        axes.draw(&mut chart, &|v| format!("{}", (v * 1e6).round() / 1e6))?;
+        on_chart(&mut chart, &layers, f64::NEG_INFINITY)?;
+    }
+    root.present().map_err(err)
+}
+
+/// A chart's axes: their labels and the names of category positions.
+struct Axes<'a> {
+    labels: (&'a str, &'a str),
+    categories: &'a [(f64, String)],
+}
+
+impl Axes<'_> {
+    /// The mesh, the axis labels and the ticks (the categories' names where there are any).
+    fn draw<Y>(
+        &self,
+        chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, Y>>,
+        y_ticks: &dyn Fn(&f64) -> String,
+    ) -> PlotResult
+    where
+        Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
+        let x_ticks = |x: &f64| {
+            if self.categories.is_empty() {
+                format!("{}", (x * 1e6).round() / 1e6)
+            } else {
+                self.categories
+                    .iter()
+                    .find(|c| (c.0 - x).abs() < 1e-9)
+                    .map_or_else(String::new, |c| c.1.clone())
+            }
+        };
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(self.labels.0)
+            .y_desc(self.labels.1)
+            .x_label_formatter(&x_ticks)
+            .y_label_formatter(&y_ticks)
+            .label_style((FAMILY, 14));
+        if !self.categories.is_empty() {
+            // Ticks at every half step, so that each category's position has one.
+            mesh.x_labels(self.categories.len() * 2 + 1);
+        }
+        mesh.draw().map_err(err)
+    }
+}
+
+/// Draws a chart's bands, lines and markers, and its legend; values below `floor` (a
+/// logarithmic axis's bottom) are drawn on it.
+fn on_chart<'a, 'b: 'a, Y>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, Y>>,
+    layers: &Layers<'_>,
+    floor: f64,
+) -> PlotResult
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    for band in layers.bands {
+        let outline: Vec<(f64, f64)> = band
+            .points
+            .iter()
+            .map(|p| (p.0, p.2.max(floor)))
+            .chain(band.points.iter().rev().map(|p| (p.0, p.1.max(floor))))
+            .collect();
+        chart
+            .draw_series([Polygon::new(outline, rgb(band.color).mix(0.18).filled())])
+            .map_err(err)?;
+    }
+    for line in layers.lines {
+        let color = rgb(line.color);
+        let points = line.points.iter().map(|(x, y)| (*x, y.max(floor)));
+        let series = if line.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(points, 10, 6, color.stroke_width(2)))
+                .map_err(err)?
+        } else {
+            chart
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                .map_err(err)?
+        };
+        if !line.label.is_empty() {
+            series.label(line.label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+        }
+    }
+    for m in layers.markers {
+        let style = rgb(m.color).mix(0.7).stroke_width(1);
+        chart
+            .draw_series([EmptyElement::at((m.at.0, m.at.1.max(floor)))
+                + PathElement::new(vec![(-4, 0), (4, 0)], style)
+                + PathElement::new(vec![(0, -4), (0, 4)], style)])
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FAMILY, 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)
 }

@@ -53,13 +53,36 @@ pub enum Figure {
         /// The markers.
         markers: Vec<Marker>,
     },
+    /// A measure against a parameter (a sweep's): shaded bands, then lines, then markers, on
+    /// a numeric x axis whose ticks are named where the parameter's values are categories.
+    Chart {
+        /// The file name.
+        file: String,
+        /// The title.
+        title: String,
+        /// The axis labels (x, y).
+        axes: (String, String),
+        /// The bands, drawn first.
+        bands: Vec<Band>,
+        /// The lines.
+        lines: Vec<Line>,
+        /// The markers, drawn last.
+        markers: Vec<Marker>,
+        /// Names of the x positions `(x, name)` when the parameter's values are not numbers;
+        /// empty otherwise.
+        categories: Vec<(f64, String)>,
+        /// A logarithmic y axis.
+        log_y: bool,
+    },
 }
 
 impl Figure {
     /// The file the figure is written to.
     pub fn file(&self) -> &str {
         match self {
-            Figure::TimePanels { file, .. } | Figure::Plane { file, .. } => file,
+            Figure::TimePanels { file, .. }
+            | Figure::Plane { file, .. }
+            | Figure::Chart { file, .. } => file,
         }
     }
 }
@@ -75,6 +98,17 @@ pub struct Line {
     pub points: Vec<(f64, f64)>,
     /// Dashed rather than solid.
     pub dashed: bool,
+}
+
+/// A shaded band between a low and a high value at each x (a spread, e.g. over seeds).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Band {
+    /// Its legend entry (none if empty).
+    pub label: String,
+    /// Its colour (drawn translucent).
+    pub color: Rgb,
+    /// `(x, low, high)`, in x order.
+    pub points: Vec<(f64, f64, f64)>,
 }
 
 /// Lines are thinned to at most this many points (plots only; numbers use every update).

@@ -9,7 +9,7 @@ mod prediction;
 pub use formula::{Formula, FormulaError};
 pub use crate::information::{DelayMargins, DelayPrediction, Prediction};
 pub use prediction::{
-    analysis_options, ignored, input_integral,
+    analysis_options, expected_graph, ignored, input_integral,
     predicted_delay, predicted_final, predicted_rate, predicted_sampled_rate, run_prediction,
     update_schedule,
 };
@@ -399,15 +399,23 @@ pub(crate) fn predictions(scenario: &Scenario, law: &Consensus) -> Predictions {
         rate: predicted_rate(scenario, law),
         sampled_rate: predicted_sampled_rate(scenario, law),
         delay: predicted_delay(scenario, law),
+        converges: information::windows_verdict(scenario),
     }
 }
 
 /// Chapter 3's analysis of the graph for this law: the options the summary's prediction uses
 /// too, so that both say the same.
 pub(crate) fn theory<'a>(scenario: &'a Scenario, law: &'a Consensus) -> Theory<'a> {
+    let mut notes = Vec::new();
+    let lossy = matches!(expected_graph(scenario, law), std::borrow::Cow::Owned(_));
+    if let (true, Some(rate)) = (lossy, predicted_sampled_rate(scenario, law)) {
+        notes.push(format!(
+            "dropout: the run's summary predicts the rate of the expected graph, each weight times 1 − dropout: {rate:.6} 1/s"
+        ));
+    }
     Theory::Graph {
         options: analysis_options(scenario, law),
-        notes: Vec::new(),
+        notes,
     }
 }
 

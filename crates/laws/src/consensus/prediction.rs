@@ -5,11 +5,13 @@
 //! from the same options ([`analysis_options`]): the law the agents run is decided once, by
 //! `topology::GraphReport`.
 
+use std::borrow::Cow;
+
 use control::links::{Delay, LinkId};
 use rules::Schedule;
 use scenario::{FaultKind, Mode};
 use topology::{
-    AnalysisOptions, ContinuousSpectrum, DelayAnalysis, DelayedLaw, DiscreteSpectrum, GraphReport,
+    AnalysisOptions, ContinuousSpectrum, DelayAnalysis, DelayedLaw, Digraph, DiscreteSpectrum, Edge, GraphReport,
     InputIntegral, LinkDelay, RunPrediction, SelfDelayMargins, SwitchingVerdict, UpdateSchedule,
 };
 use wire::AgentId;
@@ -67,10 +69,47 @@ pub fn run_prediction(scenario: &Scenario, law: &Consensus) -> Option<RunPredict
     if scenario.topology.is_switching() {
         return None;
     }
-    let graph = &scenario.topology.graphs()[0];
+    run_prediction_on(&scenario.topology.graphs()[0], scenario, law)
+}
+
+/// [`run_prediction`] on `graph` in place of the scenario's.
+fn run_prediction_on(
+    graph: &Digraph,
+    scenario: &Scenario,
+    law: &Consensus,
+) -> Option<RunPrediction> {
     GraphReport::new(graph, &analysis_options(scenario, law))
         .ok()?
         .prediction
+}
+
+/// The graph the agents run on in expectation, for the rates under dropout: each link's weight
+/// times the probability that its message arrives, 1 − dropout (a link that loses every
+/// message is absent). A lost message removes its link from that update (G_ij[k] = 0, the
+/// switching-topology view of dropout of Sec. 3.1), and at a small step hγ the disagreement
+/// decays at the rate of the mean of these switching graphs. The scenario's graph when no
+/// link drops messages, for the discrete law (whose weights are renormalised over the values
+/// that arrive) and for switching sets.
+pub fn expected_graph<'a>(scenario: &'a Scenario, law: &Consensus) -> Cow<'a, Digraph> {
+    let graph = &scenario.topology.graphs()[0];
+    let arrives = |e: &Edge| {
+        1.0 - scenario
+            .links
+            .model(LinkId {
+                from: e.from,
+                to: e.to,
+            })
+            .dropout
+    };
+    let lossy = graph.edges().iter().any(|e| arrives(e) < 1.0);
+    if !lossy || law.scheme() == Scheme::Discrete || scenario.topology.is_switching() {
+        return Cow::Borrowed(graph);
+    }
+    let edges = graph.edges().iter().filter(|e| arrives(e) > 0.0).map(|e| Edge {
+        weight: e.weight * arrives(e),
+        ..*e
+    });
+    Digraph::new(graph.agents(), edges).map_or(Cow::Borrowed(graph), Cow::Owned)
 }
 
 /// The options of the analysis of this consensus law: the tick, each agent's period and
@@ -263,15 +302,17 @@ fn simpson(
 }
 
 /// The asymptotic decay rate of the disagreement in 1/s, for a fixed graph with a spanning
-/// tree: γ·min|Re λ| of C for the continuous law, −ln(SLEM of D)/h for the discrete one.
-/// `None` for switching sets.
+/// tree: γ·min|Re λ| of C for the continuous law (of the [`expected_graph`] under dropout),
+/// −ln(SLEM of D)/h for the discrete one. `None` for switching sets.
 pub fn predicted_rate(scenario: &Scenario, law: &Consensus) -> Option<f64> {
     if scenario.topology.is_switching() {
         return None;
     }
     let graph = &scenario.topology.graphs()[0];
     match law.scheme() {
-        Scheme::Continuous => ContinuousSpectrum::of(graph).ok()?.rate(law.gamma()),
+        Scheme::Continuous => {
+            ContinuousSpectrum::of(&expected_graph(scenario, law)).ok()?.rate(law.gamma())
+        }
         Scheme::Discrete => {
             let n = scenario.topology.agents();
             let slem = DiscreteSpectrum::of(graph, &vec![law.self_weight(); n])
@@ -288,12 +329,16 @@ pub fn predicted_rate(scenario: &Scenario, law: &Consensus) -> Option<f64> {
     }
 }
 
-/// The rate of the law as the agents actually run it ([`run_prediction`]): the forward-Euler
-/// factor max|1 + hγλ| per step h turned into 1/s (see `control::consensus`), the hyperperiod
-/// map's |λ₂(P)| for different periods or offsets, the delayed law's rate with one fixed delay
-/// on every link; for the discrete law −ln(SLEM of D)/T. `None` for switching sets.
+/// The rate of the law as the agents actually run it ([`run_prediction`], on the
+/// [`expected_graph`] under dropout): the forward-Euler factor max|1 + hγλ| per step h turned
+/// into 1/s (see `control::consensus`), the hyperperiod map's |λ₂(P)| for different periods or
+/// offsets, the delayed law's rate with one fixed delay on every link; for the discrete law
+/// −ln(SLEM of D)/T. `None` for switching sets.
 pub fn predicted_sampled_rate(scenario: &Scenario, law: &Consensus) -> Option<f64> {
-    run_prediction(scenario, law)?.rate_per_sec
+    if scenario.topology.is_switching() {
+        return None;
+    }
+    run_prediction_on(&expected_graph(scenario, law), scenario, law)?.rate_per_sec
 }
 
 /// Adds `agent`'s integral of the common input over its own updates, Σ h u(t_k), k < K.

@@ -1,5 +1,5 @@
 //! Samples regrouped by tick: the disagreement over time, the time it takes to reach a
-//! tolerance, and the measured exponential decay rate.
+//! tolerance, and the measured exponential rate, fitted to the disagreement's upper envelope.
 
 use std::collections::BTreeMap;
 
@@ -98,32 +98,97 @@ impl Disagreement {
         }
     }
 
-    /// The measured exponential decay rate: minus the least-squares slope of ln(disagreement)
-    /// over time, fitted on the asymptotic stretch where the disagreement has fallen below a
-    /// tenth of its initial value but is still above round-off (10⁻⁹ of it). None when the
-    /// stretch has fewer than ten points.
+    /// The measured exponential rate of the disagreement, 1/s (negative when it grows): minus
+    /// the least-squares slope of the log of its upper envelope against time, so that a decay
+    /// that oscillates is measured by its peaks, not by the troughs between them.
+    ///
+    /// - **The stretch** starts where the disagreement has fallen to a tenth of its initial
+    ///   level (the largest value of the run's first tenth: past the fast modes), or half way through the run if it never does (a rate
+    ///   near zero), and ends with the last point above the floor: round-off (10⁻⁹ of the
+    ///   initial value) and, for a run that decays, [`NOISE_FLOOR_FACTOR`] times the median of
+    ///   the run's last tenth (where noise on the links holds it up).
+    /// - **The envelope** is the stretch's peaks (its local maxima) when there are at least
+    ///   [`MIN_PEAKS`] of them over at least half the stretch, and the stretch itself
+    ///   otherwise (a decay that does not oscillate is its own envelope).
+    ///
+    /// None when the envelope has too few points (fewer than [`MIN_PEAKS`] peaks, or ten
+    /// points of a stretch without them).
     pub fn measured_rate(&self) -> Option<f64> {
-        let d0 = self.initial()?;
+        let points = &self.points;
+        let n = points.len();
+        // The initial level: the largest value of the run's first tenth (its first sample,
+        // unless that falls in a trough of an oscillation).
+        let d0 = points[..n.div_ceil(10)]
+            .iter()
+            .map(|p| p.1)
+            .fold(0.0, f64::max);
         if d0 <= 0.0 {
             return None;
         }
-        let start = self.points.iter().position(|p| p.1 <= 0.1 * d0)?;
-        let floor = (1e-9 * d0).max(1e-13);
-        let window: Vec<(f64, f64)> = self.points[start..]
+        let tail = points[n - n.div_ceil(10)..]
             .iter()
-            .take_while(|p| p.1 > floor)
-            .map(|p| (p.0, p.1.ln()))
+            .map(|p| p.1)
+            .collect::<Vec<_>>();
+        let tail_median = median(tail);
+        let mut floor = (1e-9 * d0).max(1e-13);
+        if tail_median < 0.1 * d0 {
+            floor = floor.max(NOISE_FLOOR_FACTOR * tail_median);
+        }
+        let t_mid = 0.5 * (points[0].0 + points[n - 1].0);
+        let start = points
+            .iter()
+            .position(|p| p.1 <= 0.1 * d0 || p.0 >= t_mid)?;
+        let end = points.iter().rposition(|p| p.1 > floor)?;
+        let stretch = points.get(start..=end)?;
+        let peaks: Vec<(f64, f64)> = stretch
+            .windows(3)
+            .filter(|w| w[0].1 < w[1].1 && w[1].1 >= w[2].1 && w[1].1 > floor)
+            .map(|w| w[1])
             .collect();
-        if window.len() < 10 {
+        let span =
+            |xs: &[(f64, f64)]| xs.last().map_or(0.0, |l| l.0) - xs.first().map_or(0.0, |f| f.0);
+        let envelope: Vec<(f64, f64)> =
+            if peaks.len() >= MIN_PEAKS && span(&peaks) >= 0.5 * span(stretch) {
+                peaks
+            } else if stretch.len() >= 10 {
+                stretch.iter().copied().filter(|p| p.1 > floor).collect()
+            } else {
+                return None;
+            };
+        if envelope.len() < MIN_PEAKS {
             return None;
         }
-        let n = window.len() as f64;
-        let mean_t = window.iter().map(|p| p.0).sum::<f64>() / n;
-        let mean_y = window.iter().map(|p| p.1).sum::<f64>() / n;
-        let cov: f64 = window.iter().map(|p| (p.0 - mean_t) * (p.1 - mean_y)).sum();
-        let var: f64 = window.iter().map(|p| (p.0 - mean_t).powi(2)).sum();
-        (var > 0.0).then(|| -cov / var)
+        let logs: Vec<(f64, f64)> = envelope.iter().map(|p| (p.0, p.1.ln())).collect();
+        slope(&logs).map(|s| -s)
     }
+}
+
+/// A decay's fit ends where the disagreement comes within this factor of the level the run
+/// ends at (the noise floor, when noise holds it up).
+pub const NOISE_FLOOR_FACTOR: f64 = 10.0;
+
+/// The fewest peaks that make an envelope.
+pub const MIN_PEAKS: usize = 4;
+
+/// The median of `values` (0 when empty).
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    match n {
+        0 => 0.0,
+        _ if n % 2 == 1 => values[n / 2],
+        _ => 0.5 * (values[n / 2 - 1] + values[n / 2]),
+    }
+}
+
+/// The least-squares slope of `points`; None without two distinct times.
+fn slope(points: &[(f64, f64)]) -> Option<f64> {
+    let n = points.len() as f64;
+    let mean_t = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let mean_y = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let cov: f64 = points.iter().map(|p| (p.0 - mean_t) * (p.1 - mean_y)).sum();
+    let var: f64 = points.iter().map(|p| (p.0 - mean_t).powi(2)).sum();
+    (var > 0.0).then(|| cov / var)
 }
 
 #[cfg(test)]
@@ -152,6 +217,69 @@ mod tests {
             .measured_rate()
             .unwrap();
         assert!((rate - 0.7).abs() < 1e-9, "rate {rate}");
+    }
+
+    /// A series of `duration` seconds sampled every `dt`.
+    fn series(duration: f64, dt: f64, d: impl Fn(f64) -> f64) -> Disagreement {
+        let steps = (duration / dt).round() as usize;
+        Disagreement {
+            points: (0..=steps)
+                .map(|k| {
+                    let t = k as f64 * dt;
+                    (t, d(t))
+                })
+                .collect(),
+        }
+    }
+
+    proptest::proptest! {
+        /// An oscillating decay, deep (|cos|, down to zero) or shallow, is measured by its
+        /// envelope: within 1 % of its rate.
+        #[test]
+        fn an_oscillating_decay_is_measured_by_its_envelope(
+            rate in 0.2f64..2.0,
+            periods in 8.0f64..40.0,
+            phase in 0.0f64..std::f64::consts::TAU,
+            deep: bool,
+        ) {
+            let duration = 16.0 / rate;
+            let omega = std::f64::consts::TAU * periods / duration;
+            let dt = duration / (periods * 40.0);
+            let d = series(duration, dt, |t| {
+                let wave = (omega * t + phase).cos();
+                let shape = if deep { wave.abs() } else { 1.0 + 0.5 * wave };
+                (-rate * t).exp() * shape
+            });
+            let measured = d.measured_rate().unwrap();
+            proptest::prop_assert!((measured - rate).abs() < 0.01 * rate, "{measured} vs {rate}");
+        }
+    }
+
+    #[test]
+    fn a_growing_oscillation_has_a_negative_rate() {
+        let d = series(60.0, 0.01, |t| {
+            (-3.0 * t).exp() + 1e-3 * (0.05 * t).exp() * (1.0 + 0.5 * (2.0 * t).cos())
+        });
+        let measured = d.measured_rate().unwrap();
+        assert!((measured + 0.05).abs() < 0.0005, "{measured}");
+    }
+
+    #[test]
+    fn a_decay_onto_a_noise_floor_is_measured_above_it() {
+        let d = series(60.0, 0.01, |t| {
+            (-0.5 * t).exp() + 1e-7 * (1.0 + 0.5 * (37.0 * t).sin() * (5.0 * t).cos())
+        });
+        let measured = d.measured_rate().unwrap();
+        assert!((measured - 0.5).abs() < 0.01, "{measured}");
+    }
+
+    #[test]
+    fn a_slow_decay_is_measured_over_the_second_half() {
+        let d = series(40.0, 0.01, |t| {
+            (-0.004 * t).exp() * (1.0 + 0.3 * (3.0 * t).cos())
+        });
+        let measured = d.measured_rate().unwrap();
+        assert!((measured - 0.004).abs() < 0.0002, "{measured}");
     }
 
     #[test]

@@ -1,8 +1,9 @@
 //! What every law of information-only agents reports (chapter 3's measures): the `consensus`
 //! block of `summary.json` — final values, the prediction beside them, the disagreement, its
-//! decay — its `[expect]` checks, its terminal lines and its figures (the information states
-//! over time, the disagreement on a log scale with the predicted rate). A law of such agents
-//! hands [`report`] its [`Predictions`], or none.
+//! decay — its `[expect]` checks, its terminal lines, its figures (the information states
+//! over time, the disagreement on a log scale with the predicted rate) and the measures a
+//! sweep tabulates ([`measures`]). A law of such agents hands [`report`] its [`Predictions`],
+//! or none.
 
 mod disagreement;
 mod prediction;
@@ -34,6 +35,10 @@ pub struct Predictions {
     pub sampled_rate: Option<f64>,
     /// With one fixed delay of d ≥ 1 ticks on every link: what the delayed law predicts.
     pub delay: Option<DelayPrediction>,
+    /// Whether the run reaches consensus, where theory says so and the sign of
+    /// [`Predictions::sampled_rate`] does not (a switching set: the union-over-windows
+    /// verdict, [`windows_verdict`]).
+    pub converges: Option<bool>,
 }
 
 /// The consensus block of the summary.
@@ -59,7 +64,8 @@ pub struct ConsensusSummary {
     pub predicted_rate: Option<f64>,
     /// The rate of the sampled law the agents run (forward Euler at their step), 1/s.
     pub predicted_sampled_rate: Option<f64>,
-    /// The rate measured from the disagreement's decay, 1/s.
+    /// The rate measured from the disagreement's decay, 1/s (negative when it grows), fitted
+    /// to its upper envelope ([`Disagreement::measured_rate`]).
     pub measured_rate: Option<f64>,
     /// With one fixed delay of d ≥ 1 ticks on every link: what the delayed law predicts.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -209,6 +215,51 @@ pub fn report(run: &RunView<'_>, predictions: &Predictions, report: &mut LawRepo
         .figures
         .push(disagreement_figure(&series, summary.predicted_rate));
     report.block("consensus", &summary);
+    measures(&summary, &series, predictions, report);
+}
+
+/// The measures a sweep tabulates of a run of information-only agents, in this order:
+///
+/// - `converged`: whether the disagreement ends, and stays from some time on, within
+///   [`DEFAULT_TOLERANCE`] (10⁻³);
+/// - `final_disagreement`: the disagreement among live agents at the end;
+/// - `time_to_1e-3`: the time from which it stays within 10⁻³, s (null if it never does);
+/// - `rate_measured`: the rate fitted to the disagreement's envelope, 1/s;
+/// - `rate_predicted`: the rate of the law the agents run (the sampled law at their step,
+///   the delayed law, the expected graph under dropout), 1/s (null where theory has none);
+/// - `converged_predicted`: whether theory says it converges (a positive predicted rate; for
+///   a switching set the union-over-windows verdict; null where theory says nothing).
+pub fn measures(
+    summary: &ConsensusSummary,
+    series: &Disagreement,
+    predictions: &Predictions,
+    report: &mut LawReport,
+) {
+    let within = series.time_to_tolerance(DEFAULT_TOLERANCE);
+    report.measure("converged", within.is_some());
+    report.measure("final_disagreement", summary.max_disagreement);
+    report.measure(format!("time_to_{DEFAULT_TOLERANCE:e}"), within);
+    report.measure("rate_measured", summary.measured_rate);
+    report.measure("rate_predicted", summary.predicted_sampled_rate);
+    let converges = predictions
+        .converges
+        .or(predictions.sampled_rate.map(|r| r > 0.0));
+    report.measure("converged_predicted", converges);
+}
+
+/// The union-over-windows verdict of a switching run (Thm 3.4.1/3.4.2): whether, on the
+/// schedule the run realises, the union of the graphs over consecutive windows has a spanning
+/// tree frequently enough (`topology::WindowCheck::frequently_enough`, a finite-horizon
+/// heuristic); `None` for a fixed graph.
+pub fn windows_verdict(scenario: &crate::Scenario) -> Option<bool> {
+    let topology = &scenario.topology;
+    if !topology.is_switching() {
+        return None;
+    }
+    let schedule = topology.schedule(&scenario.run);
+    topology::WindowCheck::of(topology.graphs(), &schedule, scenario.run.dt())
+        .ok()
+        .map(|check| check.frequently_enough())
 }
 
 /// The terminal's lines about the consensus block.
