@@ -22,6 +22,7 @@ mod shipped;
 mod signals;
 mod study;
 mod support;
+mod sweep;
 mod theory;
 mod topologies;
 mod uavs;

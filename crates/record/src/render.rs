@@ -33,6 +33,7 @@ pub(crate) fn draw(path: &Path, figure: &Figure) -> PlotResult {
             markers,
             categories,
             log_y,
+            y_range,
             ..
         } => chart(
             path,
@@ -44,7 +45,7 @@ pub(crate) fn draw(path: &Path, figure: &Figure) -> PlotResult {
                 markers,
             },
             categories,
-            *log_y,
+            (*log_y, *y_range),
         ),
     }
 }
@@ -329,14 +330,15 @@ struct Layers<'a> {
 }
 
 /// A measure against a parameter: translucent bands, lines and markers, on a linear or
-/// logarithmic y axis; the x ticks named by `categories` when there are any.
+/// logarithmic y axis (or a linear one over a fixed range); the x ticks named by `categories`
+/// when there are any.
 fn chart(
     path: &Path,
     title: &str,
     (x_label, y_label): (&str, &str),
     layers: Layers<'_>,
     categories: &[(f64, String)],
-    log_y: bool,
+    (log_y, y_range): (bool, Option<(f64, f64)>),
 ) -> PlotResult {
     let xs = layers
         .bands
@@ -385,12 +387,23 @@ fn chart(
         axes.draw(&mut chart, &|v| format!("{v:.0e}"))?;
         on_chart(&mut chart, &layers, lo * 0.5)?;
     } else {
-        let (y0, y1) = bounds(ys.into_iter());
+        let (y0, y1) = y_range.unwrap_or_else(|| spread_out(bounds(ys.into_iter())));
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
         axes.draw(&mut chart, &|v| format!("{}", (v * 1e6).round() / 1e6))?;
         on_chart(&mut chart, &layers, f64::NEG_INFINITY)?;
     }
     root.present().map_err(err)
+}
+
+/// `(lo, hi)`, or a range a tenth of its magnitude (at least 0.1) either side when the values
+/// are all but equal (a measure that does not change over the sweep).
+fn spread_out((lo, hi): (f64, f64)) -> (f64, f64) {
+    let mid = 0.5 * (lo + hi);
+    if hi - lo > 1e-6 * mid.abs() {
+        return (lo, hi);
+    }
+    let pad = (0.1 * mid.abs()).max(0.1);
+    (mid - pad, mid + pad)
 }
 
 /// A chart's axes: their labels and the names of category positions.

@@ -73,6 +73,8 @@ pub enum Figure {
         categories: Vec<(f64, String)>,
         /// A logarithmic y axis.
         log_y: bool,
+        /// The y axis's range, when fixed (a share: 0…1); from the values otherwise.
+        y_range: Option<(f64, f64)>,
     },
 }
 

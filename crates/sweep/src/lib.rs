@@ -95,7 +95,9 @@ pub enum SweepError {
     #[error("nothing to sweep: give at least one --set KEY=V1,V2,… or --seeds N")]
     NothingToVary,
     /// A dotted key through a value that is not a table.
-    #[error("--set {key}=…: {at} is {holds}, not a table, in the scenario; set {at} itself")]
+    #[error(
+        "--set {key}=…: {at} is not a table in the scenario (its value is of type {holds}); set {at} itself"
+    )]
     NotATable {
         /// The key.
         key: String,

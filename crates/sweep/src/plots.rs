@@ -17,6 +17,9 @@ const NOT_MEASURES: [&str; 3] = ["seed", "exit", "run"];
 /// The suffix of a prediction's column.
 const PREDICTED: &str = "_predicted";
 
+/// The y range of a true/false measure's plot: the share true, 0…1, with a margin.
+const SHARE_RANGE: (f64, f64) = (-0.05, 1.05);
+
 /// A measure's values spanning more than this ratio (all positive) get a logarithmic axis.
 const LOG_RATIO: f64 = 1e3;
 
@@ -243,7 +246,8 @@ fn figure(
         lines,
         markers,
         categories,
-        log_y: positive && !values.is_empty() && hi > LOG_RATIO * lo,
+        log_y: !boolean && positive && !values.is_empty() && hi > LOG_RATIO * lo,
+        y_range: boolean.then_some(SHARE_RANGE),
     }
 }
 

@@ -155,7 +155,9 @@ mod tests {
         let key = Key::parse("links.delay.min").unwrap();
         let message = set(&mut table, &key, 0.1.into()).unwrap_err().to_string();
         assert!(
-            message.contains("links.delay.min") && message.contains("links.delay is a float"),
+            message.contains("links.delay.min")
+                && message.contains("links.delay is not a table")
+                && message.contains("float"),
             "{message}"
         );
     }
@@ -203,6 +205,6 @@ mod tests {
         );
         let p = point("topology.switching.dwell=[0.2,1.0]");
         let name = p.folder_name(&"ab".repeat(32));
-        assert_eq!(name, "topology.switching.dwell=_0.2,1_-abababababababab");
+        assert_eq!(name, "topology.switching.dwell=_0.2,_1.0_-abababababababab");
     }
 }

@@ -138,6 +138,32 @@ pub(crate) fn report(run: &RunView<'_>, formation: &Resolved, report: &mut LawRe
     );
     report.lines.extend(lines(&summary));
     report.block("formation", &summary);
+    measures(run, &summary, report);
+}
+
+/// The measures a sweep tabulates of a formation run: `patterns_completed` of
+/// `patterns_total`, `completion_time_s` (when the last pattern was declared complete, null
+/// unless every pattern was), the largest and the final tracking error, and the largest and
+/// (spacecraft) the final coordination error.
+fn measures(run: &RunView<'_>, summary: &FormationSummary, report: &mut LawReport) {
+    let all_completed = summary.patterns_total > 0
+        && summary.patterns_completed >= summary.patterns_total;
+    let completion = run
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::PatternComplete { .. }))
+        .map(|e| e.time)
+        .last()
+        .filter(|_| all_completed);
+    report.measure("patterns_completed", summary.patterns_completed);
+    report.measure("patterns_total", summary.patterns_total);
+    report.measure("completion_time_s", completion);
+    report.measure("max_tracking_error", summary.max_tracking_error);
+    report.measure("final_tracking_error", summary.final_tracking_error);
+    report.measure("max_coordination_error", summary.max_coordination_error);
+    if let Some(details) = &summary.details {
+        report.measure("final_coordination_error", details.final_coordination_error);
+    }
 }
 
 /// The formation block of `run`.

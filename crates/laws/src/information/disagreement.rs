@@ -103,10 +103,11 @@ impl Disagreement {
     /// that oscillates is measured by its peaks, not by the troughs between them.
     ///
     /// - **The stretch** starts where the disagreement has fallen to a tenth of its initial
-    ///   level (the largest value of the run's first tenth: past the fast modes), or half way through the run if it never does (a rate
-    ///   near zero), and ends with the last point above the floor: round-off (10⁻⁹ of the
-    ///   initial value) and, for a run that decays, [`NOISE_FLOOR_FACTOR`] times the median of
-    ///   the run's last tenth (where noise on the links holds it up).
+    ///   level (the largest value of the run's first tenth: past the fast modes), or half way
+    ///   through the run if it never does (a rate near zero), and ends with the last point
+    ///   above the floor: round-off (10⁻⁹ of the initial value) and, for a run that ends on a
+    ///   floor (its last tenth low and not growing, [`GROWTH_RATIO`]), [`NOISE_FLOOR_FACTOR`]
+    ///   times the median of the run's last tenth (where noise on the links holds it up).
     /// - **The envelope** is the stretch's peaks (its local maxima) when there are at least
     ///   [`MIN_PEAKS`] of them over at least half the stretch, and the stretch itself
     ///   otherwise (a decay that does not oscillate is its own envelope).
@@ -125,13 +126,14 @@ impl Disagreement {
         if d0 <= 0.0 {
             return None;
         }
-        let tail = points[n - n.div_ceil(10)..]
-            .iter()
-            .map(|p| p.1)
-            .collect::<Vec<_>>();
-        let tail_median = median(tail);
+        let tenth = n.div_ceil(10);
+        let level = |at: &[(f64, f64)]| median(at.iter().map(|p| p.1).collect());
+        let tail_median = level(&points[n - tenth..]);
+        let before_median = level(&points[n.saturating_sub(2 * tenth)..n - tenth]);
+        // The run ends on a floor when its last tenth is low and no longer grows.
+        let on_a_floor = tail_median < 0.1 * d0 && tail_median <= GROWTH_RATIO * before_median;
         let mut floor = (1e-9 * d0).max(1e-13);
-        if tail_median < 0.1 * d0 {
+        if on_a_floor {
             floor = floor.max(NOISE_FLOOR_FACTOR * tail_median);
         }
         let t_mid = 0.5 * (points[0].0 + points[n - 1].0);
@@ -166,6 +168,10 @@ impl Disagreement {
 /// A decay's fit ends where the disagreement comes within this factor of the level the run
 /// ends at (the noise floor, when noise holds it up).
 pub const NOISE_FLOOR_FACTOR: f64 = 10.0;
+
+/// A last tenth whose median is more than this factor above the tenth's before it grows: it
+/// is not a floor (a run that diverges after a fast transient).
+pub const GROWTH_RATIO: f64 = 1.1;
 
 /// The fewest peaks that make an envelope.
 pub const MIN_PEAKS: usize = 4;

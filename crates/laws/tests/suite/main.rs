@@ -35,8 +35,8 @@ fn schema_path() -> PathBuf {
     repo_root().join("docs/scenario.schema.json")
 }
 
-/// Every shipped scenario: each `.toml` file under `scenarios/`, subfolders included
-/// (`scenarios/bench/` …), sorted.
+/// Every shipped scenario: each `.toml` file under `scenarios/` and `experiments/`,
+/// subfolders included (`scenarios/bench/` …), sorted.
 fn shipped_files() -> Vec<PathBuf> {
     fn collect(dir: &Path, files: &mut Vec<PathBuf>) {
         let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
@@ -50,7 +50,10 @@ fn shipped_files() -> Vec<PathBuf> {
         }
     }
     let mut files = Vec::new();
-    collect(&repo_root().join("scenarios"), &mut files);
+    // The experiments' base scenarios (docs/EXPERIMENTS.md) are shipped scenarios too.
+    for folder in ["scenarios", "experiments"] {
+        collect(&repo_root().join(folder), &mut files);
+    }
     files.sort();
     files
 }
