@@ -149,7 +149,14 @@ fn a_dropout_sweep_of_consensus_six_tabulates_nine_runs_and_resumes_without_runn
             .expect("sweep.json is JSON");
     assert_eq!(json["rows"].as_array().map(Vec::len), Some(9));
     assert_eq!(json["columns"], serde_json::json!(COLUMNS));
-    assert!(json["command"].as_array().is_some_and(|c| c.len() == 10));
+    let command: Vec<&str> = json["command"]
+        .as_array()
+        .expect("the command line")
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    assert_eq!(command[1], "sweep");
+    assert_eq!(command[2..], args);
     assert!(json["flotilla_version"].is_string());
     assert!(
         dir.join("plots/rate_measured-vs-links.dropout.png")

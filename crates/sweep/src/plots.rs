@@ -85,7 +85,7 @@ fn axis_positions(axis: &Axis) -> (Vec<f64>, Vec<(f64, String)>) {
             let labels = xs
                 .iter()
                 .zip(&axis.values)
-                .map(|(x, v)| (*x, cell_text(v)))
+                .map(|(x, v)| (*x, cell_label(&Cell::Text(cell_text(v)))))
                 .collect();
             (xs, labels)
         }
@@ -200,11 +200,15 @@ fn figure(
                 format!("{label}: {what}")
             }
         };
-        bands.push(Band {
-            label: String::new(),
-            color: colour,
-            points: band,
-        });
+        // The spread of a true/false measure over seeds is 0…1 wherever they differ: its
+        // share says it, a band would only hide the lines.
+        if !boolean {
+            bands.push(Band {
+                label: String::new(),
+                color: colour,
+                points: band,
+            });
+        }
         lines.push(Line::solid(named(centre_name), colour, centre));
         if !predicted.is_empty() {
             lines.push(Line::dashed(
@@ -251,16 +255,24 @@ fn figure(
     }
 }
 
-/// A cell in a legend.
+/// A cell in a legend: a text longer than [`LEGEND_TEXT`] characters is cut there, with `…`
+/// (a graph set's TOML would fill the plot).
 fn cell_label(cell: &Cell) -> String {
     match cell {
         Cell::Empty => "—".into(),
         Cell::Bool(b) => b.to_string(),
         Cell::Integer(i) => i.to_string(),
         Cell::Number(x) => crate::table::number(*x),
+        Cell::Text(s) if s.chars().count() > LEGEND_TEXT => {
+            let cut: String = s.chars().take(LEGEND_TEXT).collect();
+            format!("{cut}…")
+        }
         Cell::Text(s) => s.clone(),
     }
 }
+
+/// The most characters of a text setting a legend shows.
+const LEGEND_TEXT: usize = 26;
 
 /// `name` with everything but letters, digits, `.`, `-` and `_` replaced by `_`.
 fn file_part(name: &str) -> String {
@@ -335,6 +347,33 @@ mod tests {
         };
         // Two of three seeds converge at each value.
         assert!((lines[0].points[0].1 - 2.0 / 3.0).abs() < 1e-12);
+        let Figure::Chart { bands, .. } = &figures[1] else {
+            panic!()
+        };
+        assert!(bands.is_empty(), "a share has no band");
+    }
+
+    #[test]
+    fn long_text_settings_are_cut_in_legends_and_ticks() {
+        let a = Axis::parse("consensus.gamma=1.0,2.0").unwrap();
+        let b = Axis::parse("topology.graphs=[{kind=\"ring\"},{kind=\"line\",bidirectional=true}],[{kind=\"complete\"}]").unwrap();
+        let grid = Grid::new(vec![a, b], None).unwrap();
+        let figures = figures(&grid.axes, &rows(&grid, |x, _| x));
+        let Figure::Chart { lines, .. } = &figures[0] else {
+            panic!()
+        };
+        assert_eq!(
+            lines[0].label,
+            "topology.graphs = [{ kind = \"ring\" }, { kind…: median"
+        );
+        let Figure::Chart { categories, .. } = figures
+            .iter()
+            .find(|f| f.file() == "rate_measured-vs-topology.graphs.png")
+            .unwrap()
+        else {
+            panic!()
+        };
+        assert_eq!(categories[1].1, "[{ kind = \"complete\" }]");
     }
 
     #[test]
