@@ -151,9 +151,9 @@ fn measures(run: &RunView<'_>, summary: &FormationSummary, report: &mut LawRepor
     let completion = run
         .events
         .iter()
-        .filter(|e| matches!(e.kind, EventKind::PatternComplete { .. }))
+        .rev()
+        .find(|e| matches!(e.kind, EventKind::PatternComplete { .. }))
         .map(|e| e.time)
-        .last()
         .filter(|_| all_completed);
     report.measure("patterns_completed", summary.patterns_completed);
     report.measure("patterns_total", summary.patterns_total);
