@@ -1,10 +1,11 @@
 //! `plots/` of a sweep, as data (`rundata::Figure`, drawn by `record`): each measure against
 //! each swept key. At each value of the key the runs that differ only in their seed make a
 //! band (their smallest to largest value) around a line (their median; for a true/false
-//! measure, the share that is true), one line per combination of the other keys; a measure
+//! measure the share that is true, without a band), one line per combination of the other keys; a measure
 //! `X_predicted` beside `X` or `X_measured` is drawn as a dashed line on that measure's plot
 //! (`rate_predicted` on `rate_measured`'s, `converged_predicted` on `converged`'s).
 
+use laws::information::median;
 use rundata::Figure;
 use rundata::figure::{Band, Line, Marker, Shape, color};
 
@@ -92,17 +93,6 @@ fn axis_positions(axis: &Axis) -> (Vec<f64>, Vec<(f64, String)>) {
     }
 }
 
-/// The median of `values` (not empty).
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    }
-}
-
 /// The plot of `measure` against axis `k`.
 fn figure(
     axes: &[Axis],
@@ -155,11 +145,21 @@ fn figure(
                 .iter()
                 .filter(|r| r.get(&key) == Some(&here))
                 .collect();
-            let mut ys: Vec<f64> = at
-                .iter()
-                .filter_map(|r| r.get(measure).and_then(Cell::as_f64))
-                .filter(|y| y.is_finite())
-                .collect();
+            let values_of = |column: &str| -> Vec<f64> {
+                at.iter()
+                    .filter_map(|r| r.get(column).and_then(Cell::as_f64))
+                    .filter(|y| y.is_finite())
+                    .collect()
+            };
+            // The line through the runs at one value: the share true, or the median.
+            let centre_of = |values: Vec<f64>| {
+                if boolean {
+                    values.iter().sum::<f64>() / values.len() as f64
+                } else {
+                    median(values)
+                }
+            };
+            let ys = values_of(measure);
             markers.extend(ys.iter().map(|&y| Marker {
                 at: (x, y),
                 shape: Shape::Plus,
@@ -169,26 +169,12 @@ fn figure(
                 let lo = ys.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 band.push((x, lo, hi));
-                let mid = if boolean {
-                    ys.iter().sum::<f64>() / ys.len() as f64
-                } else {
-                    median(&mut ys)
-                };
-                centre.push((x, mid));
+                centre.push((x, centre_of(ys)));
             }
             if let Some(p) = prediction {
-                let mut ps: Vec<f64> = at
-                    .iter()
-                    .filter_map(|r| r.get(p).and_then(Cell::as_f64))
-                    .filter(|y| y.is_finite())
-                    .collect();
+                let ps = values_of(p);
                 if !ps.is_empty() {
-                    let mid = if boolean {
-                        ps.iter().sum::<f64>() / ps.len() as f64
-                    } else {
-                        median(&mut ps)
-                    };
-                    predicted.push((x, mid));
+                    predicted.push((x, centre_of(ps)));
                 }
             }
         }

@@ -177,7 +177,11 @@ pub const GROWTH_RATIO: f64 = 1.1;
 pub const MIN_PEAKS: usize = 4;
 
 /// The median of `values` (0 when empty).
-fn median(mut values: Vec<f64>) -> f64 {
+///
+/// ```
+/// assert_eq!(laws::information::median(vec![3.0, 1.0, 2.0, 10.0]), 2.5);
+/// ```
+pub fn median(mut values: Vec<f64>) -> f64 {
     values.sort_by(f64::total_cmp);
     let n = values.len();
     match n {

@@ -8,7 +8,7 @@
 mod disagreement;
 mod prediction;
 
-pub use disagreement::Disagreement;
+pub use disagreement::{Disagreement, median};
 pub use prediction::{DelayMargins, DelayPrediction, Prediction};
 
 use rundata::figure::{BLACK, Line, Panel, RED, color};
