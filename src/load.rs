@@ -19,10 +19,7 @@ use crate::exit::{Failure, UsageContext};
 /// a run folder names the same files. A scenario whose law is a Python class, read by the
 /// executable without Python (`flotilla`), re-executes this command as `flotilla-python`.
 pub fn scenario_file(path: &Path) -> Result<Scenario, Failure> {
-    let text = regular_file(path, Some(SCENARIO_LIMIT))
-        .and_then(|bytes| String::from_utf8(bytes).context("it is not UTF-8 text"))
-        .with_context(|| format!("cannot read scenario file {}", path.display()))
-        .or_usage()?;
+    let text = scenario_text(path)?;
     let folder = path.parent().unwrap_or(Path::new(""));
     let folder = std::fs::canonicalize(if folder.as_os_str().is_empty() {
         Path::new(".")
@@ -62,6 +59,14 @@ fn run_as_flotilla_python() -> Failure {
         "the scenario's law is a Python class, which {} runs, and it cannot be started ({error}): build it with `cargo build` (it is built beside flotilla)",
         sibling.display()
     ))
+}
+
+/// The text of a scenario file, read as [`scenario_file`] reads it (not yet parsed).
+pub fn scenario_text(path: &Path) -> Result<String, Failure> {
+    regular_file(path, Some(SCENARIO_LIMIT))
+        .and_then(|bytes| String::from_utf8(bytes).context("it is not UTF-8 text"))
+        .with_context(|| format!("cannot read scenario file {}", path.display()))
+        .or_usage()
 }
 
 /// At most how many bytes [`regular_file`] reads, and how the limit is named.

@@ -11,6 +11,7 @@ pub mod router;
 mod schema;
 mod simulate;
 mod supervisor;
+pub mod sweep;
 mod timing_report;
 mod topology;
 mod validate;
@@ -44,6 +45,9 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run a grid of a scenario's keys (--set KEY=V1,V2,…, --seeds N) as run folders under
+    /// DIR/runs/ and tabulate their measures: points.csv, sweep.json, plots/.
+    Sweep(sweep::SweepArgs),
     /// Recompute a finished run's summary.json and plots from its run.mcap alone and say
     /// whether they equal the recorded ones (exit 0 equal, 1 not, 2 not a run folder).
     Replay {
@@ -124,5 +128,6 @@ pub fn run(command: Command) -> Result<Outcome, Failure> {
         Command::Bench(args) => bench::run(&args),
         Command::BenchPeer(args) => bench::run_peer(&args),
         Command::Certs { command } => certs::run(&command),
+        Command::Sweep(args) => sweep::run(&args),
     }
 }

@@ -24,6 +24,7 @@ mod shipped;
 mod signals;
 mod study;
 mod support;
+mod sweep;
 mod theory;
 mod topologies;
 mod uavs;
