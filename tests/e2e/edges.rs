@@ -203,15 +203,15 @@ fn replay_refuses_a_recorded_file_that_is_a_fifo() {
 
 #[test]
 fn a_launch_whose_resolved_scenario_is_over_the_size_limit_is_refused_before_it_starts() {
-    // A complete graph of 600 agents: a 5 kB file whose resolved form, which every child
-    // reads, lists 359,400 edges (7.4 MB).
+    // A 3.8 MiB file whose resolved form, which every child reads, writes each `1e5` out as
+    // `100000.0`: 7.6 MiB.
     let dir = fresh_dir("edges-resolved");
-    let initial = vec!["0.5"; 600].join(", ");
+    let row = format!("[{}]", vec!["1e5"; 400_000].join(", "));
     let scenario = write_scenario(
         &dir,
-        "complete.toml",
+        "wide.toml",
         &format!(
-            "name = \"complete\"\n[run]\nduration = 0.1\n[topology]\nkind = \"complete\"\nweight = 0.001\nagents = 600\n[consensus]\ninitial = [{initial}]\n"
+            "name = \"wide\"\n[run]\nduration = 0.1\n[topology]\nkind = \"ring\"\nagents = 2\n[consensus]\ninitial = [{row}, {row}]\n"
         ),
     );
     let out = dir.join("run");

@@ -35,7 +35,7 @@ pub enum LaunchError {
     /// The resolved scenario, which every child reads, is over the size a scenario may have
     /// (it lists every edge: a complete graph of N agents has N(N − 1)).
     #[error(
-        "the resolved scenario every process reads would be {bytes} bytes, more than the {} (4 MiB) a scenario may have (scenario::MAX_SCENARIO_BYTES): it lists every link, so use a graph with fewer links or fewer agents",
+        "the resolved scenario every process reads would be {bytes} bytes, more than the {} (4 MiB) a scenario may have (scenario::MAX_SCENARIO_BYTES), with every default filled in and every number written out: make the scenario smaller (fewer agents, a smaller state)",
         scenario::MAX_SCENARIO_BYTES
     )]
     ResolvedTooLarge {

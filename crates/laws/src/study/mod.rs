@@ -165,7 +165,7 @@ impl Study {
             _ => self.name(),
         };
         format!(
-            "the {study} study runs in one process: run it with `flotilla simulate` (of the studies, only [study.satisficing] without overhead-vision noise runs as agent processes)"
+            "a [study] ({study}) runs in one process, not as agent processes (of the studies, only [study.satisficing] without overhead-vision noise does)"
         )
     }
 

@@ -247,7 +247,7 @@ fn only_the_noiseless_spiral_runs_as_agents_and_its_robots_publish_their_state()
         let Processes::OneProcess { why } = s.law.spec().processes() else {
             panic!("{file} runs in one process")
         };
-        assert!(why.contains("runs in one process: run it with `flotilla simulate`"));
+        assert!(why.contains("a [study] (") && why.contains("runs in one process"));
         let e = build_law(&s, AgentId::from_index(0), None).err();
         assert_eq!(e, Some(LawError::OneProcess(why)), "{file}");
     }
