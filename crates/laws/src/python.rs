@@ -192,10 +192,7 @@ impl LawSpec for PythonLaw {
     }
 
     fn measures(&self) -> Measures {
-        Measures {
-            consensus: true,
-            formation: false,
-        }
+        Measures::Information
     }
 
     fn processes(&self) -> Processes {
