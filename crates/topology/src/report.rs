@@ -146,6 +146,21 @@ pub struct LinkReport {
     pub weight: f64,
 }
 
+impl LinkReport {
+    /// Every link of `graph`, agents 1-based.
+    fn of(graph: &Digraph) -> Vec<Self> {
+        graph
+            .edges()
+            .iter()
+            .map(|e| Self {
+                from: e.from + 1,
+                to: e.to + 1,
+                weight: e.weight,
+            })
+            .collect()
+    }
+}
+
 /// The forward-Euler sampled law `ξ[k+1] = (I + hγC)ξ[k]` with one step h for all.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SampledReport {
@@ -528,15 +543,7 @@ impl GraphReport {
         };
         let mut report = Self {
             agents: n,
-            links: graph
-                .edges()
-                .iter()
-                .map(|e| LinkReport {
-                    from: e.from + 1,
-                    to: e.to + 1,
-                    weight: e.weight,
-                })
-                .collect(),
+            links: LinkReport::of(graph),
             scheme: options.scheme,
             has_spanning_tree: verdict.has_spanning_tree,
             roots: verdict.roots.iter().map(|r| r + 1).collect(),
@@ -1021,15 +1028,7 @@ impl DoubleIntegratorGraphReport {
         let verdict = graph.spanning_verdict();
         let mut report = Self {
             agents: n,
-            links: graph
-                .edges()
-                .iter()
-                .map(|e| LinkReport {
-                    from: e.from + 1,
-                    to: e.to + 1,
-                    weight: e.weight,
-                })
-                .collect(),
+            links: LinkReport::of(graph),
             scheme: options.scheme,
             has_spanning_tree: verdict.has_spanning_tree,
             roots: verdict.roots.iter().map(|r| r + 1).collect(),
