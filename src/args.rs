@@ -15,8 +15,12 @@ pub struct ProcessArgs {
     #[arg(long)]
     pub run_id: String,
     /// Zenoh router endpoint(s), e.g. tcp/127.0.0.1:7447.
-    #[arg(long = "router", required_unless_present = "zenoh_config")]
+    #[arg(long = "router", required_unless_present_any = ["zenoh_config", "node_socket_dir"])]
     pub router: Vec<String>,
+    /// In a Slurm step (`flotilla launch --slurm`): connect to this node's router, at
+    /// <DIR>/<SLURMD_NODENAME>/zenoh.sock, instead of --router.
+    #[arg(long, value_name = "DIR", conflicts_with = "router")]
+    pub node_socket_dir: Option<PathBuf>,
     /// A Zenoh JSON5 configuration file (TLS, access control…).
     #[arg(long)]
     pub zenoh_config: Option<PathBuf>,
@@ -31,6 +35,21 @@ pub struct ProcessArgs {
     /// Exit when stdin closes (the launcher keeps a pipe open; its death closes it).
     #[arg(long)]
     pub exit_with_parent: bool,
+}
+
+impl ProcessArgs {
+    /// The router endpoints to connect to: `--router`, or this node's router
+    /// (`--node-socket-dir`).
+    pub fn routers(&self) -> Result<Vec<String>, crate::exit::Failure> {
+        use crate::exit::UsageContext;
+        match &self.node_socket_dir {
+            Some(dir) => {
+                let socket = launch::slurm::node_socket(dir).or_usage()?;
+                Ok(vec![format!("unixsock-stream/{}", socket.display())])
+            }
+            None => Ok(self.router.clone()),
+        }
+    }
 }
 
 /// A duration given in seconds on the command line (`--lease`, `--external-timeout`): a

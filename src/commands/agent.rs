@@ -17,9 +17,18 @@ use crate::connect;
 use crate::exit::{Failure, Outcome, RuntimeContext, UsageContext};
 use crate::load;
 
-/// Runs agent `id` (1-based) until the run finishes.
-pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outcome, Failure> {
+/// Runs agent `id` (1-based; `None`: a task of the agents' Slurm step, `SLURM_PROCID` + 1)
+/// until the run finishes.
+pub fn run(
+    process: &ProcessArgs,
+    id: Option<u32>,
+    resume: Option<&Path>,
+) -> Result<Outcome, Failure> {
     connect::exit_with_parent(process.exit_with_parent)?;
+    let id = match id {
+        Some(id) => id,
+        None => launch::slurm::task_agent_id().or_usage()?,
+    };
     let scenario = Arc::new(load::scenario_file(&process.scenario)?);
     let run_id = RunId::new(&process.run_id)
         .context("bad --run-id")
@@ -30,11 +39,14 @@ pub fn run(process: &ProcessArgs, id: u32, resume: Option<&Path>) -> Result<Outc
             "--id {id} is outside 1…{n}: the scenario has {n} agents"
         )));
     };
+    if let Ok(node) = std::env::var(launch::slurm::NODE_NAME_VARIABLE) {
+        tracing::info!("agent {id} on Slurm node {node}");
+    }
     let resume = resume.map(read_resume).transpose()?;
     let config = AgentConfig::new(scenario, agent, run_id, resume);
     connect::small_runtime()?.block_on(async {
         let client = connect::client(
-            &process.router,
+            &process.routers()?,
             process.zenoh_config.as_deref(),
             process.tls_dir.as_deref(),
             transport::tls::Identity::Agent(id),

@@ -76,6 +76,15 @@ pub struct LaunchArgs {
     /// that `partition` faults cut its link (root and iproute2's `ip`; docs/PROTOCOL.md §9.13).
     #[arg(long, conflicts_with_all = ["router", "listen", "external"])]
     pub netns: bool,
+    /// Run inside a Slurm allocation (an sbatch script, which `flotilla slurm-script` writes,
+    /// or salloc): the launcher's router on the first node, a router per node and the agents
+    /// started by srun; the run folder must be on a filesystem every node shares.
+    #[arg(long, conflicts_with_all = ["router", "external", "netns", "secure", "tls_dir"])]
+    pub slurm: bool,
+    /// With --slurm: this many agents on each node, in order (default: the agents over the
+    /// allocation's nodes, as evenly as blocks allow).
+    #[arg(long, value_name = "M", requires = "slurm", value_parser = crate::args::agent_count)]
+    pub agents_per_node: Option<u32>,
 }
 
 fn parse_run_id(text: &str) -> Result<wire::keys::RunId, String> {
@@ -152,6 +161,9 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
     options.run_id = args.run_id.clone();
     options.live = args.live;
     options.netns = args.netns;
+    options.slurm = args.slurm.then(|| launch::SlurmRequest {
+        agents_per_node: args.agents_per_node.map(|m| m as usize),
+    });
     options.on_live = Some(launch::live::LiveHook(Arc::new(|addr| {
         let _ = say!(
             "live view: ws://{addr} (in Foxglove: Open connection → Foxglove WebSocket; layout docs/foxglove-layout.json)"

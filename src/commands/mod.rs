@@ -10,6 +10,7 @@ mod replay;
 pub mod router;
 mod schema;
 mod simulate;
+mod slurm_script;
 mod supervisor;
 pub mod sweep;
 mod timing_report;
@@ -77,8 +78,12 @@ pub enum Command {
         #[command(flatten)]
         process: ProcessArgs,
         /// This agent's id, 1…N (N at most `scenario::MAX_AGENTS`).
-        #[arg(long, value_parser = agent_count)]
-        id: u32,
+        #[arg(long, value_parser = agent_count, required_unless_present = "slurm_task")]
+        id: Option<u32>,
+        /// A task of the agents' Slurm step (`flotilla launch --slurm`): the id is
+        /// SLURM_PROCID + 1.
+        #[arg(long, conflicts_with = "id")]
+        slurm_task: bool,
         /// Rejoin after a kill from this resume file (JSON: tick, xi, vehicle_state, dead,
         /// join_stamps, decision — as `launch` writes it).
         #[arg(long)]
@@ -101,6 +106,9 @@ pub enum Command {
     /// One peer of the bench's bare-Zenoh baseline ring (started by `flotilla bench`).
     #[command(hide = true)]
     BenchPeer(bench::BenchPeerArgs),
+    /// Print an sbatch script that runs the scenario on a Slurm cluster (`launch --slurm`):
+    /// submit it with `sbatch`.
+    SlurmScript(slurm_script::SlurmScriptArgs),
     /// Certificates for secure multi-host runs (TLS with mutual authentication).
     Certs {
         /// What to do.
@@ -121,6 +129,7 @@ pub fn run(command: Command) -> Result<Outcome, Failure> {
             process,
             id,
             resume,
+            slurm_task: _,
         } => agent::run(&process, id, resume.as_deref()),
         Command::Supervisor { process, recover } => supervisor::run(&process, recover),
         Command::Launch(args) => launch::run(&args),
@@ -129,5 +138,6 @@ pub fn run(command: Command) -> Result<Outcome, Failure> {
         Command::BenchPeer(args) => bench::run_peer(&args),
         Command::Certs { command } => certs::run(&command),
         Command::Sweep(args) => sweep::run(&args),
+        Command::SlurmScript(args) => slurm_script::run(&args),
     }
 }

@@ -1,7 +1,9 @@
 //! `flotilla router [--listen ENDPOINT] [--tls-dir DIR --agents N]`: a standalone Zenoh router,
 //! for runs whose processes are on several hosts (`flotilla launch --router`, `flotilla agent
 //! --router`); with `--tls-dir`, TLS only, mutual authentication and per-process access control
-//! (docs/SECURITY.md).
+//! (docs/SECURITY.md). `--connect` links it to other routers; `--node-socket-dir` makes it the
+//! router of one node of a `flotilla launch --slurm` run, which ends when its link to the
+//! launcher's router does.
 
 use std::path::PathBuf;
 
@@ -38,11 +40,74 @@ pub struct RouterArgs {
     /// The Zenoh link lease in seconds (default: Zenoh's 10); give the run's processes the same.
     #[arg(long, value_name = "SECS", value_parser = crate::args::Seconds::parse)]
     pub lease: Option<crate::args::Seconds>,
+    /// Link to this router (repeatable), e.g. the launcher's: clients of either reach the
+    /// subscribers of both.
+    #[arg(long = "connect", value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// In a Slurm step (`flotilla launch --slurm`): listen on this node's Unix socket,
+    /// <DIR>/<SLURMD_NODENAME>/zenoh.sock (its folders made private, removed at the end), and
+    /// end when the link to the --connect router ends.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["listen", "tls_dir"], requires = "connect")]
+    pub node_socket_dir: Option<PathBuf>,
+    /// Close the router and exit when stdin closes (`flotilla launch --slurm` holds it open
+    /// through the `srun` of the routers' step, and closes it to end them).
+    #[arg(long)]
+    pub exit_with_parent: bool,
+}
+
+/// How often a node's router looks whether it is still linked to the launcher's.
+const LINK_CHECK_PERIOD: std::time::Duration = std::time::Duration::from_millis(200);
+
+/// The folders of a node router's socket (`--node-socket-dir`), removed when dropped.
+struct NodeSocket {
+    dir: PathBuf,
+    node_dir: PathBuf,
+    socket: PathBuf,
+}
+
+impl NodeSocket {
+    /// Makes `<dir>/` and `<dir>/<node>/`, both private (0700).
+    fn make(dir: &std::path::Path) -> Result<Self, Failure> {
+        use std::os::unix::fs::DirBuilderExt;
+        let socket = launch::slurm::node_socket(dir).or_usage()?;
+        let node_dir = socket
+            .parent()
+            .map(std::path::Path::to_path_buf)
+            .unwrap_or_else(|| dir.to_path_buf());
+        std::fs::DirBuilder::new()
+            .recursive(true)
+            .mode(0o700)
+            .create(&node_dir)
+            .with_context(|| format!("cannot make the socket's folder {}", node_dir.display()))
+            .or_runtime()?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            node_dir,
+            socket,
+        })
+    }
+}
+
+impl Drop for NodeSocket {
+    fn drop(&mut self) {
+        if let Err(e) = std::fs::remove_dir_all(&self.node_dir) {
+            tracing::warn!("cannot remove {}: {e}", self.node_dir.display());
+        }
+        // The other nodes' folders may still be there (nodes that share a /tmp).
+        let _ = std::fs::remove_dir(&self.dir);
+    }
 }
 
 /// Runs the router until SIGINT, SIGTERM or SIGHUP.
 pub fn run(args: &RouterArgs) -> Result<Outcome, Failure> {
-    let listen = if !args.listen.is_empty() {
+    let node_socket = args
+        .node_socket_dir
+        .as_deref()
+        .map(NodeSocket::make)
+        .transpose()?;
+    let listen = if let Some(node) = &node_socket {
+        vec![format!("unixsock-stream/{}", node.socket.display())]
+    } else if !args.listen.is_empty() {
         args.listen.clone()
     } else if args.tls_dir.is_some() {
         vec![DEFAULT_TLS_LISTEN.to_owned()]
@@ -63,6 +128,7 @@ pub fn run(args: &RouterArgs) -> Result<Outcome, Failure> {
         let options = transport::RouterOptions {
             tls,
             lease: args.lease.map(crate::args::Seconds::get),
+            connect: args.connect.clone(),
         };
         let opened = match transport::open_router_with_options(&listen, &options).await {
             Ok(opened) => opened,
@@ -89,11 +155,50 @@ pub fn run(args: &RouterArgs) -> Result<Outcome, Failure> {
             None => say!("connect with --router {endpoint}"),
         };
         let _ = say!("stop with Ctrl-C");
-        let signal = wait_for_signal().await.context("cannot wait for signals").or_runtime()?;
-        let _ = say!("{signal}: closing the router");
+        let (closed, stdin_closed) = tokio::sync::oneshot::channel::<()>();
+        if args.exit_with_parent {
+            transport::on_eof(std::io::stdin(), move || {
+                let _ = closed.send(());
+            })
+            .context("cannot watch stdin")
+            .or_runtime()?;
+        }
+        let parent_gone = async {
+            if stdin_closed.await.is_err() {
+                std::future::pending::<()>().await;
+            }
+        };
+        let link_gone = async {
+            match node_socket {
+                Some(_) => link_ended(&router).await,
+                None => std::future::pending().await,
+            }
+        };
+        let ended = tokio::select! {
+            signal = wait_for_signal() => signal.context("cannot wait for signals").or_runtime()?,
+            () = link_gone => "the link to the launcher's router ended",
+            () = parent_gone => "stdin closed",
+        };
+        let _ = say!("{ended}: closing the router");
         router.close().context("closing the router").or_runtime()?;
         Ok(Outcome::Done)
     })
+}
+
+/// Resolves once `router` has been linked to another router and is no longer.
+async fn link_ended(router: &transport::Router) {
+    let session = router.transport();
+    let mut period = tokio::time::interval(LINK_CHECK_PERIOD);
+    let mut seen = false;
+    loop {
+        period.tick().await;
+        let linked = session.session().info().routers_zid().await.count() > 0;
+        if linked {
+            seen = true;
+        } else if seen {
+            return;
+        }
+    }
 }
 
 async fn wait_for_signal() -> std::io::Result<&'static str> {

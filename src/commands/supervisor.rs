@@ -25,7 +25,7 @@ pub fn run(process: &ProcessArgs, recover: bool) -> Result<Outcome, Failure> {
     };
     connect::small_runtime()?.block_on(async {
         let transport = connect::client(
-            &process.router,
+            &process.routers()?,
             process.zenoh_config.as_deref(),
             process.tls_dir.as_deref(),
             transport::tls::Identity::Supervisor,

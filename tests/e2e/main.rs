@@ -22,6 +22,7 @@ mod router;
 mod secure;
 mod shipped;
 mod signals;
+mod slurm;
 mod study;
 mod support;
 mod sweep;

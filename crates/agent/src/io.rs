@@ -429,6 +429,15 @@ impl Io {
                 sender: sender?,
                 start_stamp,
             }),
+            Message::Command {
+                command: Command::Fault { agent, fault },
+                header,
+            } => {
+                if agent == self.me.get() && header.sender == Sender::Launcher {
+                    crate::obey::obey(fault);
+                }
+                None
+            }
             Message::Command { command, .. } => Some(Signal::Command(command)),
             Message::Replay { from_stamp, .. } => Some(Signal::Replay { from_stamp }),
             _ => None,

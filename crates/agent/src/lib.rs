@@ -16,6 +16,7 @@ mod config;
 mod error;
 mod io;
 pub mod mailbox;
+mod obey;
 mod runtime;
 mod ticks;
 mod timing;

@@ -679,7 +679,7 @@ impl TickLoop {
                     self.decision = Some(d);
                 }
             }
-            Signal::Command(Command::Pattern { .. }) => {}
+            Signal::Command(Command::Pattern { .. } | Command::Fault { .. }) => {}
             Signal::Supervisor(up) => self.supervisor = self.supervisor.set(up, Instant::now()),
             Signal::Replay { from_stamp } => self.replay(from_stamp)?,
         }

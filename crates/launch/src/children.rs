@@ -51,21 +51,41 @@ pub const CHILD_ENVIRONMENT: [(&str, &str); 2] = [
 /// What a child process is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Role {
-    /// An agent.
+    /// An agent (with `--slurm`, after a restart: the `srun` of its own step).
     Agent(AgentId),
     /// The supervisor.
     Supervisor,
+    /// `--slurm`: the `srun` of the routers' step, one router per node.
+    Routers,
+    /// `--slurm`: the `srun` of the agents' step, every agent's first life.
+    Agents,
 }
 
 impl Role {
-    /// The name used in logs and messages: `agent-3`, `supervisor`.
+    /// The name used in logs and messages: `agent-3`, `supervisor`, `routers`, `agents`.
     pub fn name(self) -> String {
         match self {
             Role::Agent(i) => format!("agent-{i}"),
             Role::Supervisor => "supervisor".to_owned(),
+            Role::Routers => "routers".to_owned(),
+            Role::Agents => "agents".to_owned(),
         }
     }
 }
+
+/// How the launcher ends a child.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    /// SIGKILL: a process of this host.
+    Kill,
+    /// SIGTERM, which `srun` forwards to every task of its step (a SIGKILL would end `srun`
+    /// alone and leave the tasks running on their nodes); SIGKILL if it still runs
+    /// [`STEP_STOP_GRACE`] later.
+    Terminate,
+}
+
+/// How long a Slurm step gets to end after its SIGTERM before the SIGKILL of its `srun`.
+const STEP_STOP_GRACE: Duration = Duration::from_secs(10);
 
 /// A child's exit, as its watcher reports it.
 #[derive(Debug)]
@@ -85,6 +105,9 @@ pub struct ChildExit {
 pub enum Ending {
     /// On its own, or by someone else's hand.
     Unasked,
+    /// On its own, after the launcher had commanded its end (an agent told to kill itself,
+    /// the step such an agent was in): whatever its status, an end the launcher asked for.
+    Commanded,
     /// By the launcher's SIGKILL (of the fault schedule or of the clean-up): how long after the
     /// request the signal went out, and how long after it the child had been reaped.
     Killed {
@@ -96,7 +119,7 @@ pub enum Ending {
 impl ChildExit {
     /// Whether the launcher asked for this exit (it killed the child).
     pub fn expected(&self) -> bool {
-        matches!(self.ending, Ending::Killed { .. })
+        matches!(self.ending, Ending::Killed { .. } | Ending::Commanded)
     }
 
     /// The exit status as text ("exit code 1", "signal 9" …).
@@ -139,6 +162,13 @@ fn process_exists(pid: u32) -> bool {
     }
 }
 
+/// Sends SIGTERM to `pid`; whether it went out.
+fn terminate(pid: Option<u32>) -> bool {
+    use rustix::process::{Pid, Signal, kill_process};
+    pid.and_then(|p| Pid::from_raw(i32::try_from(p).ok()?))
+        .is_some_and(|pid| kill_process(pid, Signal::TERM).is_ok())
+}
+
 fn describe(status: ExitStatus) -> String {
     #[cfg(unix)]
     {
@@ -164,6 +194,8 @@ struct Entry {
     /// Sending the request's instant (or dropping it) asks the watcher to SIGKILL the child.
     kill: Option<oneshot::Sender<Instant>>,
     running: bool,
+    /// The launcher commanded this life's end ([`Children::expect_end`]).
+    end_commanded: bool,
 }
 
 impl Entry {
@@ -267,6 +299,11 @@ impl Children {
         })
     }
 
+    /// The program the children run (the `flotilla` executable).
+    pub fn program(&self) -> &Path {
+        &self.program
+    }
+
     /// The log folder.
     pub fn log_dir(&self) -> &Path {
         self.logs.path()
@@ -313,6 +350,62 @@ impl Children {
         wrapper: &[String],
         args: &[String],
     ) -> Result<u32, LaunchError> {
+        let mut command = match wrapper.split_first() {
+            Some((wrapper, wrapper_args)) => {
+                let mut command = Command::new(wrapper);
+                command.args(wrapper_args).arg(&self.program);
+                command
+            }
+            None => Command::new(&self.program),
+        };
+        command.args(args);
+        let shown = format!(
+            "{}{} {}",
+            wrapper.iter().map(|w| format!("{w} ")).collect::<String>(),
+            self.program.display(),
+            args.join(" ")
+        );
+        self.start(role, command, &shown, Stop::Kill)
+    }
+
+    /// Starts a Slurm step as `role`: `srun_args` (`srun …`, the program among them), with
+    /// `env` added; ended by [`Stop::Terminate`].
+    pub fn spawn_step(
+        &mut self,
+        role: Role,
+        srun_args: &[String],
+        env: &[(String, String)],
+    ) -> Result<u32, LaunchError> {
+        let Some((srun, args)) = srun_args.split_first() else {
+            return Err(LaunchError::Spawn {
+                name: role.name(),
+                program: PathBuf::from("srun"),
+                source: std::io::Error::other("an empty command line"),
+            });
+        };
+        let mut command = Command::new(srun);
+        command.args(args);
+        for (key, value) in env {
+            command.env(key, value);
+        }
+        let shown = format!(
+            "{}{}",
+            env.iter()
+                .map(|(k, v)| format!("{k}={v} "))
+                .collect::<String>(),
+            srun_args.join(" ")
+        );
+        self.start(role, command, &shown, Stop::Terminate)
+    }
+
+    /// Starts `command` as `role` (the log, the pipes, the watcher: the module doc).
+    fn start(
+        &mut self,
+        role: Role,
+        mut command: Command,
+        shown: &str,
+        stop: Stop,
+    ) -> Result<u32, LaunchError> {
         let life = self.entries.iter().filter(|e| e.role == role).count() as u32 + 1;
         let name = Self::life_name(role, life);
         let log_name = format!("{name}.log");
@@ -323,22 +416,16 @@ impl Children {
             path: log.clone(),
             source,
         })?;
-        let mut command = match wrapper.split_first() {
-            Some((wrapper, wrapper_args)) => {
-                let mut command = Command::new(wrapper);
-                command.args(wrapper_args).arg(&self.program);
-                command
-            }
-            None => Command::new(&self.program),
-        };
         command
-            .args(args)
             .stdin(Stdio::piped())
             .stdout(stdout)
             .stderr(stderr)
             .kill_on_drop(true);
         for (key, value) in CHILD_ENVIRONMENT {
-            if std::env::var_os(key).is_none() {
+            // A router forwards from link to link: on one worker, a forward waiting for room
+            // in a full queue would block the task that empties it. Zenoh's own runtimes.
+            let forwards = role == Role::Routers && key == "ZENOH_RUNTIME";
+            if std::env::var_os(key).is_none() && !forwards {
                 command.env(key, value);
             }
         }
@@ -346,7 +433,7 @@ impl Children {
         command.process_group(0);
         let mut child = command.spawn().map_err(|source| LaunchError::Spawn {
             name: name.clone(),
-            program: self.program.clone(),
+            program: PathBuf::from(command.as_std().get_program()),
             source,
         })?;
         let pid = child.id();
@@ -357,24 +444,41 @@ impl Children {
         tokio::spawn(async move {
             let (status, ending) = tokio::select! {
                 status = child.wait() => (status, Ending::Unasked),
-                // A kill request, or the launcher dropping its handle: SIGKILL, then reap.
+                // A kill request, or the launcher dropping its handle: SIGKILL (a step: SIGTERM
+                // first), then reap.
                 requested = kill_rx => {
                     let requested = requested.unwrap_or_else(|_| Instant::now());
-                    if let Err(e) = child.start_kill() {
-                        tracing::debug!("SIGKILL of a child that already ended: {e}");
-                    }
-                    let signalled_after = requested.elapsed();
-                    let status = match tokio::time::timeout(LINGER_REPORTED_AFTER, child.wait()).await {
-                        Ok(status) => status,
-                        Err(_) => {
-                            if let Some(pid) = pid {
-                                tracing::warn!(
-                                    "{watched} still runs {} ms after its SIGKILL; its threads (tid, name, state, kernel wait):\n{}",
-                                    LINGER_REPORTED_AFTER.as_millis(),
-                                    crate::lingering::threads_of(pid)
-                                );
+                    let terminated = stop == Stop::Terminate && terminate(pid);
+                    let status = match terminated {
+                        true => match tokio::time::timeout(STEP_STOP_GRACE, child.wait()).await {
+                            Ok(status) => Some(status),
+                            Err(_) => {
+                                tracing::warn!("{watched} still runs {} s after its SIGTERM: SIGKILL", STEP_STOP_GRACE.as_secs());
+                                None
                             }
-                            child.wait().await
+                        },
+                        false => None,
+                    };
+                    let signalled_after = requested.elapsed();
+                    let status = match status {
+                        Some(status) => status,
+                        None => {
+                            if let Err(e) = child.start_kill() {
+                                tracing::debug!("SIGKILL of a child that already ended: {e}");
+                            }
+                            match tokio::time::timeout(LINGER_REPORTED_AFTER, child.wait()).await {
+                                Ok(status) => status,
+                                Err(_) => {
+                                    if let Some(pid) = pid {
+                                        tracing::warn!(
+                                            "{watched} still runs {} ms after its SIGKILL; its threads (tid, name, state, kernel wait):\n{}",
+                                            LINGER_REPORTED_AFTER.as_millis(),
+                                            crate::lingering::threads_of(pid)
+                                        );
+                                    }
+                                    child.wait().await
+                                }
+                            }
                         }
                     };
                     let ending = Ending::Killed {
@@ -391,12 +495,7 @@ impl Children {
                 ending,
             });
         });
-        tracing::info!(
-            "started {name} (pid {pid:?}): {}{} {}",
-            wrapper.iter().map(|w| format!("{w} ")).collect::<String>(),
-            self.program.display(),
-            args.join(" ")
-        );
+        tracing::info!("started {name} (pid {pid:?}): {shown}");
         self.entries.push(Entry {
             role,
             life,
@@ -406,6 +505,7 @@ impl Children {
             stdin,
             kill: Some(kill_tx),
             running: true,
+            end_commanded: false,
         });
         self.write_pid_file()?;
         pid.ok_or_else(|| LaunchError::Spawn {
@@ -413,6 +513,30 @@ impl Children {
             program: self.program.clone(),
             source: std::io::Error::other("the child ended before its PID could be read"),
         })
+    }
+
+    /// Closes the stdin pipe of `role`'s running life (a `--exit-with-parent` child then ends
+    /// by itself).
+    pub fn close_stdin(&mut self, role: Role) {
+        for entry in self
+            .entries
+            .iter_mut()
+            .filter(|e| e.role == role && e.running)
+        {
+            entry.stdin = None;
+        }
+    }
+
+    /// Notes that the launcher commanded the end of `role`'s running life (an agent told to
+    /// kill itself, or the step it runs in): its exit, whatever its status, is then expected.
+    pub fn expect_end(&mut self, role: Role) {
+        for entry in self
+            .entries
+            .iter_mut()
+            .filter(|e| e.role == role && e.running)
+        {
+            entry.end_commanded = true;
+        }
     }
 
     /// Has `<logs>/pids.json` rewritten with every child so far ([`PidFileWriter`]).
@@ -532,25 +656,29 @@ impl Children {
     /// The next child exit. Also closes the child's stdin pipe. Cancel-safe.
     pub async fn next_exit(&mut self) -> ChildExit {
         // The channel cannot close: `self` holds a sender.
-        let exit = match self.exits_rx.recv().await {
+        let mut exit = match self.exits_rx.recv().await {
             Some(exit) => exit,
             None => std::future::pending().await,
         };
-        self.note_exit(&exit);
+        self.note_exit(&mut exit);
         exit
     }
 
-    fn note_exit(&mut self, exit: &ChildExit) {
+    fn note_exit(&mut self, exit: &mut ChildExit) {
         if let Some(entry) = self
             .entries
             .iter_mut()
             .find(|e| e.role == exit.role && e.life == exit.life)
         {
+            if entry.end_commanded && exit.ending == Ending::Unasked {
+                exit.ending = Ending::Commanded;
+            }
             entry.running = false;
             entry.stdin = None;
             entry.kill = None;
             let how = match exit.ending {
                 Ending::Unasked => exit.status_text(),
+                Ending::Commanded => format!("{}, as commanded", exit.status_text()),
                 Ending::Killed {
                     signalled_after,
                     reaped_after,
@@ -572,15 +700,34 @@ impl Children {
     /// Waits until every child has exited by itself, at most `timeout`; returns the exits
     /// seen, and the names of those still running at the deadline.
     pub async fn wait_all(&mut self, timeout: Duration) -> (Vec<ChildExit>, Vec<String>) {
+        self.wait_all_but(None, timeout).await
+    }
+
+    /// [`Children::wait_all`], but for `but` (which may still run at the end).
+    pub async fn wait_all_but(
+        &mut self,
+        but: Option<Role>,
+        timeout: Duration,
+    ) -> (Vec<ChildExit>, Vec<String>) {
         let deadline = tokio::time::Instant::now() + timeout;
         let mut exits = Vec::new();
-        while self.entries.iter().any(|e| e.running) {
+        while self
+            .entries
+            .iter()
+            .any(|e| e.running && Some(e.role) != but)
+        {
             match tokio::time::timeout_at(deadline, self.next_exit()).await {
                 Ok(exit) => exits.push(exit),
                 Err(_) => break,
             }
         }
-        (exits, self.running())
+        let left = self
+            .entries
+            .iter()
+            .filter(|e| e.running && Some(e.role) != but)
+            .map(|e| e.name.clone())
+            .collect();
+        (exits, left)
     }
 
     /// SIGKILLs every child still running and reaps them (waiting at most `timeout`).

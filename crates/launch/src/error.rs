@@ -42,6 +42,18 @@ pub enum LaunchError {
         /// The resolved text's size.
         bytes: usize,
     },
+    /// `--slurm` cannot run as asked: outside an allocation, a placement that does not hold
+    /// the agents, or options that do not go with it.
+    #[error("--slurm: {0}")]
+    Slurm(String),
+    /// A Slurm command the launcher runs failed.
+    #[error("{command} failed: {reason}")]
+    SlurmCommand {
+        /// The command line.
+        command: String,
+        /// What it said.
+        reason: String,
+    },
     /// The run id could not be formed.
     #[error("cannot form a run id")]
     RunId(#[from] wire::keys::RunIdError),
@@ -305,6 +317,7 @@ impl LaunchError {
                 | LaunchError::ExternalFault { .. }
                 | LaunchError::PartitionWithoutNetns
                 | LaunchError::NetnsOptions(_)
+                | LaunchError::Slurm(_)
                 | LaunchError::SecurityOptions(_)
                 | LaunchError::Certificates(transport::tls::TlsError::Missing { .. })
                 | LaunchError::Live(_)

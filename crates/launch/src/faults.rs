@@ -30,7 +30,7 @@ use rules::{Resume, Schedule, TimedFault};
 use rundata::EventKind;
 use scenario::FaultKind;
 use tokio::time::Instant;
-use wire::{AgentEvent, AgentId, Command};
+use wire::{AgentEvent, AgentId, Command, SelfFault};
 
 use crate::children::Role;
 use crate::detection::PendingDetection;
@@ -197,7 +197,7 @@ impl Orchestrator<'_> {
             mark,
             watchers: rules::Graphs::of(self.scenario).watchers_of(id),
         };
-        self.children.kill(Role::Agent(id));
+        self.kill_process(id, SelfFault::Kill)?;
         self.timeline.fault(tick, EventKind::Kill { agent: id });
         let detected = self
             .wait_for(
@@ -212,6 +212,36 @@ impl Orchestrator<'_> {
             .await?;
         self.record_detection(tick, id, pending.killed, &detected);
         Ok(())
+    }
+
+    /// Kills (SIGKILL) or freezes agent `id`'s process. An agent placed by Slurm runs on a node
+    /// the launcher cannot signal: it is told to do it to itself ([`Command::Fault`],
+    /// authenticated as every launcher command is), and the step its life runs in is expected to
+    /// end badly.
+    fn kill_process(&mut self, id: AgentId, fault: SelfFault) -> Result<(), LaunchError> {
+        if self.slurm.is_none() {
+            self.children.kill(Role::Agent(id));
+            return Ok(());
+        }
+        if fault == SelfFault::Kill {
+            let step = match self.children.is_running(Role::Agent(id)) {
+                true => Role::Agent(id),
+                false => Role::Agents,
+            };
+            self.children.expect_end(step);
+        }
+        let tick = self
+            .recorder
+            .lock()
+            .agent(id)
+            .and_then(|a| a.life().latest_stamp);
+        self.publish(
+            Command::Fault {
+                agent: id.get(),
+                fault,
+            },
+            tick.unwrap_or(0),
+        )
     }
 
     /// Start agent `id` again from its last recorded telemetry; wait for it to rejoin.
@@ -310,6 +340,11 @@ impl Orchestrator<'_> {
             ((end.at_secs - fault.at_secs) / self.scenario.run.time_scale()).max(0.0),
         );
         match kind {
+            FaultKind::Freeze(a) if self.slurm.is_some() => {
+                let wall_ms = u64::try_from(wall.as_millis()).unwrap_or(u64::MAX);
+                self.kill_process(a, SelfFault::Freeze { wall_ms })?;
+                self.timeline.fault(tick, EventKind::Freeze { agent: a });
+            }
             FaultKind::Freeze(a) => {
                 if !self.children.freeze(Role::Agent(a), wall) {
                     tracing::warn!(
@@ -442,7 +477,17 @@ impl Orchestrator<'_> {
         })?;
         let logs = self.children.logs();
         logs.write_new(&name, (text + "\n").as_bytes(), record::Access::Shared)?;
-        // The restarted agent reads it through the launcher's handle on the folder.
-        Ok(logs.held_path().join(&name))
+        // A restarted agent of this host reads it through the launcher's handle on the folder;
+        // one placed by Slurm, on another node, by its path.
+        Ok(match self.slurm {
+            Some(_) => {
+                std::path::absolute(logs.path().join(&name)).map_err(|source| LaunchError::Io {
+                    action: "resolve the path of",
+                    path: logs.path().join(&name),
+                    source,
+                })?
+            }
+            None => logs.held_path().join(&name),
+        })
     }
 }

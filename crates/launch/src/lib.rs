@@ -44,6 +44,7 @@ pub mod resources;
 pub mod router;
 pub mod run_id;
 mod signals;
+pub mod slurm;
 pub mod start_window;
 #[cfg(test)]
 mod test_frames;
@@ -125,6 +126,16 @@ pub struct LaunchOptions {
     /// `--netns`: every agent in a network namespace of its own, joined to the router by a
     /// veth pair, so that `partition` faults can cut its link ([`netns`]).
     pub netns: bool,
+    /// `--slurm`: the run inside the Slurm allocation this process runs in, a router per node,
+    /// the agents placed by Slurm ([`slurm`]).
+    pub slurm: Option<SlurmRequest>,
+}
+
+/// What `--slurm` asks for.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct SlurmRequest {
+    /// `--agents-per-node` (default: ⌈N / nodes⌉).
+    pub agents_per_node: Option<usize>,
 }
 
 /// How the run's processes authenticate (docs/SECURITY.md).
@@ -179,6 +190,7 @@ impl LaunchOptions {
             live: None,
             on_live: None,
             netns: false,
+            slurm: None,
         }
     }
 }
@@ -209,7 +221,7 @@ impl LaunchReport {
 /// Runs `options.scenario` as a distributed run and writes its run folder. See the crate
 /// documentation for the flow; every child process is gone when this returns, whatever the
 /// outcome. Must run on a multi-thread tokio runtime (Zenoh's requirement).
-pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError> {
+pub async fn launch(mut options: LaunchOptions) -> Result<LaunchReport, LaunchError> {
     let started = Instant::now();
     let mut signals = signals::Signals::install().map_err(LaunchError::Signals)?;
     if let Processes::OneProcess { why } = options.scenario.law.spec().processes() {
@@ -245,12 +257,22 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
             )));
         }
     }
-    let local = options
-        .scenario
-        .topology
-        .agents()
-        .saturating_sub(options.external.len())
-        + 1;
+    let allocation = match options.slurm.clone() {
+        Some(request) => Some(slurm_allocation(&mut options, &request)?),
+        None => None,
+    };
+    // With --slurm this host runs the supervisor and the two steps' `srun`s.
+    let local = match &allocation {
+        Some(_) => 3,
+        None => {
+            options
+                .scenario
+                .topology
+                .agents()
+                .saturating_sub(options.external.len())
+                + 1
+        }
+    };
     let needs = resources::Needs {
         processes: local as u64,
     };
@@ -318,6 +340,7 @@ pub async fn launch(options: LaunchOptions) -> Result<LaunchReport, LaunchError>
     let mut children = None;
     let run = Run {
         netns: agent_networks.as_ref(),
+        allocation: allocation.as_ref(),
         options: &options,
         scenario: &scenario,
         scenario_file: &scenario_file,
@@ -515,6 +538,7 @@ impl Ended {
 /// What the part of a launch that runs processes works with.
 struct Run<'a> {
     options: &'a LaunchOptions,
+    allocation: Option<&'a (slurm::Allocation, slurm::Placement)>,
     netns: Option<&'a netns::AgentNetworks>,
     scenario: &'a Scenario,
     scenario_file: &'a Path,
@@ -573,6 +597,13 @@ impl Run<'_> {
             Ok(logs) => logs,
             Err(e) => return Ended::early(e.into()),
         };
+        let slurm = match self.allocation {
+            Some((allocation, placement)) => match slurm_run(allocation, placement, &logs) {
+                Ok(run) => Some(run),
+                Err(e) => return Ended::early(e),
+            },
+            None => None,
+        };
         let children = match Children::new(&options.executable, logs) {
             Ok(made) => children.insert(made),
             Err(e) => return Ended::early(e),
@@ -596,6 +627,7 @@ impl Run<'_> {
             external_timeout: options.external_timeout,
             on_external: options.on_external.clone(),
             lease: options.lease,
+            slurm,
         };
         let mut orchestrator = match Orchestrator::new(
             self.scenario,
@@ -630,6 +662,79 @@ impl Run<'_> {
             problem,
         }
     }
+}
+
+/// `--slurm`: the allocation this process runs in and the agents' placement on it, checked
+/// against the other options before anything exists; the embedded router listens on the first
+/// node's address unless `--listen` says where.
+fn slurm_allocation(
+    options: &mut LaunchOptions,
+    request: &SlurmRequest,
+) -> Result<(slurm::Allocation, slurm::Placement), LaunchError> {
+    let clash = [
+        (
+            !options.routers.is_empty(),
+            "--router (the launcher's router is embedded: every node's router links to it)",
+        ),
+        (
+            !options.external.is_empty(),
+            "--external (Slurm starts every agent)",
+        ),
+        (options.netns, "--netns"),
+        (
+            options.security != Security::Plain,
+            "--secure and --tls-dir (not yet: a node router's Unix socket carries no certificate for the access control)",
+        ),
+    ];
+    if let Some((_, flag)) = clash.iter().find(|(given, _)| *given) {
+        return Err(LaunchError::Slurm(format!(
+            "{flag} cannot go with it; leave it out"
+        )));
+    }
+    let allocation = slurm::Allocation::from_environment()?;
+    let placement = slurm::Placement::new(
+        &allocation.nodes,
+        options.scenario.topology.agents(),
+        request.agents_per_node,
+    )
+    .map_err(LaunchError::Slurm)?;
+    if options.listen.is_empty() {
+        options.listen = vec![format!("tcp/{}:0", allocation.first_address)];
+    }
+    tracing::info!(
+        "Slurm job {}: {} nodes ({}), the launcher's router on {}",
+        allocation.job_id,
+        allocation.nodes.len(),
+        allocation.nodes.join(", "),
+        options.listen.join(", ")
+    );
+    Ok((allocation, placement))
+}
+
+/// What the orchestrator of a `--slurm` launch needs: the placement, the node routers' socket
+/// folder and the agents' host file, written into `logs`.
+fn slurm_run(
+    allocation: &slurm::Allocation,
+    placement: &slurm::Placement,
+    logs: &record::FolderDir,
+) -> Result<orchestrate::SlurmRun, LaunchError> {
+    const HOSTFILE: &str = "slurm-hostfile";
+    logs.write_new(
+        HOSTFILE,
+        placement.hostfile().as_bytes(),
+        record::Access::Shared,
+    )?;
+    let hostfile =
+        std::path::absolute(logs.path().join(HOSTFILE)).map_err(|source| LaunchError::Io {
+            action: "resolve the path of",
+            path: logs.path().join(HOSTFILE),
+            source,
+        })?;
+    Ok(orchestrate::SlurmRun {
+        placement: placement.clone(),
+        socket_dir: allocation.socket_dir(),
+        hostfile,
+    })
 }
 
 /// Writes the resolved scenario and reads it back: that text is what every child parses.

@@ -17,6 +17,10 @@
 //! a forked child of this multi-threaded process. Needs root (CAP_NET_ADMIN and CAP_SYS_ADMIN).
 //! Everything made is deleted when [`AgentNetworks`] is dropped, however the run ended; the
 //! children are killed before (`crate::launch`).
+//!
+//! The layout itself, namespaces around one bridge, is a [`Star`]: the agents' networks are one
+//! whose bridge is in the launcher's namespace; the end-to-end tests' private Slurm cluster is
+//! one whose bridge is in a namespace of its own (the controller's), a node on each spoke.
 
 use std::io::Write;
 use std::net::Ipv4Addr;
@@ -36,8 +40,7 @@ pub const AGENT_LINK: &str = "flt0";
 /// The namespaces, veths and bridge of one launch (module doc).
 #[derive(Debug)]
 pub struct AgentNetworks {
-    tag: String,
-    subnet: u8,
+    star: Star,
     agents: Vec<AgentId>,
 }
 
@@ -89,10 +92,36 @@ fn ip_batch(namespace: Option<&str>, lines: &[String]) -> Result<(), String> {
     }
 }
 
-impl AgentNetworks {
-    /// Makes a namespace for each of `agents`, their veths and the bridge (module doc). On a
-    /// failure whatever was made is deleted.
-    pub fn create(agents: &[AgentId]) -> Result<Self, LaunchError> {
+/// Network namespaces joined to one hub by veth pairs (a star): the hub's bridge holds
+/// `10.X.0.1/16`, X the first of 213…228 that no address of the caller's namespace uses yet;
+/// spoke i's namespace (`flt-<tag>-<name>`) holds its end of its veth pair, [`AGENT_LINK`], with
+/// the address `10.X.0.(i+2)` ([`Star::address`]), and the other end is on the bridge. The hub
+/// is the caller's own namespace ([`Hub::Here`]: `--netns`, the launcher's router on the
+/// bridge) or one more namespace the star makes ([`Hub::Own`]: a private cluster whose
+/// controller and nodes all live in namespaces of their own). Everything made is deleted on
+/// drop.
+#[derive(Debug)]
+pub struct Star {
+    tag: String,
+    subnet: u8,
+    hub: Hub,
+    spokes: Vec<String>,
+}
+
+/// Where a [`Star`]'s bridge is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hub {
+    /// In the caller's network namespace.
+    Here,
+    /// In a namespace of its own, `flt-<tag>-hub`, made and deleted with the star.
+    Own,
+}
+
+impl Star {
+    /// Makes the star of `spokes` (names: namespaces `flt-<tag>-<name>`, host ends
+    /// `f<tag>h<name>`, bridge `f<tag>br`, each at most 15 bytes). On a failure whatever was
+    /// made is deleted.
+    pub fn create(tag: &str, hub: Hub, spokes: &[String]) -> Result<Self, LaunchError> {
         let failed = |reason: String| LaunchError::Netns { reason };
         let used = ip(&["-o", "-4", "addr", "show"]).map_err(failed)?;
         let subnet = (FIRST_SUBNET..FIRST_SUBNET + SUBNETS)
@@ -103,70 +132,152 @@ impl AgentNetworks {
                     FIRST_SUBNET + SUBNETS - 1
                 ))
             })?;
-        let networks = Self {
-            tag: format!("{:x}", std::process::id()),
+        let star = Self {
+            tag: tag.to_owned(),
             subnet,
-            agents: agents.to_vec(),
+            hub,
+            spokes: spokes.to_vec(),
         };
-        let bridge = networks.bridge();
+        // Dropped on failure: what was made is deleted.
+        let mut namespaces: Vec<String> = star
+            .spokes
+            .iter()
+            .map(|s| format!("netns add {}", star.namespace(s)))
+            .collect();
+        if let Some(hub) = star.hub_namespace() {
+            namespaces.push(format!("netns add {hub}"));
+        }
+        ip_batch(None, &namespaces).map_err(failed)?;
+        let bridge = star.bridge();
         let mut lines = vec![
             format!("link add {bridge} type bridge"),
-            format!("addr add {}/16 dev {bridge}", networks.router_address()),
+            format!("addr add {}/16 dev {bridge}", star.hub_address()),
             format!("link set {bridge} up"),
         ];
-        for &agent in agents {
-            let ns = networks.namespace(agent);
-            let host = networks.host_link(agent);
+        if star.hub == Hub::Own {
+            lines.push("link set lo up".to_owned());
+        }
+        for spoke in &star.spokes {
+            let ns = star.namespace(spoke);
+            let host = star.host_link(spoke);
             lines.extend([
-                format!("netns add {ns}"),
                 format!("link add {host} type veth peer name {AGENT_LINK} netns {ns}"),
                 format!("link set {host} master {bridge} up"),
             ]);
         }
-        // Dropped on failure: what was made is deleted.
-        ip_batch(None, &lines).map_err(failed)?;
-        for &agent in agents {
+        ip_batch(star.hub_namespace().as_deref(), &lines).map_err(failed)?;
+        for (i, spoke) in star.spokes.iter().enumerate() {
             let inside = [
-                format!(
-                    "addr add {}/16 dev {AGENT_LINK}",
-                    networks.agent_address(agent)
-                ),
+                format!("addr add {}/16 dev {AGENT_LINK}", star.address_at(i)),
                 "link set lo up".to_owned(),
                 format!("link set {AGENT_LINK} up"),
             ];
-            ip_batch(Some(&networks.namespace(agent)), &inside).map_err(failed)?;
+            ip_batch(Some(&star.namespace(spoke)), &inside).map_err(failed)?;
         }
         tracing::info!(
             "made {} network namespaces (flt-{}-*) on the bridge {bridge} at {}/16",
-            agents.len(),
-            networks.tag,
-            networks.router_address()
+            star.spokes.len(),
+            star.tag,
+            star.hub_address()
         );
-        Ok(networks)
+        Ok(star)
     }
 
-    /// The router's address, on the bridge.
-    pub fn router_address(&self) -> Ipv4Addr {
+    /// The hub's address, on the bridge.
+    pub fn hub_address(&self) -> Ipv4Addr {
         Ipv4Addr::new(10, self.subnet, 0, 1)
     }
 
-    /// Agent `agent`'s address, in its namespace.
-    pub fn agent_address(&self, agent: AgentId) -> Ipv4Addr {
-        let n = agent.index() + 2;
+    /// The hub's own namespace ([`Hub::Own`]).
+    pub fn hub_namespace(&self) -> Option<String> {
+        (self.hub == Hub::Own).then(|| format!("flt-{}-hub", self.tag))
+    }
+
+    /// The address of the `i`-th spoke (0-based), in its namespace.
+    fn address_at(&self, i: usize) -> Ipv4Addr {
+        let n = i + 2;
         Ipv4Addr::new(10, self.subnet, (n >> 8) as u8, (n & 0xff) as u8)
     }
 
-    /// Agent `agent`'s namespace.
-    pub fn namespace(&self, agent: AgentId) -> String {
-        format!("flt-{}-{agent}", self.tag)
+    /// Spoke `spoke`'s address, in its namespace.
+    pub fn address(&self, spoke: &str) -> Option<Ipv4Addr> {
+        let i = self.spokes.iter().position(|s| s == spoke)?;
+        Some(self.address_at(i))
+    }
+
+    /// Spoke `spoke`'s namespace.
+    pub fn namespace(&self, spoke: &str) -> String {
+        format!("flt-{}-{spoke}", self.tag)
     }
 
     fn bridge(&self) -> String {
         format!("f{}br", self.tag)
     }
 
-    fn host_link(&self, agent: AgentId) -> String {
-        format!("f{}h{agent}", self.tag)
+    fn host_link(&self, spoke: &str) -> String {
+        format!("f{}h{spoke}", self.tag)
+    }
+
+    /// Cuts (`up = false`) or heals spoke `spoke`'s link.
+    pub fn set_link(&self, spoke: &str, up: bool) -> Result<(), LaunchError> {
+        let state = if up { "up" } else { "down" };
+        ip(&[
+            "-n",
+            &self.namespace(spoke),
+            "link",
+            "set",
+            AGENT_LINK,
+            state,
+        ])
+        .map(|_| ())
+        .map_err(|reason| LaunchError::Netns { reason })
+    }
+}
+
+impl Drop for Star {
+    /// Deletes the namespaces (their veths go with them) and the bridge.
+    fn drop(&mut self) {
+        let mut lines: Vec<String> = self
+            .spokes
+            .iter()
+            .map(|s| format!("netns del {}", self.namespace(s)))
+            .collect();
+        match self.hub_namespace() {
+            Some(hub) => lines.push(format!("netns del {hub}")),
+            None => lines.push(format!("link del {}", self.bridge())),
+        }
+        match ip_batch(None, &lines) {
+            Ok(()) => tracing::info!("deleted the network namespaces flt-{}-*", self.tag),
+            Err(e) => tracing::warn!("deleting the network namespaces flt-{}-*: {e}", self.tag),
+        }
+    }
+}
+
+impl AgentNetworks {
+    /// Makes a namespace for each of `agents`, their veths and the bridge in this namespace
+    /// ([`Star`], spoke i agent i). On a failure whatever was made is deleted.
+    pub fn create(agents: &[AgentId]) -> Result<Self, LaunchError> {
+        let spokes: Vec<String> = agents.iter().map(AgentId::to_string).collect();
+        let star = Star::create(&format!("{:x}", std::process::id()), Hub::Here, &spokes)?;
+        Ok(Self {
+            star,
+            agents: agents.to_vec(),
+        })
+    }
+
+    /// The router's address, on the bridge.
+    pub fn router_address(&self) -> Ipv4Addr {
+        self.star.hub_address()
+    }
+
+    /// Agent `agent`'s address, in its namespace.
+    pub fn agent_address(&self, agent: AgentId) -> Option<Ipv4Addr> {
+        self.star.address(&agent.to_string())
+    }
+
+    /// Agent `agent`'s namespace.
+    pub fn namespace(&self, agent: AgentId) -> String {
+        self.star.namespace(&agent.to_string())
     }
 
     /// The command that runs `program args…` in `agent`'s namespace: `ip netns exec NS`, which
@@ -183,32 +294,6 @@ impl AgentNetworks {
 
     /// Cuts (`up = false`) or heals agent `agent`'s link.
     pub fn set_link(&self, agent: AgentId, up: bool) -> Result<(), LaunchError> {
-        let state = if up { "up" } else { "down" };
-        ip(&[
-            "-n",
-            &self.namespace(agent),
-            "link",
-            "set",
-            AGENT_LINK,
-            state,
-        ])
-        .map(|_| ())
-        .map_err(|reason| LaunchError::Netns { reason })
-    }
-}
-
-impl Drop for AgentNetworks {
-    /// Deletes the namespaces (their veths go with them) and the bridge.
-    fn drop(&mut self) {
-        let mut lines: Vec<String> = self
-            .agents
-            .iter()
-            .map(|&a| format!("netns del {}", self.namespace(a)))
-            .collect();
-        lines.push(format!("link del {}", self.bridge()));
-        match ip_batch(None, &lines) {
-            Ok(()) => tracing::info!("deleted the run's network namespaces and bridge"),
-            Err(e) => tracing::warn!("deleting the run's network namespaces: {e}"),
-        }
+        self.star.set_link(&agent.to_string(), up)
     }
 }

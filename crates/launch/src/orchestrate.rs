@@ -64,6 +64,19 @@ pub struct Settings {
     pub on_external: Option<ExternalHook>,
     /// The link lease every child is given.
     pub lease: Option<Duration>,
+    /// `--slurm`: where the agents run and the steps that start them.
+    pub slurm: Option<SlurmRun>,
+}
+
+/// What the flow needs of a `--slurm` launch ([`crate::slurm`]).
+#[derive(Debug, Clone)]
+pub struct SlurmRun {
+    /// Which agent runs on which node.
+    pub placement: crate::slurm::Placement,
+    /// The folder of the node routers' sockets, on every node.
+    pub socket_dir: PathBuf,
+    /// The agents' step's host file (`SLURM_HOSTFILE`), in the run folder.
+    pub hostfile: PathBuf,
 }
 
 /// What the flow needs, borrowed from [`crate::launch`].
@@ -96,7 +109,24 @@ pub struct Orchestrator<'a> {
     pub(crate) stretch_ends: Vec<crate::faults::StretchEnd>,
     /// `--netns`: the agents' namespaces.
     pub(crate) netns: Option<&'a AgentNetworks>,
+    /// `--slurm`: the placement and the steps.
+    pub(crate) slurm: Option<SlurmRun>,
 }
+
+/// Where a child runs, for the arguments it is given ([`Orchestrator::common_args`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Place {
+    /// Started here: it reaches the run folder's files through the launcher's handles on it.
+    Here,
+    /// Started by hand on another host (`--external`): told their paths.
+    Elsewhere,
+    /// Started by Slurm on a node of the allocation: told their paths, and connected to its
+    /// node's router.
+    OnNode,
+}
+
+/// How often the launcher looks whether the node routers of a `--slurm` run have linked.
+const ROUTER_LINK_POLL: Duration = Duration::from_millis(50);
 
 /// How long after a local agent's token vanished its exit may still be on its way: a process
 /// that dies closes its links before it is reaped. Still running after this, it is lost (it is
@@ -146,13 +176,15 @@ impl<'a> Orchestrator<'a> {
             lease: settings.lease,
             stretch_ends: Vec::new(),
             netns,
+            slurm: settings.slurm,
         })
     }
 
     /// The arguments every child shares: scenario, run id, routers, Zenoh config, watchdog.
     /// A `local` child (started here) reaches the run folder's files through the launcher's
     /// handles on it; one started elsewhere is told their paths.
-    fn common_args(&self, local: bool) -> Vec<String> {
+    fn common_args(&self, place: Place) -> Vec<String> {
+        let local = place == Place::Here;
         let scenario = if local {
             &self.scenario_for_children
         } else {
@@ -164,8 +196,16 @@ impl<'a> Orchestrator<'a> {
             "--run-id".to_owned(),
             self.run_id.to_string(),
         ];
-        for endpoint in self.network.endpoints() {
-            args.extend(["--router".to_owned(), endpoint.clone()]);
+        match (&self.slurm, place) {
+            (Some(slurm), Place::OnNode) => args.extend([
+                "--node-socket-dir".to_owned(),
+                slurm.socket_dir.display().to_string(),
+            ]),
+            _ => {
+                for endpoint in self.network.endpoints() {
+                    args.extend(["--router".to_owned(), endpoint.clone()]);
+                }
+            }
         }
         if let Some(config) = &self.zenoh_config {
             args.extend(["--zenoh-config".to_owned(), config.display().to_string()]);
@@ -185,9 +225,9 @@ impl<'a> Orchestrator<'a> {
 
     /// The arguments of agent `id`'s `flotilla` command (without the watchdog flag), for a
     /// `local` one or one started elsewhere ([`Orchestrator::common_args`]).
-    fn agent_args(&self, id: AgentId, local: bool) -> Vec<String> {
+    fn agent_args(&self, id: AgentId, place: Place) -> Vec<String> {
         let mut args = vec!["agent".to_owned(), "--id".to_owned(), id.to_string()];
-        args.extend(self.common_args(local));
+        args.extend(self.common_args(place));
         args
     }
 
@@ -197,7 +237,21 @@ impl<'a> Orchestrator<'a> {
         id: AgentId,
         resume: Option<&Path>,
     ) -> Result<(), LaunchError> {
-        let mut args = self.agent_args(id, true);
+        if let Some(slurm) = &self.slurm {
+            let mut args = self.common_args(Place::OnNode);
+            args.push("--exit-with-parent".to_owned());
+            if let Some(file) = resume {
+                args.extend(["--resume".to_owned(), file.display().to_string()]);
+            }
+            let step = slurm
+                .placement
+                .restart_step(id, self.children.program(), &args);
+            return self
+                .children
+                .spawn_step(Role::Agent(id), &step, &[])
+                .map(|_| ());
+        }
+        let mut args = self.agent_args(id, Place::Here);
         args.push("--exit-with-parent".to_owned());
         if let Some(file) = resume {
             args.extend(["--resume".to_owned(), file.display().to_string()]);
@@ -211,7 +265,7 @@ impl<'a> Orchestrator<'a> {
     /// Starts the supervisor, with `--recover` after a kill.
     pub(crate) fn spawn_supervisor(&mut self, recover: bool) -> Result<(), LaunchError> {
         let mut args = vec!["supervisor".to_owned()];
-        args.extend(self.common_args(true));
+        args.extend(self.common_args(Place::Here));
         args.push("--exit-with-parent".to_owned());
         if recover {
             args.push("--recover".to_owned());
@@ -226,6 +280,9 @@ impl<'a> Orchestrator<'a> {
     /// start the external ones and waits for their tokens.
     pub async fn start_processes(&mut self) -> Result<(), LaunchError> {
         self.spawn_supervisor(false)?;
+        if self.slurm.is_some() {
+            return self.start_steps().await;
+        }
         let mut window = StartWindow::new(STARTING_AT_ONCE);
         for id in AgentId::all(self.scenario.topology.agents()) {
             if self.external.contains(&id) {
@@ -247,7 +304,7 @@ impl<'a> Orchestrator<'a> {
             commands: self
                 .external
                 .iter()
-                .map(|&id| (id, self.agent_args(id, false)))
+                .map(|&id| (id, self.agent_args(id, Place::Elsewhere)))
                 .collect(),
             scenario_file: self.scenario_file.clone(),
             tls_dir: self.network.tls_dir().map(|t| t.path().to_path_buf()),
@@ -264,6 +321,58 @@ impl<'a> Orchestrator<'a> {
             (hook.0)(&plan);
         }
         self.wait_for_external().await
+    }
+
+    /// `--slurm`: starts the routers' step, waits until every node's router has linked to the
+    /// launcher's, then starts the agents' step (each agent connects to its node's router).
+    async fn start_steps(&mut self) -> Result<(), LaunchError> {
+        let Some(slurm) = self.slurm.clone() else {
+            return Ok(());
+        };
+        let program = self.children.program().to_path_buf();
+        let mut router_args = vec![
+            "--node-socket-dir".to_owned(),
+            slurm.socket_dir.display().to_string(),
+            "--exit-with-parent".to_owned(),
+        ];
+        for endpoint in self.network.endpoints() {
+            router_args.extend(["--connect".to_owned(), endpoint.clone()]);
+        }
+        if let Some(lease) = self.lease {
+            router_args.extend(["--lease".to_owned(), lease.as_secs_f64().to_string()]);
+        }
+        let routers = slurm.placement.router_step(&program, &router_args);
+        self.children.spawn_step(Role::Routers, &routers, &[])?;
+        let nodes = slurm.placement.nodes().len();
+        let deadline = Instant::now() + self.stall;
+        loop {
+            let linked = self.network.linked_routers().await;
+            if linked >= nodes {
+                tracing::info!("every node's router ({linked}) is linked to the launcher's");
+                break;
+            }
+            let poll = (Instant::now() + ROUTER_LINK_POLL).min(deadline);
+            if let Woke::Deadline = self.watch_until(poll, "the node routers to link").await?
+                && Instant::now() >= deadline
+            {
+                return Err(LaunchError::Stalled {
+                    what: "the node routers to link to the launcher's router".to_owned(),
+                    detail: format!("{linked} of {nodes} linked"),
+                    secs: self.stall.as_secs(),
+                    logs: self.children.log_dir().to_path_buf(),
+                });
+            }
+        }
+        let mut args = self.common_args(Place::OnNode);
+        args.push("--exit-with-parent".to_owned());
+        let agents = slurm.placement.agent_step(&program, &args);
+        let hostfile = (
+            "SLURM_HOSTFILE".to_owned(),
+            slurm.hostfile.display().to_string(),
+        );
+        self.children
+            .spawn_step(Role::Agents, &agents, &[hostfile])?;
+        Ok(())
     }
 
     /// Waits until every external agent's token exists, at most the external timeout (not
@@ -359,7 +468,7 @@ impl<'a> Orchestrator<'a> {
                 let latest = record.life().latest_stamp.unwrap_or(0);
                 let delivered = record.life().delivered();
                 if losses > self.losses_handled[i] {
-                    let external = self.external.contains(&id);
+                    let external = self.external.contains(&id) || self.slurm.is_some();
                     let role = Role::Agent(id);
                     if delivered {
                         self.losses_handled[i] = losses;
@@ -505,7 +614,12 @@ impl<'a> Orchestrator<'a> {
         if exit.expected() || exit.success() {
             return Ok(());
         }
-        if exit.signal().is_some() && exit.life == self.children.current_life(exit.role) {
+        let agent_or_supervisor = matches!(exit.role, Role::Agent(_) | Role::Supervisor);
+        if agent_or_supervisor
+            && self.slurm.is_none()
+            && exit.signal().is_some()
+            && exit.life == self.children.current_life(exit.role)
+        {
             tracing::warn!(
                 "{} was killed outside the fault schedule ({}); the run goes on without it and is not reproducible",
                 exit.role.name(),
@@ -532,7 +646,9 @@ impl<'a> Orchestrator<'a> {
                 .agent(id)
                 .and_then(|a| a.life().latest_stamp)
                 .unwrap_or(0),
-            Role::Supervisor => crate::progress::Snapshot::of(&state).ticks_done,
+            Role::Supervisor | Role::Routers | Role::Agents => {
+                crate::progress::Snapshot::of(&state).ticks_done
+            }
         };
         match role {
             Role::Agent(id) if state.roster.is_live(id) => {
@@ -571,7 +687,7 @@ impl<'a> Orchestrator<'a> {
                 drop(state);
                 self.timeline.fault(tick, EventKind::KillSupervisor);
             }
-            Role::Agent(_) | Role::Supervisor => {}
+            Role::Agent(_) | Role::Supervisor | Role::Routers | Role::Agents => {}
         }
     }
 
@@ -706,7 +822,18 @@ impl<'a> Orchestrator<'a> {
     /// an error here (a child that lingers or ends badly) is reported after the run folder is
     /// written.
     pub async fn reap(&mut self) -> Result<(), LaunchError> {
-        let (exits, left) = self.children.wait_all(EXIT_GRACE).await;
+        // The node routers carry the agents' last messages: stopped once the agents are gone.
+        let (mut exits, left) = self
+            .children
+            .wait_all_but(Some(Role::Routers), EXIT_GRACE)
+            .await;
+        if left.is_empty() && self.slurm.is_some() {
+            // Their stdin closed, `srun` closes theirs: they close and exit 0 (a signal to
+            // `srun` would end the step by SIGKILL, the sockets left behind).
+            self.children.close_stdin(Role::Routers);
+            let (routers, _) = self.children.wait_all(EXIT_GRACE).await;
+            exits.extend(routers);
+        }
         if !left.is_empty() {
             return Err(LaunchError::Lingered {
                 names: left,

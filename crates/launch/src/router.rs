@@ -182,6 +182,7 @@ impl Network {
             let options = RouterOptions {
                 tls: tls.clone().map(|tls| (tls, agents)),
                 lease,
+                connect: Vec::new(),
             };
             // Every process of a plain run without `--listen` is on this host: a Unix socket in
             // a folder only the caller may enter, and nothing else.
@@ -366,6 +367,11 @@ impl Network {
             Some(tls) => tls.check(identity),
             None => Ok(()),
         }
+    }
+
+    /// How many routers the launcher's session is linked to (`--slurm`: the node routers).
+    pub async fn linked_routers(&self) -> usize {
+        self.transport.session().info().routers_zid().await.count()
     }
 
     /// Whether the router runs inside this process.

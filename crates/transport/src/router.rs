@@ -89,6 +89,10 @@ pub struct RouterOptions {
     pub tls: Option<(TlsDir, u32)>,
     /// The link lease (see [`crate::set_lease`]); `None`: Zenoh's default.
     pub lease: Option<std::time::Duration>,
+    /// Other routers to link to (`connect/endpoints`): routers exchange link state and forward
+    /// between each other, so a client of this router reaches the subscribers of theirs (a run
+    /// placed by Slurm: one router per node, linked to the launcher's).
+    pub connect: Vec<String>,
 }
 
 /// [`open_router`] or [`open_secure_router`], as `options` say, with their lease.
@@ -99,6 +103,14 @@ pub async fn open_router_with_options(
     let with_lease = |mut config: zenoh::Config| -> Result<zenoh::Config, TransportError> {
         if let Some(lease) = options.lease {
             crate::set_lease(&mut config, lease)?;
+        }
+        if !options.connect.is_empty() {
+            crate::zenoh_transport::check_endpoints(&options.connect)?;
+            crate::zenoh_transport::insert(
+                &mut config,
+                "connect/endpoints",
+                &crate::zenoh_transport::json_string_array(&options.connect),
+            )?;
         }
         Ok(config)
     };
@@ -146,7 +158,7 @@ pub async fn open_secure_router(
 ) -> Result<(Router, String), TlsError> {
     let options = RouterOptions {
         tls: Some((tls.clone(), agents)),
-        lease: None,
+        ..RouterOptions::default()
     };
     open_router_with_options(listen, &options).await
 }

@@ -36,7 +36,7 @@ pub use agent_id::AgentId;
 pub use codec::{DecodeError, MAGIC, MAX_MESSAGE_BYTES, PROTOCOL_VERSION, decode, encode};
 pub use message::{
     AgentEvent, Command, Counters, Decision, Header, Measures, Message, MessageKind, Phase,
-    RunOrigin, Sender, VehicleSample,
+    RunOrigin, SelfFault, Sender, VehicleSample,
 };
 pub use timing::{AgentTiming, LinkAge, Quantiles, SlowTick, UpdateCounts};
 pub use validate::{Expected, InboundError, Rejection, accept, validate};

@@ -206,6 +206,26 @@ pub enum Command {
     /// The supervisor's state after its check at tick `check_stamp` (PROTOCOL §9.7): which
     /// pattern is in force from `check_stamp + L` on, and what was completed.
     Decision(Decision),
+    /// A fault the agent applies to its own process, on whatever host it runs (a run placed by
+    /// Slurm, docs/PROTOCOL.md §9.14): sent by the launcher only.
+    Fault {
+        /// The agent (1-based) that obeys.
+        agent: u32,
+        /// What it does.
+        fault: SelfFault,
+    },
+}
+
+/// A fault an agent applies to its own process ([`Command::Fault`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SelfFault {
+    /// End at once, as by SIGKILL: no final status, its links closed by the kernel.
+    Kill,
+    /// Stop (SIGSTOP) for `wall_ms` milliseconds, then continue (SIGCONT).
+    Freeze {
+        /// How long the process stays stopped, in wall milliseconds.
+        wall_ms: u64,
+    },
 }
 
 /// An instant on one host's monotonic clock (`CLOCK_MONOTONIC`), with the identity of that

@@ -82,6 +82,10 @@ fn arb_command() -> impl Strategy<Value = Command> {
         Just(Command::Finish),
         any::<u64>().prop_map(|stamp| Command::Resume { stamp }),
         arb_decision().prop_map(Command::Decision),
+        (any::<u32>(), any::<u64>()).prop_map(|(agent, wall_ms)| Command::Fault {
+            agent,
+            fault: crate::SelfFault::Freeze { wall_ms },
+        }),
     ]
 }
 

@@ -444,7 +444,7 @@ impl RecordState {
                         self.recording.write(|r| r.decision(&d, header.time, wall));
                         self.decisions.push(d);
                     }
-                    Command::Pattern { .. } | Command::Resume { .. } => {}
+                    Command::Pattern { .. } | Command::Resume { .. } | Command::Fault { .. } => {}
                 }
             }
             (kind, message) => {

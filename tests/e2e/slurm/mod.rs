@@ -1,0 +1,265 @@
+//! Runs placed by Slurm (`flotilla launch --slurm`, `flotilla slurm-script`) on a private
+//! cluster of two nodes the test starts and tears down ([`cluster`]): a stepped 30-agent ring
+//! over both nodes equals `flotilla simulate` byte for byte; a wall formation whose agent on the
+//! second node is killed by the launcher's command and restarted there as a new step completes
+//! every pattern; the script `flotilla slurm-script` prints runs under `sbatch --wait` and exits
+//! 0. Nothing is left behind: the queue empty, no process in the cluster's namespaces, no
+//! namespace, no node socket folder. `--nocapture` shows `sinfo` of the cluster and each run's
+//! terminal summary.
+
+mod cluster;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use cluster::{Cluster, NODES};
+
+use crate::support::*;
+
+/// A stepped consensus ring of 30 agents, 15 on each node.
+const RING_THIRTY: &str = r#"name = "ring-thirty"
+description = "A stepped bidirectional ring of 30 agents, placed by Slurm on two nodes"
+
+[run]
+mode = "stepped"
+dt = 0.01
+duration = 1.0
+seed = 7
+
+[topology]
+kind = "bidirectional-ring"
+agents = 30
+
+[links]
+dropout = 0.1
+
+[consensus]
+scheme = "continuous"
+gamma = 1.0
+initial = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30]
+"#;
+
+/// The agent of the wall formation killed and restarted: on the second node (agents 6…9).
+const VICTIM: u32 = 7;
+
+/// A batch script that runs `flotilla args…` (the job's environment is the test's).
+fn job_script(dir: &Path, name: &str, args: &[String]) -> PathBuf {
+    let words: Vec<String> = std::iter::once(flotilla().to_owned())
+        .chain(args.iter().cloned())
+        .map(|w| launch::external::shell_word(&w))
+        .collect();
+    let path = dir.join(format!("{name}.sh"));
+    std::fs::write(&path, format!("#!/bin/sh\nexec {}\n", words.join(" "))).expect("a script");
+    path
+}
+
+/// Runs `flotilla launch SCENARIO --slurm --out OUT extra…` as a job on both nodes, checks that
+/// it exited 0 and printed its terminal summary, and returns the run folder.
+fn launch_on_the_cluster(
+    cluster: &Cluster,
+    name: &str,
+    scenario: &Path,
+    extra: &[&str],
+) -> PathBuf {
+    let out = cluster.dir().join(name);
+    let mut args = vec![
+        "launch".to_owned(),
+        scenario.display().to_string(),
+        "--slurm".to_owned(),
+        "--out".to_owned(),
+        out.display().to_string(),
+        "--progress".to_owned(),
+        "none".to_owned(),
+    ];
+    args.extend(extra.iter().map(|a| (*a).to_owned()));
+    let script = job_script(cluster.dir(), name, &args);
+    let stdout = cluster.dir().join(format!("{name}.out"));
+    let stderr = cluster.dir().join(format!("{name}.err"));
+    let started = Instant::now();
+    let (job, code) = cluster.run_job(&script, &stdout, &stderr, NODES.len());
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_default();
+    assert_eq!(
+        code,
+        0,
+        "job {job} ({name}) exited {code}\nstdout:\n{}\nstderr:\n{}",
+        read(&stdout),
+        read(&stderr)
+    );
+    eprintln!(
+        "{name}: job {job} on {} nodes, {:.1} s wall; its terminal summary:\n{}",
+        NODES.len(),
+        started.elapsed().as_secs_f64(),
+        read(&stdout)
+    );
+    assert_no_socket_folder_left(&job);
+    out
+}
+
+/// The node routers removed their sockets' folder.
+fn assert_no_socket_folder_left(job: &str) {
+    let prefix = format!("flotilla-{job}-");
+    let left: Vec<String> = std::fs::read_dir("/tmp")
+        .expect("/tmp")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.starts_with(&prefix))
+        .collect();
+    assert!(left.is_empty(), "node socket folders left: {left:?}");
+}
+
+/// Which node each agent of a run said it ran on (its `agent I on Slurm node N` log line), by
+/// the logs of the run's steps.
+fn nodes_of_agents(run: &Path) -> Vec<(u32, String)> {
+    let mut seen = Vec::new();
+    for entry in std::fs::read_dir(run.join("logs")).expect("logs/") {
+        let log = std::fs::read_to_string(entry.expect("a log").path()).unwrap_or_default();
+        for line in log.lines() {
+            if let Some(rest) = line.split("agent ").nth(1)
+                && let Some((id, node)) = rest.split_once(" on Slurm node ")
+                && let Ok(id) = id.trim().parse::<u32>()
+            {
+                seen.push((id, node.trim().to_owned()));
+            }
+        }
+    }
+    seen.sort();
+    seen
+}
+
+fn stepped_ring_over_two_nodes_equals_simulate(cluster: &Cluster) {
+    let file = write_scenario(cluster.dir(), "ring-thirty.toml", RING_THIRTY);
+    let launched = launch_on_the_cluster(cluster, "ring-thirty", &file, &[]);
+    let simulated = cluster.dir().join("ring-thirty-simulate");
+    simulate(&file, &simulated, 0);
+    assert_same_run_files(&launched, &simulated);
+    assert_launch_equals_simulate(&summary(&launched), &summary(&simulated));
+    let nodes = nodes_of_agents(&launched);
+    let expected: Vec<(u32, String)> = (1..=30)
+        .map(|i| (i, NODES[usize::from(i > 15)].to_owned()))
+        .collect();
+    assert_eq!(nodes, expected, "agents 1-15 on n1, 16-30 on n2");
+}
+
+fn wall_formation_with_an_agent_killed_and_restarted_on_the_second_node(cluster: &Cluster) {
+    let text = std::fs::read_to_string(repo("tests/fixtures/launch-formation-short.toml"))
+        .expect("the fixture")
+        .replace("mode = \"stepped\"", "mode = \"wall\"\ntime_scale = 20.0");
+    assert!(
+        text.contains("mode = \"wall\""),
+        "the fixture sets its mode"
+    );
+    let faults = format!(
+        "\n[[fault]]\nkind = \"kill\"\nagent = {VICTIM}\nat = 20.3\n\n[[fault]]\nkind = \"restart\"\nagent = {VICTIM}\nat = 24.1\n"
+    );
+    let file = write_scenario(cluster.dir(), "wall-formation.toml", &(text + &faults));
+    let out = launch_on_the_cluster(cluster, "wall-formation", &file, &[]);
+    let s = summary(&out);
+    assert_eq!(s["complete"], true, "{s:#}");
+    assert_eq!(s["agents_alive"], 9, "{s:#}");
+    assert_eq!(s["formation"]["patterns_completed"], 2, "{s:#}");
+    assert_every_pattern_once_in_order(&out);
+    let kinds: Vec<&str> = s["faults"]
+        .as_array()
+        .expect("faults")
+        .iter()
+        .filter_map(|f| f["kind"].as_str())
+        .collect();
+    assert_eq!(kinds, ["kill", "restart"], "{s:#}");
+    let lives: Vec<String> = nodes_of_agents(&out)
+        .into_iter()
+        .filter(|(id, _)| *id == VICTIM)
+        .map(|(_, node)| node)
+        .collect();
+    assert_eq!(
+        lives,
+        ["n2", "n2"],
+        "both lives of agent {VICTIM} on the second node"
+    );
+    // The first life was a task of the agents' step; the second a step of its own.
+    let restarted = std::fs::read_to_string(out.join(format!("logs/agent-{VICTIM}.log")))
+        .expect("the restart's step has its own log");
+    assert!(
+        restarted.contains(&format!("agent {VICTIM} on Slurm node n2")),
+        "{restarted}"
+    );
+}
+
+fn the_printed_script_runs_under_sbatch_wait(cluster: &Cluster) {
+    let scenario = repo("scenarios/consensus-six.toml");
+    let printed = run(&[
+        "slurm-script",
+        scenario.to_str().expect("utf-8"),
+        "--nodes",
+        "2",
+        "--folder",
+        cluster.dir().to_str().expect("utf-8"),
+    ]);
+    assert_eq!(printed.code(), 0, "{}", printed.stderr);
+    assert!(
+        printed.stdout.contains("#SBATCH --nodes=2\n"),
+        "{}",
+        printed.stdout
+    );
+    let script = cluster.dir().join("consensus-six.sh");
+    std::fs::write(&script, &printed.stdout).expect("the script");
+    let started = Instant::now();
+    let waited = cluster
+        .command("sbatch")
+        .arg("--wait")
+        .arg(&script)
+        .current_dir(cluster.dir())
+        .output()
+        .expect("sbatch --wait");
+    let outputs: Vec<PathBuf> = std::fs::read_dir(cluster.dir())
+        .expect("the cluster's folder")
+        .filter_map(|e| Some(e.ok()?.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("flotilla-consensus-six-") && n.ends_with(".out"))
+        })
+        .collect();
+    let output: String = outputs
+        .iter()
+        .map(|p| std::fs::read_to_string(p).unwrap_or_default())
+        .collect();
+    assert!(
+        waited.status.success(),
+        "sbatch --wait: {}\n{}{}\njob output:\n{output}",
+        waited.status,
+        String::from_utf8_lossy(&waited.stdout),
+        String::from_utf8_lossy(&waited.stderr)
+    );
+    eprintln!(
+        "flotilla slurm-script scenarios/consensus-six.toml --nodes 2 | sbatch --wait: exit 0, {:.1} s wall:\n{}",
+        started.elapsed().as_secs_f64(),
+        printed.stdout
+    );
+    let runs = cluster.dir().join("runs");
+    let run_folders: Vec<PathBuf> = std::fs::read_dir(&runs)
+        .expect("runs/")
+        .filter_map(|e| Some(e.ok()?.path()))
+        .collect();
+    assert_eq!(run_folders.len(), 1, "{run_folders:?}");
+    assert_eq!(summary(&run_folders[0])["complete"], true);
+}
+
+#[test]
+fn slurm_places_the_agents_and_a_router_per_node_carries_them() {
+    let started = Instant::now();
+    let Some(cluster) = Cluster::start("slurm") else {
+        return;
+    };
+    eprintln!(
+        "the private cluster up in {:.1} s; sinfo:\n{}",
+        started.elapsed().as_secs_f64(),
+        cluster.sinfo()
+    );
+    stepped_ring_over_two_nodes_equals_simulate(&cluster);
+    wall_formation_with_an_agent_killed_and_restarted_on_the_second_node(&cluster);
+    the_printed_script_runs_under_sbatch_wait(&cluster);
+    cluster.shut_down();
+    eprintln!(
+        "the Slurm tests: {:.1} s wall, the cluster torn down and nothing left",
+        started.elapsed().as_secs_f64()
+    );
+}
