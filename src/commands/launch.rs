@@ -43,7 +43,8 @@ pub struct LaunchArgs {
     #[arg(long = "listen", value_name = "ENDPOINT", conflicts_with = "router")]
     pub listen: Vec<String>,
     /// Agents started elsewhere, e.g. 4-6 or 4,5,6: the launcher prints the `flotilla agent`
-    /// command for each and waits for them (faults on them are refused).
+    /// command for each and waits for them (kills and freezes of them are commands they obey;
+    /// restarts and partitions of them are refused).
     #[arg(long, value_name = "IDS", value_parser = parse_agent_list)]
     pub external: Option<AgentList>,
     /// How long to wait for the external agents, in seconds (0.1 s to a day).

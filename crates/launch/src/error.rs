@@ -218,7 +218,7 @@ pub enum LaunchError {
     },
     /// A `[[fault]]` kills or restarts an external agent, which the launcher cannot do.
     #[error(
-        "the fault at {at} s is on agent {agent}, which is external (--external): the launcher cannot kill or restart a process on another host; remove the fault or run that agent here"
+        "the fault at {at} s is on agent {agent}, which is external (--external): the launcher cannot start a process on another host or cut its link (a kill or a freeze it can command); remove the fault or run that agent here"
     )]
     ExternalFault {
         /// The agent.

@@ -4,8 +4,10 @@
 //! [`crate::LaunchOptions::on_external`]) and waits for their liveliness tokens; the supervisor
 //! then sends `Start` as usual, once all N tokens exist (docs/PROTOCOL.md §9.3).
 //!
-//! The launcher cannot kill or restart a process on another host, so a scenario with a
-//! `[[fault]]` on an external agent is refused before anything starts.
+//! The launcher cannot signal a process on another host: it tells an external agent to kill or
+//! freeze itself (`wire::Command::Fault`, docs/PROTOCOL.md §9.14). It cannot start one there,
+//! nor cut its link, so a scenario that restarts or partitions an external agent is refused
+//! before anything starts.
 
 use std::collections::BTreeSet;
 use std::fmt;
@@ -14,6 +16,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use laws::Scenario;
+use scenario::FaultKind;
 use wire::AgentId;
 
 use crate::error::LaunchError;
@@ -92,7 +95,7 @@ pub fn parse_agent_ids(text: &str) -> Result<Vec<AgentId>, String> {
     Ok(ids.into_iter().collect())
 }
 
-/// Refuses external agents outside the scenario and faults on external agents.
+/// Refuses external agents outside the scenario, and restarts and partitions of external agents.
 pub(crate) fn check(scenario: &Scenario, external: &[AgentId]) -> Result<(), LaunchError> {
     let n = scenario.topology.agents();
     if let Some(outside) = external.iter().find(|a| a.index() >= n) {
@@ -101,10 +104,12 @@ pub(crate) fn check(scenario: &Scenario, external: &[AgentId]) -> Result<(), Lau
         });
     }
     for fault in &scenario.faults {
-        let Some(agent) = fault.kind().agent() else {
+        let kind = fault.kind();
+        let Some(agent) = kind.agent() else {
             continue;
         };
-        if external.contains(&agent) {
+        let needs_this_host = matches!(kind, FaultKind::Restart(_) | FaultKind::Partition(_));
+        if needs_this_host && external.contains(&agent) {
             return Err(LaunchError::ExternalFault {
                 agent,
                 at: fault.at(),
@@ -156,6 +161,30 @@ mod tests {
         }
         let repeated = vec![format!("1-{max}"); 50].join(",");
         assert_eq!(ids(&repeated).map(|v| v.len()), Ok(max));
+    }
+
+    #[test]
+    fn external_agents_may_be_killed_and_frozen_but_not_restarted_or_cut_off() {
+        let with = |faults: &str| {
+            let text = format!(
+                "name = \"f\"\n[run]\nmode = \"wall\"\nduration = 4.0\n[topology]\nkind = \"bidirectional-ring\"\nagents = 3\n[consensus]\ninitial = [0.0, 1.0, 2.0]\n{faults}"
+            );
+            let scenario = Scenario::from_toml_str(&text, "f.toml").expect("a valid scenario");
+            check(&scenario, &[AgentId::from_index(2)])
+        };
+        let kill = "[[fault]]\nkind = \"kill\"\nagent = 3\nat = 1.0\n";
+        let freeze = "[[fault]]\nkind = \"freeze\"\nagent = 3\nat = 1.0\nfor = 0.5\n";
+        let restart = "[[fault]]\nkind = \"restart\"\nagent = 3\nat = 2.0\n";
+        let partition = "[[fault]]\nkind = \"partition\"\nagent = 3\nat = 1.0\nfor = 0.5\n";
+        assert!(with(kill).is_ok());
+        assert!(with(freeze).is_ok());
+        let refused = with(&format!("{kill}{restart}")).expect_err("a restart elsewhere");
+        assert!(
+            matches!(refused, LaunchError::ExternalFault { at: 2.0, .. }),
+            "{refused}"
+        );
+        assert!(with(partition).is_err());
+        assert!(with(&kill.replace("agent = 3", "agent = 2")).is_ok());
     }
 
     #[test]

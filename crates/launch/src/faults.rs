@@ -214,16 +214,16 @@ impl Orchestrator<'_> {
         Ok(())
     }
 
-    /// Kills (SIGKILL) or freezes agent `id`'s process. An agent placed by Slurm runs on a node
-    /// the launcher cannot signal: it is told to do it to itself ([`Command::Fault`],
-    /// authenticated as every launcher command is), and the step its life runs in is expected to
-    /// end badly.
+    /// Kills (SIGKILL) or freezes agent `id`'s process. An agent placed by Slurm or started
+    /// elsewhere (`--external`) runs where the launcher cannot signal it: it is told to do it to
+    /// itself ([`Command::Fault`], authenticated as every launcher command is), and the Slurm
+    /// step its life runs in is expected to end badly.
     fn kill_process(&mut self, id: AgentId, fault: SelfFault) -> Result<(), LaunchError> {
-        if self.slurm.is_none() {
+        if !self.is_remote(id) {
             self.children.kill(Role::Agent(id));
             return Ok(());
         }
-        if fault == SelfFault::Kill {
+        if fault == SelfFault::Kill && self.slurm.is_some() {
             let step = match self.children.is_running(Role::Agent(id)) {
                 true => Role::Agent(id),
                 false => Role::Agents,
@@ -340,7 +340,7 @@ impl Orchestrator<'_> {
             ((end.at_secs - fault.at_secs) / self.scenario.run.time_scale()).max(0.0),
         );
         match kind {
-            FaultKind::Freeze(a) if self.slurm.is_some() => {
+            FaultKind::Freeze(a) if self.is_remote(a) => {
                 let wall_ms = u64::try_from(wall.as_millis()).unwrap_or(u64::MAX);
                 self.kill_process(a, SelfFault::Freeze { wall_ms })?;
                 self.timeline.fault(tick, EventKind::Freeze { agent: a });

@@ -104,7 +104,8 @@ pub struct LaunchOptions {
     pub listen: Vec<String>,
     /// Agents started by someone else, on other hosts (`--external`): the launcher starts the
     /// others, tells how to start these ([`LaunchOptions::on_external`]) and waits for their
-    /// liveliness tokens. Faults on them are refused.
+    /// liveliness tokens. Kills and freezes of them are commands they obey (`wire::Command::Fault`);
+    /// restarts and partitions are refused.
     pub external: Vec<wire::AgentId>,
     /// How long to wait for the external agents' tokens.
     pub external_timeout: Duration,

@@ -323,6 +323,12 @@ impl<'a> Orchestrator<'a> {
         self.wait_for_external().await
     }
 
+    /// Whether agent `id` runs where the launcher cannot see or signal its process: placed by
+    /// Slurm, or external.
+    pub(crate) fn is_remote(&self, id: AgentId) -> bool {
+        self.slurm.is_some() || self.external.contains(&id)
+    }
+
     /// `--slurm`: starts the routers' step, waits until every node's router has linked to the
     /// launcher's, then starts the agents' step (each agent connects to its node's router).
     async fn start_steps(&mut self) -> Result<(), LaunchError> {
@@ -468,7 +474,7 @@ impl<'a> Orchestrator<'a> {
                 let latest = record.life().latest_stamp.unwrap_or(0);
                 let delivered = record.life().delivered();
                 if losses > self.losses_handled[i] {
-                    let external = self.external.contains(&id) || self.slurm.is_some();
+                    let external = self.is_remote(id);
                     let role = Role::Agent(id);
                     if delivered {
                         self.losses_handled[i] = losses;

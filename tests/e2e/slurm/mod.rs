@@ -16,7 +16,8 @@ use cluster::{Cluster, NODES};
 
 use crate::support::*;
 
-/// A stepped consensus ring of 30 agents, 15 on each node.
+/// A stepped consensus ring of 30 agents, 15 on each node, agent 20 (on the second node) frozen
+/// for a stretch.
 const RING_THIRTY: &str = r#"name = "ring-thirty"
 description = "A stepped bidirectional ring of 30 agents, placed by Slurm on two nodes"
 
@@ -37,6 +38,12 @@ dropout = 0.1
 scheme = "continuous"
 gamma = 1.0
 initial = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30]
+
+[[fault]]
+kind = "freeze"
+agent = 20
+at = 0.5
+for = 0.3
 "#;
 
 /// The agent of the wall formation killed and restarted: on the second node (agents 6…9).
@@ -137,6 +144,20 @@ fn stepped_ring_over_two_nodes_equals_simulate(cluster: &Cluster) {
         .map(|i| (i, NODES[usize::from(i > 15)].to_owned()))
         .collect();
     assert_eq!(nodes, expected, "agents 1-15 on n1, 16-30 on n2");
+    let kinds: Vec<String> = events(&launched)
+        .iter()
+        .filter_map(|e| e["kind"].as_str().map(str::to_owned))
+        .filter(|k| k == "freeze" || k == "thaw")
+        .collect();
+    assert_eq!(kinds, ["freeze", "thaw"]);
+    let agents = std::fs::read_to_string(launched.join("logs/agents.log")).expect("agents.log");
+    assert!(
+        agents
+            .lines()
+            .any(|l| l.starts_with("19: ")
+                && l.contains("frozen for 0.300 s by the launcher's command")),
+        "agent 20 (task 19) froze itself on its node:\n{agents}"
+    );
 }
 
 fn wall_formation_with_an_agent_killed_and_restarted_on_the_second_node(cluster: &Cluster) {
@@ -183,7 +204,15 @@ fn wall_formation_with_an_agent_killed_and_restarted_on_the_second_node(cluster:
     );
 }
 
-fn the_printed_script_runs_under_sbatch_wait(cluster: &Cluster) {
+/// `sbatch --wait` of the script `flotilla slurm-script` prints, under way (it polls the job's
+/// end at growing intervals, so it runs beside the other jobs).
+struct Submitted {
+    sbatch: Reaped,
+    printed: String,
+    started: Instant,
+}
+
+fn submit_the_printed_script(cluster: &Cluster) -> Submitted {
     let scenario = repo("scenarios/consensus-six.toml");
     let printed = run(&[
         "slurm-script",
@@ -202,13 +231,49 @@ fn the_printed_script_runs_under_sbatch_wait(cluster: &Cluster) {
     let script = cluster.dir().join("consensus-six.sh");
     std::fs::write(&script, &printed.stdout).expect("the script");
     let started = Instant::now();
-    let waited = cluster
+    let sbatch = cluster
         .command("sbatch")
         .arg("--wait")
         .arg(&script)
         .current_dir(cluster.dir())
-        .output()
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
         .expect("sbatch --wait");
+    Submitted {
+        sbatch: Reaped(sbatch),
+        printed: printed.stdout,
+        started,
+    }
+}
+
+fn the_printed_script_ran_under_sbatch_wait(cluster: &Cluster, submitted: Submitted) {
+    let Submitted {
+        mut sbatch,
+        printed,
+        started,
+    } = submitted;
+    let status = sbatch.wait_within_guard(started);
+    let read = |stream: Option<&mut dyn std::io::Read>| {
+        let mut text = String::new();
+        if let Some(stream) = stream {
+            let _ = stream.read_to_string(&mut text);
+        }
+        text
+    };
+    let said = read(
+        sbatch
+            .0
+            .stdout
+            .as_mut()
+            .map(|s| s as &mut dyn std::io::Read),
+    ) + &read(
+        sbatch
+            .0
+            .stderr
+            .as_mut()
+            .map(|s| s as &mut dyn std::io::Read),
+    );
     let outputs: Vec<PathBuf> = std::fs::read_dir(cluster.dir())
         .expect("the cluster's folder")
         .filter_map(|e| Some(e.ok()?.path()))
@@ -223,16 +288,13 @@ fn the_printed_script_runs_under_sbatch_wait(cluster: &Cluster) {
         .map(|p| std::fs::read_to_string(p).unwrap_or_default())
         .collect();
     assert!(
-        waited.status.success(),
-        "sbatch --wait: {}\n{}{}\njob output:\n{output}",
-        waited.status,
-        String::from_utf8_lossy(&waited.stdout),
-        String::from_utf8_lossy(&waited.stderr)
+        status.success(),
+        "sbatch --wait: {status}\n{said}\njob output:\n{output}"
     );
     eprintln!(
-        "flotilla slurm-script scenarios/consensus-six.toml --nodes 2 | sbatch --wait: exit 0, {:.1} s wall:\n{}",
+        "flotilla slurm-script scenarios/consensus-six.toml --nodes 2 | sbatch --wait: exit 0, {:.1} s wall; the script:\n{}the job's output:\n{output}",
         started.elapsed().as_secs_f64(),
-        printed.stdout
+        printed
     );
     let runs = cluster.dir().join("runs");
     let run_folders: Vec<PathBuf> = std::fs::read_dir(&runs)
@@ -254,9 +316,10 @@ fn slurm_places_the_agents_and_a_router_per_node_carries_them() {
         started.elapsed().as_secs_f64(),
         cluster.sinfo()
     );
+    let submitted = submit_the_printed_script(&cluster);
     stepped_ring_over_two_nodes_equals_simulate(&cluster);
     wall_formation_with_an_agent_killed_and_restarted_on_the_second_node(&cluster);
-    the_printed_script_runs_under_sbatch_wait(&cluster);
+    the_printed_script_ran_under_sbatch_wait(&cluster, submitted);
     cluster.shut_down();
     eprintln!(
         "the Slurm tests: {:.1} s wall, the cluster torn down and nothing left",
