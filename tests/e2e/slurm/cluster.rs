@@ -222,6 +222,25 @@ impl Cluster {
             .unwrap_or_else(|e| panic!("cannot run {args:?}: {e}"))
     }
 
+    /// Bytes node `node`'s link has carried so far, both ways (its veth's counters): what
+    /// went between its router and the launcher's on another node.
+    pub fn link_bytes(&self, node: &str) -> u64 {
+        let star = self.star.as_ref().expect("the cluster's namespaces");
+        let shown = checked(
+            Command::new("ip")
+                .args(["-n", &star.namespace(node), "-s", "-j", "link", "show"])
+                .arg(launch::netns::AGENT_LINK),
+            "ip -s link show",
+        );
+        let json: serde_json::Value =
+            serde_json::from_slice(&shown.stdout).expect("ip -j prints JSON");
+        let stats = &json[0]["stats64"];
+        ["rx", "tx"]
+            .iter()
+            .map(|way| stats[way]["bytes"].as_u64().expect("a byte counter"))
+            .sum()
+    }
+
     /// `sinfo` as the test prints it.
     pub fn sinfo(&self) -> String {
         String::from_utf8_lossy(&self.run(&["sinfo", "-N", "-l"]).stdout).into_owned()

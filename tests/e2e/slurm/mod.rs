@@ -326,3 +326,70 @@ fn slurm_places_the_agents_and_a_router_per_node_carries_them() {
         started.elapsed().as_secs_f64()
     );
 }
+
+/// A stepped ring of `n` agents for 2 s (200 ticks), telemetry every tick.
+fn ring_of(n: usize) -> String {
+    let initial: Vec<String> = (1..=n).map(|i| i.to_string()).collect();
+    format!(
+        "name = \"ring-{n}\"\n[run]\nmode = \"stepped\"\ndt = 0.01\nduration = 2.0\nseed = 1\n[topology]\nkind = \"bidirectional-ring\"\nagents = {n}\n[consensus]\nscheme = \"continuous\"\ngamma = 1.0\ninitial = [{}]\n",
+        initial.join(", ")
+    )
+}
+
+/// The wall seconds of a launch's distributed run, from its terminal summary.
+fn run_seconds(stdout: &str) -> f64 {
+    stdout
+        .lines()
+        .find_map(|l| {
+            l.trim()
+                .strip_prefix("distributed run: ")?
+                .split(" s wall")
+                .next()?
+                .parse()
+                .ok()
+        })
+        .unwrap_or_else(|| panic!("no `distributed run:` line in\n{stdout}"))
+}
+
+/// The figures of docs/PERFORMANCE.md, "Across nodes": for rings of N agents, one router (a
+/// launch on one host) beside a router per node (`--slurm` on the cluster's two nodes): the
+/// state messages the run moved per wall second, the State bytes the agents sent per second, and the
+/// bytes per second over the second node's link (its router to the launcher's). A measurement,
+/// not a check: `cargo test --test e2e slurm_figures -- --ignored --nocapture`.
+#[test]
+#[ignore = "a measurement for docs/PERFORMANCE.md; minutes of wall time"]
+fn slurm_figures_across_nodes() {
+    let Some(cluster) = Cluster::start("slurm-figures") else {
+        return;
+    };
+    println!("| N | layout | run s | state msg/s | agent bytes/s | node 2 link bytes/s |");
+    println!("|---|---|---|---|---|---|");
+    for n in [10, 20, 40, 60] {
+        let file = write_scenario(cluster.dir(), &format!("ring-{n}.toml"), &ring_of(n));
+        let one = cluster.dir().join(format!("one-{n}"));
+        let finished = launch(&file, &one, 0);
+        let seconds = run_seconds(&finished.stdout);
+        let s = summary(&one);
+        let sent = s["messages"]["sent"].as_f64().expect("sent");
+        let agent_bytes = s["messages"]["bytes_sent"].as_f64().expect("bytes_sent") / seconds;
+        println!(
+            "| {n} | one router | {seconds:.2} | {:.0} | {agent_bytes:.0} | — |",
+            sent / seconds
+        );
+        let before = cluster.link_bytes(NODES[1]);
+        let spread = launch_on_the_cluster(&cluster, &format!("spread-{n}"), &file, &[]);
+        let link = cluster.link_bytes(NODES[1]) - before;
+        let stdout = std::fs::read_to_string(cluster.dir().join(format!("spread-{n}.out")))
+            .expect("the job's output");
+        let seconds = run_seconds(&stdout);
+        let s = summary(&spread);
+        let sent = s["messages"]["sent"].as_f64().expect("sent");
+        let agent_bytes = s["messages"]["bytes_sent"].as_f64().expect("bytes_sent") / seconds;
+        println!(
+            "| {n} | a router per node (2) | {seconds:.2} | {:.0} | {agent_bytes:.0} | {:.0} |",
+            sent / seconds,
+            link as f64 / seconds
+        );
+    }
+    cluster.shut_down();
+}
