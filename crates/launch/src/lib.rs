@@ -27,7 +27,9 @@
 //! Besides the files of docs/RUN-FOLDER.md the run folder holds `logs/`: one log per process life
 //! (`agent-3.log`, `agent-3-life-2.log`, `supervisor.log` …), `pids.json` (the launcher's and
 //! every child's PID) and the resume file of each restart (`agent-3-resume-<tick>.json`); the
-//! socket's folder `zenoh/` while a plain run runs; `tls/` in a `--secure` run.
+//! socket's folder `zenoh/` while a plain run runs; `tls/` in a `--secure` run; with `--slurm`,
+//! `logs/slurm-hostfile` (the agents' nodes, [`slurm`]) and one log per Slurm step (`routers`,
+//! `agents`, each line labelled by task).
 
 pub mod children;
 mod detection;

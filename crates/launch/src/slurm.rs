@@ -102,7 +102,7 @@ impl Allocation {
             LaunchError::Slurm(format!("SLURM_JOB_NODELIST {list:?} names no node"))
         })?;
         let record = scontrol(&["show", "node", first, "-o"])?;
-        let first_address = node_address(&record).unwrap_or(first).to_owned();
+        let first_address = field(&record, "NodeAddr").unwrap_or(first).to_owned();
         Ok(Self {
             job_id,
             nodes,
@@ -121,18 +121,18 @@ impl Allocation {
     }
 }
 
-/// `NodeAddr=` of a one-line `scontrol show node` record.
+/// The value of `key` in a one-line `scontrol show … -o` record (`Key=value` words).
 ///
 /// ```
 /// let record = "NodeName=n1 Arch=x86_64 CoresPerSocket=1 NodeAddr=10.0.0.2 NodeHostName=n1";
-/// assert_eq!(launch::slurm::node_address(record), Some("10.0.0.2"));
-/// assert_eq!(launch::slurm::node_address("NodeName=n1"), None);
+/// assert_eq!(launch::slurm::field(record, "NodeAddr"), Some("10.0.0.2"));
+/// assert_eq!(launch::slurm::field("NodeName=n1 NodeAddr=", "NodeAddr"), None);
 /// ```
-pub fn node_address(record: &str) -> Option<&str> {
+pub fn field<'a>(record: &'a str, key: &str) -> Option<&'a str> {
     record
         .split_whitespace()
-        .find_map(|w| w.strip_prefix("NodeAddr="))
-        .filter(|a| !a.is_empty())
+        .find_map(|w| w.strip_prefix(key)?.strip_prefix('='))
+        .filter(|v| !v.is_empty())
 }
 
 /// This node's router socket under `dir`: `<dir>/<SLURMD_NODENAME>/zenoh.sock`, for the node's

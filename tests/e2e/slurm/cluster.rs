@@ -15,6 +15,7 @@ use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use launch::netns::{Hub, Star};
+use launch::slurm::field;
 
 use crate::support::{RunDir, fresh_dir};
 
@@ -23,6 +24,9 @@ pub const NODES: [&str; 2] = ["n1", "n2"];
 
 /// How long the cluster may take to come up, or a job to end, before the test fails.
 const CLUSTER_GUARD: Duration = Duration::from_secs(60);
+
+/// Tells apart the namespaces of the clusters this process starts.
+static CLUSTERS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
 
 /// How often a wait looks again.
 const POLL: Duration = Duration::from_millis(100);
@@ -133,8 +137,9 @@ impl Cluster {
         let dir = fresh_dir(name);
         std::fs::create_dir_all(&*dir).expect("the cluster's folder");
         let tag = format!(
-            "s{:x}",
-            std::process::id() ^ dir.to_string_lossy().len() as u32
+            "s{:x}{}",
+            std::process::id(),
+            CLUSTERS.fetch_add(1, std::sync::atomic::Ordering::SeqCst) % 10
         );
         let mut cluster = Self {
             daemons: Vec::new(),
@@ -279,8 +284,8 @@ impl Cluster {
             let shown = self.run(&["scontrol", "show", "job", &job, "-o"]);
             let text = String::from_utf8_lossy(&shown.stdout).into_owned();
             let state = field(&text, "JobState").unwrap_or_default();
-            match state.as_str() {
-                "PENDING" | "RUNNING" | "CONFIGURING" | "COMPLETING" | "" => Err(state),
+            match state {
+                "PENDING" | "RUNNING" | "CONFIGURING" | "COMPLETING" | "" => Err(state.to_owned()),
                 _ => Ok(()),
             }
         });
@@ -510,12 +515,4 @@ impl Drop for Cluster {
             eprintln!("the cluster's teardown found: {left:?}");
         }
     }
-}
-
-/// The value of `key=` in a one-line `scontrol show` record.
-pub fn field(record: &str, key: &str) -> Option<String> {
-    record
-        .split_whitespace()
-        .find_map(|w| w.strip_prefix(&format!("{key}=")))
-        .map(str::to_owned)
 }
