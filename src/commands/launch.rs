@@ -43,7 +43,8 @@ pub struct LaunchArgs {
     #[arg(long = "listen", value_name = "ENDPOINT", conflicts_with = "router")]
     pub listen: Vec<String>,
     /// Agents started elsewhere, e.g. 4-6 or 4,5,6: the launcher prints the `flotilla agent`
-    /// command for each and waits for them (faults on them are refused).
+    /// command for each and waits for them (kills and freezes of them are commands they obey;
+    /// restarts and partitions of them are refused).
     #[arg(long, value_name = "IDS", value_parser = parse_agent_list)]
     pub external: Option<AgentList>,
     /// How long to wait for the external agents, in seconds (0.1 s to a day).
@@ -76,6 +77,15 @@ pub struct LaunchArgs {
     /// that `partition` faults cut its link (root and iproute2's `ip`; docs/PROTOCOL.md §9.13).
     #[arg(long, conflicts_with_all = ["router", "listen", "external"])]
     pub netns: bool,
+    /// Run inside a Slurm allocation (an sbatch script, which `flotilla slurm-script` writes,
+    /// or salloc): the launcher's router on the first node, a router per node and the agents
+    /// started by srun; the run folder must be on a filesystem every node shares.
+    #[arg(long, conflicts_with_all = ["router", "external", "netns", "secure", "tls_dir"])]
+    pub slurm: bool,
+    /// With --slurm: this many agents on each node, in order (default: the agents over the
+    /// allocation's nodes, as evenly as blocks allow).
+    #[arg(long, value_name = "M", requires = "slurm", value_parser = crate::args::agent_count)]
+    pub agents_per_node: Option<u32>,
 }
 
 fn parse_run_id(text: &str) -> Result<wire::keys::RunId, String> {
@@ -152,6 +162,9 @@ pub fn run(args: &LaunchArgs) -> Result<Outcome, Failure> {
     options.run_id = args.run_id.clone();
     options.live = args.live;
     options.netns = args.netns;
+    options.slurm = args.slurm.then(|| launch::SlurmRequest {
+        agents_per_node: args.agents_per_node.map(|m| m as usize),
+    });
     options.on_live = Some(launch::live::LiveHook(Arc::new(|addr| {
         let _ = say!(
             "live view: ws://{addr} (in Foxglove: Open connection → Foxglove WebSocket; layout docs/foxglove-layout.json)"
