@@ -45,7 +45,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use nalgebra::{Complex, DMatrix, Schur};
+use nalgebra::{Complex, DMatrix};
 use serde::Serialize;
 
 use crate::equilibrium::{check_initial, continuous_nu};
@@ -53,6 +53,7 @@ use crate::error::AnalysisError;
 use crate::graph::Digraph;
 use crate::laplacian::{WHOLE_SPECTRUM_LIMIT, nonzero_laplacian_eigenvalues};
 use crate::rate::complex_eigenvalues;
+use crate::schur::schur;
 
 /// Which values a delayed link carries into the sampled law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -402,9 +403,7 @@ fn delayed_root_modulus(c: Complex<f64>, d: usize) -> Result<f64, AnalysisError>
     for i in 1..size {
         companion[(i, i - 1)] = Complex::new(1.0, 0.0);
     }
-    let schur = Schur::try_new(companion, f64::EPSILON, 10_000)
-        .ok_or(AnalysisError::EigenvaluesDidNotConverge { n: size })?;
-    let (_, t) = schur.unpack();
+    let (_, t) = schur(companion)?.unpack();
     Ok((0..size).map(|k| t[(k, k)].norm()).fold(0.0, f64::max))
 }
 

@@ -28,11 +28,12 @@
 //! the O(√n) eigenvalues the disc argument needs), and the factor as soon as
 //! |1 − 2tg| is no larger than the best found.
 
-use nalgebra::{Complex, DMatrix, Schur};
+use nalgebra::{Complex, DMatrix};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::AnalysisError;
+use crate::schur::schur;
 use crate::sparse::{Generator, GroundedLu};
 
 /// A Ritz value θ of the inverse counts as converged when its residual ‖G⁻¹v − θv‖ is at most
@@ -50,9 +51,6 @@ const MIN_KRYLOV: usize = 40;
 
 /// At most this many numbers in the Krylov basis (8 bytes each).
 const KRYLOV_MEMORY: usize = 40_000_000;
-
-/// Iteration limit for the Schur form of the Hessenberg matrix.
-const SCHUR_MAX_ITERATIONS: usize = 10_000;
 
 /// The seed of the start vector.
 const START_SEED: u64 = 0x5eed_0fa7_001d;
@@ -302,9 +300,7 @@ fn converged_ritz_values(
 ) -> Result<Vec<Complex<f64>>, AnalysisError> {
     let m = h.nrows();
     let hc = h.map(|x| Complex::new(x, 0.0));
-    let schur = Schur::try_new(hc, f64::EPSILON, SCHUR_MAX_ITERATIONS)
-        .ok_or(AnalysisError::EigenvaluesDidNotConverge { n: m })?;
-    let (q, t) = schur.unpack();
+    let (q, t) = schur(hc)?.unpack();
     let mut order: Vec<usize> = (0..m).filter(|&k| t[(k, k)].norm() > 0.0).collect();
     order.sort_by(|&a, &b| {
         let (ta, tb) = (t[(a, a)], t[(b, b)]);

@@ -34,6 +34,7 @@ mod report;
 mod report_text;
 mod schedule;
 mod scheme;
+mod schur;
 mod spanning;
 mod sparse;
 mod switching_analysis;
@@ -61,6 +62,7 @@ pub use report::{
 };
 pub use schedule::{Schedule, Segment, Switching};
 pub use scheme::Scheme;
+pub use schur::schur;
 pub use spanning::SpanningVerdict;
 pub use sparse::DENSE_LIMIT;
 pub use switching_analysis::{SwitchingVerdict, TickSpan, WindowCheck};

@@ -17,7 +17,7 @@
 //! the slowest: the first converged Ritz value settles the rate (8 or 16 Krylov vectors for
 //! bidirectional rings of 300 to 30,000 agents, where the disc argument needs O(√n)).
 
-use nalgebra::{Complex, DMatrix, Schur};
+use nalgebra::{Complex, DMatrix};
 use serde::Serialize;
 
 use crate::equilibrium::sparse_left_null_vector;
@@ -25,6 +25,7 @@ use crate::error::AnalysisError;
 use crate::graph::Digraph;
 use crate::krylov::{Bounds, NearZero, near_zero_spectrum};
 use crate::matrices::{continuous_matrix, discrete_matrix, discrete_row_totals};
+use crate::schur::schur;
 use crate::sparse::DENSE_LIMIT;
 use crate::sparse::Generator;
 
@@ -34,9 +35,6 @@ use crate::sparse::Generator;
 /// eigenvalues of graphs with weights of comparable size are many orders larger. The same
 /// tolerance (relative to ‖D‖_∞ = 1) tells D's eigenvalue 1 apart.
 pub const ZERO_RELATIVE_TOLERANCE: f64 = 1e-9;
-
-/// Iteration limit for nalgebra's Schur decomposition.
-const SCHUR_MAX_ITERATIONS: usize = 10_000;
 
 /// The sparse continuous spectrum of a graph with a complex spectrum keeps extending its Arnoldi
 /// basis until the eigenvalues found certify the rate with this margin:
@@ -50,8 +48,7 @@ pub fn complex_eigenvalues(matrix: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, A
     if matrix.is_empty() {
         return Ok(Vec::new());
     }
-    let schur = Schur::try_new(matrix.clone(), f64::EPSILON, SCHUR_MAX_ITERATIONS)
-        .ok_or(AnalysisError::EigenvaluesDidNotConverge { n: matrix.nrows() })?;
+    let schur = schur(matrix.clone())?;
     // A 2×2 block of a double real eigenvalue (the double zero of the double integrator's
     // consensus motion, say) can have a discriminant that rounds to just below zero, and the
     // Schur form then gives the pair a NaN imaginary part: the pair is real.

@@ -512,17 +512,20 @@ proptest! {
             prop_assert!((x - predicted).abs() < 1e-9, "agent {}: {} vs predicted {}", i + 1, x, predicted);
         }
         // The rate, over a horizon long enough for the slowest mode to dominate: ln of the
-        // disagreement's envelope (max spread over a quarter of the run) from the second and
-        // fourth quarters.
-        let ticks = ((400.0 / per_tick).ceil() as usize).clamp(400, 400_000);
+        // disagreement's envelope (max spread over a quarter of the run) from the third and
+        // fourth quarters. An initial state nearly orthogonal to the slowest mode lets faster
+        // modes lead for a while (agent 4 alone off zero on a 4-agent graph, d = 4, read 2 %
+        // fast over the second to fourth quarters of 400 / rate ticks), so the run is
+        // 2000 / rate ticks long and the first half is left out.
+        let ticks = ((2000.0 / per_tick).ceil() as usize).clamp(2000, 400_000);
         let log_spread = rescaled_log_spreads(&g, law, kappa, d, initial, ticks);
         prop_assume!(log_spread.len() == ticks + 1 && log_spread.iter().all(|x| x.is_finite()));
         let envelope = |from: usize, to: usize| {
             log_spread[from..to].iter().cloned().fold(f64::NEG_INFINITY, f64::max)
         };
         let quarter = ticks / 4;
-        let measured = (envelope(quarter, 2 * quarter) - envelope(3 * quarter, 4 * quarter))
-            / (2 * quarter) as f64;
+        let measured = (envelope(2 * quarter, 3 * quarter) - envelope(3 * quarter, 4 * quarter))
+            / quarter as f64;
         prop_assert!(
             (measured - per_tick).abs() < 0.02 * per_tick,
             "{:?}, d = {}: measured {} per tick, predicted {}", law, d, measured, per_tick
