@@ -66,26 +66,59 @@ struct NodeSocket {
 }
 
 impl NodeSocket {
-    /// Makes `<dir>/` and `<dir>/<node>/`, both private (0700).
+    /// Makes `<dir>/` and `<dir>/<node>/`, both private (0700). A folder that is already there
+    /// (another router of the job on a host whose `/tmp` the nodes share) is used only if it is
+    /// a folder of this user that nobody else may enter: the names are predictable (job id and
+    /// launcher pid), and a folder another user made first would let them swap the socket.
     fn make(dir: &std::path::Path) -> Result<Self, Failure> {
-        use std::os::unix::fs::DirBuilderExt;
         let socket = launch::slurm::node_socket(dir).or_usage()?;
         let node_dir = socket
             .parent()
             .map(std::path::Path::to_path_buf)
             .unwrap_or_else(|| dir.to_path_buf());
-        std::fs::DirBuilder::new()
-            .recursive(true)
-            .mode(0o700)
-            .create(&node_dir)
-            .with_context(|| format!("cannot make the socket's folder {}", node_dir.display()))
-            .or_runtime()?;
+        for folder in [dir, node_dir.as_path()] {
+            private_folder(folder)
+                .with_context(|| format!("cannot use {} for the node's socket", folder.display()))
+                .or_runtime()?;
+        }
         Ok(Self {
             dir: dir.to_path_buf(),
             node_dir,
             socket,
         })
     }
+}
+
+/// Makes `folder` with mode 0700, or accepts it if it exists as a folder (not a link) of this
+/// user with no access for group or others.
+fn private_folder(folder: &std::path::Path) -> anyhow::Result<()> {
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+    match std::fs::DirBuilder::new().mode(0o700).create(folder) {
+        Ok(()) => return Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(e.into()),
+    }
+    let found = std::fs::symlink_metadata(folder)?;
+    let me = rustix::process::geteuid().as_raw();
+    let mode = found.mode() & 0o7777;
+    if !found.file_type().is_dir() {
+        anyhow::bail!(
+            "it exists and is not a folder (a link or a file): remove it and submit the job again"
+        );
+    }
+    if found.uid() != me {
+        anyhow::bail!(
+            "it exists and belongs to user {}, not to you (user {me}): someone may be waiting \
+             to intercept the run; have it removed and submit the job again",
+            found.uid()
+        );
+    }
+    if mode & 0o077 != 0 {
+        anyhow::bail!(
+            "it exists and others may enter it (mode {mode:o}): remove it and submit the job again"
+        );
+    }
+    Ok(())
 }
 
 impl Drop for NodeSocket {
@@ -218,5 +251,61 @@ async fn wait_for_signal() -> std::io::Result<&'static str> {
     {
         tokio::signal::ctrl_c().await?;
         Ok("Ctrl-C")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+
+    use super::private_folder;
+
+    fn mode(path: &std::path::Path) -> u32 {
+        std::fs::symlink_metadata(path).unwrap().mode() & 0o7777
+    }
+
+    #[test]
+    fn a_new_folder_is_private_and_a_private_one_of_this_user_is_taken_as_it_is() {
+        let base = tempfile::tempdir().unwrap();
+        let folder = base.path().join("job");
+        private_folder(&folder).unwrap();
+        assert_eq!(mode(&folder), 0o700);
+        private_folder(&folder).unwrap();
+    }
+
+    #[test]
+    fn a_folder_others_may_enter_a_link_or_a_file_is_refused() {
+        let base = tempfile::tempdir().unwrap();
+        let open = base.path().join("open");
+        std::fs::create_dir(&open).unwrap();
+        std::fs::set_permissions(&open, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let text = private_folder(&open).unwrap_err().to_string();
+        assert!(text.contains("others may enter it (mode 755)"), "{text}");
+        let link = base.path().join("link");
+        let target = base.path().join("target");
+        std::fs::create_dir(&target).unwrap();
+        std::fs::set_permissions(&target, std::fs::Permissions::from_mode(0o700)).unwrap();
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let text = private_folder(&link).unwrap_err().to_string();
+        assert!(text.contains("not a folder"), "{text}");
+        let file = base.path().join("file");
+        std::fs::write(&file, "").unwrap();
+        assert!(private_folder(&file).is_err());
+    }
+
+    /// Another user's folder at the predictable name: refused even though it is private to them.
+    #[test]
+    fn another_users_folder_is_refused() {
+        if !rustix::process::geteuid().is_root() {
+            eprintln!("skipped: changing a folder's owner needs root");
+            return;
+        }
+        let base = tempfile::tempdir().unwrap();
+        let theirs = base.path().join("theirs");
+        std::fs::create_dir(&theirs).unwrap();
+        std::fs::set_permissions(&theirs, std::fs::Permissions::from_mode(0o700)).unwrap();
+        std::os::unix::fs::chown(&theirs, Some(65534), Some(65534)).unwrap();
+        let text = private_folder(&theirs).unwrap_err().to_string();
+        assert!(text.contains("belongs to user 65534"), "{text}");
     }
 }

@@ -1,10 +1,10 @@
 //! Laws in Python (`[python]`, docs/EXTENDING.md "A law in Python"), as a researcher meets
 //! them: the worked example equals the Rust law it copies; a law written from the contract
-//! alone converges, and a stepped launch writes `simulate`'s files byte for byte; a law that
-//! cannot start is a usage error (exit 2) from `validate`, `simulate` and `launch` before any
-//! process starts, naming the file, the line and Python's message; a law that fails during the
-//! run ends it with exit 3, named likewise, with the run folder written and nothing left
-//! running; a virtual environment's packages are importable.
+//! alone converges, a stepped launch writes `simulate`'s files byte for byte and a wall launch
+//! agrees; a law that cannot start is a usage error (exit 2) from `validate`, `simulate` and
+//! `launch` before any process starts, naming the file, the line and Python's message; a law
+//! that fails during the run ends it with exit 3, named likewise, with the run folder written
+//! and nothing left running; numpy and a virtual environment's packages are importable.
 
 use std::path::{Path, PathBuf};
 
@@ -141,6 +141,33 @@ fn an_outside_law_converges_and_a_stepped_launch_is_simulate_byte_for_byte() {
     assert!(disagreement < 1e-2, "{disagreement:e}");
 }
 
+/// The same law on the wall clock: each agent process updates on its own timer, hears what
+/// arrived by then, and the ring still agrees (there is no byte-for-byte reference on the
+/// wall clock: `[expect] consensus_within` is the check, as for a Rust law).
+#[test]
+fn on_the_wall_clock_the_outside_law_agrees_in_every_agent_process() {
+    let law = outside_law("py-wall");
+    let stepped = ring(&law, "bounded", "bounded.py", "Bounded", "bound = 2.0");
+    let wall = std::fs::read_to_string(&stepped)
+        .expect("the stepped scenario")
+        .replace("mode = \"stepped\"", "mode = \"wall\"\ntime_scale = 4.0");
+    let scenario = write_scenario(&law, "bounded-wall.toml", &wall);
+    let launched = fresh_dir("py-wall-launch");
+    let finished = launch(&scenario, &launched, 0);
+    let s = summary(&launched);
+    assert_eq!(
+        (
+            s["mode"].as_str(),
+            s["agents_alive"].as_u64(),
+            s["complete"].as_bool()
+        ),
+        (Some("wall"), Some(4), Some(true)),
+        "{s}"
+    );
+    let disagreement = s["consensus"]["max_disagreement"].as_f64().unwrap();
+    assert!(disagreement < 1e-2, "{disagreement:e}\n{}", finished.stdout);
+}
+
 #[test]
 fn a_law_that_raises_at_tick_50_in_agent_2_ends_with_exit_3_naming_file_line_and_message() {
     let law = outside_law("py-raises");
@@ -267,6 +294,37 @@ fn a_law_that_cannot_start_exits_2_from_validate_simulate_and_launch_before_any_
             );
         }
     }
+}
+
+/// A law written with numpy, as most researchers' are: importable from the interpreter Flotilla
+/// embeds, in the reference and in every agent process, with the stepped launch still
+/// `simulate` byte for byte.
+#[test]
+fn a_law_written_with_numpy_runs_in_both_loops() {
+    let numpy = std::process::Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !numpy {
+        eprintln!("skipped: this machine's python3 has no numpy");
+        return;
+    }
+    let law = outside_law("py-numpy");
+    std::fs::write(
+        law.join("numpy_law.py"),
+        "import numpy as np\n\n\nclass NumpyConsensus:\n    def __init__(self, agent, initial, params):\n        self.xi = np.array(initial, dtype=float)\n\n    def state(self):\n        return self.xi.tolist()\n\n    def update(self, step, heard):\n        if heard:\n            weights = np.array([h.weight for h in heard])\n            values = np.array([h.value for h in heard])\n            self.xi = self.xi + step.h * (weights @ (values - self.xi))\n",
+    )
+    .expect("write the law");
+    let scenario = ring(&law, "numpy", "numpy_law.py", "NumpyConsensus", "");
+    let launched = fresh_dir("py-numpy-launch");
+    let simulated = fresh_dir("py-numpy-simulate");
+    simulate(&scenario, &simulated, 0);
+    launch(&scenario, &launched, 0);
+    assert_same_run_files(&launched, &simulated);
+    let disagreement = summary(&launched)["consensus"]["max_disagreement"]
+        .as_f64()
+        .unwrap();
+    assert!(disagreement < 1e-2, "{disagreement:e}");
 }
 
 #[test]

@@ -3,8 +3,9 @@
 //! byte for byte — the product's central promise, checked on every file under `scenarios/`
 //! (a new file is covered by being there).
 //!
-//! In the test suite each scenario runs for at most [`TICKS_IN_THE_SUITE`] ticks (its duration
-//! cut, its faults after the cut dropped), which keeps the suite short; the full-length sweep is
+//! In the test suite each scenario runs for at most [`TICKS_IN_THE_SUITE`] ticks or a little past
+//! its first fault (its duration cut, its faults after the cut dropped), which keeps the suite
+//! short; the full-length sweep is
 //! `shipped_stepped_scenarios_launch_as_they_simulate_at_full_length`, run by hand with
 //! `cargo test --release --test e2e -- --ignored shipped`.
 
@@ -15,8 +16,11 @@ use scenario::Mode;
 
 use crate::support::*;
 
-/// The most ticks a shipped scenario runs in the suite.
-const TICKS_IN_THE_SUITE: u64 = 1_500;
+/// The most ticks a shipped scenario runs in the suite, unless its first fault comes later.
+const TICKS_IN_THE_SUITE: u64 = 600;
+
+/// Ticks a cut scenario runs past its first fault, so that every scenario with faults meets one.
+const TICKS_AFTER_THE_FIRST_FAULT: u64 = 200;
 
 /// Every shipped scenario file, sorted.
 fn shipped() -> Vec<PathBuf> {
@@ -38,10 +42,16 @@ fn parse(path: &Path) -> Scenario {
     Scenario::from_toml_str(&text, &path.display().to_string()).expect("a valid scenario")
 }
 
-/// `scenario` cut to at most `ticks` ticks, faults after the cut dropped.
+/// `scenario` cut to at most `ticks` ticks or [`TICKS_AFTER_THE_FIRST_FAULT`] past its first
+/// fault, whichever is later; faults after the cut dropped.
 fn cut(mut scenario: Scenario, ticks: u64) -> Scenario {
+    let dt = scenario.run.dt();
+    let first_fault = scenario.faults.iter().map(|f| f.at()).reduce(f64::min);
+    let ticks = first_fault.map_or(ticks, |at| {
+        ticks.max((at / dt).ceil() as u64 + TICKS_AFTER_THE_FIRST_FAULT)
+    });
     if scenario.run.ticks() > ticks {
-        let end = ticks as f64 * scenario.run.dt();
+        let end = ticks as f64 * dt;
         scenario.run.duration = scenario::At::unwritten(scenario::Positive::known(end));
         scenario.faults.retain(|f| f.at() <= end);
     }

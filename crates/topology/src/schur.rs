@@ -21,7 +21,7 @@ const TOLERANCES_IN_EPSILONS: [f64; 4] = [1.0, 4.0, 16.0, 64.0];
 /// ```
 /// use nalgebra::DMatrix;
 /// // A rotation by a right angle: eigenvalues ±i.
-/// let m = DMatrix::from_row_slice(2, 2, &[0.0, -1.0, 1.0, 0.0]);
+/// let m = DMatrix::<f64>::from_row_slice(2, 2, &[0.0, -1.0, 1.0, 0.0]);
 /// let values = topology::schur(m).unwrap().complex_eigenvalues();
 /// assert!(values.iter().all(|z| (z.norm() - 1.0).abs() < 1e-15 && z.re.abs() < 1e-15));
 /// ```
